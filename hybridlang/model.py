@@ -1,0 +1,113 @@
+"""The public face of a compiled spec: ``load`` a file, then ``simulate`` it."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+from . import ir
+from .compiler import compile_loaded
+from .loader import load_files
+from .sim.engine import Simulator
+from .sim.options import OptionError, SimOptions
+from .sim.result import Run
+
+DEFAULT_UNTIL = 100.0
+
+
+class Model:
+    """A checked, compiled hybrid system. Build it with ``load`` or ``loads``."""
+
+    def __init__(self, system: ir.System):
+        self.system = system
+        self._simulator: Simulator | None = None
+
+    # ------------------------------------------------------------ what the spec declares
+
+    @property
+    def name(self) -> str:
+        return self.system.name
+
+    @property
+    def scenarios(self) -> list[str]:
+        return list(self.system.scenarios)
+
+    @property
+    def variables(self) -> list[str]:
+        return [v.name for v in self.system.variables]
+
+    @property
+    def parameters(self) -> list[str]:
+        return list(self.system.parameters)
+
+    @property
+    def automata(self) -> dict[str, list[str]]:
+        """Each automaton's modes, in declaration order."""
+        return {a.name: list(a.mode_names) for a in self.system.automata}
+
+    @property
+    def horizon(self) -> float | None:
+        return self.system.horizon.value if self.system.horizon else None
+
+    def default_until(self) -> float:
+        return self.horizon if self.horizon is not None else DEFAULT_UNTIL
+
+    def nominal(self, scenario: str | None = None) -> tuple[dict[str, float], dict[str, float]]:
+        """The initial values and parameter values of a run: nominal ones, then the scenario's."""
+        initial = {v.name: v.nominal.value for v in self.system.variables}
+        params = {p.name: p.nominal.value for p in self.system.parameters.values()}
+        if scenario is not None:
+            if scenario not in self.system.scenarios:
+                known = ", ".join(self.system.scenarios) or "none"
+                raise OptionError(f"unknown scenario {scenario!r} (scenarios: {known})")
+            for name, value in self.system.scenarios[scenario].values.items():
+                (params if name in params else initial)[name] = value.value
+        return initial, params
+
+    # ------------------------------------------------------------ simulation
+
+    def simulate(
+        self,
+        *,
+        scenario: str | None = None,
+        until: float | None = None,
+        params: Mapping[str, float] | None = None,
+        set: Mapping[str, float] | None = None,  # noqa: A002 - the CLI's --set
+        options: SimOptions | None = None,
+        **option_values,
+    ) -> Run:
+        """Simulate one run from the nominal values (or a scenario's), with overrides.
+
+        ``params`` and ``set`` override parameter and initial values; remaining keywords are
+        ``SimOptions`` fields (``rtol``, ``atol``, ``method``, ``dt``, ``max_jumps_per_instant``).
+        """
+        if options is None:
+            options = SimOptions(until=until, **option_values)
+        elif until is not None or option_values:
+            raise TypeError("give either options=SimOptions(...) or option keywords, not both")
+        initial, param_values = self.nominal(scenario)
+        for name, value in (params or {}).items():
+            if name not in param_values:
+                raise OptionError(f"unknown parameter {name!r} (parameters: {', '.join(param_values) or 'none'})")
+            param_values[name] = float(value)
+        for name, value in (set or {}).items():
+            if name not in initial:
+                raise OptionError(f"unknown variable {name!r} (variables: {', '.join(initial) or 'none'})")
+            initial[name] = float(value)
+        end = options.until if options.until is not None else self.default_until()
+        if self._simulator is None:
+            self._simulator = Simulator(self.system)
+        return self._simulator.run(initial, param_values, options, until=end, scenario=scenario)
+
+
+def load(path: str | os.PathLike[str], *, allow_imports_outside: bool = False) -> Model:
+    """Parse, check and compile a spec file (and its imports); raises ``SpecError``."""
+    return Model(compile_loaded(load_files(path, allow_outside=allow_imports_outside)))
+
+
+def loads(text: str, *, name: str = "<string>", folder: str | os.PathLike[str] | None = None) -> Model:
+    """Like ``load`` for spec text; its imports are resolved from ``folder`` (default: the current one)."""
+    base = Path(folder) if folder is not None else Path.cwd()
+    anchor = base / "<string>.ha"
+    return Model(compile_loaded(load_files(anchor, text=text, display=name)))

@@ -1,0 +1,339 @@
+"""Source text -> AST. The only module that imports lark.
+
+The grammar lives in ``grammar.lark``; it is loaded once (LALR, positions on). A small post-lexer
+lets a statement continue on the next line inside brackets or after an operator, so long
+expressions can be broken naturally.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Iterator
+from importlib import resources
+
+import lark
+from lark import Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+from lark.lexer import PatternStr
+
+from . import ast
+from .errors import Diagnostic, SourceFile, Span, SpecError
+
+KEYWORDS = frozenset(
+    "system import horizon const param var let automaton initial mode flow invariant jump when do "
+    "scenario property always eventually reachable within if then else and or not implies in "
+    "true false".split()
+)
+BUILTIN_NAMES = frozenset({"pi", "time"})
+
+# After these tokens a newline does not end the statement.
+_CONTINUE_AFTER = {"+", "-", "*", "/", "^", ",", "=", ":=", ":", "and", "or", "not", "implies",
+                   "if", "then", "else", "when", "in", "(", "["}
+_OPEN, _CLOSE = {"(", "["}, {")", "]"}
+
+_FRIENDLY = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "STRING": 'a quoted file name ("...")',
+    "_NL": "end of line",
+    "$END": "end of file",
+    "CMP": "a comparison",
+    "ADD_OP": "'+' or '-'",
+    "MUL_OP": "'*' or '/'",
+    "KIND": "'always', 'eventually' or 'reachable'",
+    "PRIME": "'",
+    "INITIAL": "'initial'",
+}
+
+
+class Continuation:
+    """Post-lexer: drops newlines inside ( ) and [ ] and after an operator or comma."""
+
+    always_accept = ("_NL",)
+
+    def __init__(self) -> None:
+        self.continue_types: set[str] = set()
+        self.open_types: set[str] = set()
+        self.close_types: set[str] = set()
+
+    def bind(self, parser: lark.Lark) -> None:
+        for term in parser.terminals:
+            if isinstance(term.pattern, PatternStr):
+                value = term.pattern.value
+                if value in _CONTINUE_AFTER:
+                    self.continue_types.add(term.name)
+                if value in _OPEN:
+                    self.open_types.add(term.name)
+                if value in _CLOSE:
+                    self.close_types.add(term.name)
+        for name in ("ADD_OP", "MUL_OP", "CMP"):
+            self.continue_types.add(name)
+
+    def process(self, stream: Iterator[Token]) -> Iterator[Token]:
+        depth = 0
+        previous = None
+        for tok in stream:
+            if tok.type == "_NL":
+                if depth > 0 or previous in self.continue_types:
+                    continue
+            elif tok.type in self.open_types:
+                depth += 1
+            elif tok.type in self.close_types and depth > 0:
+                depth -= 1
+            previous = tok.type
+            yield tok
+
+
+@functools.cache
+def _parser() -> tuple[lark.Lark, dict[str, str]]:
+    grammar = resources.files("hybridlang").joinpath("grammar.lark").read_text(encoding="utf-8")
+    post = Continuation()
+    parser = lark.Lark(grammar, parser="lalr", propagate_positions=True, postlex=post, maybe_placeholders=False)
+    post.bind(parser)
+    names = dict(_FRIENDLY)
+    for term in parser.terminals:
+        if isinstance(term.pattern, PatternStr):
+            names.setdefault(term.name, repr(term.pattern.value))
+    return parser, names
+
+
+def parse(text: str, name: str = "<string>") -> ast.Module:
+    """Parse the text of one .ha file; raises ``SpecError`` with a located message."""
+    source = SourceFile(name, text)
+    parser, friendly = _parser()
+    bad = _first_bad_character(text)
+    if bad is not None:
+        what = "NUL byte" if text[bad] == "\0" else f"character U+{ord(text[bad]):04X}"
+        raise SpecError.at(Span(source, bad, bad + 1), f"unexpected {what}")
+    try:
+        tree = parser.parse(text)
+    except UnexpectedInput as exc:
+        raise SpecError([_syntax_error(exc, source, friendly)]) from None
+    try:
+        return _Builder(source).transform(tree)
+    except VisitError as exc:
+        if isinstance(exc.orig_exc, SpecError):
+            raise exc.orig_exc from None
+        raise
+
+
+def _first_bad_character(text: str) -> int | None:
+    for i, ch in enumerate(text):
+        if ch == "\0" or (not ch.isprintable() and ch not in "\n\r\t\f"):
+            return i
+    return None
+
+
+def _expected(names: set[str], friendly: dict[str, str]) -> str:
+    shown = sorted({friendly.get(n, n) for n in names if not n.startswith("__IGNORE")})
+    if not shown:
+        return ""
+    if len(shown) > 8:
+        shown = shown[:8] + ["..."]
+    return "; expected " + (shown[0] if len(shown) == 1 else "one of " + ", ".join(shown))
+
+
+def _syntax_error(exc: UnexpectedInput, source: SourceFile, friendly: dict[str, str]) -> Diagnostic:
+    if isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        if tok.type == "$END":
+            at = len(source.text)
+            return Diagnostic(Span(source, at, at), "unexpected end of file" + _expected(exc.expected, friendly))
+        start = tok.start_pos if tok.start_pos is not None else 0
+        what = "end of line" if tok.type == "_NL" else repr(str(tok))
+        if tok.type == "NAME" and str(tok) in KEYWORDS:
+            what = f"keyword {str(tok)!r}"
+        end = start + max(1, len(str(tok))) if tok.type != "_NL" else start + 1
+        return Diagnostic(Span(source, start, end), f"unexpected {what}" + _expected(exc.expected, friendly))
+    if isinstance(exc, UnexpectedCharacters):
+        pos = exc.pos_in_stream
+        char = source.text[pos] if pos < len(source.text) else ""
+        return Diagnostic(Span(source, pos, pos + 1), f"unexpected character {char!r}" + _expected(exc.allowed, friendly))
+    if isinstance(exc, UnexpectedEOF):
+        at = len(source.text)
+        return Diagnostic(Span(source, at, at), "unexpected end of file" + _expected(set(exc.expected), friendly))
+    return Diagnostic(None, str(exc), file=source.name)
+
+
+MAX_EXPONENT = 400  # |exponent| beyond this is no double: 1e999 is refused, not turned into inf
+
+
+@v_args(meta=True)
+class _Builder(Transformer):
+    """Parse tree -> AST nodes with spans. Raises SpecError (wrapped by lark) on bad leaves."""
+
+    def __init__(self, source: SourceFile):
+        super().__init__()
+        self.source = source
+
+    # -- helpers
+    def _span(self, meta) -> Span:
+        if getattr(meta, "empty", False):
+            return Span(self.source, 0, 0)
+        return Span(self.source, meta.start_pos, meta.end_pos)
+
+    def _tok_span(self, tok: Token) -> Span:
+        return Span(self.source, tok.start_pos, tok.end_pos)
+
+    def _name(self, tok: Token) -> ast.Name:
+        span = self._tok_span(tok)
+        if str(tok) in KEYWORDS:
+            raise SpecError.at(span, f"{str(tok)!r} is a keyword and cannot be used as a name")
+        return ast.Name(str(tok), span)
+
+    def _decl_name(self, tok: Token) -> ast.Name:
+        name = self._name(tok)
+        if name.name in BUILTIN_NAMES:
+            raise SpecError.at(name.span, f"{name.name!r} is built in and cannot be declared")
+        return name
+
+    # -- file and declarations
+    def start(self, meta, children):
+        return ast.Module(tuple(children), self._span(meta))
+
+    def system_decl(self, meta, children):
+        return ast.SystemDecl(self._decl_name(children[0]), self._span(meta))
+
+    def import_decl(self, meta, children):
+        return ast.Import(str(children[0])[1:-1], self._span(meta))
+
+    def horizon(self, meta, children):
+        return ast.Horizon(children[0], self._span(meta))
+
+    def const(self, meta, children):
+        return ast.Const(self._decl_name(children[0]), children[1], self._span(meta))
+
+    def range(self, meta, children):
+        return ast.Range(children[0], children[1], self._span(meta))
+
+    def param(self, meta, children):
+        rng = children[2] if len(children) > 2 else None
+        return ast.Param(self._decl_name(children[0]), children[1], rng, self._span(meta))
+
+    def param_range(self, meta, children):
+        return ast.Param(self._decl_name(children[0]), None, children[1], self._span(meta))
+
+    def var(self, meta, children):
+        rng = children[2] if len(children) > 2 else None
+        return ast.Var(self._decl_name(children[0]), children[1], rng, self._span(meta))
+
+    def var_range(self, meta, children):
+        return ast.Var(self._decl_name(children[0]), None, children[1], self._span(meta))
+
+    def let(self, meta, children):
+        return ast.Let(self._decl_name(children[0]), children[1], self._span(meta))
+
+    def automaton(self, meta, children):
+        name, items = self._decl_name(children[0]), children[1:]
+        return ast.Automaton(
+            name,
+            tuple(i for i in items if isinstance(i, ast.Var)),
+            tuple(i for i in items if isinstance(i, ast.Let)),
+            tuple(i for i in items if isinstance(i, ast.Mode)),
+            self._span(meta),
+        )
+
+    def mode(self, meta, children):
+        initial = isinstance(children[0], Token) and children[0].type == "INITIAL"
+        if initial:
+            children = children[1:]
+        name, items = self._decl_name(children[0]), children[1:]
+        flows = tuple(f for i in items if isinstance(i, tuple) for f in i)
+        return ast.Mode(
+            name,
+            initial,
+            flows,
+            tuple(i for i in items if isinstance(i, ast.Invariant)),
+            tuple(i for i in items if isinstance(i, ast.Jump)),
+            self._span(meta),
+        )
+
+    def flow_block(self, meta, children):
+        return tuple(children)
+
+    def flow(self, meta, children):
+        return ast.Flow(self._name(children[0]), children[2], self._span(meta))
+
+    def invariant(self, meta, children):
+        return ast.Invariant(children[0], self._span(meta))
+
+    def jump(self, meta, children):
+        target = self._name(children[0])
+        rest = children[1:]
+        guard = rest[0] if rest and not isinstance(rest[0], ast.Reset) else None
+        resets = tuple(r for r in rest if isinstance(r, ast.Reset))
+        return ast.Jump(target, guard, resets, self._span(meta))
+
+    def reset(self, meta, children):
+        return ast.Reset(self._name(children[0]), children[1], self._span(meta))
+
+    def scenario(self, meta, children):
+        return ast.Scenario(self._decl_name(children[0]), tuple(children[1:]), self._span(meta))
+
+    def assignment(self, meta, children):
+        return ast.Assignment(self._name(children[0]), children[1], self._span(meta))
+
+    def property(self, meta, children):
+        within = children[3] if len(children) > 3 else None
+        return ast.Property(self._decl_name(children[0]), str(children[1]), children[2], within, self._span(meta))
+
+    def invariant_decl(self, meta, children):
+        return ast.InvariantDecl(self._decl_name(children[0]), children[1], self._span(meta))
+
+    # -- expressions
+    def if_then_else(self, meta, children):
+        return ast.IfThenElse(children[0], children[1], children[2], self._span(meta))
+
+    def implies_op(self, meta, children):
+        return ast.Binary("implies", children[0], children[1], self._span(meta))
+
+    def or_op(self, meta, children):
+        return ast.Binary("or", children[0], children[1], self._span(meta))
+
+    def and_op(self, meta, children):
+        return ast.Binary("and", children[0], children[1], self._span(meta))
+
+    def not_op(self, meta, children):
+        return ast.Unary("not", children[0], self._span(meta))
+
+    def compare(self, meta, children):
+        left, op, right = children
+        return ast.Binary(str(op), left, right, self._span(meta))
+
+    def in_range(self, meta, children):
+        return ast.InRange(children[0], children[1], children[2], self._span(meta))
+
+    def binary(self, meta, children):
+        left, op, right = children
+        return ast.Binary(str(op), left, right, self._span(meta))
+
+    def neg(self, meta, children):
+        return ast.Unary("-", children[0], self._span(meta))
+
+    def power(self, meta, children):
+        return ast.Binary("^", children[0], children[1], self._span(meta))
+
+    def number(self, meta, children):
+        tok = children[0]
+        text = str(tok)
+        mantissa, _, exponent = text.lower().partition("e")
+        if exponent and abs(int(exponent)) > MAX_EXPONENT:
+            raise SpecError.at(self._tok_span(tok), f"number {text} is out of range")
+        if len(mantissa) > 400:
+            raise SpecError.at(self._tok_span(tok), "number literal is too long (more than 400 digits)")
+        return ast.Number(text, self._tok_span(tok))
+
+    def true(self, meta, children):
+        return ast.Boolean(True, self._span(meta))
+
+    def false(self, meta, children):
+        return ast.Boolean(False, self._span(meta))
+
+    def name(self, meta, children):
+        return self._name(children[0])
+
+    def mode_ref(self, meta, children):
+        return ast.ModeRef(self._name(children[0]), self._name(children[1]), self._span(meta))
+
+    def call(self, meta, children):
+        return ast.Call(self._name(children[0]), tuple(children[1:]), self._span(meta))

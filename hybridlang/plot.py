@@ -1,0 +1,295 @@
+"""Figures of simulation runs: the trajectory in the plane, or each variable, and the modes over time.
+
+Colour always means the mode of one automaton (``Controller`` if there is one); line style and
+marker shape tell the runs apart. Rendering uses the Agg canvas only (no screen, no pyplot state).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+
+from hybridlang.atomic import OutputError, atomic_write
+from hybridlang.sim.result import Run
+
+FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
+MAX_PANELS = 8  # variable panels in the time layout; the rest share the last one
+RUN_STYLES = ("-", "--", ":", "-.")
+RUN_MARKERS = ("o", "s", "^", "D", "v", "P", "h", "<", ">")
+FAIL = {"marker": "X", "color": "red", "markersize": 11, "markeredgecolor": "darkred", "zorder": 6}
+
+
+@dataclass
+class _Context:
+    modes: dict[str, list[str]]  # automaton -> mode names (declared order, then any others seen)
+    colours: dict[str, dict[str, tuple]]  # automaton -> mode -> colour
+    chosen: str | None  # the automaton whose mode colours trajectories and bands
+    stepped: list[str]  # automata with more than one mode: one step plot each
+
+
+def plot_runs(runs: Sequence[Run], path: str | os.PathLike, *, automata: Mapping[str, Sequence[str]],
+              title: str | None = None) -> None:
+    """Draw ``runs`` into one figure and write it to ``path`` (format from the extension).
+
+    Raises OutputError for an unsupported extension or an unwritable target (nothing is written),
+    ValueError when ``runs`` is empty.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix not in FORMATS:
+        raise OutputError(f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; "
+                          f"use one of {', '.join(FORMATS)}")
+    if not runs:
+        raise ValueError("no runs to plot")
+    ctx = _context(runs, automata)
+    plane = all({"x", "y"} <= set(r.samples.variables) for r in runs)
+    fig = Figure(figsize=(14, 7.5) if plane else (12, min(3.0 + 1.9 * (len(_groups(runs)) + len(ctx.stepped)), 16)),
+                 layout="constrained")
+    FigureCanvasAgg(fig)
+    (_plane_figure if plane else _time_figure)(fig, runs, ctx)
+    fig.suptitle(title or _default_title(runs, ctx, plane), fontsize=14)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
+    atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
+
+
+def _context(runs: Sequence[Run], automata: Mapping[str, Sequence[str]]) -> _Context:
+    modes = {name: list(declared) for name, declared in automata.items()}
+    for run in runs:
+        for name in run.samples.automata:
+            known = modes.setdefault(name, [])
+            known.extend(m for m in dict.fromkeys(run.samples.mode_of(name)) if m not in known)
+    colours = {}
+    for name, names in modes.items():
+        palette = colormaps["tab10" if len(names) <= 10 else "tab20"].colors
+        colours[name] = {m: palette[i % len(palette)] for i, m in enumerate(names)}
+    stepped = [name for name, names in modes.items() if len(names) > 1]
+    chosen = "Controller" if "Controller" in modes else (stepped or list(modes) or [None])[0]
+    return _Context(modes, colours, chosen, stepped)
+
+
+def _label(run: Run) -> str:
+    return run.scenario or "nominal"
+
+
+def _legend_label(run: Run) -> str:
+    if run.ok:
+        return _label(run)
+    message = run.message if len(run.message) <= 70 else run.message[:67] + "..."
+    return f"{_label(run)}: FAILED ({run.status.value}) at t={run.time:g}" + (f": {message}" if message else "")
+
+
+def _default_title(runs: Sequence[Run], ctx: _Context, plane: bool) -> str:
+    what = "Trajectory and modes" if plane else "Variables and modes"
+    who = f" of {ctx.chosen}" if ctx.chosen else ""
+    return f"{what}{who}: {len(runs)} run{'s' * (len(runs) != 1)}"
+
+
+def _stretches(time: np.ndarray, modes: Sequence[str]) -> list[tuple[str, int, int]]:
+    """Maximal pieces in one mode as (mode, first, last) sample indices, both included.
+
+    The segment between samples k-1 and k has the mode of sample k; the zero-length segment
+    between the two samples of a jump belongs to no piece.
+    """
+    out: list[tuple[str, int, int]] = []
+    for k in range(1, len(time)):
+        if time[k] == time[k - 1]:
+            continue
+        if out and out[-1][0] == modes[k] and out[-1][2] == k - 1:
+            out[-1] = (modes[k], out[-1][1], k)
+        else:
+            out.append((modes[k], k - 1, k))
+    return out
+
+
+def _draw_coloured(ax: Axes, run: Run, xs: np.ndarray, ys: np.ndarray, ctx: _Context, style: str) -> None:
+    """Plot ys against xs piecewise, coloured by the chosen automaton's mode; resets dotted grey."""
+    time = run.samples.time
+    modes = run.samples.mode_of(ctx.chosen) if ctx.chosen in run.samples.automata else [""] * len(time)
+    colours = ctx.colours.get(ctx.chosen, {})
+    for mode, a, b in _stretches(time, modes):
+        ax.plot(xs[a:b + 1], ys[a:b + 1], color=colours.get(mode, "black"), ls=style, lw=2)
+    for k in np.flatnonzero(np.diff(time) == 0):
+        if xs[k] != xs[k + 1] or ys[k] != ys[k + 1]:
+            ax.plot(xs[k:k + 2], ys[k:k + 2], color="0.5", ls=":", lw=1)
+
+
+def _mark_jumps(ax: Axes, runs: Sequence[Run]) -> None:
+    for t in sorted({ev.time for run in runs for ev in run.events}):
+        ax.axvline(t, color="0.55", lw=0.6, alpha=0.6, zorder=0)
+
+
+def _mark_failure(ax: Axes, run: Run, xs: np.ndarray, ys: np.ndarray) -> int | None:
+    """A red cross at the last finite point of a failed run; returns its index."""
+    finite = np.flatnonzero(np.isfinite(xs) & np.isfinite(ys))
+    if run.ok or not len(finite):
+        return None
+    ax.plot(xs[finite[-1]], ys[finite[-1]], ls="none", **FAIL)
+    return int(finite[-1])
+
+
+def _run_handles(runs: Sequence[Run], marker: bool, failures: bool = True) -> list[Line2D]:
+    handles = [Line2D([], [], color="0.25", ls=RUN_STYLES[i % len(RUN_STYLES)], lw=1.6,
+                      marker=RUN_MARKERS[i % len(RUN_MARKERS)] if marker else None,
+                      mfc="white", label=_label(run)) for i, run in enumerate(runs)]
+    handles += [Line2D([], [], ls="none", label=_legend_label(run), **FAIL) for run in runs if failures and not run.ok]
+    return handles
+
+
+def _mode_handles(ctx: _Context, alpha: float = 1.0) -> list[Patch]:
+    if ctx.chosen is None:
+        return []
+    return [Patch(color=c, alpha=alpha, label=m) for m, c in ctx.colours[ctx.chosen].items()]
+
+
+def _draw_plane(ax: Axes, runs: Sequence[Run], ctx: _Context) -> None:
+    for i, run in enumerate(runs):
+        x, y = run.samples["x"], run.samples["y"]
+        if not len(x):
+            continue
+        _draw_coloured(ax, run, x, y, ctx, RUN_STYLES[i % len(RUN_STYLES)])
+        marker = RUN_MARKERS[i % len(RUN_MARKERS)]
+        ax.plot(x[:1], y[:1], marker=marker, ms=9, mfc="white", mec="black", mew=1.5, ls="none", zorder=5)
+        ax.annotate(_label(run), (x[0], y[0]), xytext=(7, 7), textcoords="offset points", fontsize=9)
+        if run.ok:
+            ax.plot(x[-1:], y[-1:], marker=marker, ms=9, mfc="black", mec="black", ls="none", zorder=5)
+        elif (k := _mark_failure(ax, run, x, y)) is not None:
+            ax.annotate(run.status.value, (x[k], y[k]), xytext=(8, -12), textcoords="offset points",
+                        color="red", fontsize=9)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set(xlabel="x [m]", ylabel="y [m]")
+    ax.grid(True, alpha=0.3)
+    colour = f"; colour = {ctx.chosen} mode" if ctx.chosen else ""
+    modes = ax.legend(handles=_mode_handles(ctx), title=f"Path in the plane{colour}", loc="lower center",
+                      bbox_to_anchor=(0.5, 1.0), ncol=max(1, min(len(_mode_handles(ctx)), 6)),
+                      frameon=False, fontsize=10, title_fontsize=12)
+    ax.add_artist(modes).set_clip_on(False)  # else the layout ignores it
+    generic = [Line2D([], [], marker="o", mfc="white", mec="black", ls="none", label="start"),
+               Line2D([], [], marker="o", mfc="black", mec="black", ls="none", label="end")]
+    ax.legend(handles=_run_handles(runs, True) + generic, title="runs", loc="upper center",
+              bbox_to_anchor=(0.5, -0.09), borderaxespad=0, fontsize=9, ncol=2)
+
+
+def _draw_modes(ax: Axes, runs: Sequence[Run], ctx: _Context, automaton: str) -> None:
+    """Step plot of one automaton's mode; runs are offset slightly so coinciding steps stay visible."""
+    names = ctx.modes[automaton]
+    for i, run in enumerate(runs):
+        if automaton not in run.samples.automata or not len(run.samples.time):
+            continue
+        offset = (i - (len(runs) - 1) / 2) * min(0.12, 0.5 / len(runs))
+        level = np.array([names.index(m) for m in run.samples.mode_of(automaton)], float) + offset
+        ax.plot(run.samples.time, level, color="0.3", lw=0.8, ls=RUN_STYLES[i % len(RUN_STYLES)])
+        for mode, a, b in _stretches(run.samples.time, run.samples.mode_of(automaton)):
+            ax.plot(run.samples.time[a:b + 1], level[a:b + 1], color=ctx.colours[automaton][mode], lw=3,
+                    solid_capstyle="butt")
+        _mark_failure(ax, run, run.samples.time, level)
+    ax.set_yticks(range(len(names)), names)
+    for tick, mode in zip(ax.get_yticklabels(), names):
+        tick.set_color(ctx.colours[automaton][mode])
+    ax.set_ylim(-0.6, len(names) - 0.4)
+    ax.set_ylabel(f"{automaton}\nmode")
+    ax.grid(True, axis="y", alpha=0.3)
+
+
+def _lower_variable(runs: Sequence[Run]) -> tuple[str, str, float] | None:
+    """The variable for the lower time plot: (name, axis label, scale factor)."""
+    variables = set.intersection(*(set(r.samples.variables) for r in runs))
+    if "phi" in variables:
+        return "phi", "heading φ [deg]", 180 / np.pi
+    for name in ("v", "speed"):
+        if name in variables:
+            return name, "speed [m/s]", 1.0
+    return None
+
+
+def _plane_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
+    lower = _lower_variable(runs)
+    ratios = [max(1.0, 0.5 * len(ctx.modes[a])) for a in ctx.stepped] + ([2.2] if lower else [])
+    if not ratios:
+        _draw_plane(fig.add_subplot(), runs, ctx)
+        return
+    grid = fig.add_gridspec(len(ratios), 2, width_ratios=[1.25, 1], height_ratios=ratios)
+    _draw_plane(fig.add_subplot(grid[:, 0]), runs, ctx)
+    axes: list[Axes] = []
+    for row, automaton in enumerate(ctx.stepped):
+        axes.append(fig.add_subplot(grid[row, 1], sharex=axes[0] if axes else None))
+        _draw_modes(axes[-1], runs, ctx, automaton)
+    if lower:
+        name, label, scale = lower
+        ax = fig.add_subplot(grid[-1, 1], sharex=axes[0] if axes else None)
+        for i, run in enumerate(runs):
+            t, v = run.samples.time, run.samples[name] * scale
+            _draw_coloured(ax, run, t, v, ctx, RUN_STYLES[i % len(RUN_STYLES)])
+            _mark_failure(ax, run, t, v)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        if len(runs) > 1:
+            ax.legend(handles=_run_handles(runs, False, failures=False), fontsize=8)
+        axes.append(ax)
+    _finish_time_axes(axes, runs)
+    axes[0].set_title("Modes over time (grey lines: jumps)")
+
+
+def _finish_time_axes(axes: list[Axes], runs: Sequence[Run]) -> None:
+    for ax in axes:
+        _mark_jumps(ax, runs)
+        ax.tick_params(labelbottom=ax is axes[-1])
+    axes[-1].set_xlabel("time [s]")
+
+
+def _groups(runs: Sequence[Run]) -> list[list[str]]:
+    """Variables per panel in the time layout: one each, the ones beyond the cap together."""
+    names = list(dict.fromkeys(v for run in runs for v in run.samples.variables))
+    if len(names) <= MAX_PANELS:
+        return [[n] for n in names]
+    return [[n] for n in names[:MAX_PANELS - 1]] + [names[MAX_PANELS - 1:]]
+
+
+def _draw_bands(ax: Axes, run: Run, ctx: _Context) -> None:
+    if ctx.chosen not in run.samples.automata or len(ctx.modes[ctx.chosen]) < 2:
+        return  # one mode: a band everywhere would say nothing
+    for mode, a, b in _stretches(run.samples.time, run.samples.mode_of(ctx.chosen)):
+        ax.axvspan(run.samples.time[a], run.samples.time[b], color=ctx.colours[ctx.chosen][mode],
+                   alpha=0.15, lw=0, zorder=0)
+
+
+def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
+    groups = _groups(runs)
+    ratios = [2.0] * len(groups) + [max(1.0, 0.5 * len(ctx.modes[a])) for a in ctx.stepped]
+    grid = fig.add_gridspec(max(len(ratios), 1), 1, height_ratios=ratios or [1])
+    axes: list[Axes] = []
+    palette = colormaps["tab10"].colors
+    for row, group in enumerate(groups):
+        ax = fig.add_subplot(grid[row], sharex=axes[0] if axes else None)
+        _draw_bands(ax, runs[0], ctx)
+        for i, run in enumerate(runs):
+            for j, name in enumerate(n for n in group if n in run.samples.variables):
+                t, v = run.samples.time, run.samples[name]
+                ax.plot(t, v, color="black" if len(group) == 1 else palette[j % 10],
+                        ls=RUN_STYLES[i % len(RUN_STYLES)], lw=1.5, label=name if i == 0 else None)
+                _mark_failure(ax, run, t, v)
+        ax.set_ylabel(group[0] if len(group) == 1 else "other variables")
+        ax.grid(True, alpha=0.3)
+        if len(group) > 1:
+            ax.legend(fontsize=8, ncol=2)
+        axes.append(ax)
+    for row, automaton in enumerate(ctx.stepped, start=len(groups)):
+        axes.append(fig.add_subplot(grid[row], sharex=axes[0] if axes else None))
+        _draw_modes(axes[-1], runs, ctx, automaton)
+    if not axes:
+        axes.append(fig.add_subplot(grid[0]))
+    _finish_time_axes(axes, runs)
+    band_note = f" (bands: run {_label(runs[0])})" if len(runs) > 1 else ""
+    handles = _mode_handles(ctx, alpha=0.35) + _run_handles(runs, False)
+    fig.legend(handles=handles, loc="outside lower center", fontsize=9, ncol=min(len(handles), 4),
+               title=f"{ctx.chosen} mode{band_note} / runs" if ctx.chosen else "runs")

@@ -1,0 +1,406 @@
+"""The hybrid simulator: integrate the current modes' flows, locate the first guard crossing on
+the dense solution, take the jump (and any zero-time chain that follows), repeat.
+
+Event location: every comparison in a current guard or invariant is an *atom* g = lhs - rhs.
+After each integrator step the signs of all atoms are packed into one integer; when it changes,
+the crossings are located by root finding on the step's dense output, in time order, and the
+guards are evaluated just past each crossing (an ``==`` atom counts as true at its crossing).
+Jump times are therefore exact to the integration tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from scipy import integrate
+
+from ..codegen import CodeGenerator, ModeCode
+from ..ir import Op, System
+from .options import SimOptions
+from .result import Event, Run, Samples, Status
+
+_SOLVERS = {
+    "DOP853": integrate.DOP853,
+    "RK45": integrate.RK45,
+    "RK23": integrate.RK23,
+    "Radau": integrate.Radau,
+    "BDF": integrate.BDF,
+    "LSODA": integrate.LSODA,
+}
+_EPS = np.finfo(float).eps
+
+
+class _Stop(Exception):
+    """Ends a run early with a status and a one-line message."""
+
+    def __init__(self, status: Status, message: str):
+        super().__init__(message)
+        self.status = status
+        self.message = message
+
+
+def _time_tol(t: float) -> float:
+    return 8 * _EPS * max(1.0, abs(t))
+
+
+class Simulator:
+    """Runs one system; the generated code of each visited combination of modes is cached."""
+
+    def __init__(self, system: System):
+        self.system = system
+        self.codegen = CodeGenerator(system)
+        self.automata = tuple(a.name for a in system.automata)
+        self.mode_names = tuple(a.mode_names for a in system.automata)
+        self.initial_modes = tuple(a.mode_names.index(a.initial) for a in system.automata)
+
+    def run(
+        self,
+        initial: Mapping[str, float],
+        params: Mapping[str, float],
+        options: SimOptions,
+        *,
+        until: float,
+        scenario: str | None = None,
+    ) -> Run:
+        return _Run(self, initial, params, options, until, scenario).execute()
+
+
+class _Run:
+    """The state of one simulation while it runs."""
+
+    def __init__(self, sim: Simulator, initial, params, options: SimOptions, until: float, scenario):
+        self.sim = sim
+        self.system = sim.system
+        self.options = options
+        self.until = until
+        self.scenario = scenario
+        self.initial = dict(initial)
+        self.params = dict(params)
+        self.param_values = tuple(float(params[p]) for p in sim.codegen.param_names)
+        self.codes: dict[tuple[int, ...], ModeCode] = {}
+        self.events: list[Event] = []
+        self.t = 0.0
+        self.y = np.array([float(initial[v.name]) for v in self.system.variables], dtype=float)
+        self.modes = sim.initial_modes
+        dt = options.dt if options.dt is not None else until / 1000.0
+        self.grid = np.arange(0.0, until, dt) if dt > 0 and until > 0 else np.zeros(0)
+        self.grid_next = 0  # index of the next grid instant to sample
+        self.sample_t: list[float] = []
+        self.sample_y: list[np.ndarray] = []
+        self.sample_modes: list[tuple[int, ...]] = []
+        self.jump_instants: list[float] = []
+        self.shrinking = 0  # consecutive jumps whose dwell time shrank
+
+    # ------------------------------------------------------------ helpers
+
+    def code(self) -> ModeCode:
+        code = self.codes.get(self.modes)
+        if code is None:
+            code = self.sim.codegen.mode_code(self.modes, self.param_values)
+            self.codes[self.modes] = code
+        return code
+
+    def mode_text(self, modes: tuple[int, ...] | None = None) -> str:
+        modes = self.modes if modes is None else modes
+        return ", ".join(f"{a}.{names[m]}" for a, names, m in zip(self.sim.automata, self.sim.mode_names, modes))
+
+    def state_text(self, y: np.ndarray) -> str:
+        return ", ".join(f"{v.name} = {y[v.index]:.6g}" for v in self.system.variables)
+
+    def record(self, t: float, y: np.ndarray) -> None:
+        self.sample_t.append(t)
+        self.sample_y.append(np.array(y, dtype=float))
+        self.sample_modes.append(self.modes)
+
+    def record_grid(self, t_end: float, dense) -> None:
+        """Samples of the grid instants in (last sampled, t_end] from the dense output."""
+        grid = self.grid
+        i = self.grid_next
+        j = i
+        while j < len(grid) and grid[j] <= t_end:
+            j += 1
+        if j > i:
+            ts = grid[i:j]
+            ts = ts[ts > (self.sample_t[-1] if self.sample_t else -1.0)]
+            if len(ts):
+                ys = dense(ts)
+                for k, tk in enumerate(ts):
+                    self.record(float(tk), ys[:, k])
+            self.grid_next = j
+
+    # ------------------------------------------------------------ the run
+
+    def execute(self) -> Run:
+        status, message = Status.COMPLETED, ""
+        self.grid_next = 1 if len(self.grid) and self.grid[0] == 0.0 else 0
+        self.record(0.0, self.y)
+        try:
+            self.settle(forced=frozenset())
+            while True:
+                if self.at_rest():
+                    status, message = Status.AT_REST, f"at rest from t = {self.t:.6g}: every derivative is 0"
+                    break
+                if self.t >= self.until:
+                    break
+                self.integrate_segment()
+        except _Stop as stop:
+            status, message = stop.status, stop.message
+        except (ZeroDivisionError, ValueError, OverflowError) as exc:
+            status = Status.NON_FINITE
+            message = f"no real value at t = {self.t:.6g} in {self.mode_text()}: {_describe(exc)}"
+        if self.sample_t[-1] != self.t:
+            self.record(self.t, self.y)
+        return self.result(status, message)
+
+    def at_rest(self) -> bool:
+        code = self.code()
+        if code.time_dependent:
+            return False
+        d = code.rhs(self.t, self.y)
+        return all(x == 0.0 for x in d)
+
+    def settle(self, forced: frozenset) -> None:
+        """Take every jump enabled at the current instant (a zero-time chain), then check invariants.
+
+        ``forced`` holds the ``==`` atoms that cross at this instant: they count as true as long as
+        no jump resets a variable they read.
+        """
+        count = 0
+        while True:
+            code = self.code()
+            flags = self.force_flags(code, forced)
+            k = code.enabled(self.t, self.y, flags)
+            if k < 0:
+                break
+            ref = code.jumps[k]
+            new_y = np.array(code.resets[k](self.t, self.y), dtype=float)
+            if not np.all(np.isfinite(new_y)):
+                raise _Stop(Status.NON_FINITE, f"the jump {ref.jump.automaton}.{ref.jump.source} -> {ref.jump.target} at t = {self.t:.6g} gives a non-finite value: {self.state_text(new_y)}")
+            self.record(self.t, self.y)
+            source_modes = self.modes
+            modes = list(self.modes)
+            modes[ref.automaton] = ref.target
+            self.modes = tuple(modes)
+            self.y = new_y
+            automaton = self.sim.automata[ref.automaton]
+            self.events.append(Event(self.t, automaton, self.sim.mode_names[ref.automaton][source_modes[ref.automaton]], self.sim.mode_names[ref.automaton][ref.target]))
+            self.record(self.t, self.y)
+            if ref.reset_vars:
+                forced = frozenset(a for a in forced if not (_reads(a) & {self.system.variables[i].name for i in ref.reset_vars}))
+            count += 1
+            if count > self.options.max_jumps_per_instant:
+                raise _Stop(
+                    Status.ZENO,
+                    f"Zeno behaviour at t = {self.t:.6g}: more than {self.options.max_jumps_per_instant} jumps at one instant "
+                    f"(now in {self.mode_text()}); a guard stays true after its jump: strengthen the guard or change the reset",
+                )
+        if count:
+            self.note_jump_instant()
+        code = self.code()
+        bad = code.violated(self.t, self.y, self.force_flags(code, forced))
+        if bad >= 0:
+            raise _Stop(
+                Status.INVARIANT,
+                f"invariant violated at t = {self.t:.6g} in {self.mode_text()} with no jump enabled: {code.invariant_texts[bad]} (state: {self.state_text(self.y)})",
+            )
+
+    def force_flags(self, code: ModeCode, forced: frozenset) -> tuple[bool, ...]:
+        if not forced:
+            return _no_force(len(code.atom_ops))
+        exprs = self.sim.codegen.factory(code.modes)[1]["atom_exprs"]
+        return tuple(e in forced for e in exprs)
+
+    def note_jump_instant(self) -> None:
+        """Detect jump times that accumulate (a Zeno run) before the end time."""
+        inst = self.jump_instants
+        if inst and self.t - inst[-1] <= _time_tol(self.t):
+            return
+        inst.append(self.t)
+        if len(inst) < 3:
+            return
+        d_prev, d_last = inst[-2] - inst[-3], inst[-1] - inst[-2]
+        if 0 < d_last < d_prev:
+            self.shrinking += 1
+        else:
+            self.shrinking = 0
+        if self.shrinking >= self.options.zeno_window:
+            ratio = d_last / d_prev
+            if ratio < 0.999:
+                limit = self.t + d_last * ratio / (1 - ratio)
+                if limit < self.until:
+                    raise _Stop(
+                        Status.ZENO,
+                        f"Zeno behaviour: jump times accumulate near t = {limit:.6g} ({len(inst)} jump instants, the last "
+                        f"{self.shrinking} each closer than the one before; last dwell {d_last:.3g} s) in {self.mode_text()}; "
+                        f"add a minimum dwell time or a stop condition",
+                    )
+        if len(inst) > 64:
+            del inst[:-8]
+
+    def integrate_segment(self) -> None:
+        """Integrate the current modes until a jump is taken or the end time is reached."""
+        code = self.code()
+        opts = self.options
+        solver_cls = _SOLVERS[opts.method]
+        solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=opts.rtol, atol=opts.atol)
+        mask = code.monitor(self.t, self.y)
+        while True:
+            message = solver.step()
+            if solver.status == "failed":
+                raise _Stop(Status.INTEGRATION, _integration_failure(message, solver.t, self.mode_text()))
+            t_old, t_new = solver.t_old, solver.t
+            y_new = solver.y
+            new_mask = code.monitor(t_new, y_new)
+            if new_mask < 0:
+                self.locate_non_finite(solver, code)
+            dense = None
+            if new_mask != mask:
+                dense = solver.dense_output()
+                if self.handle_crossings(code, dense, t_old, t_new, mask, new_mask):
+                    return
+            if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_new:
+                self.record_grid(t_new, dense if dense is not None else solver.dense_output())
+            mask = new_mask
+            self.t, self.y = float(t_new), y_new
+            if solver.status == "finished":
+                return
+
+    def locate_non_finite(self, solver, code: ModeCode) -> None:
+        raise _Stop(
+            Status.NON_FINITE,
+            f"a value became infinite or NaN between t = {solver.t_old:.6g} and t = {solver.t:.6g} in {self.mode_text()} "
+            f"(last finite state: {self.state_text(self.y)}); the solution may blow up",
+        )
+
+    def handle_crossings(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int, new_mask: int) -> bool:
+        """Locate the atoms that changed in this step, in time order; take the first enabled jump.
+
+        Returns True when a jump was taken (the run continues from the jump instant).
+        """
+        changed = mask ^ new_mask
+        roots = []
+        for k, op in enumerate(code.atom_ops):
+            if changed >> k & 1:
+                roots.append((self.locate(code, dense, k, op, t_old, t_new, bool(mask >> k & 1)), k))
+        roots.sort()
+        for t_hit, k in roots:
+            y_hit = dense(t_hit)
+            tol = _time_tol(t_hit)
+            exprs = self.sim.codegen.factory(code.modes)[1]["atom_exprs"]
+            forced = frozenset(exprs[i] for t_i, i in roots if code.atom_ops[i] is Op.EQ and abs(t_i - t_hit) <= 4 * tol)
+            flags = self.force_flags(code, forced)
+            if code.enabled(t_hit, y_hit, flags) >= 0 or code.violated(t_hit, y_hit, flags) >= 0:
+                if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_hit:
+                    self.record_grid(t_hit, dense)
+                self.t, self.y = float(t_hit), np.array(y_hit, dtype=float)
+                self.settle(forced)
+                return True
+        return False
+
+    def locate(self, code: ModeCode, dense, k: int, op: Op, lo: float, hi: float, before: bool) -> float:
+        """The first instant in (lo, hi] at which atom k's tracked sign differs from ``before``.
+
+        Illinois-modified regula falsi on g_k over the dense output, keeping a bracket
+        [lo, hi] with the old sign at lo and the new sign at hi; returns hi when it is tight.
+        """
+        tracked = _tracker(op)
+
+        def g(t: float) -> float:
+            return code.atoms(t, dense(t))[k]
+
+        g_lo, g_hi = g(lo), g(hi)
+        side = 0
+        for _ in range(200):
+            if hi - lo <= _time_tol(hi):
+                break
+            if g_hi != g_lo and math.isfinite(g_lo) and math.isfinite(g_hi):
+                mid = hi - g_hi * (hi - lo) / (g_hi - g_lo)
+                if not (lo < mid < hi):
+                    mid = 0.5 * (lo + hi)
+            else:
+                mid = 0.5 * (lo + hi)
+            # keep the bracket shrinking at least geometrically
+            if side == 2:
+                mid = 0.5 * (lo + hi)
+                side = 0
+            g_mid = g(mid)
+            if tracked(g_mid) == before:
+                lo, g_lo = mid, g_mid
+                if side == -1:
+                    g_hi *= 0.5
+                    side = 2
+                else:
+                    side = -1
+            else:
+                hi, g_hi = mid, g_mid
+                if side == 1:
+                    g_lo *= 0.5
+                    side = 2
+                else:
+                    side = 1
+        return hi
+
+    def result(self, status: Status, message: str) -> Run:
+        system = self.system
+        names = tuple(v.name for v in system.variables)
+        values = np.array(self.sample_y, dtype=float).reshape(len(self.sample_y), len(names))
+        modes = tuple(tuple(self.sim.mode_names[a][m] for a, m in enumerate(row)) for row in self.sample_modes)
+        samples = Samples(np.array(self.sample_t, dtype=float), names, values, self.sim.automata, modes)
+        return Run(
+            scenario=self.scenario,
+            status=status,
+            message=message,
+            events=tuple(self.events),
+            time=self.t,
+            modes={a: self.sim.mode_names[i][m] for i, (a, m) in enumerate(zip(self.sim.automata, self.modes))},
+            values={v.name: float(self.y[v.index]) for v in system.variables},
+            samples=samples,
+            initial=self.initial,
+            params=self.params,
+        )
+
+
+_NO_FORCE: dict[int, tuple[bool, ...]] = {}
+
+
+def _no_force(n: int) -> tuple[bool, ...]:
+    flags = _NO_FORCE.get(n)
+    if flags is None:
+        flags = _NO_FORCE[n] = (False,) * n
+    return flags
+
+
+def _tracker(op: Op):
+    if op is Op.LT:
+        return lambda g: g < 0.0
+    if op is Op.LE:
+        return lambda g: g <= 0.0
+    if op is Op.GE:
+        return lambda g: g >= 0.0
+    return lambda g: g > 0.0  # GT, and the sign of EQ / NE atoms
+
+
+def _reads(atom) -> set[str]:
+    from ..ir import symbols
+
+    return symbols(atom, Op.VAR)
+
+
+def _describe(exc: Exception) -> str:
+    if isinstance(exc, ZeroDivisionError):
+        return "division by zero"
+    if isinstance(exc, OverflowError):
+        return "a value overflowed"
+    text = str(exc)
+    if "math domain error" in text:
+        return "a function outside its domain (sqrt or log of a negative number, asin/acos beyond [-1, 1])"
+    return text
+
+
+def _integration_failure(message: str | None, t: float, modes: str) -> str:
+    return (
+        f"the integrator stopped at t = {t:.6g} in {modes}: {message or 'step failed'}; the solution may blow up "
+        f"(finite escape time), or the system is stiff (try --method Radau or BDF)"
+    )

@@ -1,0 +1,39 @@
+"""Frozen, self-validating options of a simulation."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+
+
+class OptionError(ValueError):
+    """An option has a value that cannot work; the message says which and why."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimOptions:
+    until: float | None = None  # end time; None: the spec's horizon, else 100
+    rtol: float = 1e-9
+    atol: float = 1e-12
+    method: str = "DOP853"
+    dt: float | None = None  # sample interval; None: end time / 1000; 0: only start, jumps and end
+    max_jumps_per_instant: int = 1000
+    zeno_window: int = 30  # this many shrinking dwell times in a row, accumulating before the end: Zeno
+
+    def __post_init__(self) -> None:
+        if self.until is not None and not (math.isfinite(self.until) and self.until >= 0):
+            raise OptionError(f"the end time must be a finite number >= 0, not {self.until}")
+        if not (self.rtol > 0 and math.isfinite(self.rtol)):
+            raise OptionError(f"rtol must be positive, not {self.rtol}")
+        if not (self.atol > 0 and math.isfinite(self.atol)):
+            raise OptionError(f"atol must be positive, not {self.atol}")
+        if self.method not in METHODS:
+            raise OptionError(f"unknown integration method {self.method!r}; choose one of {', '.join(METHODS)}")
+        if self.dt is not None and not (math.isfinite(self.dt) and self.dt >= 0):
+            raise OptionError(f"the sample interval dt must be a number >= 0, not {self.dt}")
+        if self.max_jumps_per_instant < 1:
+            raise OptionError("max_jumps_per_instant must be at least 1")
+        if self.zeno_window < 3:
+            raise OptionError("zeno_window must be at least 3")

@@ -1,0 +1,153 @@
+"""Tests for hybridlang.plot: synthetic runs are rendered and the files checked."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hybridlang.atomic import OutputError
+from hybridlang.plot import _stretches, plot_runs
+from hybridlang.sim.result import Event, Run, Samples, Status
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+ROBOT = {"Controller": ["Steering", "Moving", "Turning", "Stationary"]}
+BALL = {"Ball": ["Fall", "Rise"]}
+
+
+def make_samples(time: np.ndarray, columns: dict[str, np.ndarray], modes: dict[str, list[str]]) -> Samples:
+    """Samples from one array per variable and one mode list per automaton (same length as time)."""
+    names = tuple(columns)
+    values = np.column_stack([np.asarray(columns[n], float) for n in names])
+    rows = tuple(zip(*(modes[a] for a in modes)))
+    return Samples(np.asarray(time, float), names, values, tuple(modes), rows)
+
+
+def make_run(samples: Samples, events: tuple[Event, ...], *, scenario: str | None = None,
+             status: Status = Status.COMPLETED, message: str = "") -> Run:
+    last = len(samples.time) - 1
+    return Run(scenario=scenario, status=status, message=message, events=events,
+               time=float(samples.time[last]),
+               modes={a: samples.mode_of(a)[last] for a in samples.automata},
+               values={v: float(samples[v][last]) for v in samples.variables}, samples=samples)
+
+
+def circle_run(radius: float = 1.0, *, scenario: str | None = None, status: Status = Status.COMPLETED,
+               message: str = "") -> Run:
+    """Half a circle in mode Moving, a jump at t=pi, then half a circle in mode Turning."""
+    t1 = np.linspace(0.0, np.pi, 40)
+    t2 = np.linspace(np.pi, 2 * np.pi, 40)
+    t = np.concatenate([t1, t2])  # pi appears twice: before and after the jump
+    columns = {"x": radius * np.cos(t), "y": radius * np.sin(t), "phi": t + np.pi / 2}
+    modes = {"Controller": ["Moving"] * 40 + ["Turning"] * 40}
+    events = (Event(float(np.pi), "Controller", "Moving", "Turning"),)
+    return make_run(make_samples(t, columns, modes), events, scenario=scenario, status=status,
+                    message=message)
+
+
+def ball_run(*, status: Status = Status.COMPLETED, message: str = "") -> Run:
+    """A 1-D bouncing ball: falls from h=1, bounces at t=0.45 (v reset), rises."""
+    tb = np.sqrt(2 / 9.81)
+    t1 = np.linspace(0.0, tb, 30)
+    t2 = np.linspace(tb, 2 * tb, 30)
+    v_after = 0.8 * 9.81 * tb
+    h = np.concatenate([1 - 9.81 * t1**2 / 2, v_after * (t2 - tb) - 9.81 * (t2 - tb) ** 2 / 2])
+    v = np.concatenate([-9.81 * t1, v_after - 9.81 * (t2 - tb)])
+    modes = {"Ball": ["Fall"] * 30 + ["Rise"] * 30}
+    events = (Event(float(tb), "Ball", "Fall", "Rise"),)
+    return make_run(make_samples(np.concatenate([t1, t2]), {"h": h, "v": v}, modes), events,
+                    status=status, message=message)
+
+
+def assert_png(path) -> None:
+    assert path.is_file()
+    data = path.read_bytes()
+    assert data[:8] == PNG_MAGIC
+    assert len(data) > 10_000  # a real figure, not an empty canvas
+
+
+def test_plane_figure_is_a_png(tmp_path):
+    target = tmp_path / "robot.png"
+    plot_runs([circle_run()], target, automata=ROBOT, title="Robot")
+    assert_png(target)
+
+
+def test_three_initial_conditions_with_a_failed_run(tmp_path):
+    runs = [circle_run(1.0, scenario="near"), circle_run(2.0, scenario="far"),
+            circle_run(3.0, scenario="stuck", status=Status.ZENO, message="too many jumps at t=3.14")]
+    target = tmp_path / "fig13.png"
+    plot_runs(runs, target, automata=ROBOT)
+    assert_png(target)
+
+
+def test_time_figure_for_a_system_without_plane(tmp_path):
+    target = tmp_path / "ball.png"
+    plot_runs([ball_run()], target, automata=BALL)
+    assert_png(target)
+
+
+def test_failed_time_run_renders(tmp_path):
+    target = tmp_path / "ball_zeno.png"
+    plot_runs([ball_run(status=Status.ZENO, message="jump times accumulate")], target, automata=BALL)
+    assert_png(target)
+
+
+def test_many_variables_are_grouped(tmp_path):
+    t = np.linspace(0, 1, 20)
+    columns = {f"v{i}": np.sin(t * i) for i in range(12)}
+    run = make_run(make_samples(t, columns, {"A": ["Only"] * 20}), ())
+    target = tmp_path / "many.png"
+    plot_runs([run], target, automata={"A": ["Only"]})
+    assert_png(target)
+
+
+@pytest.mark.parametrize(("suffix", "magic"), [(".svg", b"<?xml"), (".pdf", b"%PDF")])
+def test_format_follows_the_extension(tmp_path, suffix, magic):
+    target = tmp_path / f"robot{suffix}"
+    plot_runs([circle_run()], target, automata=ROBOT)
+    assert target.read_bytes().startswith(magic)
+
+
+def test_unknown_extension_raises_and_writes_nothing(tmp_path):
+    target = tmp_path / "robot.bmpx"
+    with pytest.raises(OutputError):
+        plot_runs([circle_run()], target, automata=ROBOT)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_missing_folder_raises(tmp_path):
+    target = tmp_path / "no" / "such" / "robot.png"
+    with pytest.raises(OutputError):
+        plot_runs([circle_run()], target, automata=ROBOT)
+    assert not (tmp_path / "no").exists()
+
+
+def test_existing_file_is_replaced_whole(tmp_path):
+    target = tmp_path / "robot.png"
+    target.write_bytes(b"old")
+    plot_runs([circle_run()], target, automata=ROBOT)
+    assert_png(target)
+    assert [p.name for p in tmp_path.iterdir()] == ["robot.png"]  # no temporary file left
+
+
+def test_empty_run_list_is_refused(tmp_path):
+    with pytest.raises(ValueError):
+        plot_runs([], tmp_path / "none.png", automata=ROBOT)
+
+
+def test_stretches_skip_the_jump_segment_and_use_the_later_mode():
+    time = np.array([0.0, 1.0, 2.0, 2.0, 3.0, 4.0])
+    modes = ["A", "A", "A", "B", "B", "B"]
+    assert _stretches(time, modes) == [("A", 0, 2), ("B", 3, 5)]
+    # a mode change without a duplicated instant: the segment takes the later sample's mode
+    assert _stretches(np.array([0.0, 1.0, 2.0]), ["A", "B", "B"]) == [("B", 0, 2)]
+
+
+def test_non_finite_run_renders(tmp_path):
+    t = np.linspace(0.0, 1.0, 10)
+    x = np.exp(8 * t)
+    x[-1] = np.inf
+    samples = make_samples(t, {"x": x, "y": t, "phi": t}, {"Controller": ["Moving"] * 10})
+    run = make_run(samples, (), status=Status.NON_FINITE, message="x became infinite")
+    target = tmp_path / "inf.png"
+    plot_runs([run, circle_run()], target, automata=ROBOT)
+    assert_png(target)
