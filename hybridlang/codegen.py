@@ -139,14 +139,7 @@ class _ExactFloat(float):
 
 def atoms_of(expr: Expr) -> list[Expr]:
     """Comparisons in ``expr`` that depend on the state or time (after specialization)."""
-    out = []
-    for node in walk(expr):
-        if node.op in COMPARISONS and not _is_static(node) and any(
-            n.op in (Op.VAR, Op.TIME, Op.PARAM) for n in walk(node)
-        ):
-            if any(n.op in (Op.VAR, Op.TIME) for n in walk(node)):
-                out.append(node)
-    return out
+    return [node for node in walk(expr) if node.op in COMPARISONS and any(n.op in (Op.VAR, Op.TIME) for n in walk(node))]
 
 
 # ---------------------------------------------------------------- Python emitter

@@ -137,7 +137,7 @@ def parking_corners(
     point - centre, with the angle ``(pi - |delta|)/2`` at the corner).
     """
     corners = []
-    for p, c, n in zip(path, path[1:], path[2:]):
+    for p, c, n in zip(path, path[1:], path[2:], strict=False):
         h_in = math.atan2(c[1] - p[1], c[0] - p[0])
         h_out = math.atan2(n[1] - c[1], n[0] - c[0])
         delta = _wrap(h_out - h_in)

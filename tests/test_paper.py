@@ -23,12 +23,16 @@ SPECS = Path(__file__).parents[1] / "specs"
 SCENARIOS = tuple(geo.FOLLOWING_SCENARIOS)  # Pa, Pb, Pc
 TOL = 1e-6  # ideal variants against the closed forms
 
-# Deviation of the PD variants' final pose from the ideal closed form, |x|, |y|, |phi|.
-# PROVISIONAL: set from an independent scratch integration (scipy, rtol 1e-10) of the same
-# models, which gave parking (+0.0573, -0.0005, -0.0146) and following Pa/Pb/Pc
-# (+0.024, -0.345/-0.318/-0.291, -0.0137); re-measure with the simulator and tighten.
-PARKING_PD_BOUND = (0.07, 0.005, 0.02)
-FOLLOWING_PD_BOUND = (0.04, 0.40, 0.02)
+# Deviation of the PD variants' final pose from the ideal closed form, (x, y, phi).  No closed
+# form: measured by two independent integrations that agree to 1e-5, a scratch scipy model of
+# the same equations (solve_ivp, rtol 1e-10, not in the repo) and the hybridlang simulator.
+PARKING_PD_DEVIATION = (0.0573, -0.0005, -0.0146)
+FOLLOWING_PD_DEVIATION = {
+    "Pa": (0.0240, -0.3448, -0.0137),
+    "Pb": (0.0240, -0.3178, -0.0137),
+    "Pc": (0.0240, -0.2909, -0.0137),
+}
+PD_DEVIATION_TOL = 1e-3
 PD_LAG_MIN = 1e-3  # the PD lag must be visible in the final pose
 
 
@@ -69,7 +73,7 @@ def _assert_events_match(run, truth: geo.Truth) -> None:
         expected = truth.of(automaton)
         assert _transitions(run.events, automaton) == [(e.source, e.target) for e in expected]
         got = _times(run.events, automaton)
-        for g, e in zip(got, expected):
+        for g, e in zip(got, expected, strict=True):
             assert g == pytest.approx(e.time, abs=TOL), (automaton, e)
 
 
@@ -90,9 +94,8 @@ def test_parking_arcs_are_tangent():
         chord = math.dist(c.turn_point, c.exit_point)
         assert chord == pytest.approx(2 * geo.R * math.sin(abs(c.delta) / 2), abs=1e-12)
     c_corner, e_corner = geo.parking_corners()
-    assert c_corner.delta == pytest.approx(3 * math.pi / 4) and e_corner.delta == pytest.approx(
-        -math.pi / 4
-    )
+    assert c_corner.delta == pytest.approx(3 * math.pi / 4)  # left at C
+    assert e_corner.delta == pytest.approx(-math.pi / 4)  # right at E
 
 
 def test_following_truth_sanity():
@@ -110,9 +113,7 @@ def test_following_truth_sanity():
 
 
 # --- the specs --------------------------------------------------------------------------------
-@pytest.mark.parametrize(
-    "name", ["parking.ha", "parking_ideal.ha", "following.ha", "following_ideal.ha"]
-)
+@pytest.mark.parametrize("name", ["parking.ha", "parking_ideal.ha", "following.ha", "following_ideal.ha"])
 def test_specs_load(name):
     system = _system(name)
     if name.startswith("following"):
@@ -145,13 +146,7 @@ def _parking_conditions(run) -> None:
     assert not np.any(in_car), "parked_cars violated"
     assert np.all(phi >= -0.05) and np.all(phi <= 2.53), "heading_bounds violated"
     stationary = np.array([m == "Stationary" for m in s.mode_of("Controller")])
-    parked = (
-        stationary
-        & (np.abs(x - 14) <= 0.25)
-        & (np.abs(y - 14) <= 0.05)
-        & (np.abs(phi - math.pi / 2) <= 0.03)
-        & (t <= 16)
-    )
+    parked = stationary & (np.abs(x - 14) <= 0.25) & (np.abs(y - 14) <= 0.05) & (np.abs(phi - math.pi / 2) <= 0.03) & (t <= 16)
     assert np.any(parked), "parks not witnessed by the samples"
 
 
@@ -213,8 +208,7 @@ def test_pd_parking():
     assert _dedup(run.mode_sequence("Controller")) == list(geo.CONTROLLER_MODES)
     assert _transitions(run.events, "Planner") == _transitions(geo.parking().events, "Planner")
     dev = (run.values["x"] - f.x, run.values["y"] - f.y, run.values["phi"] - f.phi)
-    for d, bound in zip(dev, PARKING_PD_BOUND):
-        assert abs(d) <= bound, dev
+    assert dev == pytest.approx(PARKING_PD_DEVIATION, abs=PD_DEVIATION_TOL)
     assert abs(dev[0]) > PD_LAG_MIN, "the PD wheels should leave a visible lag"
     _parking_conditions(run)
 
@@ -227,7 +221,6 @@ def test_pd_following(scenario):
     assert _dedup(run.mode_sequence("Controller")) == list(geo.CONTROLLER_MODES)
     assert _transitions(run.events, "Planner") == _transitions(truth.events, "Planner")
     dev = (run.values["x"] - f.x, run.values["y"] - f.y, run.values["phi"] - f.phi)
-    for d, bound in zip(dev, FOLLOWING_PD_BOUND):
-        assert abs(d) <= bound, dev
+    assert dev == pytest.approx(FOLLOWING_PD_DEVIATION[scenario], abs=PD_DEVIATION_TOL)
     assert abs(run.values["y"] - run.values["x"]) > PD_LAG_MIN, "no visible PD lag"
     _following_conditions(run)
