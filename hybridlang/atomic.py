@@ -34,6 +34,7 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[IO[bytes]], None
             write(handle)
             handle.flush()
             os.fsync(handle.fileno())
+        os.chmod(tmp, _file_mode(target))
         os.replace(tmp, target)
     except BaseException:
         try:
@@ -41,6 +42,16 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[IO[bytes]], None
         except OSError:
             pass
         raise
+
+
+def _file_mode(target: Path) -> int:
+    """The mode an ordinary new file would get (mkstemp makes it private), or the old file's."""
+    try:
+        return target.stat().st_mode & 0o7777
+    except OSError:
+        mask = os.umask(0)
+        os.umask(mask)
+        return 0o666 & ~mask
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
