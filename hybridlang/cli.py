@@ -15,7 +15,8 @@ import traceback
 from typing import TextIO
 
 from . import __version__
-from .atomic import OutputError
+from .atomic import OutputError, atomic_write_text
+from .check.options import METHODS as CHECK_METHODS
 from .errors import InternalError, SpecError
 from .model import Model, load
 from .output import check_output_path, format_run, write_runs
@@ -60,7 +61,7 @@ def _float(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="hybridlang", description="Hybrid automata: simulate .ha specs.")
+    parser = argparse.ArgumentParser(prog="hybridlang", description="Hybrid automata: simulate and check .ha specs.")
     parser.add_argument("--version", action="version", version=f"hybridlang {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
@@ -80,14 +81,72 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--max-jumps-per-instant", type=_positive_int, default=1000, metavar="N", help="more jumps than this at one instant is Zeno behaviour (default 1000)")
     sim.add_argument("--allow-imports-outside", action="store_true", help="let imports leave the folder of the spec")
     sim.add_argument("--quiet", "-q", action="store_true", help="print only failures")
+    sim.add_argument("--replay", metavar="F.json", help="re-simulate a counterexample file and say whether it is reproduced")
+    chk = sub.add_parser("check", help="decide the spec's properties: proved / violated / witnessed / unreachable / unknown")
+    chk.add_argument("file", help="the .ha spec")
+    chk.add_argument("--property", action="append", default=[], metavar="NAME", help="check only this property (repeatable)")
+    chk.add_argument("--method", choices=CHECK_METHODS, default="auto", help="auto (default): falsify, then bmc, then reach")
+    chk.add_argument("--json", metavar="FILE", help="write the verdicts as JSON")
+    chk.add_argument("--cex-dir", metavar="DIR", help="write each counterexample or witness as DIR/PROPERTY.json")
+    chk.add_argument("--jobs", type=_positive_int, default=1, metavar="N", help="worker processes for the initial-set boxes")
+    chk.add_argument("--seed", type=int, default=0, help="seed of the falsification search (default 0)")
+    chk.add_argument("--timeout", type=_float, metavar="S", help="seconds per property for each method")
+    chk.add_argument("--falsify-runs", type=int, default=200, metavar="N", help="simulation budget of falsification (default 200)")
+    chk.add_argument("--bmc-jumps", type=int, default=12, metavar="K", help="jump bound of bounded model checking (default 12)")
+    chk.add_argument("--order", type=int, default=5, help="Taylor model order of reachability (default 5)")
+    chk.add_argument("--step", type=_float, default=0.05, help="initial flowpipe step (default 0.05)")
+    chk.add_argument("--max-boxes", type=_positive_int, default=32, metavar="N", help="split the initial set into at most N boxes")
+    chk.add_argument("--allow-imports-outside", action="store_true", help="let imports leave the folder of the spec")
+    chk.add_argument("--quiet", "-q", action="store_true", help="print only the table")
     return parser
 
 
+def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    from .check.cexfile import write_counterexample
+    from .check.engine import check_model
+    from .check.options import CheckOptions
+    from .check.report import exit_status, format_table, results_to_json
+
+    for path in (args.json,):
+        if path:
+            check_output_path(path, [args.file])
+    if args.cex_dir and not os.path.isdir(args.cex_dir):
+        raise UsageError(f"--cex-dir {args.cex_dir}: no such folder")
+    model = load(args.file, allow_imports_outside=args.allow_imports_outside)
+    options = CheckOptions(
+        method=args.method, seed=args.seed, jobs=args.jobs, timeout=args.timeout, falsify_runs=args.falsify_runs,
+        bmc_jumps=args.bmc_jumps, order=args.order, step=args.step, max_boxes=args.max_boxes,
+    )
+    try:
+        results = check_model(model, properties=args.property or None, options=options)
+    except KeyError as exc:
+        raise UsageError(str(exc.args[0])) from None
+    cex_paths: dict[str, str] = {}
+    if args.cex_dir:
+        for r in results:
+            if r.counterexample is not None:
+                path = os.path.join(args.cex_dir, f"{r.name}.json")
+                write_counterexample(path, r.counterexample, args.file)
+                cex_paths[r.name] = path
+    if args.json:
+        atomic_write_text(args.json, results_to_json(results, cex_paths))
+    print(format_table(results), file=stdout)
+    if not args.quiet:
+        for name, path in cex_paths.items():
+            print(f"wrote {path} (replay: hybridlang simulate {args.file} --replay {path})", file=stdout)
+        if args.json:
+            print(f"wrote {args.json}", file=stdout)
+    return exit_status(results)
+
+
 def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    replay = _prepare_replay(args) if args.replay else None
     for path in (args.out, args.plot):
         if path:
             check_output_path(path, [args.file])
     model = load(args.file, allow_imports_outside=args.allow_imports_outside)
+    if replay is not None:
+        _replay_property(model, replay)
     options = SimOptions(
         until=args.until, rtol=args.rtol, atol=args.atol, method=args.method, dt=args.dt,
         max_jumps_per_instant=args.max_jumps_per_instant,
@@ -125,10 +184,42 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     for run in failed:
         label = f"scenario {run.scenario}" if run.scenario else "run"
         print(f"hybridlang: {label} failed: {run.message}", file=stderr)
+    if replay is not None:
+        from .check.cexfile import check_replay
+
+        reproduced, line = check_replay(model, replay, runs[0], options)
+        print(line, file=stdout)
+        return EXIT_OK if reproduced else EXIT_FAILURE
     return EXIT_FAILURE if failed else EXIT_OK
 
 
-COMMANDS = {"simulate": run_simulate}
+def _prepare_replay(args: argparse.Namespace):
+    """--replay: read the counterexample; its initial values, parameters and end time become the run's."""
+    from .check.cexfile import CounterexampleFileError, read_counterexample, replay_options
+
+    clashing = [flag for flag, given in (("--scenario", args.scenario), ("--all-scenarios", args.all_scenarios), ("--set", args.set),
+                                         ("--param", args.param), ("--until", args.until is not None)) if given]
+    if clashing:
+        raise UsageError(f"--replay fixes the run; it cannot be combined with {', '.join(clashing)}")
+    try:
+        cex = read_counterexample(args.replay).counterexample
+    except CounterexampleFileError as exc:
+        raise UsageError(str(exc)) from None
+    args.set, args.param, args.until = list(cex.initial.items()), list(cex.params.items()), cex.until
+    args.dt = replay_options(cex, SimOptions(dt=args.dt)).dt
+    return cex
+
+
+def _replay_property(model: Model, cex) -> None:
+    from .check.cexfile import CounterexampleFileError, replay_property
+
+    try:
+        replay_property(model, cex)
+    except CounterexampleFileError as exc:
+        raise UsageError(str(exc)) from None
+
+
+COMMANDS = {"simulate": run_simulate, "check": run_check}
 
 
 def run(argv: list[str], stdout: TextIO, stderr: TextIO) -> int:

@@ -55,8 +55,9 @@ _TRACK = {Op.LT: "<", Op.LE: "<=", Op.GT: ">", Op.GE: ">=", Op.EQ: ">", Op.NE: "
 # ---------------------------------------------------------------- expression rewriting
 
 
-def specialize(expr: Expr, modes: Mapping[str, str], consts: Mapping[str, float]) -> Expr:
-    """Fold mode tests (under the given modes), constant subterms and boolean identities."""
+def specialize(expr: Expr, modes: Mapping[str, str], consts: Mapping[str, float], *, fold_numbers: bool = True) -> Expr:
+    """Fold mode tests (under the given modes), boolean identities and (unless told not to, as the
+    checker does, since float folding is not rigorous) constant numeric subterms."""
 
     def leaf(node: Expr) -> Expr | None:
         if node.op is Op.MODE:
@@ -65,27 +66,27 @@ def specialize(expr: Expr, modes: Mapping[str, str], consts: Mapping[str, float]
         return None
 
     folded = transform(expr, leaf)
-    return _simplify(folded, consts)
+    return _simplify(folded, consts, fold_numbers)
 
 
 def _is_static(node: Expr) -> bool:
     return all(n.op not in (Op.VAR, Op.PARAM, Op.TIME, Op.LET, Op.MODE) for n in walk(node))
 
 
-def _simplify(expr: Expr, consts: Mapping[str, float]) -> Expr:
+def _simplify(expr: Expr, consts: Mapping[str, float], fold_numbers: bool = True) -> Expr:
     memo: dict[int, Expr] = {}
 
     def go(e: Expr) -> Expr:
         if id(e) in memo:
             return memo[id(e)]
-        out = _simplify_node(e, [go(a) for a in e.args], consts)
+        out = _simplify_node(e, [go(a) for a in e.args], consts, fold_numbers)
         memo[id(e)] = out
         return out
 
     return go(expr)
 
 
-def _simplify_node(e: Expr, args: list[Expr], consts: Mapping[str, float]) -> Expr:
+def _simplify_node(e: Expr, args: list[Expr], consts: Mapping[str, float], fold_numbers: bool = True) -> Expr:
     op = e.op
     if not args:
         return e
@@ -114,6 +115,8 @@ def _simplify_node(e: Expr, args: list[Expr], consts: Mapping[str, float]) -> Ex
         if args[0].op is Op.BOOL:
             return args[1] if args[0].payload else args[2]
     rebuilt = e if all(x is y for x, y in zip(args, e.args)) else apply(op, *args)
+    if not fold_numbers:
+        return rebuilt
     if rebuilt.type is Type.REAL and op not in (Op.NUM, Op.CONST, Op.PI) and all(_is_static(a) for a in args):
         try:
             value = float(evaluate(rebuilt, consts=consts))

@@ -1,0 +1,143 @@
+"""The checker's orchestration: which method decides which property, in what order.
+
+``auto`` tries, per property: falsification (a false property fails fast with a concrete run),
+then exact bounded model checking when every flow has a polynomial closed form, then
+Taylor-model reachability over the initial box (one pass for all remaining properties). A
+verdict other than ``unknown`` is reported with the method that decided it; ``unknown`` says
+why each method that was tried could not decide.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import replace
+
+from ..ir import Property, PropertyKind
+from ..model import Model
+from .boxes import reach_properties
+from .falsify import falsify
+from .options import CheckOptions
+from .reach import ReachOptions
+from .verdict import Bound, PropertyResult, Verdict
+
+_FAIL = {PropertyKind.ALWAYS: Verdict.VIOLATED, PropertyKind.EVENTUALLY: Verdict.VIOLATED,
+         PropertyKind.REACHABLE: Verdict.WITNESSED}
+_HOLD = {PropertyKind.ALWAYS: Verdict.PROVED, PropertyKind.EVENTUALLY: Verdict.PROVED,
+         PropertyKind.REACHABLE: Verdict.UNREACHABLE}
+
+
+def property_bound(model: Model, prop: Property) -> float:
+    return prop.within.value if prop.within is not None else model.default_until()
+
+
+def select(model: Model, names: list[str] | None) -> list[Property]:
+    props = list(model.system.properties)
+    if not names:
+        return props
+    known = {p.name: p for p in props}
+    missing = [n for n in names if n not in known]
+    if missing:
+        raise KeyError(f"no property {missing[0]!r} (properties: {', '.join(known) or 'none'})")
+    return [known[n] for n in dict.fromkeys(names)]
+
+
+def check_model(model: Model, *, properties: list[str] | None = None, options: CheckOptions | None = None) -> list[PropertyResult]:
+    """Decide the spec's properties (or the named ones); one result per property, in order."""
+    options = options or CheckOptions()
+    props = select(model, properties)
+    results: dict[str, PropertyResult] = {}
+    notes: dict[str, list[str]] = {p.name: [] for p in props}
+    spent: dict[str, float] = {p.name: 0.0 for p in props}
+    method = options.method
+
+    def run_falsify(budget: int) -> None:
+        for prop in props:
+            if prop.name in results:
+                continue
+            t0 = _time.perf_counter()
+            deadline = options.timeout if options.timeout else 120.0
+            cex = falsify(model, prop, budget_runs=max(1, budget), seed=options.seed, deadline_s=deadline)
+            spent[prop.name] += _time.perf_counter() - t0
+            if cex is not None:
+                results[prop.name] = PropertyResult(
+                    prop.name, prop.kind.value, _FAIL[prop.kind], Bound(cex.time), "falsify", spent[prop.name],
+                    cex.explanation, cex,
+                )
+            elif budget == options.falsify_runs or method == "falsify":
+                notes[prop.name].append(f"falsify: no counterexample in {budget} runs")
+
+    # falsification first: the nominal point, the corners and a few random points (all of them
+    # when falsification is the method), so that a false property fails fast
+    quick = options.falsify_runs if method == "falsify" else min(options.falsify_runs, 2 ** min(len(_box(model)), 6) + 9)
+    if method in ("auto", "falsify"):
+        run_falsify(quick)
+
+    if method in ("auto", "bmc"):
+        bmc = _bmc_module()
+        for prop in props:
+            if prop.name in results:
+                continue
+            if bmc is None:
+                notes[prop.name].append("bmc: not available")
+                continue
+            t0 = _time.perf_counter()
+            result = bmc.check_bmc(model.system, prop, max_jumps=options.bmc_jumps, timeout_s=options.timeout or 60.0)
+            spent[prop.name] += _time.perf_counter() - t0
+            if result.verdict.decided:
+                results[prop.name] = replace(result, seconds=spent[prop.name])
+            else:
+                notes[prop.name].append(f"bmc: {result.reason}")
+
+    if method in ("auto", "reach"):
+        todo = [p for p in props if p.name not in results]
+        if todo:
+            horizon = max(property_bound(model, p) for p in todo)
+            states = [(p.name, p.kind, model.system.inline(p.condition.expr), property_bound(model, p)) for p in todo]
+            deadline = _time.perf_counter() + options.timeout * len(todo) if options.timeout else None
+            summary = reach_properties(
+                model.system, states, horizon,
+                options=ReachOptions(order=options.order, step=options.step),
+                max_boxes=options.max_boxes, jobs=options.jobs, deadline=deadline,
+            )
+            share = summary.seconds / len(todo)
+            for prop in todo:
+                spent[prop.name] += share
+                if summary.decided[prop.name]:
+                    forever = summary.all_rest and prop.within is None and prop.kind is not PropertyKind.EVENTUALLY
+                    bound = Bound(None) if forever else Bound(property_bound(model, prop))
+                    boxes = f"{summary.boxes} box{'es' if summary.boxes != 1 else ''}"
+                    results[prop.name] = PropertyResult(
+                        prop.name, prop.kind.value, _HOLD[prop.kind], bound, "reach", spent[prop.name],
+                        f"Taylor-model flowpipes over the initial set ({boxes}, {share:.2f} s each property's share)",
+                    )
+                else:
+                    notes[prop.name].append(f"reach: {summary.reasons[prop.name]}")
+
+    # what no proof decided gets the whole falsification budget
+    if method == "auto" and quick < options.falsify_runs and any(p.name not in results for p in props):
+        run_falsify(options.falsify_runs)
+
+    out = []
+    for prop in props:
+        if prop.name in results:
+            out.append(results[prop.name])
+        else:
+            out.append(PropertyResult(
+                prop.name, prop.kind.value, Verdict.UNKNOWN, Bound(property_bound(model, prop)), method,
+                spent[prop.name], "; ".join(notes[prop.name]) or "no method decided it",
+            ))
+    return out
+
+
+def _box(model: Model) -> list:
+    from .falsify import search_box
+
+    return search_box(model)
+
+
+def _bmc_module():
+    try:
+        from . import bmc
+    except ImportError:
+        return None
+    return bmc if hasattr(bmc, "check_bmc") else None

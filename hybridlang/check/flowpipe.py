@@ -1,0 +1,92 @@
+"""One validated integration step with Taylor models (Picard iteration, remainder verified).
+
+Given the state at the start of a step as Taylor models in the normalized uncertain variables,
+``step`` returns models over (d, s), s in [0, 1] the local time of the step of length h, that
+enclose every solution for every d; or None when the remainder cannot be verified at this h.
+
+The remainder J is accepted only when the Picard operator maps the tube p + J into itself:
+x0 + int_0^t f(p + J) is inside p + J, which by Schauder's theorem contains the solution.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .taylor import TM, hull, inside, iadd, sym
+
+VectorField = Callable[[Sequence[TM], TM], list[TM]]  # (state models, local time model) -> derivatives
+
+
+@dataclass
+class Step:
+    h: float
+    segment: list[TM]  # over (d, s): the tube of the step
+    end: list[TM]  # at s = 1, over d
+
+
+def _poly_only(tms: Sequence[TM]) -> list[TM]:
+    return [TM(t.basis, t.coeffs, (0.0, 0.0)) for t in tms]
+
+
+def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[float], TM], *, estimate: float = 1e-12) -> Step | None:
+    """Validated step of length h from x0 (models over d with no time dependence)."""
+    n = len(x0)
+    b = x0[0].basis
+    tloc = time_at(h)
+    # polynomial approximation: k Picard iterations without remainders
+    p = _poly_only(x0)
+    x0_poly = _poly_only(x0)
+    for _ in range(b.order + 1):
+        f = field(p, tloc)
+        p = [x0_poly[i] + _poly_only([f[i]])[0].integrate_time(h) for i in range(n)]
+        p = _poly_only(p)
+    # remainder: start from an estimate, then widen until the Picard operator maps the tube into itself
+    guess = []
+    for i in range(n):
+        r = x0[i].rem
+        w = max(abs(r[0]), abs(r[1]), estimate)
+        guess.append(iadd(hull(r, (0.0, 0.0)), sym(w)))
+    for _attempt in range(12):
+        tube = [TM(b, p[i].coeffs, guess[i]) for i in range(n)]
+        try:
+            f = field(tube, tloc)
+        except ArithmeticError:
+            return None
+        out = [x0[i] + f[i].integrate_time(h) for i in range(n)]
+        new = []
+        ok = True
+        for i in range(n):
+            diff = out[i] - p[i]
+            r = diff.range()
+            if not np.isfinite(r[0]) or not np.isfinite(r[1]):
+                return None
+            new.append(r)
+            if not inside(r, guess[i]):
+                ok = False
+        if ok:
+            # contraction holds: further applications tighten the remainder while they stay inside
+            for _ in range(3):
+                tube = [TM(b, p[i].coeffs, new[i]) for i in range(n)]
+                try:
+                    f = field(tube, tloc)
+                except ArithmeticError:
+                    break
+                out = [x0[i] + f[i].integrate_time(h) for i in range(n)]
+                tighter = [(out[i] - p[i]).range() for i in range(n)]
+                if not all(inside(tighter[i], new[i]) for i in range(n)):
+                    break
+                new = tighter
+            segment = [TM(b, p[i].coeffs, new[i]) for i in range(n)]
+            end = [s.at_time(1.0) for s in segment]
+            return Step(h, segment, end)
+        guess = [_widen(hull(guess[i], new[i])) for i in range(n)]
+    return None
+
+
+def _widen(r: tuple[float, float]) -> tuple[float, float]:
+    lo, hi = r
+    w = max(hi - lo, 1e-300)
+    return lo - 0.5 * w - 1e-15, hi + 0.5 * w + 1e-15

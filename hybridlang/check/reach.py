@@ -1,0 +1,605 @@
+"""Set-based reachability with Taylor models, for nonlinear flows (method ``reach``).
+
+Every uncertain initial value and parameter becomes a normalized variable d_i in [-1, 1]; the
+state is a vector of Taylor models in d. Each run of the initial set is followed *as a function
+of d*: when a guard is crossed, the crossing time is itself computed as a Taylor model in d
+(the guard is monotone along the flow on the crossing window, so the crossing is unique and is
+bracketed rigorously), the state at the crossing is the flowpipe composed with that time, and
+the reset is applied to it. No wrapping happens at jumps.
+
+What is not covered makes the analysis stop with a reason: a guard that some runs of the box
+cross and others do not within the same window, two guards crossing in one window, a guard
+whose atoms change together, a flowpipe step that cannot be validated, an unsupported function.
+The caller (``engine``) then splits the initial box or reports ``unknown``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..codegen import specialize
+from ..ir import COMPARISONS, Expr, Op, PropertyKind, System
+from ..symbolic import NotDifferentiable, lie_derivative
+from .flowpipe import step as flow_step
+from .taylor import TM, basis, compose_time
+from .tmeval import TMEvaluator, Unsupported
+
+
+class Abort(Exception):
+    """The analysis of this box cannot continue: why, and whether splitting the box may help."""
+
+    def __init__(self, reason: str, *, split_may_help: bool = True):
+        super().__init__(reason)
+        self.reason = reason
+        self.split_may_help = split_may_help
+
+
+@dataclass(frozen=True)
+class ReachOptions:
+    order: int = 5
+    step: float = 0.05
+    min_step: float = 1e-5
+    max_step: float = 0.2
+    max_jumps: int = 200
+    max_chain: int = 100
+    slices: int = 4  # time slices of a step tried when a property is unknown on the whole step
+    max_window_growth: int = 12
+
+
+@dataclass
+class PropertyState:
+    name: str
+    kind: PropertyKind
+    condition: Expr  # inlined
+    bound: float  # check times up to this
+    ok: bool = True  # always: no possible violation seen; reachable: no possible hit seen
+    satisfied: bool = False  # eventually: satisfied on the current branch
+    reason: str = ""
+
+
+@dataclass
+class BoxOutcome:
+    """Result of analysing one initial box: per property, decided (True) or not (with reason)."""
+
+    decided: dict[str, bool]
+    reasons: dict[str, str]
+    aborted: Abort | None
+    steps: int = 0
+    jumps: int = 0
+    all_rest: bool = False  # every branch came to rest: the verdicts hold for all time
+    paths: list = field(default_factory=list)
+
+
+@dataclass
+class Dimension:
+    kind: str  # "var" or "param"
+    name: str
+    lo: float
+    hi: float
+
+
+@dataclass
+class _Branch:
+    modes: tuple[int, ...]
+    state: list[TM]
+    time: TM
+    jumps: int
+    path: list[str]
+
+
+def uncertain_dimensions(system: System, consts: dict[str, tuple[float, float]]) -> tuple[list[Dimension], dict]:
+    """The initial set and parameter box as normalized dimensions, plus fixed values (enclosures)."""
+    ev = TMEvaluator(basis(1, 0), consts)
+    fixed: dict[str, tuple[float, float]] = {}
+    dims: list[Dimension] = []
+
+    def enclose(expr: Expr) -> tuple[float, float]:
+        return ev.evaluate(expr, {}, TM.constant(ev.basis, 0.0)).range()
+
+    for v in system.variables:
+        if v.initial_set is not None:
+            lo, hi = enclose(v.initial_set.low.expr)[0], enclose(v.initial_set.high.expr)[1]
+            if lo < hi:
+                dims.append(Dimension("var", v.name, lo, hi))
+                continue
+        fixed[v.name] = enclose(v.nominal.expr)
+    for p in system.parameters.values():
+        if p.range is not None:
+            lo, hi = enclose(p.range.low.expr)[0], enclose(p.range.high.expr)[1]
+            if lo < hi:
+                dims.append(Dimension("param", p.name, lo, hi))
+                continue
+        fixed[p.name] = enclose(p.nominal.expr)
+    return dims, fixed
+
+
+def constant_enclosures(system: System) -> dict[str, tuple[float, float]]:
+    """Rigorous enclosures of every constant from its exact defining expression."""
+    out: dict[str, tuple[float, float]] = {}
+    b = basis(1, 0)
+    for name, c in system.constants.items():
+        ev = TMEvaluator(b, out)
+        out[name] = ev.evaluate(c.value.expr, {}, TM.constant(b, 0.0)).range()
+    return out
+
+
+class Reach:
+    """Analyse one box of initial values and parameters (given as Dimension ranges)."""
+
+    def __init__(self, system: System, props: list[PropertyState], dims: list[Dimension], fixed: dict,
+                 consts: dict, horizon: float, options: ReachOptions):
+        self.system = system
+        self.props = props
+        self.dims = dims
+        self.horizon = horizon
+        self.opt = options
+        self.basis = basis(len(dims) + 1, options.order)
+        self.ev = TMEvaluator(self.basis, consts)
+        self.consts = {n: 0.5 * (lo + hi) for n, (lo, hi) in consts.items()}
+        self.var_names = [v.name for v in system.variables]
+        self.env_params: dict[str, TM] = {}
+        self.initial: list[TM] = []
+        for v in system.variables:
+            self.initial.append(self._start_value(v.name, fixed))
+        for p in system.parameters:
+            self.env_params[p] = self._start_value(p, fixed)
+        self.steps = 0
+        self.max_jumps_seen = 0
+        self._spec_cache: dict = {}
+
+    def _start_value(self, name: str, fixed: dict) -> TM:
+        for k, d in enumerate(self.dims):
+            if d.name == name:
+                mid = 0.5 * d.lo + 0.5 * d.hi
+                rad = math.nextafter(max(d.hi - mid, mid - d.lo), math.inf)
+                return TM.variable(self.basis, k, mid, rad)
+        lo, hi = fixed[name]
+        return TM.interval(self.basis, lo, hi) if lo != hi else TM.constant(self.basis, lo)
+
+    # ------------------------------------------------------------ per mode vector
+
+    def vector(self, modes: tuple[int, ...]):
+        if modes in self._spec_cache:
+            return self._spec_cache[modes]
+        system = self.system
+        names = {a.name: a.modes[m].name for a, m in zip(system.automata, modes)}
+
+        def spec(e: Expr) -> Expr:
+            return specialize(system.inline(e), names, self.consts, fold_numbers=False)
+
+        flows: dict[str, Expr] = {}
+        jumps, invariants = [], []
+        for ai, (a, m) in enumerate(zip(system.automata, modes)):
+            mode = a.modes[m]
+            for var, e in mode.flows.items():
+                flows[var] = spec(e)
+            for inv in mode.invariants:
+                invariants.append(spec(inv.expr))
+            for j in mode.jumps:
+                g = spec(j.guard.expr)
+                if g.op is Op.BOOL and not g.payload:
+                    continue
+                jumps.append((ai, j, a.mode_names.index(j.target), g, [(v, spec(e)) for v, e in j.resets]))
+        props = [spec(p.condition) for p in self.props]
+        time_dependent = any(any(n.op is Op.TIME for n in _walk(g)) for _, _, _, g, _ in jumps) or any(
+            any(n.op is Op.TIME for n in _walk(i)) for i in invariants
+        )
+        info = (flows, jumps, invariants, props, time_dependent, names)
+        self._spec_cache[modes] = info
+        return info
+
+    def mode_text(self, modes) -> str:
+        return ", ".join(f"{a.name}.{a.modes[m].name}" for a, m in zip(self.system.automata, modes))
+
+    # ------------------------------------------------------------ evaluation
+
+    def env(self, state: list[TM]) -> dict[str, TM]:
+        env = dict(self.env_params)
+        env.update(zip(self.var_names, state))
+        return env
+
+    def real(self, expr: Expr, state: list[TM], time: TM) -> TM:
+        return self.ev.evaluate(expr, self.env(state), time)
+
+    def decide(self, expr: Expr, state: list[TM], time: TM) -> bool | None:
+        """True / False when the condition holds / fails on the whole region, else None."""
+        env = self.env(state)
+        memo: dict[int, bool | None] = {}
+
+        def go(e: Expr) -> bool | None:
+            key = id(e)
+            if key in memo:
+                return memo[key]
+            out = node(e)
+            memo[key] = out
+            return out
+
+        def node(e: Expr) -> bool | None:
+            op = e.op
+            if op is Op.BOOL:
+                return bool(e.payload)
+            if op is Op.NOT:
+                v = go(e.args[0])
+                return None if v is None else not v
+            if op is Op.AND:
+                a, b = go(e.args[0]), go(e.args[1])
+                if a is False or b is False:
+                    return False
+                return True if a and b else None
+            if op is Op.OR:
+                a, b = go(e.args[0]), go(e.args[1])
+                if a is True or b is True:
+                    return True
+                return False if a is False and b is False else None
+            if op is Op.IMPLIES:
+                a, b = go(e.args[0]), go(e.args[1])
+                if a is False or b is True:
+                    return True
+                return False if a is True and b is False else None
+            if op is Op.ITE:
+                c = go(e.args[0])
+                if c is None:
+                    x, y = go(e.args[1]), go(e.args[2])
+                    return x if x == y else None
+                return go(e.args[1] if c else e.args[2])
+            if op in COMPARISONS:
+                try:
+                    diff = self.ev.evaluate(e.args[0], env, time) - self.ev.evaluate(e.args[1], env, time)
+                except Unsupported:
+                    return None
+                lo, hi = diff.range()
+                return _compare(op, lo, hi)
+            raise Abort(f"cannot decide a {op.value} condition")
+
+        return go(expr)
+
+    def field(self, flows: dict[str, Expr]):
+        zero = TM.constant(self.basis, 0.0)
+        exprs = [flows.get(n) for n in self.var_names]
+
+        def f(state, time):
+            env = self.env(state)
+            memo_ev = self.ev
+            return [memo_ev.evaluate(e, env, time) if e is not None else zero for e in exprs]
+
+        return f
+
+    # ------------------------------------------------------------ properties
+
+    def check_region(self, props_spec: list[Expr], state: list[TM], time: TM, *, instant: bool) -> None:
+        t_lo, t_hi = time.range()
+        for ps, cond in zip(self.props, props_spec):
+            if t_lo > ps.bound:
+                continue
+            if ps.kind is PropertyKind.ALWAYS:
+                if ps.ok and self.decide(cond, state, time) is not True:
+                    if not self._sliced_true(cond, state, time, instant):
+                        ps.ok = False
+                        ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
+            elif ps.kind is PropertyKind.REACHABLE:
+                if ps.ok and self.decide(cond, state, time) is not False:
+                    if not self._sliced_false(cond, state, time, instant):
+                        ps.ok = False
+                        ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
+            elif not ps.satisfied and instant and t_hi <= ps.bound:
+                if self.decide(cond, state, time) is True:
+                    ps.satisfied = True
+
+    def _slices(self, state, time):
+        k = self.opt.slices
+        for i in range(k):
+            s0, s1 = i / k, (i + 1) / k
+            yield [x.time_slice(s0, s1) for x in state], time.time_slice(s0, s1)
+
+    def _sliced_true(self, cond, state, time, instant) -> bool:
+        if instant:
+            return False
+        return all(self.decide(cond, st, tm) is True for st, tm in self._slices(state, time))
+
+    def _sliced_false(self, cond, state, time, instant) -> bool:
+        if instant:
+            return False
+        return all(self.decide(cond, st, tm) is False for st, tm in self._slices(state, time))
+
+    # ------------------------------------------------------------ the analysis
+
+    def run(self) -> BoxOutcome:
+        start = _Branch(tuple(a.mode_names.index(a.initial) for a in self.system.automata),
+                        list(self.initial), TM.constant(self.basis, 0.0), 0, [])
+        stack = [start]
+        all_rest = True
+        paths = []
+        aborted = None
+        try:
+            while stack:
+                branch = stack.pop()
+                for ps in self.props:
+                    ps.satisfied = False
+                rest = self.follow(branch, stack)
+                all_rest = all_rest and rest
+                paths.append(" -> ".join(branch.path))
+                for ps in self.props:
+                    if ps.kind is PropertyKind.EVENTUALLY and not ps.satisfied and ps.ok:
+                        ps.ok = False
+                        ps.reason = f"not shown to hold by t = {ps.bound:g} on the path {paths[-1] or 'with no jumps'}"
+        except Abort as exc:
+            aborted = exc
+        decided = {}
+        reasons = {}
+        for ps in self.props:
+            decided[ps.name] = ps.ok and aborted is None
+            reasons[ps.name] = aborted.reason if aborted is not None and ps.ok else ps.reason
+        return BoxOutcome(decided, reasons, aborted, self.steps, self.max_jumps_seen, all_rest and aborted is None, paths)
+
+    def settle(self, branch: _Branch, stack: list) -> bool:
+        """Take the zero-time jumps enabled now; False when the branch was forked instead."""
+        for _ in range(self.opt.max_chain):
+            flows, jumps, invariants, props, _, _ = self.vector(branch.modes)
+            self.check_region(props, branch.state, branch.time, instant=True)
+            enabled = []
+            for ref in jumps:
+                v = self.decide(ref[3], branch.state, branch.time)
+                if v is None:
+                    from ..printer import to_source
+
+                    raise Abort(f"the guard {to_source(ref[3])} of {self.mode_text(branch.modes)} is neither surely true nor surely false "
+                                f"on entering it (t in [{branch.time.range()[0]:.4g}, {branch.time.range()[1]:.4g}])")
+                if v:
+                    enabled.append(ref)
+            if not enabled:
+                for inv in invariants:
+                    if self.decide(inv, branch.state, branch.time) is not True:
+                        raise Abort(f"an invariant of {self.mode_text(branch.modes)} may fail on entry", split_may_help=False)
+                return True
+            for ref in enabled[1:]:
+                stack.append(self.jump(_Branch(branch.modes, list(branch.state), branch.time, branch.jumps, list(branch.path)), ref))
+            self.jump(branch, enabled[0], in_place=True)
+        raise Abort(f"more than {self.opt.max_chain} jumps at one instant (Zeno)", split_may_help=False)
+
+    def jump(self, branch: _Branch, ref, in_place: bool = False) -> _Branch:
+        ai, j, target, _, resets = ref
+        new_state = list(branch.state)
+        for var, e in resets:
+            try:
+                new_state[self.var_names.index(var)] = self.real(e, branch.state, branch.time)
+            except Unsupported as exc:
+                raise Abort(f"reset of {var}: {exc.args[0]}", split_may_help=False) from None
+        modes = list(branch.modes)
+        modes[ai] = target
+        out = branch if in_place else _Branch(branch.modes, new_state, branch.time, branch.jumps, branch.path)
+        out.modes, out.state = tuple(modes), new_state
+        out.jumps = branch.jumps + 1
+        out.path = branch.path + [f"{j.automaton}.{j.target}"]
+        self.max_jumps_seen = max(self.max_jumps_seen, out.jumps)
+        if out.jumps > self.opt.max_jumps:
+            raise Abort(f"more than {self.opt.max_jumps} jumps on one path", split_may_help=False)
+        return out
+
+    def at_rest(self, branch: _Branch) -> bool:
+        flows, _, _, _, time_dependent, _ = self.vector(branch.modes)
+        if time_dependent:
+            return False
+        f = self.field(flows)(branch.state, branch.time)
+        return all(d.is_exact_zero for d in f)
+
+    def follow(self, branch: _Branch, stack: list) -> bool:
+        """Integrate one branch to the horizon (or to rest); True if it came to rest."""
+        h = self.opt.step
+        self.settle(branch, stack)
+        while True:
+            if branch.time.range()[0] >= self.horizon:
+                return False
+            if self.at_rest(branch):
+                forever = TM(self.basis, branch.time.coeffs, (branch.time.rem[0], math.inf))
+                _, _, _, props, _, _ = self.vector(branch.modes)
+                self.check_region(props, branch.state, forever, instant=False)
+                for ps, cond in zip(self.props, props):
+                    if ps.kind is PropertyKind.EVENTUALLY and not ps.satisfied and branch.time.range()[1] <= ps.bound:
+                        if self.decide(cond, branch.state, branch.time) is True:
+                            ps.satisfied = True
+                return True
+            flows, jumps, invariants, props, _, _ = self.vector(branch.modes)
+            field_fn = self.field(flows)
+            st = self._validated_step(field_fn, branch, h)
+            h = st.h
+            t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)
+            hits = [ref for ref in jumps if self.decide(ref[3], st.segment, t_seg) is not False]
+            if not hits:
+                for inv in invariants:
+                    if self.decide(inv, st.segment, t_seg) is not True:
+                        raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds", split_may_help=True)
+                self.check_region(props, st.segment, t_seg, instant=False)
+                branch.state = st.end
+                branch.time = branch.time.add_scalar(st.h)
+                self.check_region(props, branch.state, branch.time, instant=True)
+                h = min(self.opt.max_step, h * 1.25)
+                continue
+            if len(hits) > 1:
+                raise Abort(f"two guards of {self.mode_text(branch.modes)} may become true in the same step")
+            self.cross(branch, hits[0], field_fn, jumps, invariants, props, stack, h)
+            self.settle(branch, stack)
+            h = self.opt.step
+
+    def _validated_step(self, field_fn, branch: _Branch, h: float):
+        while h >= self.opt.min_step:
+            t0 = branch.time
+            st = flow_step(field_fn, branch.state, h, lambda hh, t0=t0: t0 + TM.variable(self.basis, self.basis.time_var, 0.0, hh))
+            self.steps += 1
+            if st is not None:
+                return st
+            h *= 0.5
+        raise Abort(f"a flowpipe step of {self.mode_text(branch.modes)} cannot be validated at t = {branch.time.range()[0]:.4g}")
+
+    # ------------------------------------------------------------ guard crossing
+
+    def cross(self, branch: _Branch, ref, field_fn, jumps, invariants, props, stack, h) -> None:
+        ai, j, target, guard, resets = ref
+        g_expr, atom, flows = self._crossing_atom(branch, guard, h)
+        # window: from the current state until the atom holds for the whole box
+        H = h
+        for _ in range(self.opt.max_window_growth):
+            st = self._validated_step(field_fn, branch, H)
+            H = st.h
+            end_time = branch.time.add_scalar(H)
+            g_end = self.real(g_expr, st.end, end_time).range()
+            if g_end[0] > 0:
+                break
+            H *= 1.6
+        else:
+            raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed by the whole box within a window")
+        t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, H)
+        # on the whole window the guard is exactly its crossing atom (its other conditions settled)
+        for value in (True, False):
+            if self.decide(_substitute(guard, atom, value), st.segment, t_seg) is not value:
+                raise Abort("a guard whose other conditions are not settled while it is crossed")
+        g0 = self.real(g_expr, branch.state, branch.time).range()
+        if not g0[1] < 0:
+            raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} holds for part of the box on entry")
+        # the guard function is increasing along the flow on the whole window
+        try:
+            lie = lie_derivative(g_expr, flows, self.var_names)
+        except NotDifferentiable as exc:
+            raise Abort(f"guard not differentiable: {exc}", split_may_help=False) from None
+        d_lo = self.real(lie, st.segment, t_seg).range()[0]
+        if not d_lo > 0:
+            raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed transversally")
+        # other jumps stay disabled, invariants hold on the window
+        for other in jumps:
+            if other is not ref and self.decide(other[3], st.segment, t_seg) is not False:
+                raise Abort(f"another guard of {self.mode_text(branch.modes)} may hold while {j.automaton}.{j.target} is crossed")
+        for inv in invariants:
+            if self.decide(inv, st.segment, t_seg) is not True:
+                raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds on a crossing window")
+        # the crossing time sigma(d) in [0, 1] of the window, as a Taylor model
+        G = self.real(g_expr, st.segment, t_seg)
+        sigma = self._root(G, d_lo * H)
+        # properties on the window up to the crossing
+        lam = TM.variable(self.basis, self.basis.time_var, 0.0, 1.0)
+        upto = sigma.add_scalar(0.0)
+        hi_sigma = TM(self.basis, upto.coeffs, (upto.rem[0], upto.rem[1]))
+        before = [compose_time(x, hi_sigma * lam) for x in st.segment]
+        t_before = branch.time + (hi_sigma * lam).scale(H)
+        self.check_region(props, before, t_before, instant=False)
+        # the state at the crossing, then the reset
+        state = [compose_time(x, sigma) for x in st.segment]
+        branch.time = branch.time + sigma.scale(H)
+        branch.state = state
+        self.check_region(props, branch.state, branch.time, instant=True)
+        self.jump(branch, ref, in_place=True)
+
+    def _crossing_atom(self, branch: _Branch, guard: Expr, h: float):
+        """The one comparison of the guard that changes in the coming window, as g >= 0."""
+        flows = self.vector(branch.modes)[0]
+        atoms = [n for n in _walk(guard) if n.op in COMPARISONS and any(x.op in (Op.VAR, Op.TIME) for x in _walk(n))]
+        st = self._validated_step(self.field(flows), branch, h)
+        t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)
+        moving = [a for a in atoms if self.decide(a, st.segment, t_seg) is None]
+        if len(moving) != 1:
+            raise Abort("a guard whose crossing involves several conditions at once" if moving else "a guard that is not crossed cleanly")
+        atom = moving[0]
+        lhs, rhs = atom.args
+        if atom.op in (Op.GE, Op.GT):
+            g = _sub(lhs, rhs)
+        elif atom.op in (Op.LE, Op.LT):
+            g = _sub(rhs, lhs)
+        elif atom.op is Op.EQ:
+            lo, hi = (self.real(lhs, branch.state, branch.time) - self.real(rhs, branch.state, branch.time)).range()
+            g = _sub(lhs, rhs) if hi < 0 else _sub(rhs, lhs)
+        else:
+            raise Abort("a guard crossing on '!='", split_may_help=False)
+        # the guard must be the atom: true when it is, false when not (other atoms fixed on the window)
+        for value in (True, False):
+            fixed = _substitute(guard, atom, value)
+            if self.decide(fixed, st.segment, t_seg) is not value:
+                raise Abort("a guard whose other conditions are not settled while it is crossed")
+        return g, atom, flows
+
+    def _root(self, G: TM, slope_lo: float) -> TM:
+        """sigma(d) with G(d, sigma(d)) = 0, G increasing in sigma with slope >= slope_lo."""
+        b = self.basis
+        tv = b.time_var
+        poly = TM(b, G.coeffs, (0.0, 0.0))
+        # scalar root at d = 0 by bisection on the polynomial part
+        at0 = [float(c) for c, e in zip(G.coeffs, b.exponents) if not any(e[:tv])]
+        pows = [int(e[tv]) for e in b.exponents if not any(e[:tv])]
+
+        def g0(s: float) -> float:
+            return sum(c * s**p for c, p in zip(at0, pows))
+
+        lo, hi = 0.0, 1.0
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if g0(mid) < 0:
+                lo = mid
+            else:
+                hi = mid
+        s0 = 0.5 * (lo + hi)
+        deriv = sum(c * p * s0 ** (p - 1) for c, p in zip(at0, pows) if p > 0) or slope_lo
+        sigma = TM.constant(b, s0)
+        for _ in range(b.order + 2):
+            clamped = TM(b, sigma.coeffs, (0.0, 0.0))
+            try:
+                val = compose_time(poly, clamped)
+            except ValueError:
+                raise Abort("the crossing time leaves its window") from None
+            sigma = TM(b, (sigma - val.scale(1.0 / deriv)).coeffs, (0.0, 0.0))
+        # rigorous bracket: G < 0 at sigma - rho and G > 0 at sigma + rho for every d
+        try:
+            residual = compose_time(G, TM(b, sigma.coeffs, (0.0, 0.0))).range()
+        except ValueError:
+            raise Abort("the crossing time leaves its window") from None
+        rho = math.nextafter(max(abs(residual[0]), abs(residual[1])) / slope_lo, math.inf) * 1.01 + 1e-15
+        lo_end = sigma.add_scalar(-rho).range()[0]
+        hi_end = sigma.add_scalar(rho).range()[1]
+        if lo_end < 0.0 or hi_end > 1.0:
+            raise Abort("the crossing time cannot be placed inside its window")
+        for sign in (-1.0, 1.0):
+            probe = TM(b, sigma.add_scalar(sign * rho).coeffs, (0.0, 0.0))
+            try:
+                r = compose_time(G, probe).range()
+            except ValueError:
+                raise Abort("the crossing time leaves its window") from None
+            if not (r[1] < 0 if sign < 0 else r[0] > 0):
+                raise Abort("the crossing time cannot be bracketed (precision)")
+        return TM(b, sigma.coeffs, (-rho, rho))
+
+
+def _compare(op: Op, lo: float, hi: float) -> bool | None:
+    if op is Op.GE or op is Op.GT:
+        if lo > 0 or (op is Op.GE and lo >= 0):
+            return True
+        if hi < 0 or (op is Op.GT and hi <= 0):
+            return False
+        return None
+    if op is Op.LE or op is Op.LT:
+        if hi < 0 or (op is Op.LE and hi <= 0):
+            return True
+        if lo > 0 or (op is Op.LT and lo >= 0):
+            return False
+        return None
+    if op is Op.EQ:
+        if lo == hi == 0:
+            return True
+        return False if lo > 0 or hi < 0 else None
+    if lo > 0 or hi < 0:
+        return True
+    return False if lo == hi == 0 else None
+
+
+def _walk(e: Expr):
+    from ..ir import walk
+
+    return walk(e)
+
+
+def _sub(a: Expr, b: Expr) -> Expr:
+    from ..ir import apply
+
+    return apply(Op.SUB, a, b)
+
+
+def _substitute(expr: Expr, atom: Expr, value: bool) -> Expr:
+    from ..ir import boolean, transform
+
+    return transform(expr, lambda n: boolean(value) if n is atom else None)

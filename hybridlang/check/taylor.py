@@ -1,0 +1,520 @@
+"""Taylor models: a polynomial in normalized variables plus an interval remainder.
+
+The variables are ``d_1 .. d_m`` in [-1, 1] (the uncertain initial values and parameters, scaled)
+and, last, the local time ``s`` in [0, 1] of a flowpipe step. A ``TM`` stands for the set of
+functions ``f`` with ``f(z) - poly(z)`` in ``[rem_lo, rem_hi]`` for every z of the domain.
+
+Soundness: every operation adds to the remainder (1) the terms dropped by truncation to the
+order, bounded by the l1 norms of the factors per degree, and (2) a bound on the floating-point
+rounding of the coefficient arithmetic (gamma_n * |a|_1 |b|_1, the standard bound for sums of n
+products). Remainders are computed with outward rounding (``math.nextafter``). Every monomial
+is bounded by 1 in absolute value on the domain, which keeps these bounds cheap.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+_U = 2.0**-53  # unit roundoff
+_INF = math.inf
+
+
+# ---------------------------------------------------------------- outward-rounded remainder intervals
+
+
+def _down(x: float) -> float:
+    return math.nextafter(x, -_INF)
+
+
+def _up(x: float) -> float:
+    return math.nextafter(x, _INF)
+
+
+def _sum_down(a: float, b: float) -> float:
+    s = a + b
+    if math.isinf(s) or math.isnan(s):
+        return s if not math.isnan(s) else -_INF
+    bb = s - a
+    err = (a - (s - bb)) + (b - bb)  # TwoSum: a + b = s + err exactly
+    return s if err >= 0 else _down(s)
+
+
+def _sum_up(a: float, b: float) -> float:
+    s = a + b
+    if math.isinf(s) or math.isnan(s):
+        return s if not math.isnan(s) else _INF
+    bb = s - a
+    err = (a - (s - bb)) + (b - bb)
+    return s if err <= 0 else _up(s)
+
+
+def iadd(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
+    return _sum_down(a[0], b[0]), _sum_up(a[1], b[1])
+
+
+def ineg(a: tuple[float, float]) -> tuple[float, float]:
+    return -a[1], -a[0]
+
+
+def imul(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
+    if a == (0.0, 0.0) or b == (0.0, 0.0):
+        return 0.0, 0.0
+    products = (a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1])
+    products = tuple(0.0 if math.isnan(p) else p for p in products)  # 0 * inf inside a product
+    return _down(min(products)), _up(max(products))
+
+
+def iscale(c: float, a: tuple[float, float]) -> tuple[float, float]:
+    return imul((c, c), a)
+
+
+def sym(r: float) -> tuple[float, float]:
+    """[-r, r] for r >= 0."""
+    r = _up(abs(r)) if r else 0.0
+    return -r, r
+
+
+def hull(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
+    return min(a[0], b[0]), max(a[1], b[1])
+
+
+def inside(a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """a is contained in b."""
+    return b[0] <= a[0] and a[1] <= b[1]
+
+
+ZERO = (0.0, 0.0)
+
+
+# ---------------------------------------------------------------- the monomial basis
+
+
+@dataclass(frozen=True, eq=False)
+class Basis:
+    """All monomials of total degree <= order in ``nvars`` variables (the last one is time)."""
+
+    nvars: int
+    order: int
+    exponents: np.ndarray  # (M, nvars)
+    degree: np.ndarray  # (M,)
+    index: dict
+    mul_i: np.ndarray  # pairs (i, j) whose product has degree <= order, and its index
+    mul_j: np.ndarray
+    mul_t: np.ndarray
+    nonneg: np.ndarray  # monomial is >= 0 on the domain (even powers of the d's; any power of s)
+    degree_masks: tuple
+    mul_terms: int  # most products summed into one coefficient
+
+    @property
+    def size(self) -> int:
+        return len(self.degree)
+
+    @property
+    def time_var(self) -> int:
+        return self.nvars - 1
+
+
+@functools.cache
+def basis(nvars: int, order: int) -> Basis:
+    exps = [e for d in range(order + 1) for e in _exponents(nvars, d)]
+    exponents = np.array(exps, dtype=np.int64).reshape(len(exps), nvars)
+    degree = exponents.sum(axis=1)
+    index = {tuple(int(x) for x in e): i for i, e in enumerate(exponents)}
+    mi, mj, mt = [], [], []
+    for i, ei in enumerate(exps):
+        for j, ej in enumerate(exps):
+            if degree[i] + degree[j] <= order:
+                mi.append(i)
+                mj.append(j)
+                mt.append(index[tuple(a + b for a, b in zip(ei, ej))])
+    counts = np.bincount(np.array(mt, dtype=np.int64), minlength=len(exps)) if mt else np.zeros(1, dtype=np.int64)
+    d_even = np.all(exponents[:, : nvars - 1] % 2 == 0, axis=1) if nvars > 1 else np.ones(len(exps), dtype=bool)
+    masks = tuple(degree == d for d in range(order + 1))
+    return Basis(
+        nvars, order, exponents, degree, index,
+        np.array(mi, dtype=np.int64), np.array(mj, dtype=np.int64), np.array(mt, dtype=np.int64),
+        d_even, masks, int(counts.max()) + 1,
+    )
+
+
+def _exponents(nvars: int, degree: int):
+    if nvars == 1:
+        yield (degree,)
+        return
+    for first in range(degree, -1, -1):
+        for rest in _exponents(nvars - 1, degree - first):
+            yield (first,) + rest
+
+
+def _gamma(n: int) -> float:
+    return _up(n * _U / (1 - n * _U))
+
+
+# ---------------------------------------------------------------- Taylor models
+
+
+class TM:
+    """A Taylor model over a ``Basis``: ``coeffs`` (float array) and ``rem`` (lo, hi)."""
+
+    __slots__ = ("basis", "coeffs", "rem")
+
+    def __init__(self, b: Basis, coeffs: np.ndarray, rem: tuple[float, float] = ZERO):
+        self.basis = b
+        self.coeffs = coeffs
+        self.rem = rem
+
+    # -- construction
+    @staticmethod
+    def constant(b: Basis, value: float, rem: tuple[float, float] = ZERO) -> TM:
+        c = np.zeros(b.size)
+        c[0] = value
+        return TM(b, c, rem)
+
+    @staticmethod
+    def interval(b: Basis, lo: float, hi: float) -> TM:
+        """The constant function set [lo, hi] (midpoint polynomial, symmetric remainder)."""
+        mid = 0.5 * lo + 0.5 * hi
+        return TM.constant(b, mid, (_down(lo - mid), _up(hi - mid)))
+
+    @staticmethod
+    def variable(b: Basis, k: int, center: float = 0.0, radius: float = 1.0) -> TM:
+        """center + radius * z_k (z_k the k-th normalized variable), with rounding in the remainder."""
+        c = np.zeros(b.size)
+        c[0] = center
+        e = [0] * b.nvars
+        e[k] = 1
+        c[b.index[tuple(e)]] = radius
+        return TM(b, c, ZERO)
+
+    def copy(self) -> TM:
+        return TM(self.basis, self.coeffs.copy(), self.rem)
+
+    @property
+    def is_constant(self) -> bool:
+        return not np.any(self.coeffs[1:])
+
+    @property
+    def is_exact_zero(self) -> bool:
+        return not np.any(self.coeffs) and self.rem == ZERO
+
+    def l1(self) -> float:
+        return float(np.abs(self.coeffs).sum())
+
+    # -- range
+    def poly_range(self) -> tuple[float, float]:
+        """An enclosure of the polynomial's range on the domain (without the remainder)."""
+        c = self.coeffs
+        b = self.basis
+        if self.is_constant:
+            return c[0], c[0]
+        rest = c[1:]
+        nonneg = b.nonneg[1:]
+        lo = c[0] + np.where(nonneg, np.minimum(rest, 0.0), -np.abs(rest)).sum()
+        hi = c[0] + np.where(nonneg, np.maximum(rest, 0.0), np.abs(rest)).sum()
+        err = _gamma(b.size + 1) * (abs(c[0]) + float(np.abs(rest).sum()))
+        return _down(float(lo) - err), _up(float(hi) + err)
+
+    def range(self) -> tuple[float, float]:
+        return iadd(self.poly_range(), self.rem)
+
+    # -- arithmetic
+    def __add__(self, other: TM | float) -> TM:
+        if not isinstance(other, TM):
+            return self.add_scalar(float(other))
+        c = self.coeffs + other.coeffs
+        err = _U * (self.l1() + other.l1())
+        return TM(self.basis, c, iadd(iadd(self.rem, other.rem), sym(err)))
+
+    __radd__ = __add__
+
+    def __neg__(self) -> TM:
+        return TM(self.basis, -self.coeffs, ineg(self.rem))
+
+    def __sub__(self, other: TM | float) -> TM:
+        if not isinstance(other, TM):
+            return self.add_scalar(-float(other))
+        return self + (-other)
+
+    def __rsub__(self, other: float) -> TM:
+        return (-self).add_scalar(float(other))
+
+    def add_scalar(self, value: float) -> TM:
+        c = self.coeffs.copy()
+        c[0] += value
+        err = _U * abs(c[0])
+        return TM(self.basis, c, iadd(self.rem, sym(err)))
+
+    def scale(self, value: float) -> TM:
+        c = self.coeffs * value
+        err = _U * float(np.abs(c).sum())
+        return TM(self.basis, c, iadd(iscale(value, self.rem), sym(err)))
+
+    def __mul__(self, other: TM | float) -> TM:
+        if not isinstance(other, TM):
+            return self.scale(float(other))
+        if other.is_constant and other.rem == ZERO:
+            return self.scale(float(other.coeffs[0]))
+        if self.is_constant and self.rem == ZERO:
+            return other.scale(float(self.coeffs[0]))
+        b = self.basis
+        a, q = self.coeffs, other.coeffs
+        prod = np.bincount(b.mul_t, weights=a[b.mul_i] * q[b.mul_j], minlength=b.size)
+        # terms beyond the order: bounded by the l1 norms per degree
+        na = np.array([np.abs(a[m]).sum() for m in b.degree_masks])
+        nq = np.array([np.abs(q[m]).sum() for m in b.degree_masks])
+        k = b.order
+        dropped = 0.0
+        for d1 in range(k + 1):
+            if na[d1]:
+                dropped += na[d1] * nq[max(0, k + 1 - d1) :].sum()
+        l1a, l1q = float(na.sum()), float(nq.sum())
+        err = _gamma(b.mul_terms) * l1a * l1q + _up(dropped) * (1 + 4 * _U)
+        ra, rq = self.poly_range(), other.poly_range()
+        rem = iadd(imul(ra, other.rem), imul(rq, self.rem))
+        rem = iadd(rem, imul(self.rem, other.rem))
+        rem = iadd(rem, sym(err))
+        return TM(b, prod, rem)
+
+    __rmul__ = __mul__
+
+    def square(self) -> TM:
+        return self * self
+
+    def power(self, n: int) -> TM:
+        if n < 0:
+            raise ValueError("negative power of a Taylor model")
+        result = TM.constant(self.basis, 1.0)
+        base = self
+        while n:
+            if n & 1:
+                result = result * base
+            n >>= 1
+            if n:
+                base = base * base
+        return result
+
+    # -- time (the last variable)
+    def integrate_time(self, h: float) -> TM:
+        """h * integral_0^s of self ds, truncated to the order (the remainder integrated too)."""
+        b = self.basis
+        table = _integration_table(b)
+        targets, factors, keep = table
+        c = np.zeros(b.size)
+        src = self.coeffs[keep]
+        np.add.at(c, targets, src * factors)
+        dropped = float(np.abs(self.coeffs[~keep]).sum())  # s^(e+1)/(e+1) <= 1 on the domain
+        c *= h
+        err = _U * 4 * float(np.abs(c).sum()) + _up(abs(h) * dropped) * (1 + 4 * _U)
+        rem = iscale(h, hull(ZERO, self.rem))
+        return TM(b, c, iadd(rem, sym(err)))
+
+    def at_time(self, s: float) -> TM:
+        """The model with the time variable fixed to s in [0, 1] (exact for s in {0, 1})."""
+        b = self.basis
+        tv = b.time_var
+        e = b.exponents
+        drop_t = _drop_time_index(b)
+        if s == 0.0:
+            keep = e[:, tv] == 0
+            c = np.where(keep, self.coeffs, 0.0)
+            return TM(b, c, self.rem)
+        weights = self.coeffs * (s ** e[:, tv].astype(float))
+        c = np.bincount(drop_t, weights=weights, minlength=b.size)
+        err = _gamma(b.order + 2) * float(np.abs(self.coeffs).sum())
+        return TM(b, c, iadd(self.rem, sym(err)))
+
+    def time_slice(self, s0: float, s1: float) -> TM:
+        """The model restricted to times s in [s0, s1], re-parametrized to [0, 1]."""
+        b = self.basis
+        return compose_time(self, TM.variable(b, b.time_var, s0, s1 - s0) if s1 > s0 else TM.constant(b, s0))
+
+    def __repr__(self) -> str:
+        lo, hi = self.range()
+        return f"TM(range=[{lo:.6g}, {hi:.6g}], rem=[{self.rem[0]:.3g}, {self.rem[1]:.3g}])"
+
+
+@functools.cache
+def _integration_table_cached(nvars: int, order: int):
+    b = basis(nvars, order)
+    tv = b.time_var
+    targets, factors, keep = [], [], []
+    for i, e in enumerate(b.exponents):
+        if b.degree[i] + 1 <= order:
+            e2 = list(int(x) for x in e)
+            e2[tv] += 1
+            targets.append(b.index[tuple(e2)])
+            factors.append(1.0 / e2[tv])
+            keep.append(True)
+        else:
+            keep.append(False)
+    return np.array(targets, dtype=np.int64), np.array(factors), np.array(keep, dtype=bool)
+
+
+def _integration_table(b: Basis):
+    return _integration_table_cached(b.nvars, b.order)
+
+
+@functools.cache
+def _drop_time_cached(nvars: int, order: int) -> np.ndarray:
+    b = basis(nvars, order)
+    tv = b.time_var
+    out = []
+    for e in b.exponents:
+        e2 = [int(x) for x in e]
+        e2[tv] = 0
+        out.append(b.index[tuple(e2)])
+    return np.array(out, dtype=np.int64)
+
+
+def _drop_time_index(b: Basis) -> np.ndarray:
+    return _drop_time_cached(b.nvars, b.order)
+
+
+def compose_time(tm: TM, s: TM) -> TM:
+    """tm with its time variable replaced by the model ``s``.
+
+    Horner's scheme in the time variable: tm = sum_k c_k(d) s^k. Sound only where the *true*
+    values substituted lie in [0, 1] (where tm's remainder was validated); the caller checks that
+    (a loose range bound of ``s`` may poke out of [0, 1] without harm).
+    """
+    b = tm.basis
+    tv = b.time_var
+    e = b.exponents
+    top = int(e[:, tv].max())
+    drop = _drop_time_index(b)
+    parts = []
+    for k in range(top + 1):
+        mask = e[:, tv] == k
+        c = np.zeros(b.size)
+        np.add.at(c, drop[mask], tm.coeffs[mask])
+        parts.append(TM(b, c, ZERO))
+    result = parts[top]
+    for k in range(top - 1, -1, -1):
+        result = result * s + parts[k]
+    return TM(b, result.coeffs, iadd(result.rem, tm.rem))
+
+
+# ---------------------------------------------------------------- elementary functions
+
+
+def _series(x: TM, derivs: list[tuple[float, float]], bound: tuple[float, float]) -> TM:
+    """sum_j f^(j)(c)/j! (x - c)^j for j <= order, plus bound * (x - c)^(order+1)/(order+1)!.
+
+    ``derivs[j]`` encloses f^(j)(c); ``bound`` encloses f^(order+1) on the range of x.
+    """
+    b = x.basis
+    k = b.order
+    c = float(x.coeffs[0])
+    d = x.add_scalar(-c)
+    d.coeffs[0] = 0.0
+    drange = d.range()
+    result = TM.constant(b, 0.0)
+    power = TM.constant(b, 1.0)
+    fact = 1.0
+    for j in range(k + 1):
+        if j > 0:
+            power = power * d
+            fact *= j
+        lo, hi = derivs[j]
+        mid = 0.5 * lo + 0.5 * hi
+        rad = _up(max(hi - mid, mid - lo))
+        coef = mid / fact  # rounded: its error (<= U |coef|) joins the coefficient's radius
+        term = power.scale(coef)
+        pr = power.range()
+        extra = imul(sym((rad / fact + 2 * _U * abs(coef)) * (1 + 4 * _U)), pr)
+        term = TM(b, term.coeffs, iadd(term.rem, extra))
+        result = result + term
+    # Lagrange remainder
+    dk = (max(abs(drange[0]), abs(drange[1]))) ** (k + 1)
+    fact *= k + 1
+    lag = imul(bound, sym(_up(dk / fact) * (1 + 8 * _U)))
+    return TM(b, result.coeffs, iadd(result.rem, lag))
+
+
+def _widen(v: float, ulps: int = 4) -> tuple[float, float]:
+    lo = hi = v
+    for _ in range(ulps):
+        lo, hi = _down(lo), _up(hi)
+    return lo, hi
+
+
+def tm_sin(x: TM) -> TM:
+    c = float(x.coeffs[0])
+    s, co = math.sin(c), math.cos(c)
+    cyc = [_widen(s), _widen(co), _widen(-s), _widen(-co)]
+    derivs = [cyc[j % 4] for j in range(x.basis.order + 1)]
+    return _series(x, derivs, (-1.0, 1.0))
+
+
+def tm_cos(x: TM) -> TM:
+    c = float(x.coeffs[0])
+    s, co = math.sin(c), math.cos(c)
+    cyc = [_widen(co), _widen(-s), _widen(-co), _widen(s)]
+    derivs = [cyc[j % 4] for j in range(x.basis.order + 1)]
+    return _series(x, derivs, (-1.0, 1.0))
+
+
+def tm_exp(x: TM) -> TM:
+    c = float(x.coeffs[0])
+    e = _widen(math.exp(c))
+    lo, hi = x.range()
+    bound = (0.0, _widen(math.exp(hi))[1])
+    return _series(x, [e] * (x.basis.order + 1), bound)
+
+
+def tm_reciprocal(x: TM) -> TM:
+    lo, hi = x.range()
+    if lo <= 0.0 <= hi:
+        raise ArithmeticError("division by a Taylor model whose range contains 0")
+    c = float(x.coeffs[0])
+    k = x.basis.order
+    derivs = []
+    for j in range(k + 1):
+        v = (-1) ** j * math.factorial(j) / c ** (j + 1)
+        derivs.append(_widen(v, 8))
+    # f^(k+1)(t) = (-1)^(k+1) (k+1)! / t^(k+2), largest in magnitude at the smallest |t|
+    m = min(abs(lo), abs(hi))
+    big = math.factorial(k + 1) / m ** (k + 2)
+    return _series(x, derivs, (-_up(big) * 1.0000001, _up(big) * 1.0000001))
+
+
+def tm_sqrt(x: TM) -> TM:
+    lo, hi = x.range()
+    if lo <= 0.0:
+        raise ArithmeticError("sqrt of a Taylor model whose range reaches 0 or below")
+    c = float(x.coeffs[0])
+    k = x.basis.order
+    derivs = []
+    coef = 1.0
+    for j in range(k + 1):
+        # d^j/dx^j x^(1/2) = (1/2)(1/2 - 1)...(1/2 - j + 1) x^(1/2 - j)
+        derivs.append(_widen(coef * c ** (0.5 - j), 8))
+        coef *= 0.5 - j
+    big = abs(coef) * lo ** (0.5 - (k + 1))
+    return _series(x, derivs, (-_up(big) * 1.0000001, _up(big) * 1.0000001))
+
+
+def tm_log(x: TM) -> TM:
+    lo, hi = x.range()
+    if lo <= 0.0:
+        raise ArithmeticError("log of a Taylor model whose range reaches 0 or below")
+    c = float(x.coeffs[0])
+    k = x.basis.order
+    derivs = [_widen(math.log(c), 4)]
+    for j in range(1, k + 1):
+        derivs.append(_widen((-1) ** (j - 1) * math.factorial(j - 1) / c**j, 8))
+    big = math.factorial(k) / lo ** (k + 1)
+    return _series(x, derivs, (-_up(big) * 1.0000001, _up(big) * 1.0000001))
+
+
+def monomials(nvars: int, order: int) -> list[tuple[int, ...]]:
+    return [tuple(int(x) for x in e) for e in basis(nvars, order).exponents]
+
+
+__all__ = ["TM", "Basis", "basis", "compose_time", "tm_sin", "tm_cos", "tm_exp", "tm_reciprocal", "tm_sqrt", "tm_log",
+           "iadd", "imul", "hull", "inside", "sym", "ZERO", "monomials", "itertools"]

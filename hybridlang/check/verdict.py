@@ -1,0 +1,72 @@
+"""What the checker returns: one frozen result per property, carrying its evidence.
+
+``proved`` / ``unreachable`` hold for every initial state and parameter value in the declared
+sets, within the stated bound. ``violated`` / ``witnessed`` carry a concrete run that the
+simulator has confirmed. Anything else is ``unknown``, with the reason.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+
+class Verdict(enum.Enum):
+    PROVED = "proved"  # always / eventually: holds on every run
+    VIOLATED = "violated"  # always / eventually: a confirmed run breaks it
+    WITNESSED = "witnessed"  # reachable: a confirmed run reaches it
+    UNREACHABLE = "unreachable"  # reachable: no run reaches it
+    UNKNOWN = "unknown"  # not decided; see the reason
+
+    @property
+    def decided(self) -> bool:
+        return self is not Verdict.UNKNOWN
+
+
+@dataclass(frozen=True)
+class Bound:
+    """What a verdict covers: runs up to ``time`` and ``jumps`` jumps, or all time."""
+
+    time: float | None  # None: all time
+    jumps: int | None = None  # None: any number of jumps
+
+    def __str__(self) -> str:
+        if self.time is None and self.jumps is None:
+            return "all time"
+        parts = []
+        if self.time is not None:
+            parts.append(f"t <= {self.time:g}")
+        if self.jumps is not None:
+            parts.append(f"<= {self.jumps} jumps")
+        return ", ".join(parts)
+
+
+@dataclass(frozen=True)
+class Counterexample:
+    """A concrete run: initial values, parameter values, its jumps, and where the property fails.
+
+    Written as JSON that ``hybridlang simulate FILE --replay F.json`` reproduces.
+    """
+
+    property: str
+    kind: str  # always / eventually / reachable
+    initial: dict[str, float]
+    params: dict[str, float]
+    until: float  # simulate this long to reproduce
+    time: float  # where the property fails (always), is hit (reachable), or the bound (eventually)
+    events: tuple[tuple[float, str, str, str], ...]  # (time, automaton, from, to)
+    robustness: float  # how clearly: < 0 breaks an always/eventually property, >= 0 hits a reachable one
+    explanation: str = ""
+
+
+@dataclass(frozen=True)
+class PropertyResult:
+    name: str
+    kind: str
+    verdict: Verdict
+    bound: Bound
+    method: str  # the method that decided (or the last one tried)
+    seconds: float
+    reason: str = ""  # for unknown: why; for decided verdicts: a one-line summary
+    counterexample: Counterexample | None = None
+    details: dict = field(default_factory=dict)
