@@ -3,26 +3,43 @@
     import hybridlang
     system = hybridlang.load("specs/parking.ha")
     run = system.simulate()
+    results = system.check()
+
+The public names are imported on first use, so that ``hybridlang --version`` stays fast.
 """
 
 from __future__ import annotations
 
-from .errors import InternalError, SpecError
-from .model import Model, load, loads
-from .sim.options import SimOptions
-from .sim.result import Event, Run, Samples, Status
-
-__all__ = [
-    "Event",
-    "InternalError",
-    "Model",
-    "Run",
-    "Samples",
-    "SimOptions",
-    "SpecError",
-    "Status",
-    "load",
-    "loads",
-]
+import importlib
 
 __version__ = "0.1.0"
+
+_PUBLIC = {
+    "Event": "sim.result",
+    "InternalError": "errors",
+    "Model": "model",
+    "Run": "sim.result",
+    "Samples": "sim.result",
+    "SimOptions": "sim.options",
+    "CheckOptions": "check.options",
+    "SpecError": "errors",
+    "Status": "sim.result",
+    "Verdict": "check.verdict",
+    "PropertyResult": "check.verdict",
+    "load": "model",
+    "loads": "model",
+}
+
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str):
+    if name in _PUBLIC:
+        value = getattr(importlib.import_module(f".{_PUBLIC[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'hybridlang' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return __all__

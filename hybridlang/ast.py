@@ -231,3 +231,4 @@ class Module:
 
     declarations: tuple[Declaration, ...]
     span: Span
+    problems: tuple = ()  # errors that did not stop parsing (keywords as names, bad numbers): the compiler reports them

@@ -18,7 +18,6 @@ from . import __version__
 from .atomic import OutputError, atomic_write_text
 from .check.options import METHODS as CHECK_METHODS
 from .errors import InternalError, SpecError
-from .model import Model, load
 from .output import check_output_path, format_run, write_runs
 from .sim.options import METHODS, OptionError, SimOptions
 
@@ -60,10 +59,18 @@ def _float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (the usage is one --help away)."""
+
+    def error(self, message: str):  # type: ignore[override]
+        usage = self.format_usage() if self.prog == "hybridlang" else ""
+        self.exit(EXIT_USAGE, f"{usage}{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="hybridlang", description="Hybrid automata: simulate and check .ha specs.")
+    parser = _Parser(prog="hybridlang", description="Hybrid automata: simulate and check .ha specs.")
     parser.add_argument("--version", action="version", version=f"hybridlang {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     sim = sub.add_parser("simulate", help="simulate a spec: jumps located exactly, final state, plots, traces")
     sim.add_argument("file", help="the .ha spec")
@@ -107,11 +114,12 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     from .check.options import CheckOptions
     from .check.report import exit_status, format_table, results_to_json
 
-    for path in (args.json,):
-        if path:
-            check_output_path(path, [args.file])
+    if args.json:
+        check_output_path(args.json, [args.file], suffixes=(".json",), option="--json")
     if args.cex_dir and not os.path.isdir(args.cex_dir):
         raise UsageError(f"--cex-dir {args.cex_dir}: no such folder")
+    from .model import load
+
     model = load(args.file, allow_imports_outside=args.allow_imports_outside)
     options = CheckOptions(
         method=args.method, seed=args.seed, jobs=args.jobs, timeout=args.timeout, falsify_runs=args.falsify_runs,
@@ -140,10 +148,16 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
 
 def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    # every output is checked before any work, so a typo fails fast and nothing is half written
+    if args.out:
+        check_output_path(args.out, [args.file], suffixes=(".json", ".csv"), option="--out")
+    if args.plot:
+        check_output_path(args.plot, [args.file], suffixes=(".png", ".pdf", ".svg"), option="--plot")
+    if args.all_scenarios and args.scenario:
+        raise UsageError("give --scenario NAME or --all-scenarios, not both")
     replay = _prepare_replay(args) if args.replay else None
-    for path in (args.out, args.plot):
-        if path:
-            check_output_path(path, [args.file])
+    from .model import load
+
     model = load(args.file, allow_imports_outside=args.allow_imports_outside)
     if replay is not None:
         _replay_property(model, replay)
@@ -210,7 +224,7 @@ def _prepare_replay(args: argparse.Namespace):
     return cex
 
 
-def _replay_property(model: Model, cex) -> None:
+def _replay_property(model, cex) -> None:
     from .check.cexfile import CounterexampleFileError, replay_property
 
     try:
@@ -264,4 +278,4 @@ def main(argv: list[str] | None = None) -> int:
     sys.exit(code)
 
 
-__all__ = ["main", "run", "Model"]
+__all__ = ["main", "run"]

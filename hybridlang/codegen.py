@@ -339,7 +339,7 @@ class CodeGenerator:
             mode = a.modes[m]
             for inv in mode.invariants:
                 invariants.append(spec(inv.expr))
-                invariant_texts.append(f"{a.name}.{mode.name}: {inv.text}")
+                invariant_texts.append(f"'{inv.text}' of {a.name}.{mode.name}")
             for j in mode.jumps:
                 g = spec(j.guard.expr)
                 if g.op is Op.BOOL and not g.payload:

@@ -57,6 +57,8 @@ class Compiler:
     # ------------------------------------------------------------ entry point
 
     def compile(self) -> ir.System:
+        for file in self.loaded.files:
+            self.diag.items.extend(file.module.problems)
         decls = self.loaded.declarations
         name = self._system_name()
         self._declare(decls)

@@ -134,6 +134,15 @@ class Diagnostics:
         return bool(self.items)
 
     def raise_if_any(self) -> None:
+        """Raise all errors, sorted by position; at one position only the first reported (a
+        keyword used as a name is not also an unknown name)."""
         if self.items:
-            self.items.sort(key=lambda d: (d.span.source.name, d.span.start) if d.span else ("", 0))
-            raise SpecError(self.items)
+            seen: set = set()
+            unique = []
+            for d in self.items:
+                key = (d.span.source.name, d.span.start) if d.span else (d.file, d.message)
+                if key not in seen:
+                    seen.add(key)
+                    unique.append(d)
+            unique.sort(key=lambda d: (d.span.source.name, d.span.start) if d.span else ("", 0))
+            raise SpecError(unique)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import ast
-from .errors import Diagnostic, SpecError, Span
+from .errors import Diagnostic, SourceFile, SpecError, Span
 from .parser import parse
 
 MAX_FILE_BYTES = 64 * 1024 * 1024
@@ -58,8 +58,9 @@ def read_spec_text(path: Path, display: str, span: Span | None = None) -> str:
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        raise fail(f"{display}:{line}: not valid UTF-8 (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+        shown = SourceFile(display, data.decode("utf-8", errors="replace"))
+        at = len(data[: exc.start].decode("utf-8", errors="replace"))
+        raise SpecError.at(Span(shown, at, at + 1), f"not valid UTF-8 (byte 0x{data[exc.start]:02x}); save the file as UTF-8") from None
     return text.removeprefix("\ufeff")
 
 
@@ -80,7 +81,7 @@ def load_files(
     def visit(file: Path, display: str, chain: list[Path], span: Span | None) -> None:
         resolved = file.resolve()
         if resolved in chain:
-            cycle = " -> ".join(p.name for p in chain[chain.index(resolved) :] + [resolved])
+            cycle = " -> ".join(_relative(p, root_dir) for p in chain[chain.index(resolved) :] + [resolved])
             errors.append(Diagnostic(span, f"cyclic import: {cycle}"))
             return
         if resolved in done:
@@ -108,6 +109,13 @@ def load_files(
     if errors:
         raise SpecError(errors)
     return Loaded(tuple(out), tuple(ordered))
+
+
+def _relative(target: Path, folder: Path) -> str:
+    try:
+        return target.relative_to(folder).as_posix()
+    except ValueError:
+        return str(target)
 
 
 def _display(target: Path) -> str:

@@ -14,6 +14,7 @@ from .sim.options import OptionError, SimOptions
 from .sim.result import Run
 
 DEFAULT_UNTIL = 100.0
+MAX_SAMPLES = 10_000_000
 
 
 class Model:
@@ -96,9 +97,29 @@ class Model:
                 raise OptionError(f"unknown variable {name!r} (variables: {', '.join(initial) or 'none'})")
             initial[name] = float(value)
         end = options.until if options.until is not None else self.default_until()
+        if options.dt and end / options.dt > MAX_SAMPLES:
+            raise OptionError(f"a sample interval of {options.dt:g} gives more than {MAX_SAMPLES:.0e} samples up to t = {end:g}; "
+                              f"choose a larger --dt")
         if self._simulator is None:
             self._simulator = Simulator(self.system)
         return self._simulator.run(initial, param_values, options, until=end, scenario=scenario)
+
+
+    # ------------------------------------------------------------ checking
+
+    def check(self, *, properties: list[str] | None = None, options=None, **option_values):
+        """Decide the spec's properties (or the named ones): a list of ``PropertyResult``.
+
+        Keywords are ``CheckOptions`` fields (``method``, ``seed``, ``jobs``, ``timeout``, ...).
+        """
+        from .check.engine import check_model
+        from .check.options import CheckOptions
+
+        if options is None:
+            options = CheckOptions(**option_values)
+        elif option_values:
+            raise TypeError("give either options=CheckOptions(...) or option keywords, not both")
+        return check_model(self, properties=properties, options=options)
 
 
 def load(path: str | os.PathLike[str], *, allow_imports_outside: bool = False) -> Model:

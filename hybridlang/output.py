@@ -60,14 +60,21 @@ def runs_to_csv(runs: Sequence[Run]) -> str:
     return buffer.getvalue()
 
 
-def check_output_path(path: str, inputs: Sequence[str | os.PathLike[str]]) -> None:
-    """Refuse an output path that would overwrite a spec file."""
+def check_output_path(path: str, inputs: Sequence[str | os.PathLike[str]], *, suffixes: Sequence[str] = (),
+                      option: str = "output") -> None:
+    """Refuse, before any work, an output path that cannot be written or would overwrite a spec."""
     target = Path(path).resolve()
     for spec in inputs:
         if Path(spec).resolve() == target:
             raise OutputError(f"refusing to write {path}: it is the input spec {spec}")
     if target.suffix == ".ha":
         raise OutputError(f"refusing to write {path}: output files cannot have the .ha extension of specs")
+    if suffixes and target.suffix.lower() not in suffixes:
+        raise OutputError(f"cannot write {path}: {option} takes a {' or '.join(suffixes)} file")
+    if target.is_dir():
+        raise OutputError(f"cannot write {path}: it is a folder")
+    if not target.parent.is_dir():
+        raise OutputError(f"cannot write {path}: folder {Path(path).parent} does not exist")
 
 
 def write_runs(path: str, runs: Sequence[Run]) -> None:
@@ -85,7 +92,7 @@ def format_run(run: Run) -> str:
     title = f"scenario {run.scenario}" if run.scenario else "nominal run"
     lines = [f"== {title}"]
     if run.events:
-        width = max(len(e.automaton) for e in run.events)
+        width = max([len("automaton")] + [len(e.automaton) for e in run.events])
         lines.append(f"  {'time':>12}  {'automaton':<{width}}  jump")
         for e in run.events:
             lines.append(f"  {e.time:12.6f}  {e.automaton:<{width}}  {e.source} -> {e.target}")

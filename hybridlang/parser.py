@@ -8,6 +8,7 @@ expressions can be broken naturally.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Iterator
 from importlib import resources
 
@@ -41,13 +42,15 @@ _FRIENDLY = {
     "ADD_OP": "'+' or '-'",
     "MUL_OP": "'*' or '/'",
     "KIND": "'always', 'eventually' or 'reachable'",
-    "PRIME": "'",
+    "PRIME": '"\'"',
     "INITIAL": "'initial'",
 }
 
 
 class Continuation:
-    """Post-lexer: drops newlines inside ( ) and [ ] and after an operator or comma."""
+    """Post-lexer: drops newlines inside ( ) and [ ] and after an operator or comma; ends an item
+    after a closing brace (so ``flow { ... } invariant ...`` needs no ';'); and gives keywords
+    their keyword type even where the contextual lexer would have taken them for names."""
 
     always_accept = ("_NL",)
 
@@ -55,6 +58,8 @@ class Continuation:
         self.continue_types: set[str] = set()
         self.open_types: set[str] = set()
         self.close_types: set[str] = set()
+        self.keyword_types: dict[str, str] = {}
+        self.rbrace = "RBRACE"
 
     def bind(self, parser: lark.Lark) -> None:
         for term in parser.terminals:
@@ -66,6 +71,13 @@ class Continuation:
                     self.open_types.add(term.name)
                 if value in _CLOSE:
                     self.close_types.add(term.name)
+                if value in KEYWORDS:
+                    self.keyword_types[value] = term.name
+                if value == "}":
+                    self.rbrace = term.name
+        for word in ("always", "eventually", "reachable"):
+            self.keyword_types[word] = "KIND"
+        self.keyword_types["initial"] = "INITIAL"
         for name in ("ADD_OP", "MUL_OP", "CMP"):
             self.continue_types.add(name)
 
@@ -73,6 +85,8 @@ class Continuation:
         depth = 0
         previous = None
         for tok in stream:
+            if tok.type == "NAME" and str(tok) in self.keyword_types:
+                tok = Token.new_borrow_pos(self.keyword_types[str(tok)], str(tok), tok)
             if tok.type == "_NL":
                 if depth > 0 or previous in self.continue_types:
                     continue
@@ -82,6 +96,9 @@ class Continuation:
                 depth -= 1
             previous = tok.type
             yield tok
+            if tok.type == self.rbrace and depth == 0:
+                yield Token.new_borrow_pos("_NL", "", tok)
+                previous = "_NL"
 
 
 @functools.cache
@@ -106,15 +123,31 @@ def parse(text: str, name: str = "<string>") -> ast.Module:
         what = "NUL byte" if text[bad] == "\0" else f"character U+{ord(text[bad]):04X}"
         raise SpecError.at(Span(source, bad, bad + 1), f"unexpected {what}")
     try:
-        tree = parser.parse(text)
+        tree = parser.parse(text, on_error=_keyword_as_name)
     except UnexpectedInput as exc:
         raise SpecError([_syntax_error(exc, source, friendly)]) from None
+    builder = _Builder(source)
     try:
-        return _Builder(source).transform(tree)
+        module = builder.transform(tree)
     except VisitError as exc:
         if isinstance(exc.orig_exc, SpecError):
-            raise exc.orig_exc from None
+            raise SpecError(builder.errors + exc.orig_exc.diagnostics) from None
         raise
+    if builder.errors:
+        module = ast.Module(module.declarations, module.span, tuple(builder.errors))
+    return module
+
+
+def _keyword_as_name(exc: UnexpectedInput) -> bool:
+    """Where only a name can stand (a declaration), take a keyword as that name and go on, so
+    the builder reports it ("'mode' is a keyword ...") together with the file's other errors."""
+    if not isinstance(exc, UnexpectedToken) or str(exc.token) not in KEYWORDS:
+        return False
+    accepts = _accepted(exc)
+    if "NAME" not in accepts or "NUMBER" in accepts:
+        return False
+    exc.interactive_parser.feed_token(Token.new_borrow_pos("NAME", str(exc.token), exc.token))
+    return True
 
 
 def _first_bad_character(text: str) -> int | None:
@@ -124,27 +157,40 @@ def _first_bad_character(text: str) -> int | None:
     return None
 
 
+def _accepted(exc: UnexpectedToken) -> set[str]:
+    """The terminals the parser would accept here (not the lexer's guess)."""
+    try:
+        return set(exc.interactive_parser.accepts())
+    except Exception:  # older lark, or no parser state: fall back to lark's own list
+        return set(exc.expected)
+
+
 def _expected(names: set[str], friendly: dict[str, str]) -> str:
-    shown = sorted({friendly.get(n, n) for n in names if not n.startswith("__IGNORE")})
+    shown = sorted({friendly.get(n, n) for n in names if not n.startswith("__IGNORE") and n != "_NL"})
+    if "_NL" in names and shown:
+        shown.append("end of line")
+    elif "_NL" in names:
+        shown = ["end of line"]
     if not shown:
         return ""
-    if len(shown) > 8:
-        shown = shown[:8] + ["..."]
+    if len(shown) > 16:
+        shown = shown[:16] + ["..."]
     return "; expected " + (shown[0] if len(shown) == 1 else "one of " + ", ".join(shown))
 
 
 def _syntax_error(exc: UnexpectedInput, source: SourceFile, friendly: dict[str, str]) -> Diagnostic:
     if isinstance(exc, UnexpectedToken):
         tok = exc.token
+        accepts = _accepted(exc)
         if tok.type == "$END":
             at = len(source.text)
-            return Diagnostic(Span(source, at, at), "unexpected end of file" + _expected(exc.expected, friendly))
+            return Diagnostic(Span(source, at, at), "unexpected end of file" + _expected(accepts, friendly))
         start = tok.start_pos if tok.start_pos is not None else 0
         what = "end of line" if tok.type == "_NL" else repr(str(tok))
-        if tok.type == "NAME" and str(tok) in KEYWORDS:
+        if str(tok) in KEYWORDS and tok.type != "STRING":
             what = f"keyword {str(tok)!r}"
         end = start + max(1, len(str(tok))) if tok.type != "_NL" else start + 1
-        return Diagnostic(Span(source, start, end), f"unexpected {what}" + _expected(exc.expected, friendly))
+        return Diagnostic(Span(source, start, end), f"unexpected {what}" + _expected(accepts, friendly))
     if isinstance(exc, UnexpectedCharacters):
         pos = exc.pos_in_stream
         char = source.text[pos] if pos < len(source.text) else ""
@@ -158,6 +204,10 @@ def _syntax_error(exc: UnexpectedInput, source: SourceFile, friendly: dict[str, 
 MAX_EXPONENT = 400  # |exponent| beyond this is no double: 1e999 is refused, not turned into inf
 
 
+def _short(text: str) -> str:
+    return text if len(text) <= 24 else text[:10] + "..." + text[-6:]
+
+
 @v_args(meta=True)
 class _Builder(Transformer):
     """Parse tree -> AST nodes with spans. Raises SpecError (wrapped by lark) on bad leaves."""
@@ -165,6 +215,7 @@ class _Builder(Transformer):
     def __init__(self, source: SourceFile):
         super().__init__()
         self.source = source
+        self.errors: list[Diagnostic] = []  # bad names and numbers: reported together at the end
 
     # -- helpers
     def _span(self, meta) -> Span:
@@ -178,13 +229,13 @@ class _Builder(Transformer):
     def _name(self, tok: Token) -> ast.Name:
         span = self._tok_span(tok)
         if str(tok) in KEYWORDS:
-            raise SpecError.at(span, f"{str(tok)!r} is a keyword and cannot be used as a name")
+            self.errors.append(Diagnostic(span, f"{str(tok)!r} is a keyword and cannot be used as a name"))
         return ast.Name(str(tok), span)
 
     def _decl_name(self, tok: Token) -> ast.Name:
         name = self._name(tok)
         if name.name in BUILTIN_NAMES:
-            raise SpecError.at(name.span, f"{name.name!r} is built in and cannot be declared")
+            self.errors.append(Diagnostic(name.span, f"{name.name!r} is built in and cannot be declared"))
         return name
 
     # -- file and declarations
@@ -317,11 +368,14 @@ class _Builder(Transformer):
         tok = children[0]
         text = str(tok)
         mantissa, _, exponent = text.lower().partition("e")
-        if exponent and abs(int(exponent)) > MAX_EXPONENT:
-            raise SpecError.at(self._tok_span(tok), f"number {text} is out of range")
+        span = self._tok_span(tok)
         if len(mantissa) > 400:
-            raise SpecError.at(self._tok_span(tok), "number literal is too long (more than 400 digits)")
-        return ast.Number(text, self._tok_span(tok))
+            self.errors.append(Diagnostic(span, "number literal is too long (more than 400 digits)"))
+            return ast.Number("0", span)
+        if (exponent and abs(int(exponent)) > MAX_EXPONENT) or not math.isfinite(float(text)):
+            self.errors.append(Diagnostic(span, f"number {_short(text)} is out of range (the largest is about 1.8e308)"))
+            return ast.Number("0", span)
+        return ast.Number(text, span)
 
     def true(self, meta, children):
         return ast.Boolean(True, self._span(meta))

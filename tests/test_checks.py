@@ -326,9 +326,6 @@ def test_number_out_of_range(literal, fragment):
     check(f"var x = {literal}", 2, 9, fragment)
 
 
-@pytest.mark.xfail(
-    strict=True, reason="bug: OverflowError traceback for literals between 1.8e308 and 1e400 (MAX_EXPONENT is 400)"
-)
 @pytest.mark.parametrize("literal", ["1e400", "2e308", "9" * 399], ids=["1e400", "2e308", "399-digits"])
 def test_number_beyond_a_double_is_out_of_range(literal):
     check(f"var x = {literal}", 2, 9, "is out of range")
@@ -363,13 +360,10 @@ def test_invalid_utf8_is_a_clear_error(tmp_path):
     with pytest.raises(hybridlang.SpecError) as info:
         hybridlang.load(path)
     (d,) = info.value.diagnostics
-    assert "not valid UTF-8 (byte 0xff at offset 17)" in d.message
-    assert f"{path}:2:" in d.message
+    assert "not valid UTF-8 (byte 0xff)" in d.message
+    assert d.render().startswith(f"{path}:2:9: error: ")
 
 
-@pytest.mark.xfail(
-    strict=True, reason="poor message: invalid UTF-8 has no span, so it renders as 'F: error: F:2: ...' with no column or caret"
-)
 def test_invalid_utf8_renders_file_line_column_with_caret(tmp_path):
     path = tmp_path / "latin1.ha"
     path.write_bytes(b"system S\nvar x = \xff\n")
@@ -449,9 +443,6 @@ def test_errors_of_every_kind_of_declaration_in_one_pass():
     assert [(line, col) for line, col, _ in errors(text)] == [(2, 11), (3, 11), (4, 9), (5, 9), (6, 20), (7, 18), (8, 14)]
 
 
-@pytest.mark.xfail(
-    strict=True, reason="bug: the parser raises at the first bad name or number, hiding the other errors of the file"
-)
 def test_keyword_number_and_name_errors_in_one_pass():
     found = errors(H + "var if = 1\nvar x = 1e999\nlet a = bb\nconst then = 2")
     assert [(line, col) for line, col, _ in found] == [(2, 5), (3, 9), (4, 9), (5, 7)]
@@ -521,7 +512,7 @@ INJECTIONS = [
     ("let a = eval(1)", 2, 9),
     ("let a = open(1)", 2, 9),
     ("let a = __builtins__", 2, 9),
-    ("let a = os.system", 2, 12),
+    ("let a = os.system", 2, 9),  # unknown automaton (and the keyword after the dot)
     ("let a = (1).__class__", 2, 12),
     ("let a = x.__class__.__bases__", 2, 20),
     ("automaton A { initial mode M {} }\nlet a = A.__class__", 3, 11),

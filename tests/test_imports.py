@@ -221,7 +221,7 @@ def test_self_import(project):
 
 def test_cycle_names_the_whole_chain(project):
     write(project, {"main.ha": 'system S\nimport "lib/a.ha"', "lib/a.ha": 'import "b.ha"', "lib/b.ha": '\n\nimport "../main.ha"'})
-    assert load_errors(project / "main.ha") == [("b.ha", 3, 1, "cyclic import: main.ha -> a.ha -> b.ha -> main.ha")]
+    assert load_errors(project / "main.ha") == [("b.ha", 3, 1, "cyclic import: main.ha -> lib/a.ha -> lib/b.ha -> main.ha")]
 
 
 def test_cycle_between_imported_files(project):
@@ -232,7 +232,6 @@ def test_cycle_between_imported_files(project):
     assert load_errors(project / "main.ha") == [("b.ha", 1, 1, "cyclic import: a.ha -> b.ha -> a.ha")]
 
 
-@pytest.mark.xfail(strict=True, reason="poor message: the cycle lists bare file names, so a.ha -> a.ha hides which a.ha is which")
 def test_cycle_through_files_with_the_same_name_is_unambiguous(project):
     write(project, {"main.ha": 'system S\nimport "a.ha"', "a.ha": 'import "lib/a.ha"', "lib/a.ha": 'import "../a.ha"'})
     ((_, _, _, message),) = load_errors(project / "main.ha")

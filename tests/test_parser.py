@@ -124,9 +124,6 @@ def test_thermostat_example_simulates():
     assert run.values["u"] in (0.0, 1.0)
 
 
-@pytest.mark.xfail(
-    strict=True, reason="bug: a block's closing '}' does not end a mode item; the contract's one-line example is rejected"
-)
 def test_contract_one_line_automaton_without_separator_after_block():
     model = spec(
         "param k = 0.1\nvar x = 20\n"
@@ -341,7 +338,7 @@ def test_chained_comparison_is_a_syntax_error():
         (H + "automaton A { initial mode M { flow { } } ", 2, 43, "unexpected end of file", ["'}'"]),
         (H + "var x = 0\nautomaton A { initial mode M { jump M when x > 1 do x := 1 } }", 3, 53, "unexpected 'x'", ["'{'"]),
         (H + "var x = 0\nautomaton A {\n initial mode M {\n  jump M do { x = 0 }\n }\n}", 5, 17, "unexpected '='", ["':='"]),
-        (H + "let a = (1 +\n 2\nlet b = 3", 4, 1, "unexpected 'let'", ["')'"]),  # an unclosed '('
+        (H + "let a = (1 +\n 2\nlet b = 3", 4, 1, "unexpected keyword 'let'", ["')'"]),  # an unclosed '('
         (H + "var x = 1; import os", 2, 19, "unexpected 'os'", ['a quoted file name ("...")']),
     ],
 )
@@ -369,9 +366,6 @@ def test_syntax_error_at_end_of_file_renders_caret_after_last_character():
     assert caret == "    " + " " * 11 + "^"
 
 
-@pytest.mark.xfail(
-    strict=True, reason="bug: expected lists come from the lexer state, adding 'end of line' and dropping keywords"
-)
 @pytest.mark.parametrize(
     ("body", "message"),
     [
@@ -385,21 +379,18 @@ def test_expected_list_is_exactly_what_the_parser_accepts(body, message):
     assert syntax_error(H + body).message == message
 
 
-@pytest.mark.xfail(strict=True, reason='poor message: the prime terminal is shown unquoted ("expected one of \', end of line")')
 def test_missing_prime_in_flow_says_a_prime_is_expected():
     d = syntax_error(H + "var x = 0\nautomaton A { initial mode M { flow { x = 1 } } }")
     assert (d.span.line, d.span.column) == (3, 41)
     assert d.message == "unexpected '='; expected \"'\""
 
 
-@pytest.mark.xfail(strict=True, reason="bug: a keyword where it cannot stand lexes as a name; the error lands on the next token")
 def test_keyword_inside_an_expression_is_reported_at_the_keyword():
     d = syntax_error(H + "let a = 1 + if 1 < 2 then 1 else 2")
     assert (d.span.line, d.span.column) == (2, 13)
     assert d.message.startswith("unexpected keyword 'if'")
 
 
-@pytest.mark.xfail(strict=True, reason="poor message: the expected list is cut alphabetically after 8 items and omits 'var'")
 def test_unknown_statement_lists_var_among_the_expected_keywords():
     d = syntax_error(H + "variable x = 1")
     assert (d.span.line, d.span.column) == (2, 1)

@@ -149,7 +149,7 @@ class _Run:
             status, message = stop.status, stop.message
         except (ZeroDivisionError, ValueError, OverflowError) as exc:
             status = Status.NON_FINITE
-            message = f"no real value at t = {self.t:.6g} in {self.mode_text()}: {_describe(exc)}"
+            message = f"no real value while integrating from t = {self.t:.6g} in {self.mode_text()}: {_describe(exc)}"
         if self.sample_t[-1] != self.t:
             self.record(self.t, self.y)
         return self.result(status, message)
@@ -203,7 +203,7 @@ class _Run:
         if bad >= 0:
             raise _Stop(
                 Status.INVARIANT,
-                f"invariant violated at t = {self.t:.6g} in {self.mode_text()} with no jump enabled: {code.invariant_texts[bad]} (state: {self.state_text(self.y)})",
+                f"invariant {code.invariant_texts[bad]} violated at t = {self.t:.6g} with no jump enabled (modes {self.mode_text()}; state: {self.state_text(self.y)})",
             )
 
     def force_flags(self, code: ModeCode, forced: frozenset) -> tuple[bool, ...]:
@@ -401,6 +401,6 @@ def _describe(exc: Exception) -> str:
 
 def _integration_failure(message: str | None, t: float, modes: str) -> str:
     return (
-        f"the integrator stopped at t = {t:.6g} in {modes}: {message or 'step failed'}; the solution may blow up "
+        f"the integrator stopped at t = {t:.6g} in {modes}: {(message or 'step failed').rstrip('.')}; the solution may blow up "
         f"(finite escape time), or the system is stiff (try --method Radau or BDF)"
     )
