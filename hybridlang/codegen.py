@@ -281,7 +281,7 @@ class ModeCode:
     jumps: tuple[JumpRef, ...]
     atom_ops: tuple[Op, ...]
     invariant_texts: tuple[str, ...]
-    time_dependent: bool  # a guard or invariant mentions time
+    time_dependent: bool  # a flow, guard or invariant mentions time
     source: str
 
 
@@ -357,7 +357,7 @@ class CodeGenerator:
                 if atom not in atom_keys:
                     atom_keys[atom] = len(atom_list)
                     atom_list.append(atom)
-        time_dependent = any(any(x.op is Op.TIME for x in walk(c)) for c in guards + invariants)
+        time_dependent = any(any(x.op is Op.TIME for x in walk(c)) for c in guards + invariants + derivs)
         source = self._source(n, derivs, atom_list, atom_keys, guards, invariants, reset_exprs)
         namespace = dict(_NAMESPACE)
         code = compile(source, "<hybridlang generated>", "exec")
@@ -419,13 +419,8 @@ class CodeGenerator:
         def truth_body(em: _Emitter, conditions: list[Expr], on_true: str) -> list[str]:
             out = []
             for k, a in enumerate(atom_list):
-                g = g_text(em, a)
-                if a.op is Op.EQ:
-                    out.append(f"a{k} = ({g} == 0.0) or f[{k}]")
-                elif a.op is Op.NE:
-                    out.append(f"a{k} = ({g} != 0.0) and not f[{k}]")
-                else:
-                    out.append(f"a{k} = {g} {_COMPARE[a.op]} 0.0")
+                # f[k] is None, or the value the atom takes at an event instant (see the engine)
+                out.append(f"a{k} = ({g_text(em, a)} {_COMPARE[a.op]} 0.0) if f[{k}] is None else f[{k}]")
                 em.atom_names[id(a)] = f"a{k}"
             for i, c in enumerate(conditions):
                 test = em.expr(c)

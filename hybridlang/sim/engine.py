@@ -92,6 +92,7 @@ class _Run:
         self.sample_modes: list[tuple[int, ...]] = []
         self.jump_instants: list[float] = []
         self.shrinking = 0  # consecutive jumps whose dwell time shrank
+        self.steps = 0
 
     # ------------------------------------------------------------ helpers
 
@@ -137,7 +138,7 @@ class _Run:
         self.grid_next = 1 if len(self.grid) and self.grid[0] == 0.0 else 0
         self.record(0.0, self.y)
         try:
-            self.settle(forced=frozenset())
+            self.settle()
             while True:
                 if self.at_rest():
                     status, message = Status.AT_REST, f"at rest from t = {self.t:.6g}: every derivative is 0"
@@ -147,7 +148,7 @@ class _Run:
                 self.integrate_segment()
         except _Stop as stop:
             status, message = stop.status, stop.message
-        except (ZeroDivisionError, ValueError, OverflowError) as exc:
+        except (ArithmeticError, ValueError) as exc:
             status = Status.NON_FINITE
             message = f"no real value while integrating from t = {self.t:.6g} in {self.mode_text()}: {_describe(exc)}"
         if self.sample_t[-1] != self.t:
@@ -161,16 +162,21 @@ class _Run:
         d = code.rhs(self.t, self.y)
         return all(x == 0.0 for x in d)
 
-    def settle(self, forced: frozenset) -> None:
+    def settle(self, crossing: dict | None = None) -> None:
         """Take every jump enabled at the current instant (a zero-time chain), then check invariants.
 
-        ``forced`` holds the ``==`` atoms that cross at this instant: they count as true as long as
-        no jump resets a variable they read.
+        At an event instant the atoms that cross (``crossing``: atom -> its value just after the
+        crossing) take that value in the modes being left: a guard is taken at the infimum of
+        the times it holds, so strict and non-strict comparisons behave alike. Once a jump has
+        changed the flow, those quantities stand exactly on their boundary: every atom comparing
+        them is evaluated with lhs - rhs = 0 (until a reset changes a variable they read).
         """
+        crossing = crossing or {}
+        zeros = {_sides(a) for a in crossing}
         count = 0
         while True:
             code = self.code()
-            flags = self.force_flags(code, forced)
+            flags = self.crossing_flags(code, crossing) if count == 0 else self.boundary_flags(code, zeros)
             k = code.enabled(self.t, self.y, flags)
             if k < 0:
                 break
@@ -188,7 +194,8 @@ class _Run:
             self.events.append(Event(self.t, automaton, self.sim.mode_names[ref.automaton][source_modes[ref.automaton]], self.sim.mode_names[ref.automaton][ref.target]))
             self.record(self.t, self.y)
             if ref.reset_vars:
-                forced = frozenset(a for a in forced if not (_reads(a) & {self.system.variables[i].name for i in ref.reset_vars}))
+                changed = {self.system.variables[i].name for i in ref.reset_vars}
+                zeros = {z for z in zeros if not (_reads_pair(z) & changed)}
             count += 1
             if count > self.options.max_jumps_per_instant:
                 raise _Stop(
@@ -199,18 +206,26 @@ class _Run:
         if count:
             self.note_jump_instant()
         code = self.code()
-        bad = code.violated(self.t, self.y, self.force_flags(code, forced))
+        flags = self.crossing_flags(code, crossing) if count == 0 else self.boundary_flags(code, zeros)
+        bad = code.violated(self.t, self.y, flags)
         if bad >= 0:
             raise _Stop(
                 Status.INVARIANT,
                 f"invariant {code.invariant_texts[bad]} violated at t = {self.t:.6g} with no jump enabled (modes {self.mode_text()}; state: {self.state_text(self.y)})",
             )
 
-    def force_flags(self, code: ModeCode, forced: frozenset) -> tuple[bool, ...]:
-        if not forced:
+    def atom_exprs(self, code: ModeCode) -> tuple:
+        return self.sim.codegen.factory(code.modes)[1]["atom_exprs"]
+
+    def crossing_flags(self, code: ModeCode, crossing: dict) -> tuple:
+        if not crossing:
             return _no_force(len(code.atom_ops))
-        exprs = self.sim.codegen.factory(code.modes)[1]["atom_exprs"]
-        return tuple(e in forced for e in exprs)
+        return tuple(crossing.get(e) for e in self.atom_exprs(code))
+
+    def boundary_flags(self, code: ModeCode, zeros: set) -> tuple:
+        if not zeros:
+            return _no_force(len(code.atom_ops))
+        return tuple(_AT_ZERO[e.op] if _sides(e) in zeros or _sides(e)[::-1] in zeros else None for e in self.atom_exprs(code))
 
     def note_jump_instant(self) -> None:
         """Detect jump times that accumulate (a Zeno run) before the end time."""
@@ -247,6 +262,10 @@ class _Run:
         solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=opts.rtol, atol=opts.atol)
         mask = code.monitor(self.t, self.y)
         while True:
+            self.steps += 1
+            if self.steps > opts.max_steps:
+                raise _Stop(Status.INTEGRATION, f"more than {opts.max_steps} integrator steps by t = {solver.t:.6g} in {self.mode_text()}; "
+                            f"the solution may blow up, or the system is stiff (try --method Radau or BDF)")
             message = solver.step()
             if solver.status == "failed":
                 raise _Stop(Status.INTEGRATION, _integration_failure(message, solver.t, self.mode_text()))
@@ -285,17 +304,21 @@ class _Run:
             if changed >> k & 1:
                 roots.append((self.locate(code, dense, k, op, t_old, t_new, bool(mask >> k & 1)), k))
         roots.sort()
+        exprs = self.atom_exprs(code)
         for t_hit, k in roots:
             y_hit = dense(t_hit)
             tol = _time_tol(t_hit)
-            exprs = self.sim.codegen.factory(code.modes)[1]["atom_exprs"]
-            forced = frozenset(exprs[i] for t_i, i in roots if code.atom_ops[i] is Op.EQ and abs(t_i - t_hit) <= 4 * tol)
-            flags = self.force_flags(code, forced)
+            crossing = {}
+            for t_i, i in roots:
+                if abs(t_i - t_hit) <= 4 * tol and code.atom_ops[i] is not Op.NE:
+                    before = bool(mask >> i & 1)
+                    crossing[exprs[i]] = True if code.atom_ops[i] is Op.EQ else (not before)
+            flags = self.crossing_flags(code, crossing)
             if code.enabled(t_hit, y_hit, flags) >= 0 or code.violated(t_hit, y_hit, flags) >= 0:
                 if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_hit:
                     self.record_grid(t_hit, dense)
                 self.t, self.y = float(t_hit), np.array(y_hit, dtype=float)
-                self.settle(forced)
+                self.settle(crossing)
                 return True
         return False
 
@@ -362,14 +385,25 @@ class _Run:
         )
 
 
-_NO_FORCE: dict[int, tuple[bool, ...]] = {}
+_NO_FORCE: dict[int, tuple] = {}
+_AT_ZERO = {Op.LE: True, Op.GE: True, Op.EQ: True, Op.LT: False, Op.GT: False, Op.NE: False}
 
 
-def _no_force(n: int) -> tuple[bool, ...]:
+def _no_force(n: int) -> tuple:
     flags = _NO_FORCE.get(n)
     if flags is None:
-        flags = _NO_FORCE[n] = (False,) * n
+        flags = _NO_FORCE[n] = (None,) * n
     return flags
+
+
+def _sides(atom) -> tuple:
+    return (atom.args[0], atom.args[1])
+
+
+def _reads_pair(pair) -> set[str]:
+    from ..ir import symbols
+
+    return symbols(pair[0], Op.VAR) | symbols(pair[1], Op.VAR)
 
 
 def _tracker(op: Op):
@@ -382,12 +416,6 @@ def _tracker(op: Op):
     return lambda g: g > 0.0  # GT, and the sign of EQ / NE atoms
 
 
-def _reads(atom) -> set[str]:
-    from ..ir import symbols
-
-    return symbols(atom, Op.VAR)
-
-
 def _describe(exc: Exception) -> str:
     if isinstance(exc, ZeroDivisionError):
         return "division by zero"
@@ -395,7 +423,7 @@ def _describe(exc: Exception) -> str:
         return "a value overflowed"
     text = str(exc)
     if "math domain error" in text:
-        return "a function outside its domain (sqrt or log of a negative number, asin/acos beyond [-1, 1])"
+        return "a function outside its domain (sqrt of a negative number, log of a number <= 0, asin/acos beyond [-1, 1])"
     return text
 
 

@@ -21,6 +21,7 @@ class SimOptions:
     dt: float | None = None  # sample interval; None: end time / 1000; 0: only start, jumps and end
     max_jumps_per_instant: int = 1000
     zeno_window: int = 30  # this many shrinking dwell times in a row, accumulating before the end: Zeno
+    max_steps: int = 5_000_000  # integrator steps per run: more is reported, never a hang
 
     def __post_init__(self) -> None:
         if self.until is not None and not (math.isfinite(self.until) and self.until >= 0):
@@ -35,5 +36,7 @@ class SimOptions:
             raise OptionError(f"the sample interval dt must be a number >= 0, not {self.dt}")
         if self.max_jumps_per_instant < 1:
             raise OptionError("max_jumps_per_instant must be at least 1")
+        if self.max_steps < 1:
+            raise OptionError("max_steps must be at least 1")
         if self.zeno_window < 3:
             raise OptionError("zeno_window must be at least 3")
