@@ -16,6 +16,7 @@ The caller (``engine``) then splits the initial box or reports ``unknown``.
 from __future__ import annotations
 
 import math
+import time as _time
 from dataclasses import dataclass, field
 
 from ..codegen import specialize
@@ -43,8 +44,11 @@ class ReachOptions:
     max_step: float = 0.2
     max_jumps: int = 200
     max_chain: int = 100
-    slices: int = 4  # time slices of a step tried when a property is unknown on the whole step
+    slice_depth: int = 4  # halvings of a step's time range tried when a property is unknown on it
     max_window_growth: int = 12
+    max_steps: int = 20000  # validated steps per box: more is reported, never a hang
+    deadline: float | None = None  # time.perf_counter() value after which the box is abandoned
+    max_remainder: float = 1.0  # a remainder wider than this: precision is lost, stop (see below)
 
 
 @dataclass
@@ -202,8 +206,13 @@ class Reach:
     def real(self, expr: Expr, state: list[TM], time: TM) -> TM:
         return self.ev.evaluate(expr, self.env(state), time)
 
-    def decide(self, expr: Expr, state: list[TM], time: TM) -> bool | None:
-        """True / False when the condition holds / fails on the whole region, else None."""
+    def decide(self, expr: Expr, state: list[TM], time: TM, known: list[TM] = ()) -> bool | None:
+        """True / False when the condition holds / fails on the whole region, else None.
+
+        ``known`` are models K with K <= 0 on the region's true points (a guard not yet crossed):
+        a difference D then satisfies D <= max(D - k K) and D >= min(D + k K) for every k >= 0,
+        which removes the dependency a plain range bound loses near the guard.
+        """
         env = self.env(state)
         memo: dict[int, bool | None] = {}
 
@@ -249,7 +258,15 @@ class Reach:
                 except Unsupported:
                     return None
                 lo, hi = diff.range()
-                return _compare(op, lo, hi)
+                out = _compare(op, lo, hi)
+                for K in known if out is None else ():
+                    for k in _multipliers(diff, K):
+                        lo = max(lo, (diff + K.scale(k)).range()[0])
+                        hi = min(hi, (diff - K.scale(k)).range()[1])
+                    out = _compare(op, lo, hi)
+                    if out is not None:
+                        break
+                return out
             raise Abort(f"cannot decide a {op.value} condition")
 
         return go(expr)
@@ -267,40 +284,34 @@ class Reach:
 
     # ------------------------------------------------------------ properties
 
-    def check_region(self, props_spec: list[Expr], state: list[TM], time: TM, *, instant: bool) -> None:
+    def check_region(self, props_spec: list[Expr], state: list[TM], time: TM, *, instant: bool, known: list[TM] = ()) -> None:
         t_lo, t_hi = time.range()
         for ps, cond in zip(self.props, props_spec):
             if t_lo > ps.bound:
                 continue
             if ps.kind is PropertyKind.ALWAYS:
-                if ps.ok and self.decide(cond, state, time) is not True:
-                    if not self._sliced_true(cond, state, time, instant):
-                        ps.ok = False
-                        ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
+                if ps.ok and not self._holds(cond, state, time, known, True, 0 if instant else self.opt.slice_depth):
+                    ps.ok = False
+                    ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif ps.kind is PropertyKind.REACHABLE:
-                if ps.ok and self.decide(cond, state, time) is not False:
-                    if not self._sliced_false(cond, state, time, instant):
-                        ps.ok = False
-                        ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
+                if ps.ok and not self._holds(cond, state, time, known, False, 0 if instant else self.opt.slice_depth):
+                    ps.ok = False
+                    ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif not ps.satisfied and instant and t_hi <= ps.bound:
-                if self.decide(cond, state, time) is True:
+                if self.decide(cond, state, time, known) is True:
                     ps.satisfied = True
 
-    def _slices(self, state, time):
-        k = self.opt.slices
-        for i in range(k):
-            s0, s1 = i / k, (i + 1) / k
-            yield [x.time_slice(s0, s1) for x in state], time.time_slice(s0, s1)
-
-    def _sliced_true(self, cond, state, time, instant) -> bool:
-        if instant:
+    def _holds(self, cond, state, time, known, want: bool, depth: int) -> bool:
+        """The condition is decided ``want`` on the region, halving its time range up to depth times."""
+        if self.decide(cond, state, time, known) is want:
+            return True
+        if depth <= 0:
             return False
-        return all(self.decide(cond, st, tm) is True for st, tm in self._slices(state, time))
-
-    def _sliced_false(self, cond, state, time, instant) -> bool:
-        if instant:
-            return False
-        return all(self.decide(cond, st, tm) is False for st, tm in self._slices(state, time))
+        for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
+            part = [x.time_slice(s0, s1) for x in state]
+            if not self._holds(cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], want, depth - 1):
+                return False
+        return True
 
     # ------------------------------------------------------------ the analysis
 
@@ -422,6 +433,16 @@ class Reach:
             h = self.opt.step
 
     def _validated_step(self, field_fn, branch: _Branch, h: float):
+        if self.steps > self.opt.max_steps:
+            raise Abort(f"more than {self.opt.max_steps} flowpipe steps (reached t = {branch.time.range()[0]:.4g})", split_may_help=False)
+        if self.opt.deadline is not None and _time.perf_counter() > self.opt.deadline:
+            raise Abort(f"time limit reached at t = {branch.time.range()[0]:.4g}", split_may_help=False)
+        worst = max(max(-x.rem[0], x.rem[1]) for x in branch.state)
+        if worst > self.opt.max_remainder:
+            # interval remainders grow on stiff, damped flows (e.g. the PD wheel loop): the box
+            # wraps each step although the solutions contract; report it instead of crawling on
+            raise Abort(f"precision lost in {self.mode_text(branch.modes)} at t = {branch.time.range()[0]:.4g}: "
+                        f"the remainder grew to {worst:.3g} (stiff or strongly coupled flow)", split_may_help=False)
         while h >= self.opt.min_step:
             t0 = branch.time
             st = flow_step(field_fn, branch.state, h, lambda hh, t0=t0: t0 + TM.variable(self.basis, self.basis.time_var, 0.0, hh))
@@ -480,7 +501,8 @@ class Reach:
         hi_sigma = TM(self.basis, upto.coeffs, (upto.rem[0], upto.rem[1]))
         before = [compose_time(x, hi_sigma * lam) for x in st.segment]
         t_before = branch.time + (hi_sigma * lam).scale(H)
-        self.check_region(props, before, t_before, instant=False)
+        g_before = self.real(g_expr, before, t_before)  # <= 0 before the crossing
+        self.check_region(props, before, t_before, instant=False, known=[g_before])
         # the state at the crossing, then the reset
         state = [compose_time(x, sigma) for x in st.segment]
         branch.time = branch.time + sigma.scale(H)
@@ -563,6 +585,16 @@ class Reach:
             if not (r[1] < 0 if sign < 0 else r[0] > 0):
                 raise Abort("the crossing time cannot be bracketed (precision)")
         return TM(b, sigma.coeffs, (-rho, rho))
+
+
+def _multipliers(diff: TM, K: TM) -> list[float]:
+    """Non-negative k worth trying in diff -/+ k K: 1, and the least-squares fits of diff by K."""
+    kk = float(K.coeffs[1:] @ K.coeffs[1:])
+    out = [1.0]
+    if kk > 0:
+        fit = float(diff.coeffs[1:] @ K.coeffs[1:]) / kk
+        out += [abs(fit)] if abs(fit) != 1.0 else []
+    return out
 
 
 def _compare(op: Op, lo: float, hi: float) -> bool | None:

@@ -333,6 +333,16 @@ class TM:
         b = self.basis
         return compose_time(self, TM.variable(b, b.time_var, s0, s1 - s0) if s1 > s0 else TM.constant(b, s0))
 
+    def value_at(self, point) -> float:
+        """The polynomial part at a point of the domain (floats; for tests and diagnostics)."""
+        z = np.asarray(point, dtype=float)
+        return float(np.sum(self.coeffs * np.prod(z ** self.basis.exponents, axis=1)))
+
+    def contains_at(self, point, value: float, slack: float = 0.0) -> bool:
+        """Whether ``value`` lies in the model's set at ``point`` (up to float slack)."""
+        p = self.value_at(point)
+        return p + self.rem[0] - slack <= value <= p + self.rem[1] + slack
+
     def __repr__(self) -> str:
         lo, hi = self.range()
         return f"TM(range=[{lo:.6g}, {hi:.6g}], rem=[{self.rem[0]:.3g}, {self.rem[1]:.3g}])"
