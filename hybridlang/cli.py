@@ -140,7 +140,7 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         atomic_write_text(args.json, results_to_json(results, cex_paths))
     print(format_table(results), file=stdout)
     if not args.quiet:
-        for name, path in cex_paths.items():
+        for path in cex_paths.values():
             print(f"wrote {path} (replay: hybridlang simulate {args.file} --replay {path})", file=stdout)
         if args.json:
             print(f"wrote {args.json}", file=stdout)

@@ -11,8 +11,7 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
-from . import ast
-from . import ir
+from . import ast, ir
 from .errors import Diagnostics, Span
 from .evaluate import EvaluationError, evaluate
 from .ir import FUNCTIONS, Expr, Op, Type

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import ast
-from .errors import Diagnostic, SourceFile, SpecError, Span
+from .errors import Diagnostic, SourceFile, Span, SpecError
 from .parser import parse
 
 MAX_FILE_BYTES = 64 * 1024 * 1024

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .taylor import TM, hull, inside, iadd, sym
+from .taylor import TM, hull, iadd, inside, sym
 
 VectorField = Callable[[Sequence[TM], TM], list[TM]]  # (state models, local time model) -> derivatives
 

@@ -305,7 +305,7 @@ class _Run:
                 roots.append((self.locate(code, dense, k, op, t_old, t_new, bool(mask >> k & 1)), k))
         roots.sort()
         exprs = self.atom_exprs(code)
-        for t_hit, k in roots:
+        for t_hit, _k in roots:
             y_hit = dense(t_hit)
             tol = _time_tol(t_hit)
             crossing = {}
