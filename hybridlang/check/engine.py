@@ -84,6 +84,9 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
             result = bmc.check_bmc(model.system, prop, max_jumps=options.bmc_jumps, timeout_s=options.timeout or 60.0)
             spent[prop.name] += _time.perf_counter() - t0
             if result.verdict.decided:
+                if result.counterexample is not None:
+                    cex = _as_replayed(model, prop, result.counterexample)
+                    result = replace(result, counterexample=cex, reason=f"{cex.explanation} (replayed in the simulator)")
                 results[prop.name] = replace(result, seconds=spent[prop.name])
             else:
                 notes[prop.name].append(f"bmc: {result.reason}")
@@ -127,6 +130,23 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
                 spent[prop.name], "; ".join(notes[prop.name]) or "no method decided it",
             ))
     return out
+
+
+def _as_replayed(model: Model, prop: Property, cex):
+    """The counterexample as ``simulate --replay`` will see it: the run's own first failing (or
+    hitting) instant, jumps and explanation, instead of the instant a solver happened to pick."""
+    from .falsify import sample_interval
+    from .monitor import monitor
+
+    run = model.simulate(set=cex.initial, params=cex.params, until=cex.until, dt=sample_interval(cex.until))
+    outcome = monitor(run, prop, model.system, cex.until)
+    confirmed = outcome.holds if prop.kind is PropertyKind.REACHABLE else not outcome.holds
+    if not confirmed or outcome.time is None:
+        return cex
+    return replace(
+        cex, time=float(outcome.time), robustness=float(outcome.robustness), explanation=outcome.explanation,
+        events=tuple((float(e.time), e.automaton, e.source, e.target) for e in run.events),
+    )
 
 
 def _box(model: Model) -> list:

@@ -35,7 +35,8 @@ from .monitor import Outcome, bound_of, monitor
 from .verdict import Counterexample
 
 SAMPLES_PER_RUN = 2000
-MARGIN = 1e-6  # relative margin a violation needs (times the run's scale)
+MARGIN = 1e-6  # relative margin a violation or a hit needs (times the run's scale)
+TIE = 1e-9  # relative time within which an event at the bound is a tie
 MAX_CORNER_DIMENSION = 10
 
 
@@ -109,6 +110,10 @@ class _Search:
         self.dims = search_box(model)
         self.until = property_until(model, prop)
         self.dt = sample_interval(self.until)
+        # a verdict must not hang on the simulator's rounding: a target an eventually property
+        # meets within ``tie`` after its bound (a jump at 11.000000000000009 for a bound of 11)
+        # is a tie, never evidence; values need a margin (MARGIN) for the same reason
+        self.tie = TIE * max(1.0, self.until)
         self.budget = budget_runs
         self.deadline = _time.monotonic() + deadline_s
         self.start = _time.monotonic()
@@ -135,14 +140,20 @@ class _Search:
     def objective(self, run: Run, outcome: Outcome) -> float:
         """Smaller is closer to a counterexample; a confirmed one raises ``_Found``."""
         kind = self.prop.kind
+        margin = MARGIN * outcome.scale
         if kind is PropertyKind.REACHABLE:
-            if outcome.holds:
+            if outcome.holds and outcome.robustness >= margin:
                 raise _Found(run, outcome)
             return -outcome.robustness
         if not outcome.holds:
-            if outcome.stopped and kind is PropertyKind.EVENTUALLY:
-                raise _Found(run, outcome)
-            if outcome.robustness < -MARGIN * outcome.scale:
+            if kind is PropertyKind.EVENTUALLY:
+                # it must still fail a little past the bound: P holding just after T is a tie
+                later = monitor(run, self.prop, self.model.system, self.until, extend=self.tie)
+                if later.holds:
+                    return outcome.robustness
+                if outcome.stopped:
+                    raise _Found(run, outcome)
+            if outcome.robustness < -margin:
                 raise _Found(run, outcome)
         return outcome.robustness
 
@@ -155,7 +166,7 @@ class _Search:
         if _time.monotonic() > self.deadline:
             raise _Spent("deadline")
         initial, params = self.point(u)
-        run = self.model.simulate(set=initial, params=params, until=self.until, dt=self.dt)
+        run = self.model.simulate(set=initial, params=params, until=self.until + self.tie, dt=self.dt)
         outcome = monitor(run, self.prop, self.model.system, self.until)
         self.cache[u] = float("inf")  # counts against the budget even if it is the counterexample
         value = self.objective(run, outcome)

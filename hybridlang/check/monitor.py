@@ -348,9 +348,9 @@ def bound_of(prop: Property, until: float) -> float:
     return float(prop.within.value) if prop.within is not None else float(until)
 
 
-def monitor(run: Run, prop: Property, system: System, until: float) -> Outcome:
-    """``prop`` on ``run`` over the instants t <= T (T = ``within`` or ``until``)."""
-    end = bound_of(prop, until)
+def monitor(run: Run, prop: Property, system: System, until: float, *, extend: float = 0.0) -> Outcome:
+    """``prop`` on ``run`` over the instants t <= T (T = ``within`` or ``until``, plus ``extend``)."""
+    end = bound_of(prop, until) + extend
     trace = Trace.from_run(run, system).upto(end)
     stopped = not run.ok and run.time < end - 1e-12 * max(1.0, end)
     if run.status is Status.AT_REST and run.time < end and len(trace):

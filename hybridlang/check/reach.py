@@ -290,26 +290,27 @@ class Reach:
             if t_lo > ps.bound:
                 continue
             if ps.kind is PropertyKind.ALWAYS:
-                if ps.ok and not self._holds(cond, state, time, known, True, 0 if instant else self.opt.slice_depth):
+                if ps.ok and not self._holds(cond, state, time, known, True, 0 if instant else self.opt.slice_depth, ps.bound):
                     ps.ok = False
                     ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif ps.kind is PropertyKind.REACHABLE:
-                if ps.ok and not self._holds(cond, state, time, known, False, 0 if instant else self.opt.slice_depth):
+                if ps.ok and not self._holds(cond, state, time, known, False, 0 if instant else self.opt.slice_depth, ps.bound):
                     ps.ok = False
                     ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif not ps.satisfied and instant and t_hi <= ps.bound:
                 if self.decide(cond, state, time, known) is True:
                     ps.satisfied = True
 
-    def _holds(self, cond, state, time, known, want: bool, depth: int) -> bool:
-        """The condition is decided ``want`` on the region, halving its time range up to depth times."""
-        if self.decide(cond, state, time, known) is want:
+    def _holds(self, cond, state, time, known, want: bool, depth: int, bound: float) -> bool:
+        """The condition is decided ``want`` on the region's instants up to ``bound``, halving its
+        time range up to depth times (parts entirely past the bound need nothing)."""
+        if time.range()[0] > bound or self.decide(cond, state, time, known) is want:
             return True
         if depth <= 0:
             return False
         for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
             part = [x.time_slice(s0, s1) for x in state]
-            if not self._holds(cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], want, depth - 1):
+            if not self._holds(cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], want, depth - 1, bound):
                 return False
         return True
 

@@ -25,8 +25,13 @@ Three pure encoders, all walkers over the one IR (``hybridlang.ir``):
     it suffices to test C at 0, at each root in (0, d), and just right of each of them (the right
     limit of an atom's sign is the sign of its first non-zero derivative). Roots are exact: -a/b
     for a linear atom with a numeric slope, otherwise fresh variables pinned by defining equations
-    (for a quadratic: both roots, ordered, with Vieta's sum). An atom of higher degree falls back
-    to a z3 ``Exists`` (decided by z3's quantifier engine, which may answer unknown).
+    (a quadratic with a numeric leading coefficient: (-b -+ s) / 2c with s >= 0, s^2 = b^2 - 4ac;
+    a symbolic one: both roots, ordered, with Vieta's sum). An atom of higher degree falls back to
+    a z3 ``Exists`` (decided by z3's quantifier engine, which may answer unknown).
+
+Also the IR rewrites these need: ``lift_choices`` (if / abs / min / max out of comparisons),
+``relaxed`` (a closed superset of a guard: where it holds at an instant or just after it, the
+relaxation holds at that instant) and ``with_margin`` (a violation by at least a margin).
 """
 
 from __future__ import annotations
@@ -105,6 +110,7 @@ class Symbols:
         self.obligations: list[tuple[z3.BoolRef, str]] = []
         self._constants: dict[str, z3.ArithRef] = {}
         self._roots: dict[Expr, z3.ArithRef] = {}
+        self._poly_roots: dict[tuple, list | None] = {}
         self._count = itertools.count()
 
     def fresh(self, prefix: str) -> z3.ArithRef:
@@ -115,11 +121,23 @@ class Symbols:
             self._constants[name] = Encoder(self).real(self.system.constants[name].value.expr)
         return self._constants[name]
 
+    def roots(self, poly: Poly, key: tuple) -> list[Root] | None:
+        """The roots of ``poly`` (see ``roots``), shared by every condition on the same polynomial."""
+        if key not in self._poly_roots:
+            self._poly_roots[key] = roots(poly, self)
+        return self._poly_roots[key]
+
+    def require(self, condition: z3.BoolRef, text: str) -> None:
+        """Record an obligation on the parameters (dropped when it simplifies to true)."""
+        condition = z3.simplify(condition)
+        if not z3.is_true(condition) and all(not c.eq(condition) for c, _ in self.obligations):
+            self.obligations.append((condition, text))
+
     def sqrt(self, arg_expr: Expr, arg: z3.ArithRef) -> z3.ArithRef:
         if arg_expr not in self._roots:
             r = self.fresh("sqrt")
             self.side.append(z3.Implies(arg >= 0, z3.And(r >= 0, r * r == arg)))
-            self.obligations.append((arg >= 0, "the argument of sqrt is not negative"))
+            self.require(arg >= 0, "the argument of sqrt is not negative")
             self._roots[arg_expr] = r
         return self._roots[arg_expr]
 
@@ -218,7 +236,7 @@ class Encoder:
         if op is Op.DIV:
             if not is_static(e.args[1]):
                 raise Unsupported("division by a quantity that changes during a run")
-            self.symbols.obligations.append((a[1] != 0, "a divisor is not zero"))
+            self.symbols.require(a[1] != 0, "a divisor is not zero")
             return a[0] / a[1]
         if op is Op.POW:
             return power(a[0], self._exponent(e.args[1]))
@@ -325,9 +343,6 @@ class Poly:
                 out[i + j] = term if out[i + j] is None else out[i + j] + term
         return Poly(tuple(out))
 
-    def scaled(self, factor) -> Poly:
-        return Poly(tuple(c * factor for c in self.coeffs))
-
     def integral(self) -> Poly:
         """The antiderivative that is 0 at tau = 0."""
         return Poly((rational(0), *(c / rational(k + 1) for k, c in enumerate(self.coeffs))))
@@ -380,10 +395,13 @@ class PolyEncoder:
             return self.time
         if all(n.op not in (Op.VAR, Op.TIME) for n in walk(e)):
             return Poly.constant(self.encoder.encode(e))
-        if op is Op.ITE and all(n.op not in (Op.VAR, Op.TIME) for n in walk(e.args[0])):
-            c, x, y = self.encoder.encode(e.args[0]), go(e.args[1]), go(e.args[2])
+        if op is Op.ITE:  # a condition constant along the segment chooses coefficient-wise
+            c = go(e.args[0]).trimmed()
+            if c.degree != 0:
+                raise NotPolynomial("if-then-else on a condition that changes with time")
+            x, y = go(e.args[1]), go(e.args[2])
             n = max(len(x.coeffs), len(y.coeffs))
-            return Poly(tuple(z3.If(c, _coeff(x, k), _coeff(y, k)) for k in range(n)))
+            return Poly(tuple(z3.If(c.coeffs[0], _coeff(x, k), _coeff(y, k)) for k in range(n)))
         args = [go(a) for a in e.args]
         if op is Op.ADD:
             return args[0] + args[1]
@@ -402,13 +420,13 @@ class PolyEncoder:
                 out = out * args[0]
             return out
         trimmed = [a.trimmed() for a in args]
-        if all(a.degree == 0 for a in trimmed) and op is not Op.ITE:
+        if all(a.degree == 0 for a in trimmed):
             return Poly.constant(self.encoder.apply(e, [a.coeffs[0] for a in trimmed]))
         raise NotPolynomial(f"{op.value} of a quantity that changes with time is not a polynomial in time")
 
     def _divide(self, e: Expr, args: list[Poly]) -> Poly:
         divisor = args[1].coeffs[0]
-        self.encoder.symbols.obligations.append((divisor != 0, "a divisor is not zero"))
+        self.encoder.symbols.require(divisor != 0, "a divisor is not zero")
         return Poly(tuple(c / divisor for c in args[0].coeffs))
 
 
@@ -533,16 +551,18 @@ def normal_form(expr: Expr, atom: Callable[[Op, Expr, Expr], Expr], positive: bo
         return boolean(bool(expr.payload) == positive)
     if op in COMPARISONS:
         return atom(op if positive else _negated(op), a[0], a[1])
+    if op is Op.LET:
+        raise InternalError("normal_form: inline lets first (a let may hide a strict comparison)")
     return expr if positive else apply(Op.NOT, expr)
 
 
-def relaxed(expr: Expr) -> Expr:
-    """A closed superset of ``expr``: strict comparisons made weak, ``!=`` dropped.
-
-    Where a guard holds at an instant or just after it, its relaxation holds at that instant.
-    """
+def relaxed(expr: Expr, changes: Callable[[Expr], bool] = lambda e: True) -> Expr:
+    """A closed superset of ``expr``: comparisons that ``changes`` (along a segment) made weak, and
+    such ``!=`` dropped. Where the guard holds at an instant or just after it, this holds then."""
 
     def atom(op: Op, x: Expr, y: Expr) -> Expr:
+        if not changes(apply(op, x, y)):
+            return apply(op, x, y)
         if op is Op.NE:
             return boolean(True)
         return apply({Op.LT: Op.LE, Op.GT: Op.GE}.get(op, op), x, y)
@@ -655,8 +675,11 @@ class Root:
 def roots(poly: Poly, symbols: Symbols) -> list[Root] | None:
     """The real roots of a non-constant polynomial of degree <= 2 (None for a higher degree).
 
-    Fresh root variables get defining constraints in ``symbols.side``; each is determined uniquely
-    whenever its ``exists`` holds, so they may be used under any polarity.
+    Fresh variables get defining constraints in ``symbols.side``; each is determined uniquely
+    whenever its root's ``exists`` holds, so the roots may be used under any polarity. With a
+    numeric leading coefficient c, the roots of a + b tau + c tau^2 are (-b -+ s) / 2c for the one
+    fresh s >= 0 with s^2 = b^2 - 4ac; with a symbolic c, two fresh roots r1 <= r2 pinned by
+    p(r1) = p(r2) = 0 and Vieta's c (r1 + r2) = -b (and the linear root when c = 0).
     """
     if poly.degree == 0:
         return []
@@ -668,15 +691,18 @@ def roots(poly: Poly, symbols: Symbols) -> list[Root] | None:
     if poly.degree == 2:
         c = poly.coeffs[2]
         disc = b * b - 4 * a * c
+        if z3.is_rational_value(c):
+            s = symbols.fresh("sqrt_disc")
+            symbols.side.append(z3.Implies(disc >= 0, z3.And(s >= 0, s * s == disc)))
+            exists = disc >= 0
+            return [Root(exists, (-b - s) / (2 * c)), Root(exists, (-b + s) / (2 * c))]
         r1, r2 = symbols.fresh("root"), symbols.fresh("root")
-        quadratic = z3.simplify(z3.And(c != 0, disc >= 0))
+        quadratic = z3.And(c != 0, disc >= 0)
         symbols.side.append(
             z3.Implies(quadratic, z3.And(poly.at(r1) == 0, poly.at(r2) == 0, r1 <= r2, c * (r1 + r2) + b == 0))
         )
         out += [Root(quadratic, r1), Root(quadratic, r2)]
-        linear = z3.simplify(c == 0)
-        if z3.is_false(linear):
-            return out
+        linear = c == 0
     if z3.is_rational_value(b):
         if b.as_fraction() != 0:
             out.append(Root(linear, -a / b))
@@ -693,11 +719,11 @@ def exists_in(cond: Cond, length: z3.ArithRef, symbols: Symbols, *, closed: bool
     points: list[Root] = []
     seen: set = set()
     for atom in atoms_of(cond):
-        key = tuple(c.sexpr() for c in atom.poly.coeffs)
+        key = poly_key(atom.poly)
         if key in seen:
             continue
         seen.add(key)
-        found = roots(atom.poly, symbols)
+        found = symbols.roots(atom.poly, key)
         if found is None:
             return _quantified(cond, length, closed)
         points.extend(found)
@@ -708,6 +734,14 @@ def exists_in(cond: Cond, length: z3.ArithRef, symbols: Symbols, *, closed: bool
     if closed:
         inside.append(holds_at(cond, length))
     return z3.Or(*inside)
+
+
+def poly_key(poly: Poly) -> tuple:
+    """The polynomial up to a non-zero constant factor (p and -p, 2p have the same roots)."""
+    coeffs, lead = poly.coeffs, poly.coeffs[-1]
+    if z3.is_rational_value(lead) and lead.as_fraction() != 0:
+        coeffs = tuple(z3.simplify(c / lead) for c in coeffs)
+    return tuple(c.sexpr() for c in coeffs)
 
 
 def _quantified(cond: Cond, length: z3.ArithRef, closed: bool) -> z3.BoolRef:
