@@ -1,4 +1,4 @@
-# BUG (bmc counterexamples vs the replay contract): Counterexample.time is the instant z3
+# FIXED (regression spec), was a bug (bmc counterexamples vs the replay contract): Counterexample.time is the instant z3
 # picked, not the first failing instant of the run, so `simulate --replay` rejects a correct
 # counterexample:
 #   mkdir cex; hybridlang check bmc_replay_time.ha --method bmc --cex-dir cex

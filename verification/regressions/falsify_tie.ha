@@ -1,4 +1,4 @@
-# BUG (falsify): float rounding of the simulator is confirmed as a counterexample / witness.
+# FIXED (regression spec), was a bug (falsify): float rounding of the simulator is confirmed as a counterexample / witness.
 #   hybridlang check falsify_tie.ha          -> off: violated, over: witnessed   (WRONG)
 #   hybridlang check falsify_tie.ha --method bmc -> off: proved, over: unreachable (right)
 # Exact semantics: y = 1 + t; Delay at t = 9 (y = 10); Off at t = 11 exactly, with y = 12.

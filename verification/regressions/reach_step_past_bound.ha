@@ -1,4 +1,4 @@
-# PRECISION BUG (reach): the last flowpipe step runs past the property's bound and the
+# FIXED (regression spec), was a precision bug (reach): the last flowpipe step runs past the property's bound and the
 # property is checked on the whole step, so a true property is left unknown:
 #   hybridlang check reach_step_past_bound.ha --method reach
 #   -> unknown: "cannot show it holds near t in [1.954, 2.154]"
