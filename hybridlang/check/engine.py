@@ -15,7 +15,7 @@ from dataclasses import replace
 from ..ir import Property, PropertyKind
 from ..model import Model
 from .boxes import reach_properties
-from .falsify import falsify
+from .falsify import falsify_search
 from .options import CheckOptions
 from .reach import ReachOptions
 from .verdict import Bound, PropertyResult, Verdict
@@ -56,7 +56,8 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
                 continue
             t0 = _time.perf_counter()
             deadline = options.timeout if options.timeout else 120.0
-            cex = falsify(model, prop, budget_runs=max(1, budget), seed=options.seed, deadline_s=deadline)
+            search = falsify_search(model, prop, budget_runs=max(1, budget), seed=options.seed, deadline_s=deadline)
+            cex = search.counterexample
             spent[prop.name] += _time.perf_counter() - t0
             if cex is not None:
                 results[prop.name] = PropertyResult(
@@ -64,7 +65,7 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
                     cex.explanation, cex,
                 )
             elif budget == options.falsify_runs or method == "falsify":
-                notes[prop.name].append(f"falsify: no counterexample in {budget} runs")
+                notes[prop.name].append(f"falsify: no counterexample in {search.runs} run{'s' if search.runs != 1 else ''}")
 
     # falsification first: the nominal point, the corners and a few random points (all of them
     # when falsification is the method), so that a false property fails fast
