@@ -229,11 +229,16 @@ def test_counterexamples_sit_where_the_hand_analysis_says():
     assert cex.time == pytest.approx(2.0, abs=1e-6)
     assert cex.events[0] == (0.0, "Pump", "On", "SwitchingOff")
     assert [e[3] for e in cex.events] in (["SwitchingOff"], ["SwitchingOff", "Off"])  # Off comes at t = 2
-    # ball: c^2 > 0.6399 needs c > 0.79994, at the apex t0 (1 + c)
+    # ball: c^2 > 0.6399 needs c > 0.79994; after the bounce at t0 = sqrt(2/g) the height
+    # h = v s - g s^2 / 2 (v = c sqrt(2 g), s = t - t0) exceeds 0.6399 on a window around the
+    # apex t0 (1 + c): the counterexample's instant lies in that window (where depends on c)
     cex = result("ball", "apex_tight").counterexample
     c = cex.params["c"]
     assert c > 0.79993
-    assert cex.time == pytest.approx((2 / 9.81) ** 0.5 * (1 + c), abs=1e-6)
+    g, t0 = 9.81, (2 / 9.81) ** 0.5
+    v = c * (2 * g) ** 0.5
+    half = max(v * v - 2 * g * 0.6399, 0.0) ** 0.5
+    assert t0 + (v - half) / g - 1e-6 <= cex.time <= t0 + (v + half) / g + 1e-6
     # Fischer with A > B: one process is in its critical section when the other enters; the
     # late one wrote the lock more than B = 1.5 after the early one (and checked it after that)
     cex = result("fischer_broken", "mutex").counterexample
