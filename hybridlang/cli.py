@@ -92,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
     chk = sub.add_parser("check", help="decide the spec's properties: proved / violated / witnessed / unreachable / unknown")
     chk.add_argument("file", help="the .ha spec")
     chk.add_argument("--property", action="append", default=[], metavar="NAME", help="check only this property (repeatable)")
-    chk.add_argument("--method", choices=CHECK_METHODS, default="auto", help="auto (default): falsify, then bmc, then reach")
+    chk.add_argument("--method", choices=CHECK_METHODS, default="auto", help="auto (default): falsify, then induction, bmc, reach")
     chk.add_argument("--json", metavar="FILE", help="write the verdicts as JSON")
     chk.add_argument("--cex-dir", metavar="DIR", help="write each counterexample or witness as DIR/PROPERTY.json")
     chk.add_argument("--jobs", type=_positive_int, default=1, metavar="N", help="worker processes for the initial-set boxes")

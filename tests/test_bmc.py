@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import random
 import zlib
 from fractions import Fraction
 from pathlib import Path
 
 import pytest
 import z3
+from sampling import corners_and_random
 
 import hybridlang
 from hybridlang import ir
@@ -269,26 +269,6 @@ def test_every_counterexample_replays_in_the_simulator(spec, prop, verdict):
     assert cex.robustness < 0 or verdict is Verdict.WITNESSED
 
 
-def _samples(m: hybridlang.Model, count: int, seed: int):
-    """Corners and random points of the initial set and the parameter ranges."""
-    system = m.system
-    boxes = [(v.name, v.initial_set, "var") for v in system.variables if v.initial_set is not None]
-    boxes += [(p.name, p.range, "param") for p in system.parameters.values() if p.range is not None]
-    rng = random.Random(seed)
-    points = []
-    corners = min(2 ** len(boxes), count)
-    for k in range(count):
-        point = {}
-        for i, (name, box, _) in enumerate(boxes):
-            lo, hi = box.low.value, box.high.value
-            point[name] = (hi if k >> i & 1 else lo) if k < corners else rng.uniform(lo, hi)
-        points.append(
-            ({n: x for (n, _, kind), x in zip(boxes, point.values(), strict=True) if kind == "var"},
-             {n: x for (n, _, kind), x in zip(boxes, point.values(), strict=True) if kind == "param"})
-        )
-    return points
-
-
 @pytest.mark.parametrize("spec, prop, verdict", [c for c in CASES if c[2] in DECIDED_FOR_ALL])
 def test_every_proof_survives_sampled_simulations(spec, prop, verdict):
     m = model(spec)
@@ -296,7 +276,7 @@ def test_every_proof_survives_sampled_simulations(spec, prop, verdict):
     assert result(spec, prop).verdict is verdict
     end = p.within.value if p.within is not None else m.horizon
     p, until = _tolerant(p, m, end)
-    for initial, params in _samples(m, 60, seed=zlib.crc32(f"{spec}.{prop}".encode())):
+    for initial, params in corners_and_random(m, 60, seed=zlib.crc32(f"{spec}.{prop}".encode())):
         run = m.simulate(set=initial, params=params, until=until)
         outcome = monitor(run, p, m.system, until)
         if verdict is Verdict.UNREACHABLE:

@@ -1,7 +1,8 @@
 """The checker's orchestration: which method decides which property, in what order.
 
 ``auto`` tries, per property: falsification (a false property fails fast with a concrete run),
-then exact bounded model checking when every flow has a polynomial closed form, then
+then an inductive invariant (``always`` and ``reachable``: a proof for all time), then exact
+bounded model checking when every flow has a polynomial closed form, then
 Taylor-model reachability over the initial box (one pass for all remaining properties). A
 verdict other than ``unknown`` is reported with the method that decided it; ``unknown`` says
 why each method that was tried could not decide.
@@ -16,10 +17,12 @@ from ..ir import Property, PropertyKind
 from ..model import Model
 from .boxes import reach_properties
 from .falsify import falsify_search
+from .induction import check_induction
 from .options import CheckOptions
 from .reach import ReachOptions
 from .verdict import Bound, PropertyResult, Verdict
 
+INDUCTION_TIMEOUT = 30.0  # seconds: an inductive proof is quick or not found
 _FAIL = {PropertyKind.ALWAYS: Verdict.VIOLATED, PropertyKind.EVENTUALLY: Verdict.VIOLATED,
          PropertyKind.REACHABLE: Verdict.WITNESSED}
 _HOLD = {PropertyKind.ALWAYS: Verdict.PROVED, PropertyKind.EVENTUALLY: Verdict.PROVED,
@@ -72,6 +75,22 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
     quick = options.falsify_runs if method == "falsify" else min(options.falsify_runs, 2 ** min(len(_box(model)), 6) + 9)
     if method in ("auto", "falsify"):
         run_falsify(quick)
+
+    if method in ("auto", "induction"):
+        for prop in props:
+            if prop.name in results:
+                continue
+            if prop.kind is PropertyKind.EVENTUALLY:
+                if method == "induction":
+                    notes[prop.name].append("induction: proves only always and reachable properties")
+                continue
+            t0 = _time.perf_counter()
+            result = check_induction(model.system, prop, timeout_s=min(options.timeout or INDUCTION_TIMEOUT, INDUCTION_TIMEOUT))
+            spent[prop.name] += _time.perf_counter() - t0
+            if result.verdict.decided:
+                results[prop.name] = replace(result, seconds=spent[prop.name])
+            else:
+                notes[prop.name].append(result.reason)
 
     if method in ("auto", "bmc"):
         bmc = _bmc_module()

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from ..sim.options import OptionError
 
-METHODS = ("auto", "falsify", "bmc", "reach")
+METHODS = ("auto", "falsify", "induction", "bmc", "reach")
 
 
 @dataclass(frozen=True, kw_only=True)

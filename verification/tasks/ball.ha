@@ -26,6 +26,10 @@ automaton Ball {
   }
 }
 
+# For the induction method: the energy never exceeds its largest initial value (the flow keeps
+# v^2 + 2 g h constant, a bounce multiplies v^2 by c^2 <= 1), so h <= 10 for all time.
+invariant energy: v^2 + 2 * g * h <= 2 * g * 10
+
 # TRUE: the ball never rises above its start (energy decreases at every bounce), h <= h0 <= 10;
 # tight at t = 0 for h0 = 10.
 property never_above_start: always h <= 10

@@ -9,6 +9,7 @@
 # CS at a_last + 3 + a_loser + B >= 4, after the winner left.  Up to t = 4: at most 9 jumps.
 system Fischer
 import "lib/fischer.ha"
+import "lib/fischer_invariants.ha"
 horizon 4
 
 const A = 0.9

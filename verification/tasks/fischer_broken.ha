@@ -10,6 +10,7 @@
 # from a_last + B on, e.g. a1 = 1.1, a2 = 0: P2 in CS on [1, 3], P1 from 2.1.
 system FischerBroken
 import "lib/fischer.ha"
+import "lib/fischer_invariants.ha"
 horizon 4
 
 const A = 1.1

@@ -44,6 +44,13 @@ automaton Pump {
   }
 }
 
+# For the induction method: where the level is in each mode (for all time, not only up to the
+# horizon). SwitchingOff starts at y = 10 and SwitchingOn at y = 5, each with c = 0.
+invariant on_band: Pump.On implies y >= 1 and y <= 10
+invariant rising: Pump.SwitchingOff implies y == 10 + c and c <= 2
+invariant off_band: Pump.Off implies y >= 5 and y <= 12
+invariant falling: Pump.SwitchingOn implies y == 5 - 2 * c and c <= 2
+
 # TRUE (tight at both ends: y = 12 at the end of SwitchingOff, y = 1 at the end of SwitchingOn).
 property level_band: always y >= 1 and y <= 12
 # FALSE: tightened just past the true maximum 12 (every run reaches 12 at t = 12 - y0).
