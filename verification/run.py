@@ -58,7 +58,7 @@ from hybridlang.sim.options import SimOptions  # noqa: E402
 HOLDS = {"always": "proved", "eventually": "proved", "reachable": "unreachable"}
 FAILS = {"always": "violated", "eventually": "violated", "reachable": "witnessed"}
 VERDICTS = ("proved", "violated", "witnessed", "unreachable")
-METHODS = ("falsify", "bmc", "reach")
+METHODS = ("falsify", "induction", "bmc", "reach")
 
 # statuses of a row; every one but OK* is a mismatch
 OK = "ok"
