@@ -31,8 +31,10 @@ def _poly_only(tms: Sequence[TM]) -> list[TM]:
     return [TM(t.basis, t.coeffs, (0.0, 0.0)) for t in tms]
 
 
-def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[float], TM], *, estimate: float = 1e-12) -> Step | None:
-    """Validated step of length h from x0 (models over d with no time dependence)."""
+def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[float], TM], *, estimate: float = 1e-12,
+         guess: Sequence[tuple[float, float]] | None = None, tighten: int = 3) -> Step | None:
+    """Validated step of length h from x0 (models over d with no time dependence). ``guess``:
+    remainders to try first (e.g. those of a step from a larger set of the same polynomials)."""
     n = len(x0)
     b = x0[0].basis
     tloc = time_at(h)
@@ -44,11 +46,14 @@ def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[floa
         p = [x0_poly[i] + _poly_only([f[i]])[0].integrate_time(h) for i in range(n)]
         p = _poly_only(p)
     # remainder: start from an estimate, then widen until the Picard operator maps the tube into itself
-    guess = []
-    for i in range(n):
-        r = x0[i].rem
-        w = max(abs(r[0]), abs(r[1]), estimate)
-        guess.append(iadd(hull(r, (0.0, 0.0)), sym(w)))
+    if guess is not None:
+        guess = [hull(g, (0.0, 0.0)) for g in guess]
+    else:
+        guess = []
+        for i in range(n):
+            r = x0[i].rem
+            w = max(abs(r[0]), abs(r[1]), estimate)
+            guess.append(iadd(hull(r, (0.0, 0.0)), sym(w)))
     for _attempt in range(12):
         tube = [TM(b, p[i].coeffs, guess[i]) for i in range(n)]
         try:
@@ -68,7 +73,7 @@ def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[floa
                 ok = False
         if ok:
             # contraction holds: further applications tighten the remainder while they stay inside
-            for _ in range(3):
+            for _ in range(tighten):
                 tube = [TM(b, p[i].coeffs, new[i]) for i in range(n)]
                 try:
                     f = field(tube, tloc)
@@ -82,8 +87,17 @@ def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[floa
             segment = [TM(b, p[i].coeffs, new[i]) for i in range(n)]
             end = [s.at_time(1.0) for s in segment]
             return Step(h, segment, end)
-        guess = [_widen(hull(guess[i], new[i])) for i in range(n)]
+        # epsilon-inflation: a component whose image fitted gets its (inflated) image as the next
+        # guess, one that did not is widened; widening all of them alike can keep a stiff coupled
+        # pair (e' = v, v' = -kp e - kd v) out of balance forever
+        guess = [_inflate(new[i]) if inside(new[i], guess[i]) else _widen(hull(guess[i], new[i])) for i in range(n)]
     return None
+
+
+def _inflate(r: tuple[float, float]) -> tuple[float, float]:
+    lo, hi = r
+    w = max(hi - lo, 1e-300)
+    return lo - 0.1 * w - 1e-300, hi + 0.1 * w + 1e-300
 
 
 def _widen(r: tuple[float, float]) -> tuple[float, float]:

@@ -21,8 +21,11 @@ from dataclasses import dataclass, field
 
 from ..codegen import specialize
 from ..ir import COMPARISONS, Expr, Op, PropertyKind, System
-from ..symbolic import NotDifferentiable, lie_derivative
+from ..symbolic import NotDifferentiable, derivative, lie_derivative
 from .flowpipe import step as flow_step
+from .interval import DomainError, Interval, evaluate_interval
+from .interval import constant_enclosures as interval_constants
+from .lohner import Deviation, IMat, flow_jacobian
 from .taylor import TM, basis, compose_time
 from .tmeval import TMEvaluator, Unsupported
 
@@ -49,6 +52,12 @@ class ReachOptions:
     max_steps: int = 20000  # validated steps per box: more is reported, never a hang
     deadline: float | None = None  # time.perf_counter() value after which the box is abandoned
     max_remainder: float = 1.0  # a remainder wider than this: precision is lost, stop (see below)
+    lohner: bool = True  # carry remainders as a parallelepiped mapped by the flow's Jacobian (lohner.py)
+    lohner_above: float = 1e-10  # ... once a state's remainder is wider than this
+    lohner_rate: float = 5.0  # ... and grows faster than exp(rate t) in a plain step (wrapping)
+    lohner_rho: float = 3.0  # step length cap: h * ||Jacobian|| <= this while carrying
+    max_window_steps: int = 400  # steps of a crossing spread over several steps
+    gather_crossings: bool = True  # such a crossing: gather it into a box (else abort: split the box)
 
 
 @dataclass
@@ -90,6 +99,11 @@ class _Branch:
     time: TM
     jumps: int
     path: list[str]
+    # Lohner: ``state`` is ``core + deviation`` while ``carried is state`` (any other code that
+    # replaces the state list, a jump or a crossing, thereby ends it)
+    deviation: Deviation | None = None
+    carried: list[TM] | None = None
+    step_cap: float = math.inf
 
 
 def uncertain_dimensions(system: System, consts: dict[str, tuple[float, float]]) -> tuple[list[Dimension], dict]:
@@ -151,6 +165,8 @@ class Reach:
         self.steps = 0
         self.max_jumps_seen = 0
         self._spec_cache: dict = {}
+        self._jacobians: dict = {}
+        self.interval_consts = interval_constants(system) if options.lohner else {}
 
     def _start_value(self, name: str, fixed: dict) -> TM:
         for k, d in enumerate(self.dims):
@@ -422,16 +438,92 @@ class Reach:
                     if self.decide(inv, st.segment, t_seg) is not True:
                         raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds", split_may_help=True)
                 self.check_region(props, st.segment, t_seg, instant=False)
-                branch.state = st.end
+                branch.state = self._carry(branch, st, field_fn, flows, t_seg)
                 branch.time = branch.time.add_scalar(st.h)
                 self.check_region(props, branch.state, branch.time, instant=True)
-                h = min(self.opt.max_step, h * 1.25)
+                h = min(self.opt.max_step, h * 1.25, branch.step_cap)
                 continue
             if len(hits) > 1:
                 raise Abort(f"two guards of {self.mode_text(branch.modes)} may become true in the same step")
             self.cross(branch, hits[0], field_fn, jumps, invariants, props, stack, h)
             self.settle(branch, stack)
             h = self.opt.step
+
+    # ------------------------------------------------------------ Lohner remainders
+
+    def _carry(self, branch: _Branch, st, field_fn, flows, t_seg) -> list[TM]:
+        """The state at the end of step ``st``: the step's own end while remainders are tiny, then
+        the core integrated without remainder plus the deviation mapped by the flow's Jacobian
+        (lohner.py). Keeps ``branch.deviation`` in step with the state."""
+        if not self.opt.lohner:
+            return st.end
+        start = branch.state
+        deviation = branch.deviation if branch.carried is start else None
+        if deviation is None:
+            growth = 1.0 + self.opt.lohner_rate * st.h
+            if not any(b.rem[1] - b.rem[0] > max(self.opt.lohner_above, (a.rem[1] - a.rem[0]) * growth)
+                       for a, b in zip(start, st.end)):
+                return st.end  # the plain step is not wrapping away (yet)
+            deviation = Deviation.from_box([x.rem[0] for x in start], [x.rem[1] for x in start])
+        core = [TM(x.basis, x.coeffs, (0.0, 0.0)) for x in start]
+        t0 = branch.time
+        time_at = lambda hh, t0=t0: t0 + TM.variable(self.basis, self.basis.time_var, 0.0, hh)  # noqa: E731
+        core_step = flow_step(field_fn, core, st.h, time_at)
+        if core_step is None:  # the full step's remainders enclose the core's tube too
+            core_step = flow_step(field_fn, core, st.h, time_at, guess=[x.rem for x in st.segment], tighten=8)
+        self.steps += 1
+        A = self._jacobian_enclosure(branch.modes, flows, st.segment, t_seg)
+        phi = flow_jacobian(A, st.h) if A is not None and core_step is not None else None
+        moved = None
+        if phi is not None:
+            local = IMat.from_bounds([x.rem[0] for x in core_step.end], [x.rem[1] for x in core_step.end])
+            moved = deviation.advance(phi, local)
+        if moved is None:
+            branch.deviation, branch.carried, branch.step_cap = None, None, math.inf
+            return st.end
+        box = moved.hull()
+        lo, hi = box.lo, box.hi
+        carried = [TM(x.basis, x.coeffs, (float(lo[i]), float(hi[i]))) for i, x in enumerate(core_step.end)]
+        norm = A.norm_inf()
+        branch.deviation, branch.carried = moved, carried
+        branch.step_cap = self.opt.lohner_rho / norm if norm > 0 else math.inf
+        return carried
+
+    def _jacobian_enclosure(self, modes, flows, segment: list[TM], t_seg: TM) -> IMat | None:
+        """An interval matrix enclosing df/dx over the step's tube (None if it has no bounded one)."""
+        if modes not in self._jacobians:
+            entries = []
+            for i, name in enumerate(self.var_names):
+                e = flows.get(name)
+                if e is None:
+                    continue
+                for j, wrt in enumerate(self.var_names):
+                    try:
+                        d = derivative(e, Op.VAR, wrt)
+                    except NotDifferentiable:
+                        entries = None
+                        break
+                    if not (d.op is Op.NUM and d.payload == 0):
+                        entries.append((i, j, d))
+                if entries is None:
+                    break
+            self._jacobians[modes] = entries
+        entries = self._jacobians[modes]
+        if entries is None:
+            return None
+        box = {name: _interval(x) for name, x in zip(self.var_names, segment)}
+        params = {name: _interval(x) for name, x in self.env_params.items()}
+        n = len(self.var_names)
+        lo, hi = [[0.0] * n for _ in range(n)], [[0.0] * n for _ in range(n)]
+        for i, j, d in entries:
+            try:
+                iv = evaluate_interval(d, variables=box, params=params, consts=self.interval_consts, time=_interval(t_seg))
+            except (DomainError, ArithmeticError):
+                return None
+            if not isinstance(iv, Interval) or not iv.is_bounded:
+                return None
+            lo[i][j], hi[i][j] = iv.lo, iv.hi
+        return IMat.from_bounds(lo, hi)
 
     def _validated_step(self, field_fn, branch: _Branch, h: float):
         if self.steps > self.opt.max_steps:
@@ -469,7 +561,12 @@ class Reach:
                 break
             H *= 1.6
         else:
-            raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed by the whole box within a window")
+            # the box crosses over several steps (the step length is bounded, e.g. by a stiff
+            # loop): follow it step by step and gather the states where the crossing can be
+            if not self.opt.gather_crossings:
+                raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed by the whole box within a window")
+            self._cross_gathered(branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props, h)
+            return
         t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, H)
         # on the whole window the guard is exactly its crossing atom (its other conditions settled)
         for value in (True, False):
@@ -510,6 +607,81 @@ class Reach:
         branch.state = state
         self.check_region(props, branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
+
+    def _cross_gathered(self, branch: _Branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props, h) -> None:
+        """A crossing spread over several steps: the state at the crossing is gathered as a box.
+
+        Each step of the window is checked as a single window is (the guard is its crossing
+        atom g >= 0, g increases, the other guards stay off, the invariants hold), so every run
+        of the box crosses exactly once in it, at its first instant with g = 0. The properties
+        are checked on the whole of every step (a superset of the states before the crossing).
+        The states at the crossing lie in the parts of the steps where g may be 0: the steps'
+        time ranges are cut in slices and the slices where g cannot be 0 are dropped; the box
+        hull of the rest (and of their times) is the state the jump starts from. The functional
+        dependence on the initial values ends there; from then on the Lohner deviation carries it.
+        """
+        ai, j, target, guard, resets = ref
+        name = f"{j.automaton}.{j.source} -> {j.target}"
+        g0 = self.real(g_expr, branch.state, branch.time).range()
+        if not g0[1] < 0:
+            raise Abort(f"the guard of {name} holds for part of the box on entry")
+        try:
+            lie = lie_derivative(g_expr, flows, self.var_names)
+        except NotDifferentiable as exc:
+            raise Abort(f"guard not differentiable: {exc}", split_may_help=False) from None
+        gathered_lo = [math.inf] * len(self.var_names)
+        gathered_hi = [-math.inf] * len(self.var_names)
+        t_lo, t_hi = math.inf, -math.inf
+        for _ in range(self.opt.max_window_steps):
+            st = self._validated_step(field_fn, branch, min(h, branch.step_cap))
+            h = st.h
+            t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)
+            for value in (True, False):
+                if self.decide(_substitute(guard, atom, value), st.segment, t_seg) is not value:
+                    raise Abort("a guard whose other conditions are not settled while it is crossed")
+            if not self.real(lie, st.segment, t_seg).range()[0] > 0:
+                raise Abort(f"the guard of {name} is not crossed transversally")
+            for other in jumps:
+                if other is not ref and self.decide(other[3], st.segment, t_seg) is not False:
+                    raise Abort(f"another guard of {self.mode_text(branch.modes)} may hold while {name} is crossed")
+            for inv in invariants:
+                if self.decide(inv, st.segment, t_seg) is not True:
+                    raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds on a crossing window")
+            self.check_region(props, st.segment, t_seg, instant=False)
+            for seg, ts in self._slices_where_zero(g_expr, st.segment, t_seg, self.opt.slice_depth + 2):
+                for i, x in enumerate(seg):
+                    lo, hi = x.range()
+                    gathered_lo[i], gathered_hi[i] = min(gathered_lo[i], lo), max(gathered_hi[i], hi)
+                a, b = ts.range()
+                t_lo, t_hi = min(t_lo, a), max(t_hi, b)
+            end_time = branch.time.add_scalar(st.h)
+            crossed = self.real(g_expr, st.end, end_time).range()[0] > 0
+            if crossed:
+                break
+            # (no instant check here: for runs that crossed already these states do not exist,
+            # so they may not count for an 'eventually'; the segments were checked above)
+            branch.state = self._carry(branch, st, field_fn, flows, t_seg)
+            branch.time = end_time
+        else:
+            raise Abort(f"the guard of {name} is not crossed by the whole box within {self.opt.max_window_steps} steps")
+        if not t_lo <= t_hi:
+            raise Abort(f"the crossing of {name} was not located")
+        branch.state = [TM.interval(self.basis, float(lo), float(hi)) for lo, hi in zip(gathered_lo, gathered_hi)]
+        branch.time = TM.interval(self.basis, float(t_lo), float(t_hi))
+        self.check_region(props, branch.state, branch.time, instant=True)
+        self.jump(branch, ref, in_place=True)
+
+    def _slices_where_zero(self, g_expr, segment: list[TM], t_seg: TM, depth: int):
+        """The time slices of a step (halved up to ``depth`` times) on which g may be 0."""
+        g = self.real(g_expr, segment, t_seg).range()
+        if not (g[0] <= 0 <= g[1]):
+            return []
+        if depth <= 0:
+            return [(segment, t_seg)]
+        out = []
+        for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
+            out += self._slices_where_zero(g_expr, [x.time_slice(s0, s1) for x in segment], t_seg.time_slice(s0, s1), depth - 1)
+        return out
 
     def _crossing_atom(self, branch: _Branch, guard: Expr, h: float):
         """The one comparison of the guard that changes in the coming window, as g >= 0."""
@@ -586,6 +758,11 @@ class Reach:
             if not (r[1] < 0 if sign < 0 else r[0] > 0):
                 raise Abort("the crossing time cannot be bracketed (precision)")
         return TM(b, sigma.coeffs, (-rho, rho))
+
+
+def _interval(x: TM) -> Interval:
+    lo, hi = x.range()
+    return Interval(float(lo), float(hi))
 
 
 def _multipliers(diff: TM, K: TM) -> list[float]:
