@@ -126,7 +126,6 @@ def test_flow_jacobian_refuses_steps_too_long_for_its_series():
 
 
 def test_a_deviation_carries_every_point_of_its_parallelepiped():
-    rng = np.random.default_rng(7)
     theta = 0.7
     rot = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
     dev = Deviation(rot, IMat(np.array([0.01, -0.02]), np.array([1e-3, 5e-4])))

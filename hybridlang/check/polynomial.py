@@ -12,8 +12,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from fractions import Fraction
 
-from ..ir import Expr, Op, System, apply, const, num, param, var
 from ..ir import TIME as TIME_EXPR
+from ..ir import Expr, Op, System, apply, const, num, param, var
 
 Symbol = tuple[str, str]
 Monomial = tuple[tuple[Symbol, int], ...]
