@@ -15,6 +15,7 @@ from . import ast, ir
 from .errors import Diagnostics, Span
 from .evaluate import EvaluationError, evaluate
 from .ir import FUNCTIONS, Expr, Op, Type
+from .limits import MAX_NESTING, nesting_message
 from .loader import Loaded, LoadedFile
 
 _ARITH = {"+": Op.ADD, "-": Op.SUB, "*": Op.MUL, "/": Op.DIV, "^": Op.POW}
@@ -52,6 +53,7 @@ class Compiler:
         self.let_exprs: dict[str, Expr | None] = {}  # None while being resolved (cycle detection)
         self.let_stack: list[str] = []
         self.let_order: list[str] = []
+        self.let_depth: dict[str, int] = {}  # nesting depth of each let with its lets substituted
 
     # ------------------------------------------------------------ entry point
 
@@ -263,6 +265,7 @@ class Compiler:
         if self.let_exprs.get(name) is None:
             self.let_exprs[name] = expr if expr is not None else ir.num(0)
             self.let_order.append(name)
+            self.let_depth[name] = self._nesting(self.let_exprs[name])
         return self.let_exprs[name]
 
     # ------------------------------------------------------------ automata
@@ -412,6 +415,10 @@ class Compiler:
         out = self._expr(node, ctx)
         if out is None:
             return None
+        depth = self._nesting(out)
+        if depth > MAX_NESTING:
+            self.diag.error(_span(node), nesting_message(depth, after_lets=True))
+            return None
         if want is not None and out.type is not want:
             self.diag.error(_span(node), f"{ctx.what} must be {_article(want)}, but this is {_article(out.type)}")
             return None
@@ -462,6 +469,23 @@ class Compiler:
                 return None
             return ir.apply(Op.ITE, c, a, b)
         raise TypeError(f"unknown AST node {node!r}")
+
+    def _nesting(self, expr: Expr) -> int:
+        """Depth of ``expr`` as the later stages see it: each let counts with its own depth."""
+        memo: dict[int, int] = {}
+        stack: list[tuple[Expr, bool]] = [(expr, False)]
+        while stack:  # iterative post-order: children before parents, shared nodes once
+            node, ready = stack.pop()
+            if id(node) in memo:
+                continue
+            if node.op is Op.LET:
+                memo[id(node)] = self.let_depth.get(node.payload, 1)
+            elif ready or not node.args:
+                memo[id(node)] = 1 + max((memo[id(a)] for a in node.args), default=0)
+            else:
+                stack.append((node, True))
+                stack.extend((a, False) for a in node.args if id(a) not in memo)
+        return memo[id(expr)]
 
     def _check(self, node: ast.Expr, expr: Expr, want: Type, where: str) -> bool:
         if expr.type is want:

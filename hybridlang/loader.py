@@ -9,6 +9,7 @@ read once even if imported twice; a cycle of imports is an error.
 from __future__ import annotations
 
 import os
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,10 +46,16 @@ def read_spec_text(path: Path, display: str, span: Span | None = None) -> str:
     if path.is_dir():
         raise fail(f"{display} is a folder, not a spec file")
     try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise fail(f"{display} is too large ({size} bytes; the limit is {MAX_FILE_BYTES})")
-        data = path.read_bytes()
+        info = path.stat()
+        # a FIFO would block forever and a device like /dev/zero never ends: only regular files
+        if not stat.S_ISREG(info.st_mode):
+            raise fail(f"{display} is not a regular file (a device, pipe or socket cannot be a spec)")
+        if info.st_size > MAX_FILE_BYTES:
+            raise fail(f"{display} is too large ({info.st_size} bytes; the limit is {MAX_FILE_BYTES})")
+        with path.open("rb") as handle:
+            data = handle.read(MAX_FILE_BYTES + 1)  # bounded even if the file grows meanwhile
+        if len(data) > MAX_FILE_BYTES:
+            raise fail(f"{display} is too large (more than {MAX_FILE_BYTES} bytes)")
     except FileNotFoundError:
         raise fail(f"cannot read {display}: no such file") from None
     except PermissionError:

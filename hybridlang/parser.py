@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from collections.abc import Iterator
 from importlib import resources
 
@@ -19,6 +20,7 @@ from lark.lexer import PatternStr
 
 from . import ast
 from .errors import Diagnostic, SourceFile, Span, SpecError
+from .limits import MAX_NESTING, MAX_TOKENS, nesting_message, too_many_tokens_message
 
 KEYWORDS = frozenset(
     "system import horizon const param var let automaton initial mode flow invariant jump when do "
@@ -116,16 +118,19 @@ def _parser() -> tuple[lark.Lark, dict[str, str]]:
 
 def parse(text: str, name: str = "<string>") -> ast.Module:
     """Parse the text of one .ha file; raises ``SpecError`` with a located message."""
+    text = text.removeprefix("\ufeff")  # a byte-order mark is not part of the text
     source = SourceFile(name, text)
     parser, friendly = _parser()
     bad = _first_bad_character(text)
     if bad is not None:
         what = "NUL byte" if text[bad] == "\0" else f"character U+{ord(text[bad]):04X}"
         raise SpecError.at(Span(source, bad, bad + 1), f"unexpected {what}")
+    _check_size(text, source)
     try:
         tree = parser.parse(text, on_error=_keyword_as_name)
     except UnexpectedInput as exc:
         raise SpecError([_syntax_error(exc, source, friendly)]) from None
+    _check_nesting(tree, source)
     builder = _Builder(source)
     try:
         module = builder.transform(tree)
@@ -136,6 +141,42 @@ def parse(text: str, name: str = "<string>") -> ast.Module:
     if builder.errors:
         module = ast.Module(module.declarations, module.span, tuple(builder.errors))
     return module
+
+
+# Parse-tree nodes that are one level of an expression (the rules of grammar.lark's expressions).
+_EXPRESSION_RULES = frozenset({"if_then_else", "implies_op", "or_op", "and_op", "not_op", "compare", "in_range",
+                               "binary", "neg", "power", "number", "true", "false", "name", "mode_ref", "call"})
+
+
+def _check_nesting(tree: lark.Tree, source: SourceFile) -> None:
+    """Refuse an expression nested deeper than MAX_NESTING before anything walks it recursively
+    (the tree builder, the compiler). Iterative, so 10,000 nested parentheses are harmless here."""
+    errors = []
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        for child in node.children:
+            if not isinstance(child, lark.Tree):
+                continue
+            if child.data not in _EXPRESSION_RULES:
+                stack.append(child)
+                continue
+            depth = _depth(child)
+            if depth > MAX_NESTING:
+                errors.append(Diagnostic(Span(source, child.meta.start_pos, child.meta.end_pos), nesting_message(depth)))
+    if errors:
+        errors.sort(key=lambda d: d.span.start)
+        raise SpecError(errors)
+
+
+def _depth(tree: lark.Tree) -> int:
+    deepest = 0
+    stack: list[tuple[lark.Tree, int]] = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + (child.data in _EXPRESSION_RULES)) for child in node.children if isinstance(child, lark.Tree))
+    return deepest
 
 
 def _keyword_as_name(exc: UnexpectedInput) -> bool:
@@ -150,11 +191,28 @@ def _keyword_as_name(exc: UnexpectedInput) -> bool:
     return True
 
 
+_SUSPECT = re.compile(r"[^\x20-\x7e\t\n\r\f]")  # anything but printable ASCII and allowed whitespace
+_TOKEN = re.compile(r"#[^\n]*|[A-Za-z_0-9.]+|\S")
+
+
 def _first_bad_character(text: str) -> int | None:
-    for i, ch in enumerate(text):
-        if ch == "\0" or (not ch.isprintable() and ch not in "\n\r\t\f"):
-            return i
+    # a regex finds the candidates (fast on a 50 MB file); each is then judged like str.isprintable
+    for match in _SUSPECT.finditer(text):
+        ch = match.group()
+        if ch == "\0" or not ch.isprintable():
+            return match.start()
     return None
+
+
+def _check_size(text: str, source: SourceFile) -> None:
+    """Refuse a file with more tokens than MAX_TOKENS before lark builds a tree for it, so that
+    memory stays bounded (the parse takes roughly 1 KB per token)."""
+    count = 0
+    for match in _TOKEN.finditer(text):
+        if text[match.start()] != "#":
+            count += 1
+            if count > MAX_TOKENS:
+                raise SpecError.at(Span(source, match.start(), match.end()), too_many_tokens_message())
 
 
 def _accepted(exc: UnexpectedToken) -> set[str]:
@@ -372,7 +430,9 @@ class _Builder(Transformer):
         if len(mantissa) > 400:
             self.errors.append(Diagnostic(span, "number literal is too long (more than 400 digits)"))
             return ast.Number("0", span)
-        if (exponent and abs(int(exponent)) > MAX_EXPONENT) or not math.isfinite(float(text)):
+        digits = exponent.lstrip("+-").lstrip("0")
+        # the length first: int() of a 5000-digit exponent raises (Python's digit limit)
+        if len(digits) > len(str(MAX_EXPONENT)) or (digits and int(digits) > MAX_EXPONENT) or not math.isfinite(float(text)):
             self.errors.append(Diagnostic(span, f"number {_short(text)} is out of range (the largest is about 1.8e308)"))
             return ast.Number("0", span)
         return ast.Number(text, span)

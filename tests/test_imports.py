@@ -200,14 +200,14 @@ def test_unreadable_file(project):
 def test_unreadable_file_even_as_root(project, monkeypatch):
     """The same as above where chmod cannot stop the reader: the read itself is refused."""
     write(project, {"main.ha": 'system S\nimport "secret.ha"', "secret.ha": "const c = 1"})
-    real = Path.read_bytes
+    real = Path.open
 
-    def read_bytes(self):
+    def open_(self, *args, **kwargs):
         if self.name == "secret.ha":
             raise PermissionError(13, "Permission denied")
-        return real(self)
+        return real(self, *args, **kwargs)
 
-    monkeypatch.setattr(Path, "read_bytes", read_bytes)
+    monkeypatch.setattr(Path, "open", open_)
     assert load_errors(project / "main.ha") == [("main.ha", 2, 1, "cannot read top/secret.ha: permission denied")]
 
 

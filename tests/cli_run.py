@@ -1,0 +1,46 @@
+"""Helpers for the reliability tests: run the real command line in a subprocess and insist that
+whatever happens, it is a clean outcome (no traceback, no internal error, no hang)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def hl(*args, cwd: Path, timeout: float = 120, rc: int | None = None, env: dict | None = None) -> subprocess.CompletedProcess:
+    """``python -m hybridlang ARGS`` in ``cwd``; a timeout here is a hang (the test fails)."""
+    environment = {k: v for k, v in os.environ.items() if k != "HYBRIDLANG_DEBUG"}
+    environment["PYTHONPATH"] = str(ROOT) + os.pathsep + environment.get("PYTHONPATH", "")
+    environment.update(env or {})
+    proc = subprocess.run([sys.executable, "-m", "hybridlang", *map(str, args)], cwd=cwd, capture_output=True,
+                          text=True, timeout=timeout, env=environment, errors="replace")
+    assert_clean(proc)
+    if rc is not None:
+        assert proc.returncode == rc, shown(proc)
+    return proc
+
+
+def shown(proc: subprocess.CompletedProcess) -> str:
+    return f"exit {proc.returncode}\n--- stdout\n{proc.stdout[-3000:]}\n--- stderr\n{proc.stderr[-3000:]}"
+
+
+def assert_clean(proc: subprocess.CompletedProcess) -> None:
+    assert "Traceback" not in proc.stdout + proc.stderr, shown(proc)
+    assert "internal error" not in proc.stderr, shown(proc)
+    assert proc.returncode in (0, 1, 2, 3, 130), shown(proc)
+
+
+def located(stderr: str, file: str) -> tuple[int, int, str]:
+    """Line, column and message of the first ``FILE:LINE:COL: error: MESSAGE``; asserts a caret follows."""
+    lines = stderr.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith(f"{file}:") and ": error: " in line:
+            where, message = line.split(": error: ", 1)
+            _, ln, col = where.rsplit(":", 2)
+            assert i + 2 < len(lines) and lines[i + 2].strip().startswith("^"), stderr
+            return int(ln), int(col), message
+    raise AssertionError(f"no located error for {file}:\n{stderr}")
