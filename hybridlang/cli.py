@@ -194,6 +194,10 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     if not args.quiet:
         for path in written:
             print(f"wrote {path}", file=stdout)
+    for run in runs:
+        label = f"scenario {run.scenario}: " if run.scenario else ""
+        for warning in run.warnings:
+            print(f"hybridlang: warning: {label}{warning}", file=stderr)
     failed = [r for r in runs if not r.ok]
     for run in failed:
         label = f"scenario {run.scenario}" if run.scenario else "run"

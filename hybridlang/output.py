@@ -30,6 +30,7 @@ def run_to_dict(run: Run) -> dict:
         "scenario": run.scenario,
         "status": run.status.value,
         "message": run.message,
+        "warnings": list(run.warnings),
         "initial": {k: _number(v) for k, v in run.initial.items()},
         "params": {k: _number(v) for k, v in run.params.items()},
         "events": [{"time": e.time, "automaton": e.automaton, "from": e.source, "to": e.target} for e in run.events],
@@ -102,6 +103,8 @@ def format_run(run: Run) -> str:
     lines.append(f"  final at t = {run.time:.6f}: {modes}")
     for name, value in run.values.items():
         lines.append(f"    {name:<12} = {value: .9g}")
+    for warning in run.warnings:
+        lines.append(f"  warning: {warning}")
     if run.ok:
         if run.message:
             lines.append(f"  ({run.message})")

@@ -168,6 +168,8 @@ automaton A {
 def hl(*args, cwd: Path, rc: int | None = None) -> subprocess.CompletedProcess:
     """Run ``python -m hybridlang ARGS`` in ``cwd``; never a traceback, never an internal error."""
     env = {k: v for k, v in os.environ.items() if k != "HYBRIDLANG_DEBUG"}
+    # the package of this checkout, not whichever copy happens to be installed in the environment
+    env["PYTHONPATH"] = str(SPECS.parent) + os.pathsep + env.get("PYTHONPATH", "")
     proc = subprocess.run(
         [sys.executable, "-m", "hybridlang", *map(str, args)],
         cwd=cwd, capture_output=True, text=True, timeout=180, env=env,

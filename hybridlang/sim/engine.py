@@ -11,6 +11,7 @@ Jump times are therefore exact to the integration tolerance.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 
 import numpy as np
@@ -30,6 +31,11 @@ _SOLVERS = {
     "LSODA": integrate.LSODA,
 }
 _EPS = np.finfo(float).eps
+_EXPLICIT = {"DOP853", "RK45", "RK23"}
+_INTERIOR = (0.2, 0.4, 0.6, 0.8)  # where each step's atoms are also looked at (crossings in and out)
+_CHATTER_JUMPS = 100  # this many jump instants within _chatter_span(t): chattering on a switching surface
+_STIFF_CHECK = 50_000  # from this many steps on, an explicit method's pace is checked
+_MAX_WARNINGS = 5
 
 
 class _Stop(Exception):
@@ -43,6 +49,30 @@ class _Stop(Exception):
 
 def _time_tol(t: float) -> float:
     return 8 * _EPS * max(1.0, abs(t))
+
+
+def _closest_approach(f, lo: float, hi: float) -> tuple[float, float]:
+    """Golden-section search for the minimum of f on [lo, hi] (f unimodal there)."""
+    ratio = (math.sqrt(5) - 1) / 2
+    a, b = lo, hi
+    c, d = b - ratio * (b - a), a + ratio * (b - a)
+    fc, fd = f(c), f(d)
+    for _ in range(60):
+        if b - a <= _time_tol(b):
+            break
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - ratio * (b - a)
+            fc = f(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + ratio * (b - a)
+            fd = f(d)
+    return (c, fc) if fc < fd else (d, fd)
+
+
+def _chatter_span(t: float) -> float:
+    return 1e-9 * max(1.0, abs(t))
 
 
 class Simulator:
@@ -93,6 +123,10 @@ class _Run:
         self.jump_instants: list[float] = []
         self.shrinking = 0  # consecutive jumps whose dwell time shrank
         self.steps = 0
+        self.burst_start = -math.inf  # chattering: the first of the recent jump instants that lie close together
+        self.burst_count = 0
+        self.warnings: list[str] = []
+        self.near_misses: set = set()  # atoms already warned about
 
     # ------------------------------------------------------------ helpers
 
@@ -138,14 +172,9 @@ class _Run:
         self.grid_next = 1 if len(self.grid) and self.grid[0] == 0.0 else 0
         self.record(0.0, self.y)
         try:
-            self.settle()
-            while True:
-                if self.at_rest():
-                    status, message = Status.AT_REST, f"at rest from t = {self.t:.6g}: every derivative is 0"
-                    break
-                if self.t >= self.until:
-                    break
-                self.integrate_segment()
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # a NaN is found and reported by the run itself
+                self.run_loop()
         except _Stop as stop:
             status, message = stop.status, stop.message
         except (ArithmeticError, ValueError) as exc:
@@ -154,6 +183,16 @@ class _Run:
         if self.sample_t[-1] != self.t:
             self.record(self.t, self.y)
         return self.result(status, message)
+
+    def run_loop(self) -> None:
+        """Settle time 0, then integrate segment after segment; ends by returning or by _Stop."""
+        self.settle()
+        while True:
+            if self.at_rest():
+                raise _Stop(Status.AT_REST, f"at rest from t = {self.t:.6g}: every derivative is 0")
+            if self.t >= self.until:
+                return
+            self.integrate_segment()
 
     def at_rest(self) -> bool:
         code = self.code()
@@ -201,7 +240,8 @@ class _Run:
                 raise _Stop(
                     Status.ZENO,
                     f"Zeno behaviour at t = {self.t:.6g}: more than {self.options.max_jumps_per_instant} jumps at one instant "
-                    f"(now in {self.mode_text()}); a guard stays true after its jump: strengthen the guard or change the reset",
+                    f"(now in {self.mode_text()}); a guard stays true after its jump: strengthen the guard or change the reset"
+                    f"{self.cycle_text()}",
                 )
         if count:
             self.note_jump_instant()
@@ -227,8 +267,34 @@ class _Run:
             return _no_force(len(code.atom_ops))
         return tuple(_AT_ZERO[e.op] if _sides(e) in zeros or _sides(e)[::-1] in zeros else None for e in self.atom_exprs(code))
 
+    def cycle_text(self) -> str:
+        """The distinct jumps among the recent events, for Zeno messages: which jumps keep firing."""
+        recent = self.events[-2 * _CHATTER_JUMPS:]
+        jumps = list(dict.fromkeys(f"{e.automaton}.{e.source} -> {e.target}" for e in recent))
+        if not jumps:
+            return ""
+        shown = ", ".join(jumps[:6]) + (", ..." if len(jumps) > 6 else "")
+        return f" (the jumps {shown} keep enabling each other)" if len(jumps) > 1 else f" (the jump {shown} keeps firing)"
+
+    def note_chattering(self) -> None:
+        """Many jump instants packed into a span of time the integrator cannot resolve: the flows on
+        both sides of a switching surface push the state into it (a sliding mode), and each jump is
+        followed by another a few rounding errors later. Without this the run would crawl for ever."""
+        if self.t - self.burst_start > _chatter_span(self.t):
+            self.burst_start, self.burst_count = self.t, 0
+        self.burst_count += 1
+        if self.burst_count >= _CHATTER_JUMPS:
+            raise _Stop(
+                Status.ZENO,
+                f"Zeno behaviour (chattering) at t = {self.t:.9g}: {self.burst_count} jump instants within "
+                f"{self.t - self.burst_start:.2g} s in {self.mode_text()}{self.cycle_text()}; the flows on both sides of the switching "
+                f"surface push the state into it (a sliding mode, which the simulator does not follow): add hysteresis "
+                f"(switch at x <= -eps and x >= eps, not both at 0) or a minimum dwell time",
+            )
+
     def note_jump_instant(self) -> None:
         """Detect jump times that accumulate (a Zeno run) before the end time."""
+        self.note_chattering()
         inst = self.jump_instants
         if inst and self.t - inst[-1] <= _time_tol(self.t):
             return
@@ -279,12 +345,78 @@ class _Run:
                 dense = solver.dense_output()
                 if self.handle_crossings(code, dense, t_old, t_new, mask, new_mask):
                     return
+            elif code.atom_ops and t_new > t_old:
+                # the ends agree, but a guard may have held in between (in and out within one step),
+                # or been touched tangentially
+                dense = solver.dense_output()
+                if self.scan_step(code, dense, t_old, t_new, mask):
+                    return
+            if opts.method in _EXPLICIT and self.steps % 1000 == 0 and self.steps >= _STIFF_CHECK:
+                self.check_pace(float(t_new))
             if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_new:
                 self.record_grid(t_new, dense if dense is not None else solver.dense_output())
+            if solver.status == "finished" and self.reaches_at_end(code, dense or solver.dense_output(), t_old, t_new, new_mask):
+                return
             mask = new_mask
             self.t, self.y = float(t_new), y_new
             if solver.status == "finished":
                 return
+
+    def scan_step(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int) -> bool:
+        """Look at the atoms inside a step whose ends show no crossing. A sign change at an inner
+        point is a crossing the ends hid (the guard held only in between): it is located and
+        handled like any other. Otherwise an atom that comes much closer to 0 inside the step than
+        at its ends, and within a small multiple of the tolerances, is a tangential touch that
+        floating point cannot decide: the run goes on, with a warning. Returns True on a jump."""
+        ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
+        ys = dense(np.array(ts))
+        for i, ti in enumerate(ts):
+            inner = code.monitor(ti, ys[:, i])
+            if inner >= 0 and inner != mask:
+                return self.handle_crossings(code, dense, t_old, ti, mask, inner)
+        if len(self.warnings) < _MAX_WARNINGS:
+            self.note_near_misses(code, dense, [t_old, *ts, t_new])
+        return False
+
+    def note_near_misses(self, code: ModeCode, dense, ts: list[float]) -> None:
+        g = np.array([code.atoms(t, dense(t)) for t in ts], dtype=float)  # rows: instants, columns: atoms
+        if not np.all(np.isfinite(g)):
+            return
+        exprs = self.atom_exprs(code)
+        for k in range(g.shape[1]):
+            if exprs[k] in self.near_misses:
+                continue
+            a = np.abs(g[:, k])
+            i = int(np.argmin(a[1:-1])) + 1
+            if not (a[i] < a[0] and a[i] < a[-1]):
+                continue
+            t_min, g_min = _closest_approach(lambda t, k=k: abs(code.atoms(t, dense(t))[k]), ts[i - 1], ts[i + 1])
+            scale = max(1.0, float(np.max(np.abs(dense(t_min)))))
+            if g_min <= 1e3 * (self.options.atol + self.options.rtol * scale) and g_min < 1e-3 * min(a[0], a[-1]):
+                from ..printer import to_source
+
+                self.near_misses.add(exprs[k])
+                self.warnings.append(
+                    f"at t = {t_min:.9g} in {self.mode_text()} the condition {to_source(exprs[k])} came within {g_min:.2g} of "
+                    f"switching without crossing (a tangential touch): a guard reached only tangentially may be missed; "
+                    f"if it matters, let the guard cross (e.g. a slightly lower threshold)"
+                )
+                if len(self.warnings) >= _MAX_WARNINGS:
+                    return
+
+    def check_pace(self, t: float) -> None:
+        """An explicit method that needs far more steps than the run can afford is fighting a stiff
+        system: say so (and what to use) instead of crawling towards the step limit."""
+        if t <= 0 or t >= self.until:
+            return
+        projected = self.steps * (self.until / t)
+        if projected > self.options.max_steps:
+            raise _Stop(
+                Status.INTEGRATION,
+                f"the system looks stiff: {self.options.method} took {self.steps} steps to reach t = {t:.6g} of {self.until:.6g} "
+                f"(about {projected:.2g} steps at this pace, over the limit of {self.options.max_steps}) in {self.mode_text()}; "
+                f"use an implicit method: --method Radau, BDF or LSODA",
+            )
 
     def locate_non_finite(self, solver, code: ModeCode) -> None:
         raise _Stop(
@@ -293,7 +425,21 @@ class _Run:
             f"(last finite state: {self.state_text(self.y)}); the solution may blow up",
         )
 
-    def handle_crossings(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int, new_mask: int) -> bool:
+    def reaches_at_end(self, code: ModeCode, dense, t_old: float, t_end: float, mask: int) -> bool:
+        """A guard that becomes true exactly at the end time is taken there, whatever the method:
+        rounding in the integrated state (x = 2.1999999999999997 for a clock meant to reach 2.2)
+        must not decide it. The last step's polynomial is looked at a hair past the end (1000
+        rounding units of the time), and a crossing there counts as one at the end time."""
+        if not code.atom_ops:
+            return False
+        t_ext = t_end + 1e3 * _EPS * max(1.0, abs(t_end))
+        ext = code.monitor(t_ext, dense(t_ext))
+        if ext < 0 or ext == mask:
+            return False
+        return self.handle_crossings(code, dense, t_old, t_ext, mask, ext, t_cap=t_end)
+
+    def handle_crossings(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int, new_mask: int,
+                         t_cap: float = math.inf) -> bool:
         """Locate the atoms that changed in this step, in time order; take the first enabled jump.
 
         Returns True when a jump was taken (the run continues from the jump instant).
@@ -303,7 +449,7 @@ class _Run:
         for k, op in enumerate(code.atom_ops):
             if changed >> k & 1:
                 roots.append((self.locate(code, dense, k, op, t_old, t_new, bool(mask >> k & 1)), k))
-        roots.sort()
+        roots = sorted((min(t, t_cap), k) for t, k in roots)
         exprs = self.atom_exprs(code)
         for t_hit, _k in roots:
             y_hit = dense(t_hit)
@@ -382,6 +528,7 @@ class _Run:
             samples=samples,
             initial=self.initial,
             params=self.params,
+            warnings=tuple(self.warnings),
         )
 
 

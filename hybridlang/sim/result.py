@@ -69,6 +69,7 @@ class Run:
     samples: Samples
     initial: dict[str, float] = field(default_factory=dict)  # initial values used
     params: dict[str, float] = field(default_factory=dict)  # parameter values used
+    warnings: tuple[str, ...] = ()  # doubts about a run that still ended normally (e.g. a tangential touch)
 
     @property
     def ok(self) -> bool:
