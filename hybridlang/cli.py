@@ -8,9 +8,12 @@ StringIO. Exit status: 0 success, 1 a run-time failure of a run, 2 a spec or usa
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
+import signal
 import sys
+import threading
 import traceback
 from typing import TextIO
 
@@ -98,6 +101,8 @@ def build_parser() -> argparse.ArgumentParser:
     chk.add_argument("--jobs", type=_positive_int, default=1, metavar="N", help="worker processes for the initial-set boxes")
     chk.add_argument("--seed", type=int, default=0, help="seed of the falsification search (default 0)")
     chk.add_argument("--timeout", type=_float, metavar="S", help="seconds per property for each method")
+    chk.add_argument("--total-timeout", type=_float, metavar="S",
+                     help="seconds for the whole check: then the verdicts so far are reported, the rest unknown")
     chk.add_argument("--falsify-runs", type=int, default=200, metavar="N", help="simulation budget of falsification (default 200)")
     chk.add_argument("--bmc-jumps", type=int, default=12, metavar="K", help="jump bound of bounded model checking (default 12)")
     chk.add_argument("--order", type=int, default=5, help="Taylor model order of reachability (default 5)")
@@ -110,7 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     from .check.cexfile import write_counterexample
-    from .check.engine import check_model
+    from .check.engine import check_model, select
     from .check.options import CheckOptions
     from .check.report import exit_status, format_table, results_to_json
 
@@ -125,10 +130,32 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         method=args.method, seed=args.seed, jobs=args.jobs, timeout=args.timeout, falsify_runs=args.falsify_runs,
         bmc_jumps=args.bmc_jumps, order=args.order, step=args.step, max_boxes=args.max_boxes,
     )
+    if args.total_timeout is not None and not (math.isfinite(args.total_timeout) and args.total_timeout > 0):
+        raise UsageError("--total-timeout must be a positive number of seconds")
     try:
-        results = check_model(model, properties=args.property or None, options=options)
+        select(model, args.property or None)
     except KeyError as exc:
         raise UsageError(str(exc.args[0])) from None
+    decided: dict = {}
+    try:
+        with _time_limit(args.total_timeout):
+            results = check_model(model, properties=args.property or None, options=options, decided=decided)
+    except KeyboardInterrupt:
+        # Ctrl-C: the verdicts reached so far, the rest unknown; no output file is written
+        print(format_table(so_far(model, args.property or None, decided, args.method, "interrupted (Ctrl-C)")), file=stdout)
+        print("hybridlang: interrupted; the verdicts above are those reached so far, no files were written", file=stderr)
+        return EXIT_INTERRUPTED
+    except _TotalTimeout:
+        results = so_far(model, args.property or None, decided, args.method,
+                         f"the total time limit of {args.total_timeout:g} s (--total-timeout) was reached first")
+    except Exception as exc:
+        import z3
+
+        if not isinstance(exc, z3.Z3Exception):
+            print(format_table(so_far(model, args.property or None, decided, args.method, "the checker failed")), file=stdout)
+            raise
+        # z3 itself gave up (out of memory, a resource limit): not a verdict, and not our bug
+        results = so_far(model, args.property or None, decided, args.method, f"z3 failed: {exc}")
     cex_paths: dict[str, str] = {}
     if args.cex_dir:
         for r in results:
@@ -145,6 +172,38 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         if args.json:
             print(f"wrote {args.json}", file=stdout)
     return exit_status(results)
+
+
+class _TotalTimeout(BaseException):
+    """Raised by the --total-timeout alarm (a BaseException, so no method's handler swallows it)."""
+
+
+@contextlib.contextmanager
+def _time_limit(seconds: float | None):
+    """Raise _TotalTimeout after ``seconds`` of wall time (main thread, where signals arrive)."""
+    if seconds is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def expire(signum, frame):
+        raise _TotalTimeout()
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def so_far(model, names: list[str] | None, decided: dict, method: str, reason: str) -> list:
+    """One result per selected property: its verdict if reached, else unknown with ``reason``."""
+    from .check.engine import property_bound, select
+    from .check.verdict import Bound, PropertyResult, Verdict
+
+    return [decided.get(p.name) or PropertyResult(p.name, p.kind.value, Verdict.UNKNOWN, Bound(property_bound(model, p)), method, 0.0, reason)
+            for p in select(model, names)]
 
 
 def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:

@@ -167,7 +167,7 @@ def test_robertson_over_a_long_horizon_advises_an_implicit_method(tmp_path):
     """An explicit method would need ~5e7 steps to t = 1e5: it says so quickly instead of crawling."""
     (tmp_path / "rob.ha").write_text(ROBERTSON.format(horizon="1e5"))
     proc = hl("simulate", "rob.ha", cwd=tmp_path, rc=1, timeout=120)
-    assert "the system looks stiff: DOP853" in proc.stderr and "--method Radau, BDF or LSODA" in proc.stderr
+    assert "the system may be stiff: DOP853" in proc.stderr and "(--method Radau, BDF or LSODA)" in proc.stderr
     proc = hl("simulate", "rob.ha", "--method", "Radau", cwd=tmp_path, rc=0, timeout=120)
     run = load(ROBERTSON.format(horizon="1e5")).simulate(method="Radau")
     assert sum(run.values.values()) == pytest.approx(1, abs=1e-9)  # a + b + c is conserved

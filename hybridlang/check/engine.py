@@ -41,11 +41,15 @@ def select(model: Model, names: list[str] | None) -> list[Property]:
     return [known[n] for n in dict.fromkeys(names)]
 
 
-def check_model(model: Model, *, properties: list[str] | None = None, options: CheckOptions | None = None) -> list[PropertyResult]:
-    """Decide the spec's properties (or the named ones); one result per property, in order."""
+def check_model(model: Model, *, properties: list[str] | None = None, options: CheckOptions | None = None,
+                decided: dict[str, PropertyResult] | None = None) -> list[PropertyResult]:
+    """Decide the spec's properties (or the named ones); one result per property, in order.
+
+    ``decided``, when given, receives each verdict as soon as it is reached, so that a caller can
+    still report them if the check is interrupted (Ctrl-C, an overall time limit)."""
     options = options or CheckOptions()
     props = select(model, properties)
-    results: dict[str, PropertyResult] = {}
+    results: dict[str, PropertyResult] = {} if decided is None else decided
     notes: dict[str, list[str]] = {p.name: [] for p in props}
     spent: dict[str, float] = {p.name: 0.0 for p in props}
     method = options.method

@@ -413,9 +413,9 @@ class _Run:
         if projected > self.options.max_steps:
             raise _Stop(
                 Status.INTEGRATION,
-                f"the system looks stiff: {self.options.method} took {self.steps} steps to reach t = {t:.6g} of {self.until:.6g} "
+                f"the system may be stiff: {self.options.method} took {self.steps} steps to reach t = {t:.6g} of {self.until:.6g} "
                 f"(about {projected:.2g} steps at this pace, over the limit of {self.options.max_steps}) in {self.mode_text()}; "
-                f"use an implicit method: --method Radau, BDF or LSODA",
+                f"use an implicit method (--method Radau, BDF or LSODA), or a shorter end time if it is long for the system's time scale",
             )
 
     def locate_non_finite(self, solver, code: ModeCode) -> None:
