@@ -14,6 +14,7 @@ import os
 import signal
 import sys
 import threading
+import time
 import traceback
 from typing import TextIO
 
@@ -188,13 +189,17 @@ def _time_limit(seconds: float | None):
     def expire(signum, frame):
         raise _TotalTimeout()
 
+    outer, _ = signal.getitimer(signal.ITIMER_REAL)  # a caller's own alarm, given back afterwards
+    started = time.monotonic()
     previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    signal.setitimer(signal.ITIMER_REAL, seconds if not outer else min(seconds, outer))
     try:
         yield
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
+        if outer:
+            signal.setitimer(signal.ITIMER_REAL, max(1e-3, outer - (time.monotonic() - started)))
 
 
 def so_far(model, names: list[str] | None, decided: dict, method: str, reason: str) -> list:

@@ -184,3 +184,22 @@ def test_two_checks_at_once_do_not_interfere(tmp_path):
     cex = json.loads((tmp_path / "cex" / "corner_free.json").read_text())
     assert cex  # whole JSON, although two processes wrote it at the same time
     assert not [n for n in os.listdir(tmp_path / "cex") if n.endswith(".tmp")]
+
+
+ATAN = """system Atan
+horizon 0.5
+var v0 = 4
+var v1 = 1 in [0.5, 1.5]
+automaton A { initial mode M { flow { v0' = -atan(v1); v1' = 1 } } }
+property bounded: always v0 >= -100
+"""
+
+
+@pytest.mark.parametrize("method", ["reach", "auto"])
+def test_an_operator_reach_lacks_gives_unknown_not_a_crash(tmp_path, method):
+    """Found by fuzzing: atan in a flow made Taylor-model reachability raise, an internal error."""
+    (tmp_path / "atan.ha").write_text(ATAN)
+    rc, out, _ = cli("check", tmp_path / "atan.ha", "--method", method, "--falsify-runs", "5")
+    assert rc == 3
+    assert table_rows(out) == {"bounded": "unknown"}
+    assert "reach: not supported: atan is not supported by Taylor-model reachability yet" in out

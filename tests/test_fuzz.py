@@ -68,7 +68,7 @@ def command(*args: str) -> tuple[int, str, str]:
 # ---------------------------------------------------------------- (a) generated valid specs
 
 
-def check_valid_network(text: str, folder: Path) -> None:
+def check_valid_network(text: str, folder: Path, check_args: tuple[str, ...] = ("--method", "falsify", "--falsify-runs", "3")) -> None:
     path = folder / "net.ha"
     path.write_text(text)
     try:
@@ -87,7 +87,7 @@ def check_valid_network(text: str, folder: Path) -> None:
     assert rc in (0, 1), err
     if rc == 1:
         assert err.startswith("hybridlang: run failed: ") or "failed: " in err, err
-    rc, out, err = command("check", path, "--method", "falsify", "--falsify-runs", "3", "--timeout", "5")
+    rc, out, err = command("check", path, *check_args, "--timeout", "2", "--total-timeout", "15")
     assert rc in (0, 1, 3), err
 
 
@@ -101,7 +101,8 @@ def test_generated_networks_ci(text, tmp_path):
 @LONG
 @given(text=networks())
 def test_generated_networks_long(text, tmp_path):
-    check_valid_network(text, tmp_path)
+    """Longer, and the check tries every method (auto), not only falsification."""
+    check_valid_network(text, tmp_path, ("--falsify-runs", "10"))
 
 
 def test_the_generator_makes_varied_specs():

@@ -276,3 +276,19 @@ def test_a_hundred_thousand_modes(tmp_path, request):
     proc = _run_limited(["simulate", "modes.ha", "--until", "3.5", "--dt", "0"], tmp_path, megabytes=2500, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert "M2 -> M3" in proc.stdout and "final at t = 3.500000: Clock = Run, A = M3" in proc.stdout
+
+
+def test_no_name_from_the_spec_reaches_the_generated_code():
+    """The generated Python is built from the code generator's own names only (v0, p0, _t0)."""
+    import re as _re
+
+    from hybridlang.codegen import CodeGenerator
+
+    model = hybridlang.loads(PYTHONIC, name="t.ha")
+    generator = CodeGenerator(model.system)
+    # ('None' is also the generator's own Python, so the spec's variable None is not looked for)
+    spec_names = {"__import__", "__builtins__", "eval", "__class__", "exec", "lambda", "__init__", "__dict__", "class"}
+    for modes in ((0,), (1,)):
+        source = generator.mode_code(modes, (2.0,)).source
+        words = set(_re.findall(r"[A-Za-z_][A-Za-z_0-9]*", source))
+        assert not words & spec_names, source

@@ -14,7 +14,7 @@ from dataclasses import replace
 
 from ..ir import Property, PropertyKind
 from ..model import Model
-from .boxes import reach_properties
+from .boxes import ReachSummary, reach_properties
 from .falsify import falsify_search
 from .options import CheckOptions
 from .reach import ReachOptions
@@ -102,7 +102,7 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
             horizon = max(property_bound(model, p) for p in todo)
             states = [(p.name, p.kind, model.system.inline(p.condition.expr), property_bound(model, p)) for p in todo]
             deadline = _time.perf_counter() + options.timeout * len(todo) if options.timeout else None
-            summary = reach_properties(
+            summary = _reach_or_unsupported(
                 model.system, states, horizon,
                 options=ReachOptions(order=options.order, step=options.step),
                 max_boxes=options.max_boxes, jobs=options.jobs, deadline=deadline,
@@ -135,6 +135,20 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
                 spent[prop.name], "; ".join(notes[prop.name]) or "no method decided it",
             ))
     return out
+
+
+def _reach_or_unsupported(system, states, horizon, **kwargs) -> ReachSummary:
+    """reach_properties, with an operator the Taylor models lack (atan, ...) as an undecided
+    outcome for every property instead of an exception that ends the whole check."""
+    from .tmeval import Unsupported
+
+    started = _time.perf_counter()
+    try:
+        return reach_properties(system, states, horizon, **kwargs)
+    except Unsupported as exc:
+        names = [s[0] for s in states]
+        return ReachSummary({n: False for n in names}, {n: f"not supported: {exc}" for n in names}, 0, False,
+                            _time.perf_counter() - started)
 
 
 def _as_replayed(model: Model, prop: Property, cex):
