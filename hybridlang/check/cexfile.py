@@ -86,6 +86,8 @@ def read_counterexample(path: str | os.PathLike[str]) -> CounterexampleFile:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise CounterexampleFileError(f"counterexample {where} is not JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+    except (ValueError, RecursionError) as exc:  # a 5000-digit integer; brackets nested 100,000 deep
+        raise CounterexampleFileError(f"counterexample {where} is not usable JSON: {exc}") from None
     return CounterexampleFile(*_from_dict(data, where))
 
 
@@ -108,9 +110,13 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
     def number(key: str, value: object) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise bad(f"{key!r} must be a number, got {_type(value)}")
-        x = float(value)
+        try:
+            x = float(value)
+        except OverflowError:  # a JSON integer beyond any double
+            x = math.inf
         if not math.isfinite(x):
-            raise bad(f"{key!r} must be a finite number, got {value!r}")
+            shown = repr(value) if len(repr(value)) <= 24 else repr(value)[:12] + "..." + repr(value)[-6:]
+            raise bad(f"{key!r} must be a finite number, got {shown}")
         return x
 
     def numbers(key: str, value: object) -> dict[str, float]:
