@@ -253,3 +253,19 @@ def test_a_tangential_guard_is_warned_about(tmp_path):
 def test_no_warning_for_a_guard_that_stays_clear():
     run = load(SINE.format(level=1.01)).simulate()
     assert run.ok and not run.events and run.warnings == ()
+
+
+def test_a_conjunction_true_only_in_the_middle_of_a_step():
+    """x = sin t: (x >= 0.9995 and time >= 1.56) holds only for t in [1.56, pi - asin 0.9995]
+    (about 0.02 s wide): the jump is at 1.56, where the second atom becomes true."""
+    text = SINE.format(level="0.9995 and time >= 1.56")
+    (got,) = events(text)
+    assert got[0] == pytest.approx(1.56, abs=1e-6)
+
+
+def test_an_equality_guard_crossed_twice_inside_a_step():
+    """x = sin t == 0.999 at asin 0.999 (up) and pi - asin 0.999 (down): the first is taken.
+    (At 0.9999 the interval is narrower than the inner samples' spacing and is missed: see
+    RELIABILITY.md, "not done".)"""
+    (got,) = events(SINE.format(level="0.999").replace(">= 0.999", "== 0.999"))
+    assert got[0] == pytest.approx(math.asin(0.999), abs=1e-6)
