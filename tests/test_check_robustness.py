@@ -53,7 +53,14 @@ def two(tmp_path, monkeypatch):
     (tmp_path / "two.ha").write_text(TWO)
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(engine, "_bmc_module", lambda: None)  # so 'good' goes on to reach
+    monkeypatch.setattr(engine, "check_induction", _no_induction)
     return tmp_path
+
+
+def _no_induction(system, prop, **kwargs):
+    from hybridlang.check.verdict import Bound, PropertyResult, Verdict
+
+    return PropertyResult(prop.name, prop.kind.value, Verdict.UNKNOWN, Bound(None), "induction", 0.0, "induction: off here")
 
 
 def table_rows(out: str) -> dict[str, str]:
