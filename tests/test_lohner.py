@@ -170,3 +170,47 @@ def test_a_stiff_damped_loop_is_followed_for_its_whole_horizon():
     assert results["settles"].verdict is Verdict.PROVED, results["settles"].reason
     assert results["below_start_tightened"].verdict is Verdict.UNKNOWN
     assert results["settles_early"].verdict is Verdict.UNKNOWN
+
+
+# The same loop, crossing x = 0.5 downwards into mode B (x' = -2 x there): x0 (1 + 10 t) e^(-10 t)
+# = 0.5 at t = 0.07310 (x0 = 0.6) .. 0.21895 (x0 = 1.4), a spread of 0.146 s, several steps of
+# the stiff loop: the crossing is gathered into a box, then B starts from x = 0.5.
+SPREAD = """
+system Spread
+horizon 1
+var x = 1 in [0.6, 1.4]
+var v = 0
+automaton A {
+  initial mode M {
+    flow { x' = v; v' = -100 * x - 20 * v }
+    jump B when x <= 0.5 do { v := 0 }
+  }
+  mode B { flow { x' = -2 * x } }
+}
+property switches: eventually A.B within 0.23
+property below_start: always x <= 1.45
+property b_below_half: always (A.B implies x <= 0.51)
+# FALSE: x0 = 1.4 switches at 0.21895
+property switches_early: eventually A.B within 0.215
+# FALSE: B starts at x = 0.5
+property b_tightened: always (A.B implies x <= 0.45)
+"""
+
+
+def test_a_crossing_spread_over_many_steps_is_gathered_soundly(monkeypatch):
+    from hybridlang.check import reach
+
+    calls = []
+    original = reach.Reach._cross_gathered
+
+    def counted(self, *args, **kwargs):
+        calls.append(1)
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(reach.Reach, "_cross_gathered", counted)
+    results = {r.name: r for r in hybridlang.loads(SPREAD).check(method="reach", max_boxes=1)}
+    assert calls
+    for name in ("switches", "below_start", "b_below_half"):
+        assert results[name].verdict is Verdict.PROVED, (name, results[name].reason)
+    for name in ("switches_early", "b_tightened"):
+        assert results[name].verdict is Verdict.UNKNOWN, name

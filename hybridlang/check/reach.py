@@ -639,7 +639,7 @@ class Reach:
             for value in (True, False):
                 if self.decide(_substitute(guard, atom, value), st.segment, t_seg) is not value:
                     raise Abort("a guard whose other conditions are not settled while it is crossed")
-            if not self.real(lie, st.segment, t_seg).range()[0] > 0:
+            if not self._positive_on(lie, st.segment, t_seg, self.opt.slice_depth):
                 raise Abort(f"the guard of {name} is not crossed transversally")
             for other in jumps:
                 if other is not ref and self.decide(other[3], st.segment, t_seg) is not False:
@@ -666,10 +666,51 @@ class Reach:
             raise Abort(f"the guard of {name} is not crossed by the whole box within {self.opt.max_window_steps} steps")
         if not t_lo <= t_hi:
             raise Abort(f"the crossing of {name} was not located")
+        gathered_lo, gathered_hi = self._on_surface(g_expr, gathered_lo, gathered_hi, t_lo, t_hi)
         branch.state = [TM.interval(self.basis, float(lo), float(hi)) for lo, hi in zip(gathered_lo, gathered_hi)]
         branch.time = TM.interval(self.basis, float(t_lo), float(t_hi))
         self.check_region(props, branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
+
+    def _on_surface(self, g_expr, lo: list[float], hi: list[float], t_lo: float, t_hi: float):
+        """The box narrowed to the guard's surface g = 0 where g is affine in the state: each
+        variable x_i with a coefficient c_i away from 0 lies in -(g - c_i x_i) / c_i (interval
+        arithmetic, outward rounded). Other guards leave the box as it is."""
+        names = self.var_names
+        try:
+            slopes = {name: derivative(g_expr, Op.VAR, name) for name in names}
+        except NotDifferentiable:
+            return lo, hi
+        if any(not _is_static(d) for d in slopes.values()):
+            return lo, hi
+        params = {name: _interval(x) for name, x in self.env_params.items()}
+        time = Interval(float(t_lo), float(t_hi))
+        box = [Interval(float(a), float(b)) for a, b in zip(lo, hi)]
+        try:
+            c = [evaluate_interval(slopes[n], params=params, consts=self.interval_consts, time=time) for n in names]
+            for _ in range(2):
+                for i, name in enumerate(names):
+                    if c[i].contains(0.0):
+                        continue
+                    others = {n: box[k] for k, n in enumerate(names)}
+                    others[name] = Interval(0.0)
+                    rest = evaluate_interval(g_expr, variables=others, params=params, consts=self.interval_consts, time=time)
+                    narrowed = box[i].intersect(-rest / c[i])
+                    if narrowed is None:  # no state of the box is on the surface: keep the box
+                        return lo, hi
+                    box[i] = narrowed
+        except (DomainError, ArithmeticError):
+            return lo, hi
+        return [b.lo for b in box], [b.hi for b in box]
+
+    def _positive_on(self, expr, segment: list[TM], t_seg: TM, depth: int) -> bool:
+        """``expr`` > 0 on the whole step, halving its time range up to ``depth`` times."""
+        if self.real(expr, segment, t_seg).range()[0] > 0:
+            return True
+        if depth <= 0:
+            return False
+        return all(self._positive_on(expr, [x.time_slice(s0, s1) for x in segment], t_seg.time_slice(s0, s1), depth - 1)
+                   for s0, s1 in ((0.0, 0.5), (0.5, 1.0)))
 
     def _slices_where_zero(self, g_expr, segment: list[TM], t_seg: TM, depth: int):
         """The time slices of a step (halved up to ``depth`` times) on which g may be 0."""
@@ -758,6 +799,10 @@ class Reach:
             if not (r[1] < 0 if sign < 0 else r[0] > 0):
                 raise Abort("the crossing time cannot be bracketed (precision)")
         return TM(b, sigma.coeffs, (-rho, rho))
+
+
+def _is_static(e: Expr) -> bool:
+    return all(n.op not in (Op.VAR, Op.MODE, Op.LET) for n in _walk(e))
 
 
 def _interval(x: TM) -> Interval:
