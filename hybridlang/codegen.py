@@ -316,7 +316,8 @@ class CodeGenerator:
             self._factories[modes] = self._build(modes)
         return self._factories[modes]
 
-    def _build(self, modes: tuple[int, ...]):
+    def parts(self, modes: tuple[int, ...]) -> dict:
+        """The specialized IR of a mode vector: flows, guards, invariants, resets and atoms."""
         system = self.system
         names = {a.name: a.modes[m].name for a, m in zip(system.automata, modes)}
         n = len(system.variables)
@@ -358,7 +359,18 @@ class CodeGenerator:
                     atom_keys[atom] = len(atom_list)
                     atom_list.append(atom)
         time_dependent = any(any(x.op is Op.TIME for x in walk(c)) for c in guards + invariants + derivs)
-        source = self._source(n, derivs, atom_list, atom_keys, guards, invariants, reset_exprs)
+        return {
+            "derivs": derivs, "jumps": jumps, "guards": guards, "reset_exprs": reset_exprs, "invariants": invariants,
+            "invariant_texts": invariant_texts, "atom_list": atom_list, "atom_keys": atom_keys,
+            "time_dependent": time_dependent,
+        }
+
+    def _build(self, modes: tuple[int, ...]):
+        p = self.parts(modes)
+        n = len(self.system.variables)
+        derivs, atom_list, guards, invariants = p["derivs"], p["atom_list"], p["guards"], p["invariants"]
+        jumps, invariant_texts, time_dependent = p["jumps"], p["invariant_texts"], p["time_dependent"]
+        source = self._source(n, derivs, atom_list, p["atom_keys"], guards, invariants, p["reset_exprs"])
         namespace = dict(_NAMESPACE)
         code = compile(source, "<hybridlang generated>", "exec")
         exec(code, namespace)  # the source is ours alone: see the module docstring

@@ -104,6 +104,23 @@ class Expr:
     args: tuple[Expr, ...] = ()
     payload: object = None
     type: Type = Type.REAL
+    # the structural hash, computed once: the simulator keys guards' atoms by node at every event
+    _hash: int | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __hash__(self) -> int:
+        h = self._hash
+        if h is None:
+            h = hash((self.op, self.args, self.payload, self.type))
+            object.__setattr__(self, "_hash", h)
+        return h
+
+    def __getstate__(self):  # the cached hash is not pickled: string hashes differ between processes
+        return (self.op, self.args, self.payload, self.type)
+
+    def __setstate__(self, state) -> None:
+        for name, value in zip(("op", "args", "payload", "type"), state):
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "_hash", None)
 
     def __iter__(self) -> Iterator[Expr]:
         return iter(self.args)

@@ -300,11 +300,16 @@ class _Run:
         """
         changed = mask ^ new_mask
         roots = []
+        exprs = self.atom_exprs(code)
+        fast = _dense_evaluator(dense)
+        found: dict[tuple, float] = {}  # an atom's two sides -> the crossing located for them
         for k, op in enumerate(code.atom_ops):
             if changed >> k & 1:
-                roots.append((self.locate(code, dense, k, op, t_old, t_new, bool(mask >> k & 1)), k))
+                sides = _sides(exprs[k])
+                t_k = self.locate(code, fast, k, op, t_old, t_new, bool(mask >> k & 1), guess=found.get(sides))
+                found.setdefault(sides, t_k)
+                roots.append((t_k, k))
         roots.sort()
-        exprs = self.atom_exprs(code)
         for t_hit, _k in roots:
             y_hit = dense(t_hit)
             tol = _time_tol(t_hit)
@@ -322,47 +327,59 @@ class _Run:
                 return True
         return False
 
-    def locate(self, code: ModeCode, dense, k: int, op: Op, lo: float, hi: float, before: bool) -> float:
+    def locate(self, code: ModeCode, dense, k: int, op: Op, lo: float, hi: float, before: bool,
+               guess: float | None = None) -> float:
         """The first instant in (lo, hi] at which atom k's tracked sign differs from ``before``.
 
         Illinois-modified regula falsi on g_k over the dense output, keeping a bracket
-        [lo, hi] with the old sign at lo and the new sign at hi; returns hi when it is tight.
+        [lo, hi] with the old sign at lo and the new sign at hi; returns hi when it is tight
+        (the time tolerance). A trial point is kept at least half the tolerance inside the
+        bracket, so once the estimate has converged the next trial lands past the root and
+        closes the bracket; three trials that do not halve the bracket are followed by a
+        bisection, so it shrinks at least geometrically.
         """
         tracked = _tracker(op)
+        atoms = code.atoms
 
         def g(t: float) -> float:
-            return code.atoms(t, dense(t))[k]
+            return atoms(t, dense(t))[k]
 
+        if guess is not None:
+            # another atom with the same two sides crossed at ``guess``: try the tolerance-wide
+            # bracket around it first (two evaluations instead of a search)
+            tol = _time_tol(guess)
+            a, b = max(lo, guess - 0.5 * tol), min(hi, guess + 0.5 * tol)
+            if a < b and (a == lo or tracked(g(a)) == before) and tracked(g(b)) != before:
+                return b
         g_lo, g_hi = g(lo), g(hi)
-        side = 0
+        side = 0  # -1: lo moved last, 1: hi moved last
+        mark, since = hi - lo, 0  # the bracket must halve every 3 trials, else bisect
         for _ in range(200):
-            if hi - lo <= _time_tol(hi):
+            tol = _time_tol(hi)
+            if hi - lo <= tol:
                 break
-            if g_hi != g_lo and math.isfinite(g_lo) and math.isfinite(g_hi):
-                mid = hi - g_hi * (hi - lo) / (g_hi - g_lo)
-                if not (lo < mid < hi):
-                    mid = 0.5 * (lo + hi)
+            if since == 3:
+                stalled = hi - lo > 0.5 * mark
+                mark, since = hi - lo, 0
             else:
-                mid = 0.5 * (lo + hi)
-            # keep the bracket shrinking at least geometrically
-            if side == 2:
-                mid = 0.5 * (lo + hi)
-                side = 0
+                stalled = False
+            since += 1
+            mid = 0.5 * (lo + hi)
+            if not stalled and g_hi != g_lo and math.isfinite(g_lo) and math.isfinite(g_hi):
+                secant = hi - g_hi * (hi - lo) / (g_hi - g_lo)
+                if math.isfinite(secant):
+                    mid = min(max(secant, lo + 0.5 * tol), hi - 0.5 * tol)
             g_mid = g(mid)
             if tracked(g_mid) == before:
                 lo, g_lo = mid, g_mid
                 if side == -1:
-                    g_hi *= 0.5
-                    side = 2
-                else:
-                    side = -1
+                    g_hi *= 0.5  # Illinois: the end that stays has its value halved
+                side = -1
             else:
                 hi, g_hi = mid, g_mid
                 if side == 1:
                     g_lo *= 0.5
-                    side = 2
-                else:
-                    side = 1
+                side = 1
         return hi
 
     def result(self, status: Status, message: str) -> Run:
@@ -400,10 +417,66 @@ def _sides(atom) -> tuple:
     return (atom.args[0], atom.args[1])
 
 
-def _reads_pair(pair) -> set[str]:
-    from ..ir import symbols
+_READS: dict[tuple, frozenset[str]] = {}
 
-    return symbols(pair[0], Op.VAR) | symbols(pair[1], Op.VAR)
+
+def _reads_pair(pair) -> frozenset[str]:
+    """The variables read by an atom's two sides (memoized: called at every jump)."""
+    names = _READS.get(pair)
+    if names is None:
+        from ..ir import symbols
+
+        names = _READS[pair] = frozenset(symbols(pair[0], Op.VAR) | symbols(pair[1], Op.VAR))
+        if len(_READS) > 100_000:
+            _READS.clear()
+    return names
+
+
+class _Values(list):
+    """A state as a list of floats, readable by the generated code (which calls ``tolist``)."""
+
+    def tolist(self) -> list:
+        return self
+
+
+def _dense_evaluator(dense):
+    """A cheaper call of a DOP853 dense output at one instant: the same arithmetic as scipy's
+    Dop853DenseOutput (the same operations in the same order, so the same values), without
+    its per-call checks and allocations. Other interpolants are called as they are."""
+    F = getattr(dense, "F", None)
+    if F is None or type(dense).__name__ != "Dop853DenseOutput":
+        return dense
+    t_old, h, y_old = dense.t_old, dense.h, dense.y_old
+    rows = F[::-1].copy()
+    x_factors = [i % 2 == 0 for i in range(len(rows))]
+    if len(y_old) <= 8:  # few variables: Python floats are cheaper than numpy calls
+        t_old_f, h_f = float(t_old), float(h)
+        row_lists = [r.tolist() for r in rows]
+        y_old_list = y_old.tolist()
+        zero = [0.0] * len(y_old_list)
+
+        def at_small(t: float) -> _Values:
+            x = (t - t_old_f) / h_f
+            one_minus = 1 - x
+            y = zero
+            for f, even in zip(row_lists, x_factors):
+                m = x if even else one_minus
+                y = [(a + b) * m for a, b in zip(y, f)]
+            return _Values([a + b for a, b in zip(y, y_old_list)])
+
+        return at_small
+
+    def at(t: float) -> np.ndarray:
+        x = (t - t_old) / h
+        y = np.zeros_like(y_old)
+        one_minus = 1 - x
+        for f, even in zip(rows, x_factors):
+            y += f
+            y *= x if even else one_minus
+        y += y_old
+        return y
+
+    return at
 
 
 def _tracker(op: Op):
