@@ -89,6 +89,10 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--allow-imports-outside", action="store_true", help="let imports leave the folder of the spec")
     sim.add_argument("--quiet", "-q", action="store_true", help="print only failures")
     sim.add_argument("--replay", metavar="F.json", help="re-simulate a counterexample file and say whether it is reproduced")
+    sim.add_argument("--sample", type=_positive_int, metavar="N",
+                     help="simulate N runs drawn from the declared sets (var/param 'in [a, b]'); summary, final states to --out")
+    sim.add_argument("--seed", type=int, default=0, help="seed of --sample (default 0)")
+    sim.add_argument("--jobs", type=_positive_int, default=1, metavar="N", help="worker processes for --sample (default 1)")
     chk = sub.add_parser("check", help="decide the spec's properties: proved / violated / witnessed / unreachable / unknown")
     chk.add_argument("file", help="the .ha spec")
     chk.add_argument("--property", action="append", default=[], metavar="NAME", help="check only this property (repeatable)")
@@ -155,6 +159,10 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
         check_output_path(args.plot, [args.file], suffixes=(".png", ".pdf", ".svg"), option="--plot")
     if args.all_scenarios and args.scenario:
         raise UsageError("give --scenario NAME or --all-scenarios, not both")
+    if args.sample is not None:
+        return _run_sample(args, stdout, stderr)
+    if args.jobs != 1:
+        raise UsageError("--jobs works with --sample N (a single run uses one process)")
     replay = _prepare_replay(args) if args.replay else None
     from .model import load
 
@@ -204,6 +212,63 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
         reproduced, line = check_replay(model, replay, runs[0], options)
         print(line, file=stdout)
         return EXIT_OK if reproduced else EXIT_FAILURE
+    return EXIT_FAILURE if failed else EXIT_OK
+
+
+PLOTTED_SAMPLES = 10  # --sample --plot: the first runs, re-simulated with their trajectories
+
+
+def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    """simulate --sample N: an ensemble from the declared sets, its summary, its final states."""
+    import dataclasses
+    import time
+
+    from .sample_output import format_summary, write_ensemble
+    from .sim.ensemble import sample_initial
+
+    clashing = [flag for flag, given in (("--scenario", args.scenario), ("--all-scenarios", args.all_scenarios),
+                                         ("--replay", args.replay)) if given]
+    if clashing:
+        raise UsageError(f"--sample draws its own initial states; it cannot be combined with {', '.join(clashing)}")
+    from .model import load
+
+    model = load(args.file, allow_imports_outside=args.allow_imports_outside)
+    options = SimOptions(until=args.until, rtol=args.rtol, atol=args.atol, method=args.method, dt=args.dt,
+                         max_jumps_per_instant=args.max_jumps_per_instant)
+    initial, params = sample_initial(model.system, args.sample, args.seed)
+    for name, value in args.set:  # --set / --param fix a value in every run
+        if name not in model.variables:
+            raise UsageError(f"unknown variable {name!r} (variables: {', '.join(model.variables) or 'none'})")
+        initial[:, model.variables.index(name)] = value
+    for name, value in args.param:
+        if name not in model.parameters:
+            raise UsageError(f"unknown parameter {name!r} (parameters: {', '.join(model.parameters) or 'none'})")
+        params[:, model.parameters.index(name)] = value
+    start = time.perf_counter()
+    result = model.simulate_many(initial, params, jobs=args.jobs, options=options)
+    seconds = time.perf_counter() - start
+    written = []
+    if args.out:
+        write_ensemble(args.out, result)
+        written.append(args.out)
+    if args.plot:
+        from .plot import plot_runs
+
+        shown = range(min(PLOTTED_SAMPLES, len(result)))
+        runs = [dataclasses.replace(model.simulate(set=dict(zip(result.variables, result.initial[i].tolist())),
+                                                   params=dict(zip(result.parameters, result.params[i].tolist())),
+                                                   options=options), scenario=f"run {i}") for i in shown]
+        plot_runs(runs, args.plot, automata=model.automata,
+                  title=f"{model.name} ({os.path.basename(args.file)}): {len(runs)} of {len(result)} sampled runs")
+        written.append(args.plot)
+    failed = int((~result.ok).sum())
+    if not args.quiet or failed:
+        print(format_summary(result, seed=args.seed, jobs=args.jobs, seconds=seconds), file=stdout)
+    if not args.quiet:
+        for path in written:
+            print(f"wrote {path}", file=stdout)
+    if failed:
+        print(f"hybridlang: {failed} of {len(result)} sampled runs failed", file=stderr)
     return EXIT_FAILURE if failed else EXIT_OK
 
 

@@ -105,6 +105,55 @@ class Model:
         return self._simulator.run(initial, param_values, options, until=end, scenario=scenario)
 
 
+    def sample(
+        self,
+        n: int,
+        *,
+        seed: int | None = 0,
+        jobs: int = 1,
+        until: float | None = None,
+        options: SimOptions | None = None,
+        **option_values,
+    ):
+        """Simulate ``n`` runs from initial states and parameter values drawn uniformly from the
+        declared sets (``in [a, b]`` of var and param; the rest keep their nominal values).
+
+        All runs advance in lockstep (vectorized DOP853, exact event location per run);
+        ``jobs`` > 1 splits them over that many processes. Returns an ``EnsembleResult``.
+        """
+        from .sim.ensemble import sample_initial
+
+        if not isinstance(n, int) or n < 1:
+            raise OptionError(f"the number of runs must be a whole number >= 1, not {n!r}")
+        initial, params = sample_initial(self.system, n, seed)
+        return self.simulate_many(initial, params, jobs=jobs, until=until, options=options, **option_values)
+
+    def simulate_many(self, initial, params=None, *, jobs: int = 1, until: float | None = None,
+                      options: SimOptions | None = None, **option_values):
+        """Simulate one run per row of ``initial`` (values of ``variables``, in that order) with
+        the parameter values of the same row of ``params`` (``parameters`` order; default: nominal)."""
+        import numpy as np
+
+        from .sim.ensemble import simulate_parallel
+
+        if options is None:
+            options = SimOptions(until=until, **option_values)
+        elif until is not None or option_values:
+            raise TypeError("give either options=SimOptions(...) or option keywords, not both")
+        if not isinstance(jobs, int) or jobs < 1:
+            raise OptionError(f"jobs must be a whole number >= 1, not {jobs!r}")
+        initial = np.atleast_2d(np.asarray(initial, dtype=float))
+        if initial.shape[1] != len(self.system.variables):
+            raise OptionError(f"each initial state needs {len(self.system.variables)} values ({', '.join(self.variables)})")
+        if params is None:
+            nominal = [p.nominal.value for p in self.system.parameters.values()]
+            params = np.tile(np.array(nominal, dtype=float), (len(initial), 1))
+        params = np.asarray(params, dtype=float).reshape(len(initial), len(self.system.parameters))
+        end = options.until if options.until is not None else self.default_until()
+        if self._simulator is None:
+            self._simulator = Simulator(self.system)
+        return simulate_parallel(self._simulator, initial, params, options, end, jobs)
+
     # ------------------------------------------------------------ checking
 
     def check(self, *, properties: list[str] | None = None, options=None, **option_values):

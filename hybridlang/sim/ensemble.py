@@ -1,0 +1,569 @@
+"""Ensembles: many initial states and parameter values simulated in lockstep.
+
+Every live trajectory advances by one DOP853 step per round, each with its own time and step
+size; the arithmetic is scipy's DOP853 (the single-run simulator's default method) written
+over arrays: the same tableau, error norm, step-size control and initial step, so each
+trajectory follows the steps its single run would take. Trajectories in the same combination
+of modes are evaluated by one vectorized call (``vcode``).
+
+Events are exact per trajectory: after each step the tracked sign of every atom is compared
+with the previous one; where it changed, the step's dense output (DOP853's 7th-order
+interpolant) is built for those trajectories and the crossing is bracketed and refined by the
+single-run simulator's Illinois regula falsi, vectorized over all (trajectory, atom) pairs.
+Then, per trajectory, the crossings are taken in time order exactly as in ``engine``: guards
+evaluated just past the crossing, the jump, the zero-time chain, invariants, Zeno detection —
+by the single-run simulator's own code (``_Run.settle``), so resets and urgency cannot differ.
+
+Only DOP853 is vectorized; other methods run the single-run simulator per trajectory.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy import integrate
+
+from ..ir import Op
+from .engine import Simulator, _describe, _Run, _Stop, _time_tol
+from .options import SimOptions
+from .result import Event, Status
+from .vcode import VectorCodeGenerator
+
+_DOP = integrate.DOP853
+_NS = _DOP.n_stages  # 12
+_A = _DOP.A
+_B = _DOP.B
+_C = _DOP.C
+_E3 = _DOP.E3
+_E5 = _DOP.E5
+_D = _DOP.D
+_A_EXTRA = _DOP.A_EXTRA
+_C_EXTRA = _DOP.C_EXTRA
+_ERROR_EXPONENT = -1 / (_DOP.error_estimator_order + 1)
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
+# tracked sign of an atom (as codegen's _TRACK): LT g < 0, LE g <= 0, GE g >= 0, else g > 0
+_OP_CODE = {Op.LT: 0, Op.LE: 1, Op.GE: 2}
+
+
+def _tracked(g: np.ndarray, codes: np.ndarray) -> np.ndarray:
+    """The tracked boolean of atoms with values ``g`` and operator codes ``codes`` (broadcast)."""
+    return np.where(codes == 0, g < 0.0, np.where(codes == 1, g <= 0.0, np.where(codes == 2, g >= 0.0, g > 0.0)))
+
+
+@dataclass(frozen=True)
+class EnsembleResult:
+    """Final states of an ensemble; row i of every array is trajectory i."""
+
+    variables: tuple[str, ...]
+    parameters: tuple[str, ...]
+    automata: tuple[str, ...]
+    initial: np.ndarray  # (N, variables)
+    params: np.ndarray  # (N, parameters)
+    time: np.ndarray  # (N,) final time
+    final: np.ndarray  # (N, variables) final state
+    modes: tuple[tuple[str, ...], ...]  # final mode of each automaton
+    status: tuple[Status, ...]
+    messages: tuple[str, ...]
+    events: tuple[tuple[Event, ...], ...]
+    initial_modes: tuple[str, ...]
+
+    def __len__(self) -> int:
+        return len(self.status)
+
+    @property
+    def ok(self) -> np.ndarray:
+        return np.array([s.ok for s in self.status], dtype=bool)
+
+    def mode_sequence(self, i: int, automaton: str) -> tuple[str, ...]:
+        """The modes ``automaton`` visited in trajectory ``i``, in order."""
+        seq = [self.initial_modes[self.automata.index(automaton)]]
+        seq.extend(e.target for e in self.events[i] if e.automaton == automaton)
+        return tuple(seq)
+
+    def values(self, name: str) -> np.ndarray:
+        return self.final[:, self.variables.index(name)]
+
+
+class _Lockstep:
+    """One ensemble run: arrays over trajectories plus one scalar ``_Run`` each for the jumps."""
+
+    def __init__(self, sim: Simulator, vcg: VectorCodeGenerator, initial: np.ndarray, params: np.ndarray,
+                 options: SimOptions, until: float):
+        self.sim = sim
+        self.vcg = vcg
+        self.options = replace(options, dt=0.0)
+        self.until = float(until)
+        m, n = initial.shape
+        self.m, self.n = m, n
+        self.rtol, self.atol = options.rtol, options.atol
+        var_names = [v.name for v in sim.system.variables]
+        param_names = sim.codegen.param_names
+        self.P = np.ascontiguousarray(params.T, dtype=float)  # (p, m)
+        shared_codes: dict[tuple, dict] = {}
+        self.runs: list[_Run] = []
+        for i in range(m):
+            run = _Run(sim, dict(zip(var_names, initial[i].tolist())), dict(zip(param_names, params[i].tolist())),
+                       self.options, self.until, None)
+            run.codes = shared_codes.setdefault(run.param_values, {})
+            self.runs.append(run)
+        self.T = np.zeros(m)
+        self.Y = np.array(initial.T, dtype=float, order="C")  # (n, m), a copy: it is integrated in place
+        self.F = np.zeros((n, m))
+        self.H = np.zeros(m)
+        self.rejected = np.zeros(m, dtype=bool)
+        self.live = np.zeros(m, dtype=bool)
+        self.steps = np.zeros(m, dtype=np.int64)
+        self.mode_ids = np.zeros(m, dtype=np.int64)
+        self.mode_list: list[tuple[int, ...]] = []
+        self.mode_index: dict[tuple[int, ...], int] = {}
+        self.mask = np.zeros((1, m), dtype=bool)  # tracked atom signs, the mode's atoms first
+        self.status: list[Status | None] = [None] * m
+        self.messages = [""] * m
+
+    # ------------------------------------------------------------ bookkeeping
+
+    def mode_id(self, modes: tuple[int, ...]) -> int:
+        k = self.mode_index.get(modes)
+        if k is None:
+            k = self.mode_index[modes] = len(self.mode_list)
+            self.mode_list.append(modes)
+        return k
+
+    def finish(self, i: int, status: Status, message: str = "") -> None:
+        self.live[i] = False
+        self.status[i] = status
+        self.messages[i] = message
+        run = self.runs[i]
+        run.t = float(run.t)
+
+    def fail(self, i: int, exc: Exception) -> None:
+        run = self.runs[i]
+        if isinstance(exc, _Stop):
+            self.finish(i, exc.status, exc.message)
+        else:
+            self.finish(i, Status.NON_FINITE,
+                        f"no real value while integrating from t = {run.t:.6g} in {run.mode_text()}: {_describe(exc)}")
+
+    def after_settle(self, idx: list[int], restart: list[int] | None = None) -> None:
+        """The loop head of the single-run simulator for runs that stand at an instant: at rest,
+        at the end time, or a new segment (new flow, new initial step). With ``restart`` given,
+        the new segments are only collected there (to be started together)."""
+        collect = restart is not None
+        restart = [] if restart is None else restart
+        for i in idx:
+            run = self.runs[i]
+            try:
+                if run.at_rest():
+                    self.finish(i, Status.AT_REST, f"at rest from t = {run.t:.6g}: every derivative is 0")
+                    continue
+            except (ArithmeticError, ValueError) as exc:
+                self.fail(i, exc)
+                continue
+            if run.t >= self.until:
+                self.finish(i, Status.COMPLETED)
+                continue
+            restart.append(i)
+        if restart and not collect:
+            self.start_segments(np.array(restart, dtype=np.int64))
+
+    def start_segments(self, idx: np.ndarray) -> None:
+        """A new integration segment for each run in ``idx``: scipy's initial step, the atoms' signs."""
+        for i in idx.tolist():
+            run = self.runs[i]
+            self.T[i] = run.t
+            self.Y[:, i] = run.y
+            self.mode_ids[i] = self.mode_id(run.modes)
+        self.live[idx] = True
+        self.rejected[idx] = False
+        ids = self.mode_ids[idx]
+        for g in np.unique(ids).tolist():
+            sel = idx[ids == g]
+            code = self.vcg.code(self.mode_list[g])
+            t, y, p = self.T[sel], self.Y[:, sel], self.P[:, sel]
+            with np.errstate(all="ignore"):
+                f0 = code.rhs(t, y, p)
+                self.F[:, sel] = f0
+                self.H[sel] = self.initial_step(code, t, y, p, f0)
+                self.set_mask(code, sel, code.atoms(t, y, p))
+
+    def set_mask(self, code, sel: np.ndarray, g: np.ndarray) -> None:
+        k = len(code.atom_ops)
+        if k > self.mask.shape[0]:
+            grown = np.zeros((k, self.m), dtype=bool)
+            grown[: self.mask.shape[0]] = self.mask
+            self.mask = grown
+        if k:
+            codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])[:, None]
+            self.mask[:k, sel] = _tracked(g, codes)
+
+    def initial_step(self, code, t, y0, p, f0) -> np.ndarray:
+        """scipy's select_initial_step (common.py), per column."""
+        n = self.n
+        interval = np.abs(self.until - t)
+        scale = self.atol + np.abs(y0) * self.rtol
+        d0 = np.sqrt(np.sum((y0 / scale) ** 2, axis=0) / n)
+        d1 = np.sqrt(np.sum((f0 / scale) ** 2, axis=0) / n)
+        h0 = np.where((d0 < 1e-5) | (d1 < 1e-5), 1e-6, 0.01 * d0 / np.where(d1 == 0, 1.0, d1))
+        h0 = np.minimum(h0, interval)
+        f1 = code.rhs(t + h0, y0 + h0 * f0, p)
+        d2 = np.sqrt(np.sum(((f1 - f0) / scale) ** 2, axis=0) / n) / np.where(h0 == 0, 1.0, h0)
+        small = (d1 <= 1e-15) & (d2 <= 1e-15)
+        h1 = np.where(small, np.maximum(1e-6, h0 * 1e-3),
+                      (0.01 / np.where(small, 1.0, np.maximum(d1, d2))) ** (1 / (_DOP.error_estimator_order + 1)))
+        h = np.minimum(np.minimum(100 * h0, h1), interval)
+        return np.where(interval == 0.0, 0.0, h)
+
+    # ------------------------------------------------------------ the run
+
+    def execute(self) -> None:
+        first = []
+        for i, run in enumerate(self.runs):
+            run.record(0.0, run.y)
+            try:
+                run.settle()
+            except (_Stop, ArithmeticError, ValueError) as exc:
+                self.fail(i, exc)
+                continue
+            first.append(i)
+        self.after_settle(first)
+        while True:
+            idx = np.flatnonzero(self.live)
+            if not len(idx):
+                break
+            ids = self.mode_ids[idx]
+            for g in np.unique(ids).tolist():
+                self.step_group(g, idx[ids == g] if len(ids) > 1 else idx)
+
+    def step_group(self, g: int, sel: np.ndarray) -> None:
+        """One DOP853 step attempt for every trajectory of ``sel`` (all in mode vector ``g``)."""
+        code = self.vcg.code(self.mode_list[g])
+        n, until = self.n, self.until
+        t = self.T[sel]
+        y = self.Y[:, sel]
+        p = self.P[:, sel]
+        h_abs = self.H[sel]
+        rejected = self.rejected[sel]
+        min_step = 10 * np.abs(np.nextafter(t, np.inf) - t)
+        h_abs = np.where(~rejected & (h_abs < min_step), min_step, h_abs)
+        too_small = h_abs < min_step
+        t_new = t + h_abs
+        t_new = np.where(t_new > until, until, t_new)
+        h = t_new - t
+        h_abs = np.abs(h)
+        K = np.empty((_DOP.n_stages + 1, n, len(sel)))
+        K[0] = self.F[:, sel]
+        with np.errstate(all="ignore"):
+            for s in range(1, _NS):
+                dy = np.tensordot(_A[s, :s], K[:s], axes=1) * h
+                K[s] = code.rhs(t + _C[s] * h, y + dy, p)
+            y_new = y + h * np.tensordot(_B, K[:_NS], axes=1)
+            f_new = code.rhs(t_new, y_new, p)
+            K[_NS] = f_new
+            scale = self.atol + np.maximum(np.abs(y), np.abs(y_new)) * self.rtol
+            e5 = np.sum((np.tensordot(_E5, K, axes=1) / scale) ** 2, axis=0)
+            e3 = np.sum((np.tensordot(_E3, K, axes=1) / scale) ** 2, axis=0)
+            zero = (e5 == 0) & (e3 == 0)
+            err = np.where(zero, 0.0, h_abs * e5 / np.sqrt((e5 + 0.01 * e3) * n))
+            power = _SAFETY * err ** _ERROR_EXPONENT
+            accept = err < 1
+            factor = np.where(zero, _MAX_FACTOR, np.minimum(_MAX_FACTOR, power))
+            factor = np.where(rejected, np.minimum(1.0, factor), factor)
+            shrink = np.maximum(_MIN_FACTOR, np.where(np.isnan(power), _MIN_FACTOR, power))
+        bad = ~np.isfinite(err) | ~np.isfinite(y_new).all(axis=0)
+        accept &= ~too_small & ~bad
+        self.H[sel] = np.where(accept, h_abs * factor, h_abs * shrink)
+        self.rejected[sel] = ~accept
+        for j in np.flatnonzero(too_small | bad).tolist():
+            self.integration_failure(int(sel[j]), bool(too_small[j]), float(t[j]), float(t_new[j]))
+        if not accept.any():
+            return
+        acc = np.flatnonzero(accept)
+        rows = sel[acc]
+        self.steps[rows] += 1
+        over = self.steps[rows] > self.options.max_steps
+        if over.any():
+            for i in rows[over].tolist():
+                run = self.runs[i]
+                self.finish(i, Status.INTEGRATION, f"more than {self.options.max_steps} integrator steps by t = {self.T[i]:.6g} in {run.mode_text()}; "
+                            f"the solution may blow up, or the system is stiff (try --method Radau or BDF)")
+            keep = ~over
+            acc, rows = acc[keep], rows[keep]
+            if not len(rows):
+                return
+        t_acc, y_acc = t_new[acc], y_new[:, acc]
+        crossed = np.zeros(len(rows), dtype=bool)
+        k = len(code.atom_ops)
+        if k:
+            with np.errstate(all="ignore"):
+                gv = code.atoms(t_acc, y_acc, p[:, acc])
+            codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])[:, None]
+            new_mask = _tracked(gv, codes)
+            old_mask = self.mask[:k, rows]
+            crossed = (new_mask != old_mask).any(axis=0)
+            self.mask[:k, rows] = new_mask
+        # advance everyone accepted; those that crossed are handled (and maybe moved back) below
+        self.T[rows] = t_acc
+        self.Y[:, rows] = y_acc
+        self.F[:, rows] = f_new[:, acc]
+        finished = t_acc >= until
+        if crossed.any():
+            c = np.flatnonzero(crossed)
+            handled = self.handle_crossings(code, rows[c], t[acc][c], y[:, acc][:, c], y_acc[:, c], K[:, :, acc][:, :, c],
+                                            h[acc][c], p[:, acc][:, c], old_mask[:, c], new_mask[:, c])
+            finished[c[handled]] = False
+        done = rows[finished & self.live[rows]]
+        if len(done):
+            for i in done.tolist():
+                run = self.runs[i]
+                run.t, run.y = float(self.T[i]), self.Y[:, i].copy()
+            self.live[done] = False
+            self.after_settle(done.tolist())
+
+    def integration_failure(self, i: int, too_small: bool, t: float, t_new: float) -> None:
+        run = self.runs[i]
+        if too_small:
+            from .engine import _integration_failure
+
+            self.finish(i, Status.INTEGRATION, _integration_failure("Required step size is less than spacing between numbers.", t,
+                                                                    run.mode_text()))
+        else:
+            self.finish(i, Status.NON_FINITE,
+                        f"a value became infinite or NaN between t = {t:.6g} and t = {t_new:.6g} in {run.mode_text()} "
+                        f"(last finite state: {run.state_text(self.Y[:, i])}); the solution may blow up")
+
+    # ------------------------------------------------------------ events
+
+    def handle_crossings(self, code, rows, t_old, y_old, y_new, K, h, p, old_mask, new_mask) -> np.ndarray:
+        """Locate the changed atoms of each crossed trajectory; take jumps as the single-run code does.
+
+        Returns which of ``rows`` jumped (or failed): their step's end no longer applies.
+        """
+        handled = np.zeros(len(rows), dtype=bool)
+        restart: list[int] = []
+        with np.errstate(all="ignore"):
+            F = self.dense_coefficients(code, t_old, y_old, y_new, K, h, p)
+            pair_col, pair_atom = np.nonzero((old_mask != new_mask).T)
+            codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])
+            before = old_mask[pair_atom, pair_col]
+            roots = self.locate(code, F, t_old, h, y_old, p, pair_col, pair_atom, codes[pair_atom], before)
+            y_roots = self.dense(F, t_old, h, y_old, pair_col, roots)
+        ops = code.atom_ops
+        starts = np.searchsorted(pair_col, np.arange(len(rows) + 1))
+        for c, i in enumerate(rows.tolist()):
+            run = self.runs[i]
+            lo, hi = starts[c], starts[c + 1]
+            scode = run.code()
+            exprs = run.atom_exprs(scode)
+            found = sorted((float(roots[q]), int(pair_atom[q]), q) for q in range(lo, hi))
+            for t_hit, _k, q in found:
+                y_hit = y_roots[:, q]
+                tol = _time_tol(t_hit)
+                crossing = {}
+                for t_i, a, q_i in found:
+                    if abs(t_i - t_hit) <= 4 * tol and ops[a] is not Op.NE:
+                        crossing[exprs[a]] = True if ops[a] is Op.EQ else (not bool(before[q_i]))
+                try:
+                    flags = run.crossing_flags(scode, crossing)
+                    if scode.enabled(t_hit, y_hit, flags) >= 0 or scode.violated(t_hit, y_hit, flags) >= 0:
+                        handled[c] = True
+                        run.t, run.y = t_hit, np.array(y_hit, dtype=float)
+                        self.live[i] = False
+                        run.settle(crossing)
+                        self.after_settle([i], restart)
+                        break
+                except (_Stop, ArithmeticError, ValueError) as exc:
+                    handled[c] = True
+                    self.fail(i, exc)
+                    break
+        if restart:
+            self.start_segments(np.array(restart, dtype=np.int64))
+        return handled
+
+    def dense_coefficients(self, code, t_old, y_old, y_new, K, h, p) -> np.ndarray:
+        """DOP853's dense output (scipy's _dense_output_impl) for the columns given."""
+        m = len(t_old)
+        Kx = np.empty((_A_EXTRA.shape[1], self.n, m))
+        Kx[: _NS + 1] = K
+        for s, (a, c) in enumerate(zip(_A_EXTRA, _C_EXTRA), start=_NS + 1):
+            dy = np.tensordot(a[:s], Kx[:s], axes=1) * h
+            Kx[s] = code.rhs(t_old + c * h, y_old + dy, p)
+        F = np.empty((7, self.n, m))
+        f_old = Kx[0]
+        f_new = Kx[_NS]
+        delta = y_new - y_old
+        F[0] = delta
+        F[1] = h * f_old - delta
+        F[2] = 2 * delta - h * (f_new + f_old)
+        F[3:] = h * np.tensordot(_D, Kx, axes=1)
+        return F
+
+    def dense(self, F, t_old, h, y_old, cols, times) -> np.ndarray:
+        """The dense output of column ``cols[q]`` at ``times[q]``: (n, len(cols))."""
+        x = (times - t_old[cols]) / h[cols]
+        y = np.zeros((self.n, len(cols)))
+        Fc = F[:, :, cols]
+        for i, f in enumerate(Fc[::-1]):
+            y += f
+            if i % 2 == 0:
+                y *= x
+            else:
+                y *= 1 - x
+        return y + y_old[:, cols]
+
+    def locate(self, code, F, t_old, h, y_old, p, cols, atoms, codes, before) -> np.ndarray:
+        """The engine's ``locate`` (Illinois regula falsi on the dense output), for all pairs at once."""
+        npairs = len(cols)
+        lo = t_old[cols].copy()
+        hi = t_old[cols] + h[cols]
+        pcols = p[:, cols]
+        arange = np.arange(npairs)
+
+        def g(times, which):
+            ys = self.dense(F, t_old, h, y_old, cols[which], times)
+            return code.atoms(times, ys, pcols[:, which])[atoms[which], np.arange(len(which))]
+
+        g_lo = g(lo, arange)
+        g_hi = g(hi, arange)
+        side = np.zeros(npairs, dtype=np.int8)  # -1: lo moved last, 1: hi moved last
+        mark = hi - lo
+        since = np.zeros(npairs, dtype=np.int64)
+        eps = np.finfo(float).eps
+        for _ in range(200):
+            tol_all = 8 * eps * np.maximum(1.0, np.abs(hi))
+            active = np.flatnonzero(hi - lo > tol_all)
+            if not len(active):
+                break
+            la, ha, gl, gh, sa = lo[active], hi[active], g_lo[active], g_hi[active], side[active]
+            tol = tol_all[active]
+            width = ha - la
+            check = since[active] == 3
+            stalled = check & (width > 0.5 * mark[active])
+            mark[active] = np.where(check, width, mark[active])
+            since[active] = np.where(check, 0, since[active]) + 1
+            ok = ~stalled & (gh != gl) & np.isfinite(gl) & np.isfinite(gh)
+            secant = ha - gh * width / np.where(ok, gh - gl, 1.0)
+            ok &= np.isfinite(secant)
+            mid = np.where(ok, np.minimum(np.maximum(secant, la + 0.5 * tol), ha - 0.5 * tol), 0.5 * (la + ha))
+            gm = g(mid, active)
+            same = _tracked(gm, codes[active]) == before[active]
+            lo[active] = np.where(same, mid, la)
+            hi[active] = np.where(same, ha, mid)
+            g_lo[active] = np.where(same, gm, np.where(sa == 1, gl * 0.5, gl))
+            g_hi[active] = np.where(same, np.where(sa == -1, gh * 0.5, gh), gm)
+            side[active] = np.where(same, -1, 1)
+        return hi
+
+    # ------------------------------------------------------------ the result
+
+    def result(self, initial: np.ndarray, params: np.ndarray) -> EnsembleResult:
+        sim = self.sim
+        final = np.empty((self.m, self.n))
+        times = np.empty(self.m)
+        modes = []
+        for i, run in enumerate(self.runs):
+            final[i] = run.y
+            times[i] = run.t
+            modes.append(tuple(sim.mode_names[a][mi] for a, mi in enumerate(run.modes)))
+        return EnsembleResult(
+            variables=tuple(v.name for v in sim.system.variables),
+            parameters=tuple(sim.codegen.param_names),
+            automata=sim.automata,
+            initial=initial,
+            params=params,
+            time=times,
+            final=final,
+            modes=tuple(modes),
+            status=tuple(s if s is not None else Status.COMPLETED for s in self.status),
+            messages=tuple(self.messages),
+            events=tuple(tuple(run.events) for run in self.runs),
+            initial_modes=tuple(sim.mode_names[a][m] for a, m in enumerate(sim.initial_modes)),
+        )
+
+
+def _per_run(sim: Simulator, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float) -> EnsembleResult:
+    """The fallback for methods other than DOP853: the single-run simulator on each trajectory."""
+    var_names = [v.name for v in sim.system.variables]
+    param_names = sim.codegen.param_names
+    opts = replace(options, dt=0.0)
+    runs = [sim.run(dict(zip(var_names, initial[i].tolist())), dict(zip(param_names, params[i].tolist())), opts, until=until)
+            for i in range(len(initial))]
+    return EnsembleResult(
+        variables=tuple(var_names), parameters=tuple(param_names), automata=sim.automata, initial=initial, params=params,
+        time=np.array([r.time for r in runs]), final=np.array([[r.values[v] for v in var_names] for r in runs]).reshape(len(runs), len(var_names)),
+        modes=tuple(tuple(r.modes[a] for a in sim.automata) for r in runs), status=tuple(r.status for r in runs),
+        messages=tuple(r.message for r in runs), events=tuple(r.events for r in runs),
+        initial_modes=tuple(sim.mode_names[a][m] for a, m in enumerate(sim.initial_modes)),
+    )
+
+
+def simulate_ensemble(sim: Simulator, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float,
+                      vcg: VectorCodeGenerator | None = None) -> EnsembleResult:
+    """Simulate trajectory i from ``initial[i]`` (variables in declaration order) with ``params[i]``."""
+    initial = np.asarray(initial, dtype=float).reshape(len(initial), len(sim.system.variables))
+    params = np.asarray(params, dtype=float).reshape(len(initial), len(sim.codegen.param_names))
+    if options.method != "DOP853" or not len(sim.system.variables) or not len(initial):
+        return _per_run(sim, initial, params, options, until)
+    lock = _Lockstep(sim, vcg or VectorCodeGenerator(sim.codegen), initial, params, options, until)
+    lock.execute()
+    return lock.result(initial, params)
+
+
+# ---------------------------------------------------------------- processes
+
+
+def _worker(args) -> EnsembleResult:
+    system, initial, params, options, until = args
+    return simulate_ensemble(Simulator(system), initial, params, options, until)
+
+
+def simulate_parallel(sim: Simulator, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float,
+                      jobs: int) -> EnsembleResult:
+    """Split the ensemble into ``jobs`` contiguous chunks, each simulated in lockstep by its own process."""
+    m = len(initial)
+    jobs = max(1, min(jobs, m, os.cpu_count() or 1))
+    if jobs == 1:
+        return simulate_ensemble(sim, initial, params, options, until)
+    bounds = np.linspace(0, m, jobs + 1).astype(int)
+    chunks = [(sim.system, initial[a:b], params[a:b], options, until) for a, b in zip(bounds[:-1], bounds[1:])]
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        parts = list(pool.map(_worker, chunks))
+    return concatenate(parts)
+
+
+def concatenate(parts: list[EnsembleResult]) -> EnsembleResult:
+    first = parts[0]
+    return EnsembleResult(
+        variables=first.variables, parameters=first.parameters, automata=first.automata,
+        initial=np.concatenate([r.initial for r in parts]), params=np.concatenate([r.params for r in parts]),
+        time=np.concatenate([r.time for r in parts]), final=np.concatenate([r.final for r in parts]),
+        modes=sum((r.modes for r in parts), ()), status=sum((r.status for r in parts), ()),
+        messages=sum((r.messages for r in parts), ()), events=sum((r.events for r in parts), ()),
+        initial_modes=first.initial_modes,
+    )
+
+
+def sample_initial(system, n: int, seed: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """N initial states and parameter values drawn uniformly from the declared ranges (``in [a, b]``);
+    a variable or parameter without a range keeps its nominal value. Variables are drawn first,
+    in declaration order, then parameters."""
+    rng = np.random.default_rng(seed)
+    variables = system.variables
+    initial = np.empty((n, len(variables)))
+    for v in variables:
+        if v.initial_set is None:
+            initial[:, v.index] = v.nominal.value
+        else:
+            initial[:, v.index] = rng.uniform(v.initial_set.low.value, v.initial_set.high.value, n)
+    params = np.empty((n, len(system.parameters)))
+    for j, p in enumerate(system.parameters.values()):
+        if p.range is None:
+            params[:, j] = p.nominal.value
+        else:
+            params[:, j] = rng.uniform(p.range.low.value, p.range.high.value, n)
+    return initial, params
+
+
+__all__ = ["EnsembleResult", "concatenate", "sample_initial", "simulate_ensemble", "simulate_parallel"]

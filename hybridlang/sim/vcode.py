@@ -1,0 +1,148 @@
+"""IR -> numpy functions over many trajectories at once, one set per combination of modes.
+
+The ensemble engine integrates every live trajectory of one combination of modes with one call:
+``rhs(t, Y, P)`` takes the times (shape (m,)), the states (shape (n, m), one column per
+trajectory) and the parameter values (one array of shape (m,) per parameter) and returns the
+derivatives (n, m); ``atoms(t, Y, P)`` returns g = lhs - rhs of every atom of the mode vector,
+shape (k, m), in the order of the scalar code (``codegen.ModeCode.atom_ops``), so atom k means
+the same comparison in both. Jumps, resets and guards are not vectorized: they run per
+trajectory through the scalar code, exactly as in the single-run simulator.
+
+As in ``codegen``, the generated source is built only from names this module chooses, float
+literals and operators; no text of a spec reaches it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..codegen import CodeGenerator, _Emitter
+from ..ir import Op
+
+_NP_FUNCTIONS = {
+    Op.SIN: "_np.sin",
+    Op.COS: "_np.cos",
+    Op.TAN: "_np.tan",
+    Op.ASIN: "_np.arcsin",
+    Op.ACOS: "_np.arccos",
+    Op.ATAN: "_np.arctan",
+    Op.ATAN2: "_np.arctan2",
+    Op.SQRT: "_np.sqrt",
+    Op.EXP: "_np.exp",
+    Op.LOG: "_np.log",
+    Op.ABS: "_np.abs",
+}
+_COMPARE = {Op.LT: "<", Op.LE: "<=", Op.GT: ">", Op.GE: ">=", Op.EQ: "==", Op.NE: "!="}
+
+
+class _VectorEmitter(_Emitter):
+    """The scalar emitter with numpy functions and element-wise logic."""
+
+    def expr(self, e) -> str:  # noqa: C901 - one case per operator
+        key = id(e)
+        if key in self.temps:
+            return self.temps[key]
+        op = e.op
+        a = e.args
+        if op in _NP_FUNCTIONS:
+            return f"{_NP_FUNCTIONS[op]}({', '.join(self.expr(x) for x in a)})"
+        if op in (Op.MIN, Op.MAX):
+            fn = "_np.minimum" if op is Op.MIN else "_np.maximum"
+            out = self.expr(a[0])
+            for x in a[1:]:
+                out = f"{fn}({out}, {self.expr(x)})"
+            return out
+        if op is Op.POW:
+            exponent = a[1]
+            if exponent.op is Op.NUM and float(exponent.payload).is_integer() and abs(float(exponent.payload)) <= 64:
+                return super().expr(e)
+            return f"_np.power({self.expr(a[0])}, {self.expr(a[1])})"
+        if op in _COMPARE:
+            return f"({self.expr(a[0])} {_COMPARE[op]} {self.expr(a[1])})"
+        if op is Op.AND:
+            return f"_np.logical_and({self.expr(a[0])}, {self.expr(a[1])})"
+        if op is Op.OR:
+            return f"_np.logical_or({self.expr(a[0])}, {self.expr(a[1])})"
+        if op is Op.IMPLIES:
+            return f"_np.logical_or(_np.logical_not({self.expr(a[0])}), {self.expr(a[1])})"
+        if op is Op.NOT:
+            return f"_np.logical_not({self.expr(a[0])})"
+        if op is Op.ITE:
+            return f"_np.where({self.expr(a[0])}, {self.expr(a[1])}, {self.expr(a[2])})"
+        if op is Op.TIME:
+            return "t"
+        if op is Op.PARAM:
+            return f"p{self.param_index[e.payload]}"
+        return super().expr(e)  # numbers, variables, constants, + - * /, negation: as in the scalar code
+
+
+@dataclass(frozen=True)
+class VectorCode:
+    """The vectorized flow and atoms of one combination of modes."""
+
+    modes: tuple[int, ...]
+    rhs: object  # rhs(t, Y, P) -> (n, m)
+    atoms: object  # atoms(t, Y, P) -> (k, m)
+    atom_ops: tuple[Op, ...]
+    source: str
+
+
+class VectorCodeGenerator:
+    """Compiles (and caches) the vectorized functions of each visited combination of modes."""
+
+    def __init__(self, codegen: CodeGenerator):
+        self.codegen = codegen
+        self.n = len(codegen.system.variables)
+        self._cache: dict[tuple[int, ...], VectorCode] = {}
+
+    def code(self, modes: tuple[int, ...]) -> VectorCode:
+        code = self._cache.get(modes)
+        if code is None:
+            code = self._cache[modes] = self._build(modes)
+        return code
+
+    def _build(self, modes: tuple[int, ...]) -> VectorCode:
+        cg = self.codegen
+        parts = cg.parts(modes)
+        derivs, atom_list = parts["derivs"], parts["atom_list"]
+        n = self.n
+        n_params = len(cg.param_names)
+        lines = []
+        unpack = f"    {', '.join(f'v{i}' for i in range(n))}, = Y" if n else ""
+        params = f"    {', '.join(f'p{i}' for i in range(n_params))}, = P" if n_params else ""
+
+        def function(header: str, roots, body) -> None:
+            em = _VectorEmitter(cg.var_index, cg.param_index, cg.consts)
+            em.prepare(roots)
+            lines.append(f"def {header}:")
+            for line in (unpack, params):
+                if line:
+                    lines.append(line)
+            for line in em.lines:
+                lines.append(f"    {line}")
+            for line in body(em):
+                lines.append(f"    {line}")
+
+        def rhs_body(em):
+            out = [f"out = _np.empty(({n}, t.shape[0]))"]
+            for i, d in enumerate(derivs):
+                out.append(f"out[{i}] = {em.expr(d)}")
+            out.append("return out")
+            return out
+
+        function("rhs(t, Y, P)", derivs, rhs_body)
+
+        def atoms_body(em):
+            out = [f"out = _np.empty(({len(atom_list)}, t.shape[0]))"]
+            for k, atom in enumerate(atom_list):
+                out.append(f"out[{k}] = ({em.expr(atom.args[0])} - {em.expr(atom.args[1])})")
+            out.append("return out")
+            return out
+
+        function("atoms(t, Y, P)", [x for atom in atom_list for x in atom.args], atoms_body)
+        source = "\n".join(lines) + "\n"
+        namespace = {"_np": np, "__builtins__": {}}
+        exec(compile(source, "<hybridlang vectorized>", "exec"), namespace)  # our source alone
+        return VectorCode(modes, namespace["rhs"], namespace["atoms"], tuple(a.op for a in atom_list), source)
