@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -171,13 +173,29 @@ class Model:
         return check_model(self, properties=properties, options=options)
 
 
+@contextlib.contextmanager
+def _collector_paused():
+    """The front end allocates many small objects and frees none of them until it is done: the
+    cyclic garbage collector's full passes over them made loading superlinear in the spec's
+    size (10,000 modes: 1.6x the time per mode of 1,000). It is paused while a spec loads."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def load(path: str | os.PathLike[str], *, allow_imports_outside: bool = False) -> Model:
     """Parse, check and compile a spec file (and its imports); raises ``SpecError``."""
-    return Model(compile_loaded(load_files(path, allow_outside=allow_imports_outside)))
+    with _collector_paused():
+        return Model(compile_loaded(load_files(path, allow_outside=allow_imports_outside)))
 
 
 def loads(text: str, *, name: str = "<string>", folder: str | os.PathLike[str] | None = None) -> Model:
     """Like ``load`` for spec text; its imports are resolved from ``folder`` (default: the current one)."""
     base = Path(folder) if folder is not None else Path.cwd()
     anchor = base / "<string>.ha"
-    return Model(compile_loaded(load_files(anchor, text=text, display=name)))
+    with _collector_paused():
+        return Model(compile_loaded(load_files(anchor, text=text, display=name)))
