@@ -506,7 +506,10 @@ def simulate_ensemble(sim: Simulator, initial: np.ndarray, params: np.ndarray, o
     params = np.asarray(params, dtype=float).reshape(len(initial), len(sim.codegen.param_names))
     if options.method != "DOP853" or not len(sim.system.variables) or not len(initial):
         return _per_run(sim, initial, params, options, until)
-    lock = _Lockstep(sim, vcg or VectorCodeGenerator(sim.codegen), initial, params, options, until)
+    if vcg is None:  # the vectorized code of a simulator is generated once, kept with it
+        vcg = sim.__dict__.get("_vector_code") or VectorCodeGenerator(sim.codegen)
+        sim._vector_code = vcg
+    lock = _Lockstep(sim, vcg, initial, params, options, until)
     lock.execute()
     return lock.result(initial, params)
 
