@@ -10,9 +10,11 @@ Events are exact per trajectory: after each step the tracked sign of every atom 
 with the previous one; where it changed, the step's dense output (DOP853's 7th-order
 interpolant) is built for those trajectories and the crossing is bracketed and refined by the
 single-run simulator's Illinois regula falsi, vectorized over all (trajectory, atom) pairs.
-Then, per trajectory, the crossings are taken in time order exactly as in ``engine``: guards
-evaluated just past the crossing, the jump, the zero-time chain, invariants, Zeno detection —
-by the single-run simulator's own code (``_Run.settle``), so resets and urgency cannot differ.
+Then each trajectory's crossings are taken in time order with the single-run semantics
+(``ensemble_jumps``): guards evaluated just past the crossing with the engine's crossing and
+boundary flags, resets, the zero-time chain, invariants, and the engine's own Zeno detection;
+runs in the same mode vector and the same step of their chain share one vectorized call.
+Steps are taken over blocks of at most ``CHUNK`` runs, which keeps the stages in cache.
 
 Only DOP853 is vectorized; other methods run the single-run simulator per trajectory.
 """
@@ -27,7 +29,8 @@ import numpy as np
 from scipy import integrate
 
 from ..ir import Op
-from .engine import Simulator, _describe, _Run, _Stop, _time_tol
+from .engine import Simulator, _integration_failure, _Run
+from .ensemble_jumps import JumpsMixin
 from .options import SimOptions
 from .result import Event, Status
 from .vcode import VectorCodeGenerator
@@ -46,6 +49,16 @@ _ERROR_EXPONENT = -1 / (_DOP.error_estimator_order + 1)
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 # tracked sign of an atom (as codegen's _TRACK): LT g < 0, LE g <= 0, GE g >= 0, else g > 0
 _OP_CODE = {Op.LT: 0, Op.LE: 1, Op.GE: 2}
+# runs per vectorized step: the stages of a step over more runs than this leave the processor's
+# caches and the step gets slower per run, not faster
+CHUNK = 1024
+
+
+def _combine(coefficients: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """sum_s c[s] K[s] over the stages (the first axis of K, contiguous): one matrix product
+    (np.tensordot would copy; this is several times faster on large ensembles)."""
+    s = K.shape[0]
+    return (coefficients @ K.reshape(s, -1)).reshape(coefficients.shape[:-1] + K.shape[1:])
 
 
 def _tracked(g: np.ndarray, codes: np.ndarray) -> np.ndarray:
@@ -87,7 +100,7 @@ class EnsembleResult:
         return self.final[:, self.variables.index(name)]
 
 
-class _Lockstep:
+class _Lockstep(JumpsMixin):
     """One ensemble run: arrays over trajectories plus one scalar ``_Run`` each for the jumps."""
 
     def __init__(self, sim: Simulator, vcg: VectorCodeGenerator, initial: np.ndarray, params: np.ndarray,
@@ -122,6 +135,13 @@ class _Lockstep:
         self.mask = np.zeros((1, m), dtype=bool)  # tracked atom signs, the mode's atoms first
         self.status: list[Status | None] = [None] * m
         self.messages = [""] * m
+        self.var_names = var_names
+        self.events: list[list[Event]] = [[] for _ in range(m)]
+        self.final_t = np.zeros(m)
+        self.final_y = self.Y.copy()
+        self._boundary: dict = {}
+        self._resets: dict = {}
+        self._targets: dict = {}
 
     # ------------------------------------------------------------ bookkeeping
 
@@ -132,50 +152,20 @@ class _Lockstep:
             self.mode_list.append(modes)
         return k
 
-    def finish(self, i: int, status: Status, message: str = "") -> None:
+    def finish(self, i: int, status: Status, message: str, t: float, y: np.ndarray, mode: int) -> None:
+        """Run ``i`` ends at (t, y) in mode vector ``mode``."""
         self.live[i] = False
         self.status[i] = status
         self.messages[i] = message
-        run = self.runs[i]
-        run.t = float(run.t)
+        self.final_t[i] = t
+        self.final_y[:, i] = y
+        self.mode_ids[i] = mode
 
-    def fail(self, i: int, exc: Exception) -> None:
-        run = self.runs[i]
-        if isinstance(exc, _Stop):
-            self.finish(i, exc.status, exc.message)
-        else:
-            self.finish(i, Status.NON_FINITE,
-                        f"no real value while integrating from t = {run.t:.6g} in {run.mode_text()}: {_describe(exc)}")
-
-    def after_settle(self, idx: list[int], restart: list[int] | None = None) -> None:
-        """The loop head of the single-run simulator for runs that stand at an instant: at rest,
-        at the end time, or a new segment (new flow, new initial step). With ``restart`` given,
-        the new segments are only collected there (to be started together)."""
-        collect = restart is not None
-        restart = [] if restart is None else restart
-        for i in idx:
-            run = self.runs[i]
-            try:
-                if run.at_rest():
-                    self.finish(i, Status.AT_REST, f"at rest from t = {run.t:.6g}: every derivative is 0")
-                    continue
-            except (ArithmeticError, ValueError) as exc:
-                self.fail(i, exc)
-                continue
-            if run.t >= self.until:
-                self.finish(i, Status.COMPLETED)
-                continue
-            restart.append(i)
-        if restart and not collect:
-            self.start_segments(np.array(restart, dtype=np.int64))
-
-    def start_segments(self, idx: np.ndarray) -> None:
+    def start_segments(self, idx: np.ndarray, t: np.ndarray, Y: np.ndarray, modes: np.ndarray) -> None:
         """A new integration segment for each run in ``idx``: scipy's initial step, the atoms' signs."""
-        for i in idx.tolist():
-            run = self.runs[i]
-            self.T[i] = run.t
-            self.Y[:, i] = run.y
-            self.mode_ids[i] = self.mode_id(run.modes)
+        self.T[idx] = t
+        self.Y[:, idx] = Y
+        self.mode_ids[idx] = modes
         self.live[idx] = True
         self.rejected[idx] = False
         ids = self.mode_ids[idx]
@@ -219,23 +209,19 @@ class _Lockstep:
     # ------------------------------------------------------------ the run
 
     def execute(self) -> None:
-        first = []
-        for i, run in enumerate(self.runs):
-            run.record(0.0, run.y)
-            try:
-                run.settle()
-            except (_Stop, ArithmeticError, ValueError) as exc:
-                self.fail(i, exc)
-                continue
-            first.append(i)
-        self.after_settle(first)
+        rows = np.arange(self.m)
+        start = self.mode_id(self.sim.initial_modes)
+        no_flags = np.zeros((len(self.vcg.code(self.mode_list[start]).atom_ops), self.m), dtype=bool)
+        self.settle(rows, np.zeros(self.m), self.Y.copy(), start, no_flags, no_flags)
         while True:
             idx = np.flatnonzero(self.live)
             if not len(idx):
                 break
             ids = self.mode_ids[idx]
             for g in np.unique(ids).tolist():
-                self.step_group(g, idx[ids == g] if len(ids) > 1 else idx)
+                sel = idx[ids == g] if len(ids) > 1 else idx
+                for start in range(0, len(sel), CHUNK):
+                    self.step_group(g, sel[start:start + CHUNK])
 
     def step_group(self, g: int, sel: np.ndarray) -> None:
         """One DOP853 step attempt for every trajectory of ``sel`` (all in mode vector ``g``)."""
@@ -257,14 +243,14 @@ class _Lockstep:
         K[0] = self.F[:, sel]
         with np.errstate(all="ignore"):
             for s in range(1, _NS):
-                dy = np.tensordot(_A[s, :s], K[:s], axes=1) * h
+                dy = _combine(_A[s, :s], K[:s]) * h
                 K[s] = code.rhs(t + _C[s] * h, y + dy, p)
-            y_new = y + h * np.tensordot(_B, K[:_NS], axes=1)
+            y_new = y + h * _combine(_B, K[:_NS])
             f_new = code.rhs(t_new, y_new, p)
             K[_NS] = f_new
             scale = self.atol + np.maximum(np.abs(y), np.abs(y_new)) * self.rtol
-            e5 = np.sum((np.tensordot(_E5, K, axes=1) / scale) ** 2, axis=0)
-            e3 = np.sum((np.tensordot(_E3, K, axes=1) / scale) ** 2, axis=0)
+            e5 = np.sum((_combine(_E5, K) / scale) ** 2, axis=0)
+            e3 = np.sum((_combine(_E3, K) / scale) ** 2, axis=0)
             zero = (e5 == 0) & (e3 == 0)
             err = np.where(zero, 0.0, h_abs * e5 / np.sqrt((e5 + 0.01 * e3) * n))
             power = _SAFETY * err ** _ERROR_EXPONENT
@@ -287,8 +273,9 @@ class _Lockstep:
         if over.any():
             for i in rows[over].tolist():
                 run = self.runs[i]
+                run.modes = self.mode_list[g]
                 self.finish(i, Status.INTEGRATION, f"more than {self.options.max_steps} integrator steps by t = {self.T[i]:.6g} in {run.mode_text()}; "
-                            f"the solution may blow up, or the system is stiff (try --method Radau or BDF)")
+                            f"the solution may blow up, or the system is stiff (try --method Radau or BDF)", self.T[i], self.Y[:, i], g)
             keep = ~over
             acc, rows = acc[keep], rows[keep]
             if not len(rows):
@@ -316,71 +303,22 @@ class _Lockstep:
             finished[c[handled]] = False
         done = rows[finished & self.live[rows]]
         if len(done):
-            for i in done.tolist():
-                run = self.runs[i]
-                run.t, run.y = float(self.T[i]), self.Y[:, i].copy()
             self.live[done] = False
-            self.after_settle(done.tolist())
+            self.loop_head(done, self.T[done], self.Y[:, done], self.mode_ids[done])
 
     def integration_failure(self, i: int, too_small: bool, t: float, t_new: float) -> None:
         run = self.runs[i]
+        g = int(self.mode_ids[i])
+        run.modes = self.mode_list[g]
         if too_small:
-            from .engine import _integration_failure
-
-            self.finish(i, Status.INTEGRATION, _integration_failure("Required step size is less than spacing between numbers.", t,
-                                                                    run.mode_text()))
+            message = _integration_failure("Required step size is less than spacing between numbers.", t, run.mode_text())
+            self.finish(i, Status.INTEGRATION, message, t, self.Y[:, i], g)
         else:
             self.finish(i, Status.NON_FINITE,
                         f"a value became infinite or NaN between t = {t:.6g} and t = {t_new:.6g} in {run.mode_text()} "
-                        f"(last finite state: {run.state_text(self.Y[:, i])}); the solution may blow up")
+                        f"(last finite state: {run.state_text(self.Y[:, i])}); the solution may blow up", t, self.Y[:, i], g)
 
     # ------------------------------------------------------------ events
-
-    def handle_crossings(self, code, rows, t_old, y_old, y_new, K, h, p, old_mask, new_mask) -> np.ndarray:
-        """Locate the changed atoms of each crossed trajectory; take jumps as the single-run code does.
-
-        Returns which of ``rows`` jumped (or failed): their step's end no longer applies.
-        """
-        handled = np.zeros(len(rows), dtype=bool)
-        restart: list[int] = []
-        with np.errstate(all="ignore"):
-            F = self.dense_coefficients(code, t_old, y_old, y_new, K, h, p)
-            pair_col, pair_atom = np.nonzero((old_mask != new_mask).T)
-            codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])
-            before = old_mask[pair_atom, pair_col]
-            roots = self.locate(code, F, t_old, h, y_old, p, pair_col, pair_atom, codes[pair_atom], before)
-            y_roots = self.dense(F, t_old, h, y_old, pair_col, roots)
-        ops = code.atom_ops
-        starts = np.searchsorted(pair_col, np.arange(len(rows) + 1))
-        for c, i in enumerate(rows.tolist()):
-            run = self.runs[i]
-            lo, hi = starts[c], starts[c + 1]
-            scode = run.code()
-            exprs = run.atom_exprs(scode)
-            found = sorted((float(roots[q]), int(pair_atom[q]), q) for q in range(lo, hi))
-            for t_hit, _k, q in found:
-                y_hit = y_roots[:, q]
-                tol = _time_tol(t_hit)
-                crossing = {}
-                for t_i, a, q_i in found:
-                    if abs(t_i - t_hit) <= 4 * tol and ops[a] is not Op.NE:
-                        crossing[exprs[a]] = True if ops[a] is Op.EQ else (not bool(before[q_i]))
-                try:
-                    flags = run.crossing_flags(scode, crossing)
-                    if scode.enabled(t_hit, y_hit, flags) >= 0 or scode.violated(t_hit, y_hit, flags) >= 0:
-                        handled[c] = True
-                        run.t, run.y = t_hit, np.array(y_hit, dtype=float)
-                        self.live[i] = False
-                        run.settle(crossing)
-                        self.after_settle([i], restart)
-                        break
-                except (_Stop, ArithmeticError, ValueError) as exc:
-                    handled[c] = True
-                    self.fail(i, exc)
-                    break
-        if restart:
-            self.start_segments(np.array(restart, dtype=np.int64))
-        return handled
 
     def dense_coefficients(self, code, t_old, y_old, y_new, K, h, p) -> np.ndarray:
         """DOP853's dense output (scipy's _dense_output_impl) for the columns given."""
@@ -388,7 +326,7 @@ class _Lockstep:
         Kx = np.empty((_A_EXTRA.shape[1], self.n, m))
         Kx[: _NS + 1] = K
         for s, (a, c) in enumerate(zip(_A_EXTRA, _C_EXTRA), start=_NS + 1):
-            dy = np.tensordot(a[:s], Kx[:s], axes=1) * h
+            dy = _combine(a[:s], Kx[:s]) * h
             Kx[s] = code.rhs(t_old + c * h, y_old + dy, p)
         F = np.empty((7, self.n, m))
         f_old = Kx[0]
@@ -397,7 +335,7 @@ class _Lockstep:
         F[0] = delta
         F[1] = h * f_old - delta
         F[2] = 2 * delta - h * (f_new + f_old)
-        F[3:] = h * np.tensordot(_D, Kx, axes=1)
+        F[3:] = h * _combine(_D, Kx)
         return F
 
     def dense(self, F, t_old, h, y_old, cols, times) -> np.ndarray:
@@ -463,10 +401,11 @@ class _Lockstep:
         final = np.empty((self.m, self.n))
         times = np.empty(self.m)
         modes = []
-        for i, run in enumerate(self.runs):
-            final[i] = run.y
-            times[i] = run.t
-            modes.append(tuple(sim.mode_names[a][mi] for a, mi in enumerate(run.modes)))
+        final[:] = self.final_y.T
+        times[:] = self.final_t
+        for i in range(self.m):
+            vector = self.mode_list[self.mode_ids[i]]
+            modes.append(tuple(sim.mode_names[a][mi] for a, mi in enumerate(vector)))
         return EnsembleResult(
             variables=tuple(v.name for v in sim.system.variables),
             parameters=tuple(sim.codegen.param_names),
@@ -478,7 +417,7 @@ class _Lockstep:
             modes=tuple(modes),
             status=tuple(s if s is not None else Status.COMPLETED for s in self.status),
             messages=tuple(self.messages),
-            events=tuple(tuple(run.events) for run in self.runs),
+            events=tuple(tuple(ev) for ev in self.events),
             initial_modes=tuple(sim.mode_names[a][m] for a, m in enumerate(sim.initial_modes)),
         )
 

@@ -44,6 +44,8 @@ class _VectorEmitter(_Emitter):
         key = id(e)
         if key in self.temps:
             return self.temps[key]
+        if key in self.atom_names:
+            return self.atom_names[key]
         op = e.op
         a = e.args
         if op in _NP_FUNCTIONS:
@@ -87,6 +89,17 @@ class VectorCode:
     atoms: object  # atoms(t, Y, P) -> (k, m)
     atom_ops: tuple[Op, ...]
     source: str
+    # guards(t, Y, P, HF, FV) -> (m,) the first enabled jump or -1; violated(...) -> the first
+    # invariant that fails or -1. Atom k takes FV[k] where HF[k] (the engine's crossing and
+    # boundary flags), else (lhs - rhs) op 0.
+    guards: object = None
+    violated: object = None
+    resets: tuple = ()  # reset_j(t, Y, P) -> (n, m) the state after jump j
+    atom_sides: tuple = ()  # (lhs, rhs) of each atom
+    reset_vars: tuple = ()  # the variables each jump resets
+    jumps: tuple = ()  # codegen.JumpRef of each jump
+    invariant_texts: tuple = ()
+    time_dependent: bool = False
 
 
 class VectorCodeGenerator:
@@ -141,8 +154,40 @@ class VectorCodeGenerator:
             out.append("return out")
             return out
 
-        function("atoms(t, Y, P)", [x for atom in atom_list for x in atom.args], atoms_body)
+        atom_roots = [x for atom in atom_list for x in atom.args]
+        function("atoms(t, Y, P)", atom_roots, atoms_body)
+
+        def truth_body(em, conditions, hold: bool):
+            out = []
+            for k, atom in enumerate(atom_list):
+                out.append(f"a{k} = _np.where(HF[{k}], FV[{k}], ({em.expr(atom.args[0])} - {em.expr(atom.args[1])}) {_COMPARE[atom.op]} 0.0)")
+                em.atom_names[id(atom)] = f"a{k}"
+            out.append("res = _np.full(t.shape[0], -1)")
+            for i in reversed(range(len(conditions))):
+                test = em.expr(conditions[i])
+                out.append(f"res = _np.where({test if hold else f'_np.logical_not({test})'}, {i}, res)")
+            out.append("return res")
+            return out
+
+        function("guards(t, Y, P, HF, FV)", atom_roots, lambda em: truth_body(em, parts["guards"], True))
+        function("violated(t, Y, P, HF, FV)", atom_roots, lambda em: truth_body(em, parts["invariants"], False))
+        reset_names = []
+        for j, rs in enumerate(parts["reset_exprs"]):
+            def reset_body(em, rs=rs):
+                out = ["out = Y.copy()"]
+                for i, e in rs:
+                    out.append(f"out[{i}] = {em.expr(e)}")
+                return out + ["return out"]
+
+            function(f"reset{j}(t, Y, P)", [e for _, e in rs], reset_body)
+            reset_names.append(f"reset{j}")
         source = "\n".join(lines) + "\n"
         namespace = {"_np": np, "__builtins__": {}}
         exec(compile(source, "<hybridlang vectorized>", "exec"), namespace)  # our source alone
-        return VectorCode(modes, namespace["rhs"], namespace["atoms"], tuple(a.op for a in atom_list), source)
+        return VectorCode(
+            modes, namespace["rhs"], namespace["atoms"], tuple(a.op for a in atom_list), source,
+            guards=namespace["guards"], violated=namespace["violated"], resets=tuple(namespace[r] for r in reset_names),
+            atom_sides=tuple((a.args[0], a.args[1]) for a in atom_list),
+            reset_vars=tuple(tuple(i for i, _ in rs) for rs in parts["reset_exprs"]), jumps=tuple(parts["jumps"]),
+            invariant_texts=tuple(parts["invariant_texts"]), time_dependent=parts["time_dependent"],
+        )

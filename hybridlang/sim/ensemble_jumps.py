@@ -1,0 +1,245 @@
+"""The ensemble's jumps: the single-run simulator's event semantics (engine._Run.settle and
+handle_crossings) over arrays of runs.
+
+Per run, exactly as in ``engine``: the crossings of a step are taken in time order; at a
+crossing the atoms that cross together take their value just after it (``==`` counts as true);
+the first enabled guard in priority order is taken, its resets read the pre-jump state; once a
+jump has changed the flow, atoms comparing the crossed quantities are evaluated at their
+boundary (until a reset changes a variable they read); the zero-time chain repeats up to the
+Zeno limit; then the jump instants are checked for accumulation (the engine's own code) and the
+invariants with the same flags. Only the bookkeeping is shared between runs: runs in the same
+mode vector and the same step of the chain are evaluated by one vectorized call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..ir import Op, symbols
+from .engine import _AT_ZERO, _Stop
+from .result import Event, Status
+
+_EPS = np.finfo(float).eps
+
+
+class JumpsMixin:
+    """Methods of ``ensemble._Lockstep`` for crossings and jumps (it provides the arrays)."""
+
+    # ------------------------------------------------------------ static tables
+
+    def boundary_table(self, origin: int, current: int) -> tuple[np.ndarray, np.ndarray]:
+        """For runs that crossed in mode vector ``origin`` and now are in ``current``: S[i, k] says
+        atom i of ``current`` compares the same two quantities as atom k of ``origin`` (either
+        way round); and the value atom i takes at that boundary."""
+        key = (origin, current)
+        table = self._boundary.get(key)
+        if table is None:
+            a = self.vcg.code(self.mode_list[origin])
+            b = self.vcg.code(self.mode_list[current])
+            S = np.zeros((len(b.atom_sides), len(a.atom_sides)), dtype=np.int64)
+            for i, sb in enumerate(b.atom_sides):
+                for k, sa in enumerate(a.atom_sides):
+                    if sb == sa or sb == sa[::-1]:
+                        S[i, k] = 1
+            at_zero = np.array([_AT_ZERO[op] for op in b.atom_ops], dtype=bool)[:, None]
+            table = self._boundary[key] = (S, at_zero)
+        return table
+
+    def reset_table(self, origin: int, current: int, jump: int) -> np.ndarray:
+        """Which atoms of ``origin`` read a variable that jump ``jump`` of ``current`` resets."""
+        key = (origin, current, jump)
+        table = self._resets.get(key)
+        if table is None:
+            a = self.vcg.code(self.mode_list[origin])
+            b = self.vcg.code(self.mode_list[current])
+            changed = {self.var_names[i] for i in b.reset_vars[jump]}
+            table = np.array([bool((symbols(lhs, Op.VAR) | symbols(rhs, Op.VAR)) & changed) for lhs, rhs in a.atom_sides], dtype=bool)
+            self._resets[key] = table
+        return table
+
+    def target_mode(self, current: int, jump: int) -> int:
+        key = (current, jump)
+        target = self._targets.get(key)
+        if target is None:
+            ref = self.vcg.code(self.mode_list[current]).jumps[jump]
+            modes = list(self.mode_list[current])
+            modes[ref.automaton] = ref.target
+            target = self._targets[key] = self.mode_id(tuple(modes))
+        return target
+
+    # ------------------------------------------------------------ crossings
+
+    def handle_crossings(self, code, rows, t_old, y_old, y_new, K, h, p, old_mask, new_mask) -> np.ndarray:
+        """Locate the changed atoms of each crossed run; take its first crossing with an enabled
+        jump or a failing invariant, as ``engine._Run.handle_crossings``. Returns which of
+        ``rows`` stopped at a crossing (their step's end no longer applies)."""
+        mc = len(rows)
+        k = len(code.atom_ops)
+        g = self.mode_ids[rows[0]]
+        ops = np.array([_op_code(op) for op in code.atom_ops])
+        not_ne = np.array([op is not Op.NE for op in code.atom_ops])[:, None]
+        is_eq = np.array([op is Op.EQ for op in code.atom_ops])[:, None]
+        with np.errstate(all="ignore"):
+            F = self.dense_coefficients(code, t_old, y_old, y_new, K, h, p)
+            changed = old_mask != new_mask
+            pair_col, pair_atom = np.nonzero(changed.T)
+            before_pairs = old_mask[pair_atom, pair_col]
+            roots = self.locate(code, F, t_old, h, y_old, p, pair_col, pair_atom, ops[pair_atom], before_pairs)
+        R = np.full((k, mc), np.inf)
+        R[pair_atom, pair_col] = roots
+        order = np.sort(R, axis=0)
+        handled = np.zeros(mc, dtype=bool)
+        for r in range(k):
+            t_hit = order[r]
+            act = np.flatnonzero(~handled & np.isfinite(t_hit))
+            if not len(act):
+                break
+            th = t_hit[act]
+            tol = 8 * _EPS * np.maximum(1.0, np.abs(th))
+            HF = changed[:, act] & (np.abs(R[:, act] - th) <= 4 * tol) & not_ne
+            FV = np.where(is_eq, True, ~old_mask[:, act])
+            with np.errstate(all="ignore"):
+                yh = self.dense(F, t_old, h, y_old, act, th)
+                pa = p[:, act]
+                hit = (code.guards(th, yh, pa, HF, FV) >= 0) | (code.violated(th, yh, pa, HF, FV) >= 0)
+            if hit.any():
+                handled[act[hit]] = True
+                self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit])
+        return handled
+
+    # ------------------------------------------------------------ jumps
+
+    def settle(self, rows: np.ndarray, t: np.ndarray, Y: np.ndarray, origin: int, HF: np.ndarray, FV: np.ndarray) -> None:
+        """engine._Run.settle for runs ``rows`` standing at times ``t`` in states ``Y`` (columns), all
+        in mode vector ``origin``, with crossing flags HF/FV over its atoms; then the loop head."""
+        m = len(rows)
+        Y = np.array(Y, dtype=float)
+        cur = np.full(m, origin)
+        count = np.zeros(m, dtype=np.int64)
+        zeros = HF.copy()  # which crossed atoms of ``origin`` still stand on their boundary
+        alive = np.ones(m, dtype=bool)
+        settled = np.zeros(m, dtype=bool)
+        pending = np.arange(m)
+        first = True
+        limit = self.options.max_jumps_per_instant
+        while len(pending):
+            nxt = []
+            ids = cur[pending]
+            for g in np.unique(ids).tolist():
+                pos = pending[ids == g]
+                code = self.vcg.code(self.mode_list[g])
+                hf, fv = self.flags(origin, g, first, HF[:, pos], FV[:, pos], zeros[:, pos])
+                with np.errstate(all="ignore"):
+                    k = code.guards(t[pos], Y[:, pos], self.P[:, rows[pos]], hf, fv)
+                stay = k < 0
+                if stay.any():
+                    self.chain_end(rows, pos[stay], t, Y, cur, count, code, hf[:, stay], fv[:, stay], alive, settled)
+                for j in np.unique(k[~stay]).tolist():
+                    sel = pos[k == j]
+                    with np.errstate(all="ignore"):
+                        new = code.resets[j](t[sel], Y[:, sel], self.P[:, rows[sel]])
+                    finite = np.isfinite(new).all(axis=0)
+                    ref = code.jumps[j]
+                    target = self.target_mode(g, j)
+                    automaton = self.sim.automata[ref.automaton]
+                    names = self.sim.mode_names[ref.automaton]
+                    source, dest = names[self.mode_list[g][ref.automaton]], names[ref.target]
+                    for c, q in enumerate(sel.tolist()):
+                        i = int(rows[q])
+                        if not finite[c]:
+                            alive[q] = False
+                            run = self.runs[i]
+                            run.modes = self.mode_list[g]
+                            self.finish(i, Status.NON_FINITE, f"the jump {automaton}.{source} -> {dest} at t = {t[q]:.6g} gives a non-finite "
+                                        f"value: {run.state_text(new[:, c])}", t[q], Y[:, q], g)
+                            continue
+                        self.events[i].append(Event(float(t[q]), automaton, source, dest))
+                    ok = sel[finite]
+                    Y[:, ok] = new[:, finite]
+                    cur[ok] = target
+                    count[ok] += 1
+                    zeros[:, ok] &= ~self.reset_table(origin, g, j)[:, None]
+                    over = ok[count[ok] > limit]
+                    for q in over.tolist():
+                        alive[q] = False
+                        i = int(rows[q])
+                        run = self.runs[i]
+                        run.modes = self.mode_list[target]
+                        self.finish(i, Status.ZENO,
+                                    f"Zeno behaviour at t = {t[q]:.6g}: more than {limit} jumps at one instant "
+                                    f"(now in {run.mode_text()}); a guard stays true after its jump: strengthen the guard or change the reset",
+                                    t[q], Y[:, q], target)
+                    nxt.append(ok[count[ok] <= limit])
+            pending = np.concatenate(nxt) if nxt else np.zeros(0, dtype=np.int64)
+            first = False
+        self.loop_head(rows[settled], t[settled], Y[:, settled], cur[settled])
+
+    def flags(self, origin: int, current: int, first: bool, HF, FV, zeros):
+        """Crossing flags at the crossing's own modes, boundary flags after a jump (engine's
+        crossing_flags / boundary_flags)."""
+        if first:
+            return HF, FV
+        S, at_zero = self.boundary_table(origin, current)
+        hf = (S @ zeros.astype(np.int64)) > 0 if S.size else np.zeros((S.shape[0], zeros.shape[1]), dtype=bool)
+        return hf, np.broadcast_to(at_zero, hf.shape)
+
+    def chain_end(self, rows, pos, t, Y, cur, count, code, hf, fv, alive, settled) -> None:
+        """No jump is enabled any more: accumulation of jump instants, then the invariants."""
+        keep = np.ones(len(pos), dtype=bool)
+        for c, q in enumerate(pos.tolist()):
+            if count[q] == 0:
+                continue
+            i = int(rows[q])
+            run = self.runs[i]
+            run.t, run.modes = float(t[q]), self.mode_list[cur[q]]
+            try:
+                run.note_jump_instant()
+            except _Stop as stop:
+                keep[c] = False
+                alive[q] = False
+                self.finish(i, stop.status, stop.message, t[q], Y[:, q], cur[q])
+        if not keep.all():
+            pos, hf, fv = pos[keep], hf[:, keep], fv[:, keep]
+        if not len(pos):
+            return
+        with np.errstate(all="ignore"):
+            bad = code.violated(t[pos], Y[:, pos], self.P[:, rows[pos]], hf, fv)
+        for c in np.flatnonzero(bad >= 0).tolist():
+            q = int(pos[c])
+            i = int(rows[q])
+            run = self.runs[i]
+            run.modes = self.mode_list[cur[q]]
+            alive[q] = False
+            self.finish(i, Status.INVARIANT,
+                        f"invariant {code.invariant_texts[bad[c]]} violated at t = {t[q]:.6g} with no jump enabled "
+                        f"(modes {run.mode_text()}; state: {run.state_text(Y[:, q])})", t[q], Y[:, q], cur[q])
+        settled[pos[bad < 0]] = True
+
+    def loop_head(self, rows: np.ndarray, t: np.ndarray, Y: np.ndarray, cur: np.ndarray) -> None:
+        """engine._Run.execute's loop head for runs standing at an instant: at rest, at the end
+        time, or a new integration segment."""
+        if not len(rows):
+            return
+        restart = np.ones(len(rows), dtype=bool)
+        for g in np.unique(cur).tolist():
+            pos = np.flatnonzero(cur == g)
+            code = self.vcg.code(self.mode_list[g])
+            if code.time_dependent:
+                continue
+            with np.errstate(all="ignore"):
+                d = code.rhs(t[pos], Y[:, pos], self.P[:, rows[pos]])
+            rest = (d == 0.0).all(axis=0)
+            for q in pos[rest].tolist():
+                restart[q] = False
+                self.finish(int(rows[q]), Status.AT_REST, f"at rest from t = {t[q]:.6g}: every derivative is 0", t[q], Y[:, q], g)
+        done = restart & (t >= self.until)
+        for q in np.flatnonzero(done).tolist():
+            self.finish(int(rows[q]), Status.COMPLETED, "", t[q], Y[:, q], cur[q])
+        go = np.flatnonzero(restart & ~done)
+        if len(go):
+            self.start_segments(rows[go], t[go], Y[:, go], cur[go])
+
+
+def _op_code(op: Op) -> int:
+    return {Op.LT: 0, Op.LE: 1, Op.GE: 2}.get(op, 3)
+
