@@ -303,10 +303,18 @@ class _Run:
         exprs = self.atom_exprs(code)
         fast = _dense_evaluator(dense)
         found: dict[tuple, float] = {}  # an atom's two sides -> the crossing located for them
+        values: dict[float, tuple] = {}  # every atom at the instants evaluated in this step
+
+        def atoms_at(t: float) -> tuple:
+            v = values.get(t)
+            if v is None:
+                v = values[t] = code.atoms(t, fast(t))
+            return v
+
         for k, op in enumerate(code.atom_ops):
             if changed >> k & 1:
                 sides = _sides(exprs[k])
-                t_k = self.locate(code, fast, k, op, t_old, t_new, bool(mask >> k & 1), guess=found.get(sides))
+                t_k = self.locate(atoms_at, k, op, t_old, t_new, bool(mask >> k & 1), guess=found.get(sides))
                 found.setdefault(sides, t_k)
                 roots.append((t_k, k))
         roots.sort()
@@ -327,22 +335,21 @@ class _Run:
                 return True
         return False
 
-    def locate(self, code: ModeCode, dense, k: int, op: Op, lo: float, hi: float, before: bool,
-               guess: float | None = None) -> float:
-        """The first instant in (lo, hi] at which atom k's tracked sign differs from ``before``.
+    def locate(self, atoms_at, k: int, op: Op, lo: float, hi: float, before: bool, guess: float | None = None) -> float:
+        """The first instant in (lo, hi] at which atom k's tracked sign differs from ``before``;
+        ``atoms_at(t)`` gives every atom's value at t on the step's dense output.
 
-        Illinois-modified regula falsi on g_k over the dense output, keeping a bracket
-        [lo, hi] with the old sign at lo and the new sign at hi; returns hi when it is tight
-        (the time tolerance). A trial point is kept at least half the tolerance inside the
-        bracket, so once the estimate has converged the next trial lands past the root and
-        closes the bracket; three trials that do not halve the bracket are followed by a
-        bisection, so it shrinks at least geometrically.
+        Regula falsi with the Anderson-Bjorck modification on g_k over the dense output,
+        keeping a bracket [lo, hi] with the old sign at lo and the new sign at hi; returns hi
+        when it is tight (the time tolerance). A trial point is kept at least half the
+        tolerance inside the bracket, so once the estimate has converged the next trial lands
+        past the root and closes the bracket; three trials that do not halve the bracket are
+        followed by a bisection, so it shrinks at least geometrically.
         """
         tracked = _tracker(op)
-        atoms = code.atoms
 
         def g(t: float) -> float:
-            return atoms(t, dense(t))[k]
+            return atoms_at(t)[k]
 
         if guess is not None:
             # another atom with the same two sides crossed at ``guess``: try the tolerance-wide
@@ -371,14 +378,16 @@ class _Run:
                     mid = min(max(secant, lo + 0.5 * tol), hi - 0.5 * tol)
             g_mid = g(mid)
             if tracked(g_mid) == before:
+                if side == -1:  # Anderson-Bjorck: the end that stays has its value scaled down
+                    m = 1.0 - g_mid / g_lo if g_lo != 0.0 else 0.5
+                    g_hi *= m if 0.0 < m < 1.0 else 0.5
                 lo, g_lo = mid, g_mid
-                if side == -1:
-                    g_hi *= 0.5  # Illinois: the end that stays has its value halved
                 side = -1
             else:
-                hi, g_hi = mid, g_mid
                 if side == 1:
-                    g_lo *= 0.5
+                    m = 1.0 - g_mid / g_hi if g_hi != 0.0 else 0.5
+                    g_lo *= m if 0.0 < m < 1.0 else 0.5
+                hi, g_hi = mid, g_mid
                 side = 1
         return hi
 

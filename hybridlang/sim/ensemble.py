@@ -9,7 +9,7 @@ of modes are evaluated by one vectorized call (``vcode``).
 Events are exact per trajectory: after each step the tracked sign of every atom is compared
 with the previous one; where it changed, the step's dense output (DOP853's 7th-order
 interpolant) is built for those trajectories and the crossing is bracketed and refined by the
-single-run simulator's Illinois regula falsi, vectorized over all (trajectory, atom) pairs.
+single-run simulator's regula falsi (Anderson-Bjorck), vectorized over all (trajectory, atom) pairs.
 Then each trajectory's crossings are taken in time order with the single-run semantics
 (``ensemble_jumps``): guards evaluated just past the crossing with the engine's crossing and
 boundary flags, resets, the zero-time chain, invariants, and the engine's own Zeno detection;
@@ -352,7 +352,7 @@ class _Lockstep(JumpsMixin):
         return y + y_old[:, cols]
 
     def locate(self, code, F, t_old, h, y_old, p, cols, atoms, codes, before) -> np.ndarray:
-        """The engine's ``locate`` (Illinois regula falsi on the dense output), for all pairs at once."""
+        """The engine's ``locate`` (Anderson-Bjorck regula falsi on the dense output), for all pairs at once."""
         npairs = len(cols)
         lo = t_old[cols].copy()
         hi = t_old[cols] + h[cols]
@@ -389,8 +389,13 @@ class _Lockstep(JumpsMixin):
             same = _tracked(gm, codes[active]) == before[active]
             lo[active] = np.where(same, mid, la)
             hi[active] = np.where(same, ha, mid)
-            g_lo[active] = np.where(same, gm, np.where(sa == 1, gl * 0.5, gl))
-            g_hi[active] = np.where(same, np.where(sa == -1, gh * 0.5, gh), gm)
+            # Anderson-Bjorck: an end kept twice in a row has its value scaled by 1 - g_mid / g_moved
+            m_lo = 1.0 - gm / np.where(gl != 0.0, gl, np.nan)
+            m_hi = 1.0 - gm / np.where(gh != 0.0, gh, np.nan)
+            m_lo = np.where((m_lo > 0.0) & (m_lo < 1.0), m_lo, 0.5)
+            m_hi = np.where((m_hi > 0.0) & (m_hi < 1.0), m_hi, 0.5)
+            g_lo[active] = np.where(same, gm, np.where(sa == 1, gl * m_hi, gl))
+            g_hi[active] = np.where(same, np.where(sa == -1, gh * m_lo, gh), gm)
             side[active] = np.where(same, -1, 1)
         return hi
 
