@@ -67,16 +67,23 @@ def scaling(widths: list[float], horizons: list[float], repeats: int) -> dict:
                 r = out["r"][0]
                 rows.append({kind: v, "verdict": r.verdict.value, "seconds": median(times["t"]), "reason": r.reason,
                              "boxes": boxes(r.reason)})
-        folder = Path(tmp) / "jobs"
-        folder.mkdir()
-        wide = max(widths)
-        model = hybridlang.load(scaled_parking(folder, wide, 20.0))
-        outs = {}
-        times = interleaved({f"jobs{j}": (lambda j=j: outs.__setitem__(j, model.check(properties=["parks"], jobs=j))) for j in (1, 2)},
-                            repeats, warmup=False)
-        jobs = {"width": wide, "jobs1": median(times["jobs1"]), "jobs2": median(times["jobs2"]),
-                "verdict1": outs[1][0].verdict.value, "verdict2": outs[2][0].verdict.value, "reason": outs[1][0].reason}
-    return {"widths": rows_w, "horizons": rows_h, "jobs": jobs}
+    return {"widths": rows_w, "horizons": rows_h}
+
+
+SPLIT_SPEC = "verification/tasks/parking_tight.ha"
+SPLIT_PROPERTY = "parks_095"  # x within 0.095 of 14 (the worst run: 0.0905): reach must split the initial set
+
+
+def splitting(repeats: int) -> dict:
+    """Set splitting with jobs 1 against 2, on a property that needs it (the ideal parking
+    initial set is decided in one box at every width where ``parks`` holds)."""
+    model = hybridlang.load(ROOT / SPLIT_SPEC, allow_imports_outside=True)
+    outs = {}
+    times = interleaved({f"jobs{j}": (lambda j=j: outs.__setitem__(j, model.check(properties=[SPLIT_PROPERTY], jobs=j))) for j in (1, 2)},
+                        repeats, warmup=False)
+    return {"spec": SPLIT_SPEC, "property": SPLIT_PROPERTY, "jobs1": median(times["jobs1"]), "jobs2": median(times["jobs2"]),
+            "verdict1": outs[1][0].verdict.value, "verdict2": outs[2][0].verdict.value, "reason": outs[1][0].reason,
+            "boxes": boxes(outs[1][0].reason), "repeats": repeats}
 
 
 def boxes(reason: str) -> str:

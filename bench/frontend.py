@@ -45,11 +45,10 @@ def run(sizes: list[int], repeats: int) -> dict:
         cold_load.append(float(out[1]))
     model = hybridlang.load(spec)
     codegen = interleaved({"codegen": lambda: _codegen(model)}, repeats)["codegen"]
-    growth = []
-    for n in sizes:
-        text = ring(n)
-        times = interleaved({"load": lambda text=text: hybridlang.loads(text)}, repeats)["load"]
-        growth.append({"modes": n, "jumps": n, "lines": text.count("\n"), "seconds": median(times)})
+    texts = {n: ring(n) for n in sizes}
+    # all sizes in every repetition (order alternating), so a change in the machine's load falls on all of them
+    times = interleaved({n: (lambda text=text: hybridlang.loads(text)) for n, text in texts.items()}, repeats)
+    growth = [{"modes": n, "jumps": n, "lines": texts[n].count("\n"), "seconds": median(times[n])} for n in sizes]
     return {"warm": median(warm), "cold_import": median(cold_import), "cold_load": median(cold_load),
             "codegen": median(codegen), "growth": growth}
 

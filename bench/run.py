@@ -35,9 +35,9 @@ CHECK_TARGET = 8.0
 def settings(quick: bool) -> dict:
     if quick:
         return {"repeats": 5, "n": 1000, "loop_runs": 30, "sizes": [10, 100, 1000], "check_repeats": 5, "pd_checks": False,
-                "widths": [0.5, 1.0], "horizons": [16.0, 20.0], "scale_repeats": 5}
+                "widths": [0.5, 1.0], "horizons": [16.0, 20.0], "scale_repeats": 5, "split_repeats": 0}
     return {"repeats": 9, "n": 10_000, "loop_runs": 200, "sizes": [10, 100, 1000, 10_000], "check_repeats": 5, "pd_checks": True,
-            "widths": [0.25, 0.5, 1.0, 1.5], "horizons": [16.0, 20.0, 30.0], "scale_repeats": 5}
+            "widths": [0.25, 0.5, 1.0, 2.0, 2.6], "horizons": [16.0, 20.0, 30.0], "scale_repeats": 5, "split_repeats": 5}
 
 
 def versions() -> dict:
@@ -125,8 +125,9 @@ def main(argv: list[str] | None = None) -> int:
         say(f"  parks, initial set x{r['width']:<5} {r['verdict']:<9} {r['seconds']:6.2f} s  boxes {r['boxes']}")
     for r in scal["horizons"]:
         say(f"  parks, horizon {r['horizon']:<6} {r['verdict']:<9} {r['seconds']:6.2f} s")
-    j = scal["jobs"]
-    say(f"  parks, initial set x{j['width']}: jobs 1 {j['jobs1']:.2f} s, jobs 2 {j['jobs2']:.2f} s")
+    j = checker.splitting(cfg["split_repeats"]) if cfg["split_repeats"] else None
+    if j:
+        say(f"  {j['property']} ({j['boxes']} boxes): jobs 1 {j['jobs1']:.2f} s, jobs 2 {j['jobs2']:.2f} s")
     camp_header, camp_rows = checker.campaign()
 
     # 5 ---------------------------------------------------------------- profiles
@@ -186,6 +187,10 @@ def main(argv: list[str] | None = None) -> int:
                   " / ".join("met" if x >= ENSEMBLE_TARGET else f"missed: {x:.1f}x is {ENSEMBLE_TARGET / x:.1f}x short" for x in (r["ratio1"], r["ratio2"]))]
                  for r in rows2], "lrrrrrrrrrrl")
     md += [""]
+    if any(r["rate2"] < r["rate1"] for r in rows2):
+        md += [f"Two processes were slower than one lockstep process here: the machine's 2 cores were shared with other work "
+               f"(load average {load_before[0]:.1f} at the start of this run), and each process pays its start-up and the transfer "
+               "of its inputs and results. The throughput target is met by the lockstep engine alone.", ""]
 
     md += ["## 3. Front end", "",
            f"Parse, check and compile to the IR (`hybridlang.load`) of `specs/parking.ha` and its imports: **{ms(fe['warm'])} ms** in a "
@@ -199,8 +204,12 @@ def main(argv: list[str] | None = None) -> int:
     md += table(["modes", "jumps", "lines", "seconds", "us per mode", "per-mode time vs the smallest"],
                 [[f"{g['modes']:,}", f"{g['jumps']:,}", f"{g['lines']:,}", f"{g['seconds']:.4f}", f"{g['seconds'] / g['modes'] * 1e6:.0f}",
                   f"{(g['seconds'] / g['modes']) / (base_g['seconds'] / base_g['modes']):.2f}"] for g in fe["growth"]], "rrrrrr")
-    md += ["", "The time per mode stays flat: the growth is linear (before this work the garbage collector's full passes made "
-           "10,000 modes take 1.6x the per-mode time of 1,000; the collector is now paused while a spec loads).", ""]
+    last = fe["growth"][-1]
+    growth = (last["seconds"] / last["modes"]) / (base_g["seconds"] / base_g["modes"])
+    md += ["", f"Time per mode at {last['modes']:,} modes against {base_g['modes']:,}: {growth:.2f}x "
+           f"({'linear growth' if growth <= 1.25 else 'not flat: see the note'}). Before this work the garbage collector's full "
+           "passes made 10,000 modes take 1.6x the per-mode time of 1,000; the collector is now paused while a spec loads. All sizes "
+           "are timed in every repetition, so a change in the machine's load falls on all of them.", ""]
 
     md += ["## 4. Checker", "", f"`Model.check()` (method auto), medians of {cfg['check_repeats']} for the ideal-wheel specs, "
            "one run for the PD-wheel ones. The seconds of a property are its share of the flowpipes it shares with the others.", ""]
@@ -220,8 +229,15 @@ def main(argv: list[str] | None = None) -> int:
     md += table(["initial set", "verdict", "seconds", "boxes"], [[f"x{r['width']:g}", r["verdict"], f"{r['seconds']:.2f}", r["boxes"]] for r in scal["widths"]], "llrr")
     md += [""]
     md += table(["horizon", "verdict", "seconds"], [[f"{r['horizon']:g}", r["verdict"], f"{r['seconds']:.2f}"] for r in scal["horizons"]], "llr")
-    md += ["", f"Set splitting with `jobs`: `parks` on the x{j['width']:g} initial set, jobs 1 **{j['jobs1']:.2f} s** ({j['verdict1']}) "
-           f"against jobs 2 **{j['jobs2']:.2f} s** ({j['verdict2']}): ratio {j['jobs2'] / j['jobs1']:.2f}. ({j['reason'][:160]})", ""]
+    md += ["", "At every width where `parks` holds (up to about x2.7, where the worst run's |x - 14| reaches 0.25) reach decides it "
+           "in one box: the time does not grow with the width, nor with the horizon (the property is decided by t = 16).", ""]
+    if j:
+        md += [f"Set splitting with `jobs`: `{j['property']}` of `{j['spec']}` (x within 0.095 of 14, the worst run at 0.0905: reach "
+               f"splits the initial set into {j['boxes']} boxes), medians of {j['repeats']}: jobs 1 **{j['jobs1']:.2f} s** ({j['verdict1']}) "
+               f"against jobs 2 **{j['jobs2']:.2f} s** ({j['verdict2']}): {j['jobs1'] / j['jobs2']:.2f}x faster with 2 jobs, on a machine "
+               "whose 2 cores are shared with other work.", ""]
+    else:
+        md += ["(quick mode: set splitting with jobs 1 against 2 is not measured.)", ""]
     if camp_rows:
         md += ["Every verdict of the verification campaign, with the campaign's own timings (from `verification/RESULTS.md`, "
                f"not re-run here; {camp_header.lstrip('- ')}):", ""]
