@@ -275,7 +275,7 @@ class _Run:
             if new_mask < 0:
                 self.locate_non_finite(solver, code)
             dense = None
-            if new_mask != mask:
+            if new_mask != mask and not self.inert_crossing(code, t_new, y_new, mask ^ new_mask):
                 dense = solver.dense_output()
                 if self.handle_crossings(code, dense, t_old, t_new, mask, new_mask):
                     return
@@ -285,6 +285,25 @@ class _Run:
             self.t, self.y = float(t_new), y_new
             if solver.status == "finished":
                 return
+
+    def inert_crossing(self, code: ModeCode, t_new: float, y_new, changed: int) -> bool:
+        """One ordering atom (<, <=, >, >=) changed in the step and, with its new value, no guard
+        is enabled and no invariant fails: the crossing cannot cause a jump or a failure, so it
+        need not be located.
+
+        Event location already takes every atom that did not change between the step's ends
+        as constant over the step; the others therefore have, at the crossing, the values they
+        have at the step's end, and the changed atom has its value just after the crossing,
+        which is its value at the end. The guards and invariants at the crossing are those at
+        the end (an apex of a ball, a quantity leaving the boundary a reset put it on).
+        """
+        changed = int(changed)
+        if changed & (changed - 1):
+            return False  # more than one atom: their crossings' order matters
+        if code.atom_ops[changed.bit_length() - 1] in (Op.EQ, Op.NE):
+            return False  # == and != are not decided by the tracked sign
+        flags = _no_force(len(code.atom_ops))
+        return code.enabled(t_new, y_new, flags) < 0 and code.violated(t_new, y_new, flags) < 0
 
     def locate_non_finite(self, solver, code: ModeCode) -> None:
         raise _Stop(
