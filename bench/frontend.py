@@ -34,9 +34,9 @@ def ring(n: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def run(sizes: list[int], repeats: int) -> dict:
+def run(sizes: list[int], repeats: int, warm_repeats: int) -> dict:
     spec = str(ROOT / "specs" / "parking.ha")
-    warm = interleaved({"parking": lambda: hybridlang.load(spec)}, repeats)["parking"]
+    warm = interleaved({"parking": lambda: hybridlang.load(spec)}, warm_repeats)["parking"]
     cold_import, cold_load = [], []
     for _ in range(repeats):
         out = subprocess.run([sys.executable, "-c", COLD.format(spec=spec)], capture_output=True, text=True, check=True,

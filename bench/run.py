@@ -36,7 +36,7 @@ def settings(quick: bool) -> dict:
     if quick:
         return {"repeats": 5, "n": 1000, "loop_runs": 30, "sizes": [10, 100, 1000], "check_repeats": 5, "pd_checks": False,
                 "widths": [0.5, 1.0], "horizons": [16.0, 20.0], "scale_repeats": 5, "split_repeats": 0}
-    return {"repeats": 9, "n": 10_000, "loop_runs": 200, "sizes": [10, 100, 1000, 10_000], "check_repeats": 5, "pd_checks": True,
+    return {"repeats": 21, "n": 10_000, "loop_runs": 200, "sizes": [10, 100, 1000, 10_000], "check_repeats": 5, "pd_checks": True,
             "widths": [0.25, 0.5, 1.0, 2.0, 2.6], "horizons": [16.0, 20.0, 30.0], "scale_repeats": 5, "split_repeats": 5}
 
 
@@ -100,14 +100,14 @@ def main(argv: list[str] | None = None) -> int:
 
     # 2 ---------------------------------------------------------------- ensembles
     say(f"\n[2/5] ensembles of {cfg['n']} runs against a loop of the hand-written program")
-    rows2 = ensembles.run(cfg["n"], cfg["loop_runs"], cfg["repeats"] if args.quick else 5)
+    rows2 = ensembles.run(cfg["n"], cfg["loop_runs"], 5)
     for r in rows2:
         say(f"  {r['case']:<24} loop {r['loop_rate']:8.1f} runs/s   lockstep {r['rate1']:8.1f} runs/s ({r['ratio1']:.1f}x)   "
             f"2 jobs {r['rate2']:8.1f} runs/s ({r['ratio2']:.1f}x)   vs baseline {r['diff_base']:.1e}, vs single runs {r['diff_single']:.1e}")
 
     # 3 ---------------------------------------------------------------- front end
     say("\n[3/5] front end: parse, check, compile")
-    fe = frontend.run(cfg["sizes"], cfg["repeats"] if args.quick else 5)
+    fe = frontend.run(cfg["sizes"], 5, warm_repeats=cfg["repeats"])
     say(f"  parking: {ms(fe['warm'])} ms in a warm process; fresh process: import {ms(fe['cold_import'])} ms + load {ms(fe['cold_load'])} ms; "
         f"code generation of the visited modes {ms(fe['codegen'])} ms")
     for g in fe["growth"]:
@@ -159,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
            f"- machine: {info['machine']} (shared: load average {load_before[0]:.2f} at the start, {load_after[0]:.2f} at the end)",
            f"- Python {info['python']}; {info['versions']}",
            "- method: every comparison runs side by side in one process, the programs' repetitions interleaved (A B, B A, ...); "
-           f"figures are medians ({cfg['repeats']} repetitions for single runs, 5 for the rest unless said), after one untimed warm-up run. "
+           f"figures are medians ({cfg['repeats']} repetitions for single runs and the warm parking load, 5 for the rest unless said), after one untimed warm-up run. "
            "Wall-clock time (`time.perf_counter`).", ""]
 
     md += ["## 1. Single runs against hand-written scipy", "",
