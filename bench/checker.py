@@ -71,7 +71,9 @@ def scaling(widths: list[float], horizons: list[float], repeats: int) -> dict:
 
 
 SPLIT_SPEC = "verification/tasks/parking_tight.ha"
-SPLIT_PROPERTY = "parks_095"  # x within 0.095 of 14 (the worst run: 0.0905): reach must split the initial set
+# x within 0.0905 of 14, the worst run at 0.09017: reach splits the initial set into its maximum
+# of 32 boxes and still reports unknown (checked alone, parks_095 is decided in one box)
+SPLIT_PROPERTY = "parks_0905"
 
 
 def splitting(repeats: int) -> dict:
