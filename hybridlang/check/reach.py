@@ -166,6 +166,7 @@ class Reach:
         self.max_jumps_seen = 0
         self._spec_cache: dict = {}
         self._jacobians: dict = {}
+        self.gathered = False  # a crossing was gathered into a box (see _cross_gathered)
         self.interval_consts = interval_constants(system) if options.lohner else {}
 
     def _start_value(self, name: str, fixed: dict) -> TM:
@@ -353,6 +354,9 @@ class Reach:
                         ps.reason = f"not shown to hold by t = {ps.bound:g} on the path {paths[-1] or 'with no jumps'}"
         except Abort as exc:
             aborted = exc
+            if self.gathered and exc.split_may_help:
+                # smaller boxes would gather again, at the cost of a whole analysis each
+                aborted = Abort(f"{exc.reason} (after a crossing gathered into a box)", split_may_help=False)
         decided = {}
         reasons = {}
         for ps in self.props:
@@ -667,6 +671,7 @@ class Reach:
         if not t_lo <= t_hi:
             raise Abort(f"the crossing of {name} was not located")
         gathered_lo, gathered_hi = self._on_surface(g_expr, gathered_lo, gathered_hi, t_lo, t_hi)
+        self.gathered = True
         branch.state = [TM.interval(self.basis, float(lo), float(hi)) for lo, hi in zip(gathered_lo, gathered_hi)]
         branch.time = TM.interval(self.basis, float(t_lo), float(t_hi))
         self.check_region(props, branch.state, branch.time, instant=True)
