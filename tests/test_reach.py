@@ -245,6 +245,7 @@ def test_following_bounds_at_their_truths():
 
 
 def test_pd_parking_is_an_honest_unknown():
-    res = hybridlang.load(SPECS / "parking.ha").check(method="reach", properties=["heading_bounds"])
+    # a time budget keeps it short: the analysis is stopped and says so (a full one takes ~50 s)
+    res = hybridlang.load(SPECS / "parking.ha").check(method="reach", properties=["heading_bounds"], timeout=5)
     assert res[0].verdict is Verdict.UNKNOWN
     assert res[0].reason.startswith("reach: ")

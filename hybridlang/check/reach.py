@@ -576,14 +576,8 @@ class Reach:
         for value in (True, False):
             if self.decide(_substitute(guard, atom, value), st.segment, t_seg) is not value:
                 raise Abort("a guard whose other conditions are not settled while it is crossed")
-        g0 = self.real(g_expr, branch.state, branch.time).range()
-        if not g0[1] < 0:
-            raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} holds for part of the box on entry")
         # the guard function is increasing along the flow on the whole window
-        try:
-            lie = lie_derivative(g_expr, flows, self.var_names)
-        except NotDifferentiable as exc:
-            raise Abort(f"guard not differentiable: {exc}", split_may_help=False) from None
+        lie = self._entry_and_rate(branch, ref, g_expr, flows)
         d_lo = self.real(lie, st.segment, t_seg).range()[0]
         if not d_lo > 0:
             raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed transversally")
@@ -626,13 +620,7 @@ class Reach:
         """
         ai, j, target, guard, resets = ref
         name = f"{j.automaton}.{j.source} -> {j.target}"
-        g0 = self.real(g_expr, branch.state, branch.time).range()
-        if not g0[1] < 0:
-            raise Abort(f"the guard of {name} holds for part of the box on entry")
-        try:
-            lie = lie_derivative(g_expr, flows, self.var_names)
-        except NotDifferentiable as exc:
-            raise Abort(f"guard not differentiable: {exc}", split_may_help=False) from None
+        lie = self._entry_and_rate(branch, ref, g_expr, flows)
         gathered_lo = [math.inf] * len(self.var_names)
         gathered_hi = [-math.inf] * len(self.var_names)
         t_lo, t_hi = math.inf, -math.inf
@@ -676,6 +664,16 @@ class Reach:
         branch.time = TM.interval(self.basis, float(t_lo), float(t_hi))
         self.check_region(props, branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
+
+    def _entry_and_rate(self, branch: _Branch, ref, g_expr, flows) -> Expr:
+        """Check that no run of the box has crossed on entering the window; g's Lie derivative."""
+        j = ref[1]
+        if not self.real(g_expr, branch.state, branch.time).range()[1] < 0:
+            raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} holds for part of the box on entry")
+        try:
+            return lie_derivative(g_expr, flows, self.var_names)
+        except NotDifferentiable as exc:
+            raise Abort(f"guard not differentiable: {exc}", split_may_help=False) from None
 
     def _on_surface(self, g_expr, lo: list[float], hi: list[float], t_lo: float, t_hi: float):
         """The box narrowed to the guard's surface g = 0 where g is affine in the state: each
