@@ -43,6 +43,8 @@ def reach_properties(system: System, props: list, horizon: float, *, options: Re
                      deadline: float | None) -> ReachSummary:
     """Decide ``props`` (tuples of PropertyState fields) on every box of the initial set."""
     start = _time.perf_counter()
+    if deadline is not None and options.deadline is None:
+        options = replace(options, deadline=deadline)  # each box stops there too (perf_counter is system-wide)
     consts = constant_enclosures(system)
     dims, fixed = uncertain_dimensions(system, consts)
     names = [p[0] for p in props]
