@@ -369,17 +369,18 @@ class _Run:
         at its ends, and within a small multiple of the tolerances, is a tangential touch that
         floating point cannot decide: the run goes on, with a warning. Returns True on a jump."""
         ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
-        ys = dense(np.array(ts))
-        for i, ti in enumerate(ts):
+        everywhere = [t_old, *ts, t_new]
+        ys = dense(np.array(everywhere))  # one evaluation of the step's polynomial for all instants
+        for i, ti in enumerate(ts, start=1):
             inner = code.monitor(ti, ys[:, i])
             if inner >= 0 and inner != mask:
                 return self.handle_crossings(code, dense, t_old, ti, mask, inner)
         if len(self.warnings) < _MAX_WARNINGS:
-            self.note_near_misses(code, dense, [t_old, *ts, t_new])
+            self.note_near_misses(code, dense, everywhere, ys)
         return False
 
-    def note_near_misses(self, code: ModeCode, dense, ts: list[float]) -> None:
-        g = np.array([code.atoms(t, dense(t)) for t in ts], dtype=float)  # rows: instants, columns: atoms
+    def note_near_misses(self, code: ModeCode, dense, ts: list[float], ys) -> None:
+        g = np.array([code.atoms(t, ys[:, i]) for i, t in enumerate(ts)], dtype=float)  # rows: instants, columns: atoms
         if not np.all(np.isfinite(g)):
             return
         exprs = self.atom_exprs(code)
