@@ -272,7 +272,9 @@ class Prover:
         # the vector fields of every reachable combination of modes, recast
         self.flows: dict[int, dict[str, Expr]] = {}
         for k in self.vectors:
-            self.flows[k] = {n: self.recast(e) for n, e in mode_flows(system, self.space.modes(k)).items()}
+            modes = self.space.modes(k)  # mode tests in a flow are folded: it stays polynomial
+            self.flows[k] = {n: self.recast(specialize(e, modes, {}, fold_numbers=False))
+                             for n, e in mode_flows(system, modes).items()}
         # recasting the guards, invariants and resets may add arguments; gather them all first
         for k in self.vectors:
             modes = self.space.modes(k)
