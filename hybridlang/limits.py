@@ -20,7 +20,7 @@ MAX_TOKENS = 1_500_000
 def nesting_message(depth: int, *, after_lets: bool = False) -> str:
     where = " once its lets are substituted" if after_lets else ""
     return (f"this expression is nested too deeply{where} ({depth} levels; the limit is {MAX_NESTING}): "
-            f"break it into several simpler expressions, or write long sums with fewer terms")
+            f"break it into several simpler expressions (let)")
 
 
 def too_many_tokens_message() -> str:

@@ -130,6 +130,7 @@ def parse(text: str, name: str = "<string>") -> ast.Module:
         tree = parser.parse(text, on_error=_keyword_as_name)
     except UnexpectedInput as exc:
         raise SpecError([_syntax_error(exc, source, friendly)]) from None
+    _balance_chains(tree)
     _check_nesting(tree, source)
     builder = _Builder(source)
     try:
@@ -146,6 +147,71 @@ def parse(text: str, name: str = "<string>") -> ast.Module:
 # Parse-tree nodes that are one level of an expression (the rules of grammar.lark's expressions).
 _EXPRESSION_RULES = frozenset({"if_then_else", "implies_op", "or_op", "and_op", "not_op", "compare", "in_range",
                                "binary", "neg", "power", "number", "true", "false", "name", "mode_ref", "call"})
+
+
+BALANCE_FROM = 32  # chains of + / - (or of *) with more terms than this are regrouped
+
+
+def _balance_chains(tree: lark.Tree) -> None:
+    """Regroup long chains of one associative operator into balanced trees, in place.
+
+    ``a - b + c - ... `` (or ``a * b * c ...``) is parsed as a left-leaning tree as deep as it has
+    terms; generated specs hold sums of hundreds of terms, which would exceed the nesting limit
+    (and Python's recursion) although nothing in them nests. A chain of more than BALANCE_FROM
+    terms becomes a tree of depth log2(n) with the same exact value: ``x - (y - z)`` stands for
+    ``x - y + z``. Shorter chains keep their left-to-right grouping (and its float rounding).
+    Division is not regrouped (``a / (b / c)`` could divide by zero where ``a / b * c`` does not).
+    """
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        for i, child in enumerate(node.children):
+            if not isinstance(child, lark.Tree):
+                continue
+            chain = _chain(child)
+            if chain is not None:
+                node.children[i] = _balanced(chain, child.meta)
+            stack.append(node.children[i])  # its terms may hold chains too (its own spine is short)
+
+
+def _chain_kind(node) -> str | None:
+    if not (isinstance(node, lark.Tree) and node.data == "binary"):
+        return None
+    op = node.children[1]
+    if op.type == "ADD_OP":
+        return "add"
+    return "mul" if str(op) == "*" else None
+
+
+def _chain(node: lark.Tree) -> list[tuple[Token | None, lark.Tree]] | None:
+    """The (operator, term) list of a long chain rooted at ``node``, or None."""
+    kind = _chain_kind(node)
+    if kind is None:
+        return None
+    items: list[tuple[Token | None, lark.Tree]] = []
+    cur = node
+    while _chain_kind(cur) == kind:
+        items.append((cur.children[1], cur.children[2]))
+        cur = cur.children[0]
+    items.append((None, cur))
+    if len(items) <= BALANCE_FROM or not all(isinstance(t, lark.Tree) for _, t in items):
+        return None
+    items.reverse()
+    return items
+
+
+def _balanced(items: list[tuple[Token | None, lark.Tree]], meta) -> lark.Tree:
+    """A balanced tree of ``items`` (the first has no operator; the others are applied in turn)."""
+    if len(items) == 1:
+        return items[0][1]
+    half = len(items) // 2
+    left = _balanced(items[:half], meta)
+    (op, first), rest = items[half], items[half + 1:]
+    if str(op) == "-":  # x - (y op' z ...): the operators after y flip
+        rest = [(Token(o.type, "+" if str(o) == "-" else "-", start_pos=o.start_pos, line=o.line, column=o.column), t)
+                for o, t in rest]
+    right = _balanced([(None, first), *rest], meta)
+    return lark.Tree("binary", [left, op, right], meta)
 
 
 def _check_nesting(tree: lark.Tree, source: SourceFile) -> None:

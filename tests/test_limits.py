@@ -45,7 +45,6 @@ def test_ten_thousand_parentheses_are_read_correctly(expr):
     "(x + " * 10_000 + "1" + ")" * 10_000,
     "-" * 10_000 + "x",
     "sin(" * 10_000 + "x" + ")" * 10_000,
-    "+".join(["x"] * 100_000),
     "x" + "^1" * 10_000,
     "if x > 0 then " * 5_000 + "x" + " else 1" * 5_000,
 ])
@@ -53,6 +52,28 @@ def test_deep_expressions_are_a_located_error(expr):
     ((line, column, message),) = errors(with_let(expr))
     assert (line, column) == (3, 10 if expr.startswith("(") else 9)  # the outermost operator
     assert "nested too deeply" in message and f"the limit is {MAX_NESTING}" in message
+
+
+@pytest.mark.parametrize("n", [33, 1_000, 20_000])
+def test_long_sums_and_products_are_regrouped_not_refused(n):
+    """A chain of one operator nests nothing: 1 - 2 + 3 - 4 ... (n terms) is accepted at any
+    length and keeps its exact value; so is a product of n factors."""
+    total = 1 + sum(-(k + 1) if k % 2 else k + 1 for k in range(1, n))
+    terms = "".join(f" {'-' if k % 2 else '+'} {k + 1}" for k in range(1, n))
+    product = " * ".join(["1.0001"] * n)
+    text = ("system S\nhorizon 1\nvar y = 0\nvar z = 0\n"
+            f"automaton A {{ initial mode M {{ flow {{ y' = 1{terms}; z' = {product} }} }} }}\n")
+    run = hybridlang.loads(text, name="t.ha").simulate(until=1)
+    assert run.ok
+    assert run.values["y"] == pytest.approx(total, rel=1e-12, abs=1e-9)
+    assert run.values["z"] == pytest.approx(1.0001 ** n, rel=1e-9)
+
+
+def test_a_long_chain_of_divisions_is_still_refused():
+    """a / b / c ... is not regrouped (a / (b / c) could divide by zero where a / b * c does not)."""
+    with pytest.raises(hybridlang.SpecError) as err:
+        hybridlang.loads(with_let(" / ".join(["2"] * 200)), name="t.ha")
+    assert "nested too deeply" in str(err.value)
 
 
 def test_the_limit_itself_goes_through_every_stage():

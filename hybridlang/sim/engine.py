@@ -384,13 +384,15 @@ class _Run:
         if not np.all(np.isfinite(g)):
             return
         exprs = self.atom_exprs(code)
-        for k in range(g.shape[1]):
+        absolute = np.abs(g)
+        inner = np.argmin(absolute[1:-1], axis=0) + 1  # per atom, its closest inner instant
+        closest = absolute[inner, np.arange(g.shape[1])]
+        dips = np.flatnonzero((closest < absolute[0]) & (closest < absolute[-1]))  # closer inside than at both ends
+        for k in dips.tolist():
             if exprs[k] in self.near_misses:
                 continue
-            a = np.abs(g[:, k])
-            i = int(np.argmin(a[1:-1])) + 1
-            if not (a[i] < a[0] and a[i] < a[-1]):
-                continue
+            a = absolute[:, k]
+            i = int(inner[k])
             t_min, g_min = _closest_approach(lambda t, k=k: abs(code.atoms(t, dense(t))[k]), ts[i - 1], ts[i + 1])
             scale = max(1.0, float(np.max(np.abs(dense(t_min)))))
             if g_min <= 1e3 * (self.options.atol + self.options.rtol * scale) and g_min < 1e-3 * min(a[0], a[-1]):
