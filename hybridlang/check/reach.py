@@ -581,13 +581,7 @@ class Reach:
         d_lo = self.real(lie, st.segment, t_seg).range()[0]
         if not d_lo > 0:
             raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed transversally")
-        # other jumps stay disabled, invariants hold on the window
-        for other in jumps:
-            if other is not ref and self.decide(other[3], st.segment, t_seg) is not False:
-                raise Abort(f"another guard of {self.mode_text(branch.modes)} may hold while {j.automaton}.{j.target} is crossed")
-        for inv in invariants:
-            if self.decide(inv, st.segment, t_seg) is not True:
-                raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds on a crossing window")
+        self._window_quiet(branch, ref, jumps, invariants, st.segment, t_seg)
         # the crossing time sigma(d) in [0, 1] of the window, as a Taylor model
         G = self.real(g_expr, st.segment, t_seg)
         sigma = self._root(G, d_lo * H)
@@ -633,12 +627,7 @@ class Reach:
                     raise Abort("a guard whose other conditions are not settled while it is crossed")
             if not self._positive_on(lie, st.segment, t_seg, self.opt.slice_depth):
                 raise Abort(f"the guard of {name} is not crossed transversally")
-            for other in jumps:
-                if other is not ref and self.decide(other[3], st.segment, t_seg) is not False:
-                    raise Abort(f"another guard of {self.mode_text(branch.modes)} may hold while {name} is crossed")
-            for inv in invariants:
-                if self.decide(inv, st.segment, t_seg) is not True:
-                    raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds on a crossing window")
+            self._window_quiet(branch, ref, jumps, invariants, st.segment, t_seg)
             self.check_region(props, st.segment, t_seg, instant=False)
             for seg, ts in self._slices_where_zero(g_expr, st.segment, t_seg, self.opt.slice_depth + 2):
                 for i, x in enumerate(seg):
@@ -664,6 +653,16 @@ class Reach:
         branch.time = TM.interval(self.basis, float(t_lo), float(t_hi))
         self.check_region(props, branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
+
+    def _window_quiet(self, branch: _Branch, ref, jumps, invariants, segment: list[TM], t_seg: TM) -> None:
+        """On a crossing window the other jumps stay disabled and the invariants hold."""
+        j = ref[1]
+        for other in jumps:
+            if other is not ref and self.decide(other[3], segment, t_seg) is not False:
+                raise Abort(f"another guard of {self.mode_text(branch.modes)} may hold while {j.automaton}.{j.target} is crossed")
+        for inv in invariants:
+            if self.decide(inv, segment, t_seg) is not True:
+                raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds on a crossing window")
 
     def _entry_and_rate(self, branch: _Branch, ref, g_expr, flows) -> Expr:
         """Check that no run of the box has crossed on entering the window; g's Lie derivative."""
