@@ -51,6 +51,28 @@ def _time_tol(t: float) -> float:
     return 8 * _EPS * max(1.0, abs(t))
 
 
+def _hermite(t0: float, y0, f0, t1: float, y1, f1):
+    """The cubic Hermite interpolant of a step's ends and slopes, evaluated like a dense output."""
+    h = t1 - t0
+
+    def at(t):
+        s = (np.asarray(t, dtype=float) - t0) / h
+        s2, s3 = s * s, s * s * s
+        return (np.multiply.outer(y0, 2 * s3 - 3 * s2 + 1) + np.multiply.outer(h * f0, s3 - 2 * s2 + s)
+                + np.multiply.outer(y1, 3 * s2 - 2 * s3) + np.multiply.outer(h * f1, s3 - s2))
+
+    return at
+
+
+def _dips(g):
+    """Per atom (column of g, rows the instants of a step), its closest inner instant, and the
+    atoms that come closer to 0 there than at both ends."""
+    absolute = np.abs(g)
+    inner = np.argmin(absolute[1:-1], axis=0) + 1
+    closest = absolute[inner, np.arange(g.shape[1])]
+    return inner, np.flatnonzero((closest < absolute[0]) & (closest < absolute[-1]))
+
+
 def _closest_approach(f, lo: float, hi: float) -> tuple[float, float]:
     """Golden-section search for the minimum of f on [lo, hi] (f unimodal there)."""
     ratio = (math.sqrt(5) - 1) / 2
@@ -332,6 +354,7 @@ class _Run:
             if self.steps > opts.max_steps:
                 raise _Stop(Status.INTEGRATION, f"more than {opts.max_steps} integrator steps by t = {solver.t:.6g} in {self.mode_text()}; "
                             f"the solution may blow up, or the system is stiff (try --method Radau or BDF)")
+            f_old = getattr(solver, "f", None) if opts.method in _EXPLICIT else None
             message = solver.step()
             if solver.status == "failed":
                 raise _Stop(Status.INTEGRATION, _integration_failure(message, solver.t, self.mode_text()))
@@ -347,10 +370,16 @@ class _Run:
                     return
             elif code.atom_ops and t_new > t_old:
                 # the ends agree, but a guard may have held in between (in and out within one step),
-                # or been touched tangentially
-                dense = solver.dense_output()
-                if self.scan_step(code, dense, t_old, t_new, mask):
-                    return
+                # or been touched tangentially: a first look on the cubic Hermite interpolant of the
+                # step's ends (free for an explicit method), the full dense output where it finds anything
+                if f_old is not None:
+                    probe = _hermite(t_old, self.y, f_old, t_new, y_new, solver.f)
+                    if self.scan_step(code, probe, t_old, t_new, mask, exact=solver.dense_output):
+                        return
+                else:
+                    dense = solver.dense_output()
+                    if self.scan_step(code, dense, t_old, t_new, mask):
+                        return
             if opts.method in _EXPLICIT and self.steps % 1000 == 0 and self.steps >= _STIFF_CHECK:
                 self.check_pace(float(t_new))
             if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_new:
@@ -362,32 +391,39 @@ class _Run:
             if solver.status == "finished":
                 return
 
-    def scan_step(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int) -> bool:
+    def scan_step(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int, exact=None) -> bool:
         """Look at the atoms inside a step whose ends show no crossing. A sign change at an inner
         point is a crossing the ends hid (the guard held only in between): it is located and
         handled like any other. Otherwise an atom that comes much closer to 0 inside the step than
         at its ends, and within a small multiple of the tolerances, is a tangential touch that
-        floating point cannot decide: the run goes on, with a warning. Returns True on a jump."""
+        floating point cannot decide: the run goes on, with a warning. Returns True on a jump.
+
+        ``exact``: when ``dense`` is only a first look (an interpolant of the ends), the function
+        giving the step's dense output; anything found on the first look is looked at again there."""
         ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
         everywhere = [t_old, *ts, t_new]
         ys = dense(np.array(everywhere))  # one evaluation of the step's polynomial for all instants
         for i, ti in enumerate(ts, start=1):
             inner = code.monitor(ti, ys[:, i])
             if inner >= 0 and inner != mask:
+                if exact is not None:
+                    return self.scan_step(code, exact(), t_old, t_new, mask)
                 return self.handle_crossings(code, dense, t_old, ti, mask, inner)
         if len(self.warnings) < _MAX_WARNINGS:
-            self.note_near_misses(code, dense, everywhere, ys)
+            g = np.array([code.atoms(t, ys[:, i]) for i, t in enumerate(everywhere)], dtype=float)  # rows: instants
+            if not np.all(np.isfinite(g)):
+                return False if exact is None else self.scan_step(code, exact(), t_old, t_new, mask)
+            inner, dips = _dips(g)
+            exprs = self.atom_exprs(code)
+            dips = np.array([k for k in dips.tolist() if exprs[k] not in self.near_misses], dtype=int)
+            if dips.size and exact is not None:
+                return self.scan_step(code, exact(), t_old, t_new, mask)
+            self.note_near_misses(code, dense, everywhere, g, inner, dips)
         return False
 
-    def note_near_misses(self, code: ModeCode, dense, ts: list[float], ys) -> None:
-        g = np.array([code.atoms(t, ys[:, i]) for i, t in enumerate(ts)], dtype=float)  # rows: instants, columns: atoms
-        if not np.all(np.isfinite(g)):
-            return
+    def note_near_misses(self, code: ModeCode, dense, ts: list[float], g, inner, dips) -> None:
         exprs = self.atom_exprs(code)
         absolute = np.abs(g)
-        inner = np.argmin(absolute[1:-1], axis=0) + 1  # per atom, its closest inner instant
-        closest = absolute[inner, np.arange(g.shape[1])]
-        dips = np.flatnonzero((closest < absolute[0]) & (closest < absolute[-1]))  # closer inside than at both ends
         for k in dips.tolist():
             if exprs[k] in self.near_misses:
                 continue
