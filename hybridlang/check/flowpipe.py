@@ -60,30 +60,28 @@ def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[floa
             f = field(tube, tloc)
         except ArithmeticError:
             return None
-        out = [x0[i] + f[i].integrate_time(h) for i in range(n)]
         new = []
         ok = True
         for i in range(n):
-            diff = out[i] - p[i]
-            r = diff.range()
+            r = _image(x0[i], f[i], p[i], h)
             if not np.isfinite(r[0]) or not np.isfinite(r[1]):
                 return None
             new.append(r)
             if not inside(r, guess[i]):
                 ok = False
         if ok:
-            # contraction holds: further applications tighten the remainder while they stay inside
+            # the tube holds the solution, and so does the Picard image of any tube that holds
+            # it (the solution is its fixed point): intersecting with further images is sound
             for _ in range(tighten):
                 tube = [TM(b, p[i].coeffs, new[i]) for i in range(n)]
                 try:
                     f = field(tube, tloc)
                 except ArithmeticError:
                     break
-                out = [x0[i] + f[i].integrate_time(h) for i in range(n)]
-                tighter = [(out[i] - p[i]).range() for i in range(n)]
-                if not all(inside(tighter[i], new[i]) for i in range(n)):
-                    break
-                new = tighter
+                tighter = [_image(x0[i], f[i], p[i], h) for i in range(n)]
+                if all(inside(new[i], tighter[i]) for i in range(n)):
+                    break  # no progress
+                new = [_meet(new[i], tighter[i]) for i in range(n)]
             segment = [TM(b, p[i].coeffs, new[i]) for i in range(n)]
             end = [s.at_time(1.0) for s in segment]
             return Step(h, segment, end)
@@ -92,6 +90,19 @@ def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[floa
         # pair (e' = v, v' = -kp e - kd v) out of balance forever
         guess = [_inflate(new[i]) if inside(new[i], guess[i]) else _widen(hull(guess[i], new[i])) for i in range(n)]
     return None
+
+
+def _image(x0: TM, f: TM, p: TM, h: float) -> tuple[float, float]:
+    """The remainder of the Picard image x0 + int f against the polynomial p; exactly x0's own
+    remainder for a component that does not move (no rounding of adding zeros)."""
+    if f.is_exact_zero and np.array_equal(p.coeffs, x0.coeffs):
+        return x0.rem
+    return ((x0 + f.integrate_time(h)) - p).range()
+
+
+def _meet(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
+    lo, hi = max(a[0], b[0]), min(a[1], b[1])
+    return (lo, hi) if lo <= hi else a
 
 
 def _inflate(r: tuple[float, float]) -> tuple[float, float]:

@@ -87,6 +87,14 @@ class IMat:
         rows = (np.abs(self.mid) + self.rad).sum(axis=-1) * _SLACK
         return float(_up(np.max(rows))) if rows.size else 0.0
 
+    def times_range(self, lo: float, hi: float) -> IMat:
+        """Every member times every scalar in [lo, hi], 0 <= lo <= hi."""
+        m = 0.5 * lo + 0.5 * hi
+        r = float(_up(max(hi - m, m - lo) * _SLACK))
+        mid = self.mid * m
+        rad = np.abs(self.mid) * r + self.rad * hi + np.abs(mid) * _U
+        return IMat(mid, _up(rad * _SLACK + _TINY))
+
     def widen(self, r: float) -> IMat:
         """Every member plus any matrix with entries in [-r, r]."""
         return IMat(self.mid, _up((self.rad + r) * _SLACK))
@@ -108,19 +116,43 @@ def identity(n: int) -> IMat:
     return IMat.point(np.eye(n))
 
 
-def flow_jacobian(A: IMat, h: float, *, order: int = 24) -> IMat | None:
+@dataclass(frozen=True)
+class Scaled:
+    """The interval matrices k M, M in [M] and the scalar k in [lo, hi], 0 <= lo <= hi: a
+    Jacobian with a common factor (the speed of a rescaled time), kept apart so that the
+    products of the Peano-Baker series keep their cancellations."""
+
+    M: IMat
+    lo: float
+    hi: float
+
+    def norm_inf(self) -> float:
+        return float(_up(self.hi * self.M.norm_inf() * _SLACK))
+
+
+def flow_jacobian(A: IMat | Scaled, h: float, *, order: int = 24) -> IMat | None:
     """An enclosure of Phi(h) for Phi' = A(t) Phi, Phi(0) = I, A(t) in [A] (None if h ||A|| is
-    too large for the series to be bounded at this order)."""
-    n = A.mid.shape[0]
-    hA = A.scale(h)
-    rho = hA.norm_inf()
+    too large for the series to be bounded at this order).
+
+    For ``Scaled`` A(t) = k(t) M(t): the k-th term of the series integrates products
+    k(t1)..k(tk) M(t1)..M(tk), each in [lo^k, hi^k] [M]^k, so it lies in h^k / k! [lo^k, hi^k] [M]^k."""
+    if isinstance(A, Scaled):
+        if not 0.0 <= A.lo <= A.hi:
+            return None
+        n = A.M.mid.shape[0]
+        base = A.M.scale(h)
+        rho = A.norm_inf() * h * _SLACK
+    else:
+        n = A.mid.shape[0]
+        base = A.scale(h)
+        rho = base.norm_inf()
     if not math.isfinite(rho) or rho >= order + 2:
         return None
     term = identity(n)
     total = identity(n)
     for k in range(1, order + 1):
-        term = (term @ hA).scale(1.0 / k)
-        total = total + term
+        term = (term @ base).scale(1.0 / k)
+        total = total + (term if not isinstance(A, Scaled) else term.times_range(A.lo**k / _SLACK, float(_up(A.hi**k * _SLACK))))
     # tail: sum_{k > K} rho^k / k! <= rho^(K+1) / (K+1)! / (1 - rho / (K + 2))
     tail = rho ** (order + 1) / math.factorial(order + 1) / (1.0 - rho / (order + 2))
     return total.widen(float(_up(tail * 1.000001)))

@@ -21,11 +21,14 @@ from dataclasses import dataclass, field
 
 from ..codegen import specialize
 from ..ir import COMPARISONS, Expr, Op, PropertyKind, System
+from ..printer import to_source
 from ..symbolic import NotDifferentiable, derivative, lie_derivative
+from .carry import carry
 from .flowpipe import step as flow_step
 from .interval import DomainError, Interval, evaluate_interval
 from .interval import constant_enclosures as interval_constants
-from .lohner import Deviation, IMat, flow_jacobian
+from .lohner import Deviation, IMat, Scaled
+from .rescale import to_surface
 from .taylor import TM, basis, compose_time
 from .tmeval import TMEvaluator, Unsupported
 
@@ -57,7 +60,8 @@ class ReachOptions:
     lohner_rate: float = 5.0  # ... and grows faster than exp(rate t) in a plain step (wrapping)
     lohner_rho: float = 3.0  # step length cap: h * ||Jacobian|| <= this while carrying
     max_window_steps: int = 400  # steps of a crossing spread over several steps
-    gather_crossings: bool = True  # such a crossing: gather it into a box (else abort: split the box)
+    rescale_crossings: bool = True  # such a crossing: integrate it in the guard's coordinate (rescale.py)
+    gather_crossings: bool = True  # ... or, failing that, gather it into a box (else abort: split the box)
 
 
 @dataclass
@@ -167,6 +171,7 @@ class Reach:
         self._spec_cache: dict = {}
         self._jacobians: dict = {}
         self.gathered = False  # a crossing was gathered into a box (see _cross_gathered)
+        self.rescale_failures: list[str] = []  # why crossings in the guard's coordinate failed (diagnostics)
         self.interval_consts = interval_constants(system) if options.lohner else {}
 
     def _start_value(self, name: str, fixed: dict) -> TM:
@@ -373,8 +378,6 @@ class Reach:
             for ref in jumps:
                 v = self.decide(ref[3], branch.state, branch.time)
                 if v is None:
-                    from ..printer import to_source
-
                     raise Abort(f"the guard {to_source(ref[3])} of {self.mode_text(branch.modes)} is neither surely true nor surely false "
                                 f"on entering it (t in [{branch.time.range()[0]:.4g}, {branch.time.range()[1]:.4g}])")
                 if v:
@@ -457,44 +460,29 @@ class Reach:
 
     def _carry(self, branch: _Branch, st, field_fn, flows, t_seg) -> list[TM]:
         """The state at the end of step ``st``: the step's own end while remainders are tiny, then
-        the core integrated without remainder plus the deviation mapped by the flow's Jacobian
-        (lohner.py). Keeps ``branch.deviation`` in step with the state."""
+        core plus Lohner deviation (carry.py). Keeps ``branch.deviation`` in step with the state."""
         if not self.opt.lohner:
             return st.end
         start = branch.state
         deviation = branch.deviation if branch.carried is start else None
-        if deviation is None:
-            growth = 1.0 + self.opt.lohner_rate * st.h
-            if not any(b.rem[1] - b.rem[0] > max(self.opt.lohner_above, (a.rem[1] - a.rem[0]) * growth)
-                       for a, b in zip(start, st.end)):
-                return st.end  # the plain step is not wrapping away (yet)
-            deviation = Deviation.from_box([x.rem[0] for x in start], [x.rem[1] for x in start])
-        core = [TM(x.basis, x.coeffs, (0.0, 0.0)) for x in start]
         t0 = branch.time
         time_at = lambda hh, t0=t0: t0 + TM.variable(self.basis, self.basis.time_var, 0.0, hh)  # noqa: E731
-        core_step = flow_step(field_fn, core, st.h, time_at)
-        if core_step is None:  # the full step's remainders enclose the core's tube too
-            core_step = flow_step(field_fn, core, st.h, time_at, guess=[x.rem for x in st.segment], tighten=8)
-        self.steps += 1
-        A = self._jacobian_enclosure(branch.modes, flows, st.segment, t_seg)
-        phi = flow_jacobian(A, st.h) if A is not None and core_step is not None else None
-        moved = None
-        if phi is not None:
-            local = IMat.from_bounds([x.rem[0] for x in core_step.end], [x.rem[1] for x in core_step.end])
-            moved = deviation.advance(phi, local)
-        if moved is None:
-            branch.deviation, branch.carried, branch.step_cap = None, None, math.inf
+        out = carry(start, deviation, st, field_fn, time_at,
+                    lambda segment: self._jacobian_enclosure(branch.modes, flows, segment, t_seg),
+                    above=self.opt.lohner_above, rate=self.opt.lohner_rate,
+                    fixed=[i for i, name in enumerate(self.var_names) if name not in flows])
+        if out is None:
             return st.end
-        box = moved.hull()
-        lo, hi = box.lo, box.hi
-        carried = [TM(x.basis, x.coeffs, (float(lo[i]), float(hi[i]))) for i, x in enumerate(core_step.end)]
-        norm = A.norm_inf()
-        branch.deviation, branch.carried = moved, carried
-        branch.step_cap = self.opt.lohner_rho / norm if norm > 0 else math.inf
-        return carried
+        self.steps += out.steps
+        if out.deviation is None:
+            branch.deviation, branch.carried, branch.step_cap = None, None, math.inf
+            return out.state
+        branch.deviation, branch.carried = out.deviation, out.state
+        branch.step_cap = self.opt.lohner_rho / out.norm if out.norm > 0 else math.inf
+        return out.state
 
-    def _jacobian_enclosure(self, modes, flows, segment: list[TM], t_seg: TM) -> IMat | None:
-        """An interval matrix enclosing df/dx over the step's tube (None if it has no bounded one)."""
+    def _jacobian_entries(self, modes, flows):
+        """The nonzero entries (i, j, d f_i / d x_j) of the flow's Jacobian, or None."""
         if modes not in self._jacobians:
             entries = []
             for i, name in enumerate(self.var_names):
@@ -512,7 +500,11 @@ class Reach:
                 if entries is None:
                     break
             self._jacobians[modes] = entries
-        entries = self._jacobians[modes]
+        return self._jacobians[modes]
+
+    def _jacobian_enclosure(self, modes, flows, segment: list[TM], t_seg: TM) -> IMat | None:
+        """An interval matrix enclosing df/dx over the step's tube (None if it has no bounded one)."""
+        entries = self._jacobian_entries(modes, flows)
         if entries is None:
             return None
         box = {name: _interval(x) for name, x in zip(self.var_names, segment)}
@@ -567,6 +559,14 @@ class Reach:
         else:
             # the box crosses over several steps (the step length is bounded, e.g. by a stiff
             # loop): follow it step by step and gather the states where the crossing can be
+            if self.opt.rescale_crossings:
+                try:
+                    self._cross_rescaled(branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props)
+                    return
+                except Abort as exc:
+                    if not self.opt.gather_crossings:
+                        raise
+                    self.rescale_failures.append(exc.reason)
             if not self.opt.gather_crossings:
                 raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed by the whole box within a window")
             self._cross_gathered(branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props, h)
@@ -599,6 +599,105 @@ class Reach:
         branch.state = state
         self.check_region(props, branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
+
+    def _cross_rescaled(self, branch: _Branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props) -> None:
+        """A crossing spread over several steps, followed in the guard's own coordinate (rescale.py):
+        every run meets the surface at the same value of the new independent variable, with its
+        crossing instant a Taylor model in the initial values. The tube from the window's start
+        to the surface is checked as a single window is: the guard is its crossing atom there,
+        the other guards stay off, the invariants and the properties hold (g <= 0 on it)."""
+        ai, j, target, guard, resets = ref
+        name = f"{j.automaton}.{j.source} -> {j.target}"
+        lie = self._entry_and_rate(branch, ref, g_expr, flows)
+        distance = -self.real(g_expr, branch.state, branch.time)  # > 0 for the whole box
+
+        def rate(state, time):
+            return self.real(lie, state, time)
+
+        def on_step(st) -> None:
+            seg, t_seg = st.segment[:-1], st.segment[-1]
+            worst = max(max(-x.rem[0], x.rem[1]) for x in st.end)
+            if worst > self.opt.max_remainder:
+                raise Abort(f"precision lost crossing {name} in the guard's coordinate: the remainder grew to {worst:.3g}")
+            self.steps += 1
+            if self.steps > self.opt.max_steps:
+                raise Abort(f"more than {self.opt.max_steps} flowpipe steps (reached t = {t_seg.range()[0]:.4g})", split_may_help=False)
+            if self.opt.deadline is not None and _time.perf_counter() > self.opt.deadline:
+                raise Abort(f"time limit reached at t = {t_seg.range()[0]:.4g}", split_may_help=False)
+            for value in (True, False):
+                if self.decide(_substitute(guard, atom, value), seg, t_seg) is not value:
+                    raise Abort("a guard whose other conditions are not settled while it is crossed")
+            self._window_quiet(branch, ref, jumps, invariants, seg, t_seg)
+            tubes.append((seg, t_seg))
+
+        tubes: list = []  # the properties are checked once the surface is reached (a failed try leaves no trace)
+
+        tau_at = lambda hh: TM.variable(self.basis, self.basis.time_var, 0.0, hh)  # noqa: E731
+        jacobian = self._tau_jacobian(branch.modes, flows, lie, distance) if self.opt.lohner else None
+        try:
+            state, time, _ = to_surface(field_fn, rate, branch.state, branch.time, distance, tau_at, on_step,
+                                        jacobian=jacobian, fixed=[i for i, n in enumerate(self.var_names) if n not in flows],
+                                        lohner_above=self.opt.lohner_above, lohner_rate=self.opt.lohner_rate,
+                                        lohner_rho=self.opt.lohner_rho, max_steps=self.opt.max_window_steps)
+        except ArithmeticError as exc:
+            raise Abort(f"the crossing of {name} in the guard's coordinate: {exc}") from None
+        for seg, t_seg in tubes:
+            self.check_region(props, seg, t_seg, instant=False, known=[self.real(g_expr, seg, t_seg)])
+        branch.state, branch.time = state, time
+        self.check_region(props, branch.state, branch.time, instant=True)
+        self.jump(branch, ref, in_place=True)
+
+    def _tau_jacobian(self, modes, flows, lie: Expr, distance: TM):
+        """For the augmented field k (f, 1) over (x, t), k = c / L (rescale.py): a function of a
+        tube enclosing its Jacobian k (df/d(x,t) - (f, 1) (dL/d(x,t)) / L), with the speed k kept
+        as a scalar factor (lohner.Scaled), or None when some derivative is not available."""
+        entries = self._jacobian_entries(modes, flows)
+        if entries is None:
+            return None
+        n = len(self.var_names)
+        try:
+            by_time = [(i, derivative(flows[name], Op.TIME)) for i, name in enumerate(self.var_names) if name in flows]
+            grad = [derivative(lie, Op.VAR, name) for name in self.var_names] + [derivative(lie, Op.TIME)]
+        except NotDifferentiable:
+            return None
+        rows = [(i, flows[name]) for i, name in enumerate(self.var_names) if name in flows]
+        params = {name: _interval(x) for name, x in self.env_params.items()}
+        c = _interval(distance)
+        zero = Interval(0.0)
+
+        def jac(segment: list[TM]) -> IMat | None:
+            box = {name: _interval(x) for name, x in zip(self.var_names, segment[:-1])}
+            time = _interval(segment[-1])
+
+            def ev(e: Expr) -> Interval:
+                iv = evaluate_interval(e, variables=box, params=params, consts=self.interval_consts, time=time)
+                if not isinstance(iv, Interval) or not iv.is_bounded:
+                    raise ArithmeticError("unbounded")
+                return iv
+
+            try:
+                L = ev(lie)
+                if not L.lo > 0:
+                    return None
+                k = c / L
+                g = [ev(e) / L for e in grad]
+                f = [zero] * n + [Interval(1.0)]
+                for i, e in rows:
+                    f[i] = ev(e)
+                A = [[zero] * (n + 1) for _ in range(n + 1)]
+                for i, j, d in entries:
+                    A[i][j] = ev(d)
+                for i, d in by_time:
+                    A[i][n] = ev(d)
+                M = [[A[i][j] - f[i] * g[j] for j in range(n + 1)] for i in range(n + 1)]
+            except (DomainError, ArithmeticError):
+                return None
+            if not k.lo >= 0:
+                return None
+            return Scaled(IMat.from_bounds([[x.lo for x in row] for row in M], [[x.hi for x in row] for row in M]),
+                          float(k.lo), float(k.hi))
+
+        return jac
 
     def _cross_gathered(self, branch: _Branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props, h) -> None:
         """A crossing spread over several steps: the state at the crossing is gathered as a box.
@@ -734,7 +833,9 @@ class Reach:
         t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)
         moving = [a for a in atoms if self.decide(a, st.segment, t_seg) is None]
         if len(moving) != 1:
-            raise Abort("a guard whose crossing involves several conditions at once" if moving else "a guard that is not crossed cleanly")
+            where = f"{to_source(guard)} of {self.mode_text(branch.modes)} near t = {branch.time.range()[0]:.4g}"
+            raise Abort(f"a guard whose crossing involves several conditions at once: {where}" if moving
+                        else f"a guard that is not crossed cleanly: {where}")
         atom = moving[0]
         lhs, rhs = atom.args
         if atom.op in (Op.GE, Op.GT):

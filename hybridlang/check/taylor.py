@@ -309,7 +309,7 @@ class TM:
         np.add.at(c, targets, src * factors)
         dropped = float(np.abs(self.coeffs[~keep]).sum())  # s^(e+1)/(e+1) <= 1 on the domain
         c *= h
-        err = _U * 4 * float(np.abs(c).sum()) + _up(abs(h) * dropped) * (1 + 4 * _U)
+        err = _U * 4 * float(np.abs(c).sum()) + (_up(abs(h) * dropped) * (1 + 4 * _U) if dropped else 0.0)
         rem = iscale(h, hull(ZERO, self.rem))
         return TM(b, c, iadd(rem, sym(err)))
 
@@ -319,8 +319,8 @@ class TM:
         tv = b.time_var
         e = b.exponents
         drop_t = _drop_time_index(b)
-        if s == 0.0:
-            keep = e[:, tv] == 0
+        keep = e[:, tv] == 0
+        if s == 0.0 or not np.any(self.coeffs[~keep]):  # (no time dependence: nothing to round)
             c = np.where(keep, self.coeffs, 0.0)
             return TM(b, c, self.rem)
         weights = self.coeffs * (s ** e[:, tv].astype(float))
@@ -487,9 +487,11 @@ def tm_reciprocal(x: TM) -> TM:
     for j in range(k + 1):
         v = (-1) ** j * math.factorial(j) / c ** (j + 1)
         derivs.append(_widen(v, 8))
-    # f^(k+1)(t) = (-1)^(k+1) (k+1)! / t^(k+2), largest in magnitude at the smallest |t|
+    # the remainder of the series about c is exactly (c - x)^(k+1) / (c^(k+1) x): as a Lagrange
+    # term, a (k+1)-th derivative of magnitude (k+1)! / (|c|^(k+1) |x|) <= (k+1)! / (|c|^(k+1) m),
+    # m the smallest |x| (tighter than the plain bound (k+1)! / m^(k+2), since |c| >= m)
     m = min(abs(lo), abs(hi))
-    big = math.factorial(k + 1) / m ** (k + 2)
+    big = math.factorial(k + 1) / (abs(c) ** (k + 1) * m)
     return _series(x, derivs, (-_up(big) * 1.0000001, _up(big) * 1.0000001))
 
 

@@ -1,0 +1,175 @@
+"""Crossings spread over many steps, integrated in the guard's own coordinate (check/rescale.py),
+and the pieces it rests on: Lohner flow Jacobians with a scalar speed factor, the tighter
+reciprocal of a Taylor model, and exact constants through a validated step.
+
+Independent truths: closed forms of a clock and of a critically damped loop, and matrix
+exponentials computed by scipy for the Jacobians.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+import hybridlang
+from hybridlang.check import reach
+from hybridlang.check.flowpipe import step as flow_step
+from hybridlang.check.lohner import IMat, Scaled, flow_jacobian
+from hybridlang.check.taylor import TM, basis, tm_reciprocal
+from hybridlang.check.verdict import Verdict
+
+# x runs at speed 1 from x0 in [0, 0.1] to the guard x >= 1, reached at t = 1 - x0 in [0.9, 1]
+# (a spread of 0.1 s). The decoupled stiff pair e, w (e'' + 20 e' + 100 e = 0, e(0) = 1) caps the
+# validated step near 0.04 s, so no single window holds the crossing. The reset latches the
+# crossing instant in z, so time - z = 0 at the jump for every run: provable only if the
+# crossing time stays a function of x0 (a box of the crossing states gives [-0.1, 0.1]).
+LANE = """
+system Lane
+horizon 2
+var x = 0 in [0, 0.1]
+var z = 0
+var e = 1
+var w = 0
+automaton A {
+  initial mode M {
+    flow { x' = 1; e' = w; w' = -100 * e - 20 * w }
+    jump B when x >= 1 do { z := time }
+  }
+  mode B { flow { x' = -2; e' = w; w' = -100 * e - 20 * w } }
+}
+property latched: always (A.B implies z >= 0.8999 and z <= 1.0001)
+property tied: always (A.B implies time - z >= -0.000001)
+# x = 1 - 2 (t - t_cross) in B: x <= 0.5 by t_cross + 0.25 <= 1.25
+property lands: eventually (A.B and x <= 0.5) within 1.3
+# FALSE: at the jump time - z = 0
+property tied_tightened: always (A.B implies time - z >= 0.001)
+# FALSE: x0 = 0 crosses at 1.0 and lands at 1.25
+property lands_early: eventually (A.B and x <= 0.5) within 1.2499
+# FALSE: x0 = 0.1 latches 0.9
+property latched_tightened: always (A.B implies z >= 0.9001)
+"""
+
+
+def _spy(monkeypatch):
+    calls = {"rescaled": 0, "gathered": 0, "states": []}
+    rescaled, gathered, jump = reach.Reach._cross_rescaled, reach.Reach._cross_gathered, reach.Reach.jump
+
+    def count_rescaled(self, *a, **k):
+        calls["rescaled"] += 1
+        return rescaled(self, *a, **k)
+
+    def count_gathered(self, *a, **k):
+        calls["gathered"] += 1
+        return gathered(self, *a, **k)
+
+    def record(self, branch, ref, in_place=False):
+        calls["states"].append((list(branch.state), branch.time, self.var_names))
+        return jump(self, branch, ref, in_place)
+
+    monkeypatch.setattr(reach.Reach, "_cross_rescaled", count_rescaled)
+    monkeypatch.setattr(reach.Reach, "_cross_gathered", count_gathered)
+    monkeypatch.setattr(reach.Reach, "jump", record)
+    return calls
+
+
+def test_a_spread_crossing_keeps_its_crossing_time_a_function_of_the_start(monkeypatch):
+    calls = _spy(monkeypatch)
+    results = {r.name: r for r in hybridlang.loads(LANE).check(method="reach", max_boxes=1)}
+    assert calls["rescaled"] == 1 and calls["gathered"] == 0
+    for name in ("latched", "tied", "lands"):
+        assert results[name].verdict is Verdict.PROVED, (name, results[name].reason)
+    for name in ("tied_tightened", "lands_early", "latched_tightened"):
+        assert results[name].verdict is not Verdict.PROVED, name
+
+
+def test_the_state_on_the_surface_encloses_the_closed_form(monkeypatch):
+    calls = _spy(monkeypatch)
+    hybridlang.loads(LANE).check(method="reach", max_boxes=1, properties=["latched"])
+    state, time, names = calls["states"][0]  # just before the reset of the jump into B
+    for d in np.linspace(-1.0, 1.0, 41):
+        x0 = 0.05 + 0.05 * d
+        t = 1.0 - x0
+        point = [0.0] * time.basis.nvars
+        point[0] = d
+        truth = {"x": 1.0, "e": (1 + 10 * t) * math.exp(-10 * t), "w": -100 * t * math.exp(-10 * t), "z": 0.0}
+        assert time.contains_at(point, t, 1e-12), (d, time.value_at(point), t)
+        for name, value in truth.items():
+            tm = state[names.index(name)]
+            assert tm.contains_at(point, value, 1e-12), (name, d, tm.value_at(point), value)
+
+
+def test_without_the_rescaling_the_correlation_is_lost(monkeypatch):
+    # the same crossing gathered into a box: time - z is no longer tied to 0
+    def off(self, *args, **kwargs):
+        raise reach.Abort("rescaling switched off for this test")
+
+    monkeypatch.setattr(reach.Reach, "_cross_rescaled", off)
+    results = {r.name: r for r in hybridlang.loads(LANE).check(method="reach", max_boxes=1)}
+    assert results["tied"].verdict is Verdict.UNKNOWN
+
+
+# ---------------------------------------------------------------- Jacobians with a speed factor
+
+DAMPED = np.array([[0.0, 1.0], [-100.0, -20.0]])
+
+
+@pytest.mark.parametrize("lo,hi,h", [(0.0, 0.5, 1 / 32), (0.2, 0.3, 0.25), (1.0, 1.0, 0.03), (0.0, 0.05, 1.0)])
+def test_a_scaled_jacobian_encloses_every_speed_profile(lo, hi, h):
+    phi = flow_jacobian(Scaled(IMat.point(DAMPED), lo, hi), h)
+    assert phi is not None
+    rng = np.random.default_rng(7)
+    profiles = [np.full(8, lo), np.full(8, hi)] + [rng.uniform(lo, hi, 8) for _ in range(20)]
+    for ks in profiles:  # a piecewise constant speed k(t) in [lo, hi]
+        exact = np.eye(2)
+        for k in ks:
+            exact = expm(DAMPED * k * h / len(ks)) @ exact
+        assert np.all(exact >= phi.lo) and np.all(exact <= phi.hi), (ks, exact, phi.lo, phi.hi)
+
+
+def test_a_scaled_jacobian_keeps_the_contraction_an_entrywise_product_loses():
+    # the same set of matrices k M as one interval matrix: its series loses the cancellations
+    lo, hi, h = 0.0, 0.5, 1 / 32
+    scaled = flow_jacobian(Scaled(IMat.point(DAMPED), lo, hi), h)
+    product = flow_jacobian(IMat.from_bounds(np.minimum(lo * DAMPED, hi * DAMPED), np.maximum(lo * DAMPED, hi * DAMPED)), h)
+    width = lambda m: float(np.max(m.hi - m.lo))  # noqa: E731
+    assert width(scaled) < width(product)
+    assert np.max(np.abs(scaled.hi)) < 1.6
+
+
+def test_a_negative_speed_is_refused():
+    assert flow_jacobian(Scaled(IMat.point(DAMPED), -0.1, 0.5), 0.1) is None
+
+
+# ---------------------------------------------------------------- building blocks
+
+
+@pytest.mark.parametrize("center,radius", [(1.95, 0.78), (3.0, 0.1), (-2.0, 1.5), (10.0, 9.0)])
+def test_the_reciprocal_of_a_wide_model_encloses_one_over_it(center, radius):
+    b = basis(2, 5)
+    x = TM.variable(b, 0, center, radius) + TM.variable(b, 1, 0.0, 0.1 * radius) * TM.variable(b, 0, 0.0, 1.0)
+    r = tm_reciprocal(x)
+    for p in np.linspace(-1, 1, 9):
+        for q in np.linspace(-1, 1, 5):
+            v = x.value_at([p, q])
+            assert r.contains_at([p, q], 1.0 / v, 0.0), (p, q, r.value_at([p, q]), 1.0 / v, r.rem)
+    # the remainder bound is the exact one: far tighter than (k+1)!/m^(k+2) for a wide range
+    lo = center - 1.1 * radius if center > 0 else center + 1.1 * radius
+    plain = abs(1.1 * radius) ** 6 / abs(lo) ** 7
+    if plain > 1e-3:  # (narrow models: the products' truncation dominates either bound)
+        assert r.rem[1] - r.rem[0] < plain / 4
+
+
+def test_a_component_with_no_flow_stays_exactly_constant_through_a_step():
+    b = basis(2, 4)
+    start = [TM.constant(b, 0.0), TM.variable(b, 0, 1.0, 0.1), TM.constant(b, -1.0)]
+
+    def field(state, time):  # a' = 0, x' = -x, u' = a
+        return [TM.constant(b, 0.0), -state[1], state[0]]
+
+    st = flow_step(field, start, 0.05, lambda hh: TM.variable(b, b.time_var, 0.0, hh))
+    assert st is not None
+    assert st.end[0].rem == (0.0, 0.0) and not np.any(st.end[0].coeffs)
+    assert st.end[2].rem == (0.0, 0.0) and st.end[2].range() == (-1.0, -1.0)
