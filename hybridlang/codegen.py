@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from .errors import InternalError
 from .evaluate import EvaluationError, evaluate, power
-from .ir import COMPARISONS, Expr, Op, System, Type, apply, boolean, num, transform, walk
+from .ir import COMPARISONS, Expr, Op, System, Type, apply, boolean, num, symbols, transform, walk
 
 _PY_FUNCTIONS = {
     Op.SIN: "_sin",
@@ -283,6 +283,7 @@ class ModeCode:
     invariant_texts: tuple[str, ...]
     time_dependent: bool  # a flow, guard or invariant mentions time
     source: str
+    atom_reads: tuple[int, ...] = ()  # the variables (indices) the atoms read
 
 
 def _unpack(n: int) -> str:
@@ -381,6 +382,7 @@ class CodeGenerator:
             "invariant_texts": tuple(invariant_texts),
             "time_dependent": time_dependent,
             "source": source,
+            "atom_reads": tuple(sorted({self.var_index[name] for a in atom_list for name in symbols(a, Op.VAR)})),
         }
         return namespace["_factory"], info
 
@@ -473,4 +475,5 @@ class CodeGenerator:
             invariant_texts=info["invariant_texts"],
             time_dependent=info["time_dependent"],
             source=info["source"],
+            atom_reads=info["atom_reads"],
         )

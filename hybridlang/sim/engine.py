@@ -51,17 +51,57 @@ def _time_tol(t: float) -> float:
     return 8 * _EPS * max(1.0, abs(t))
 
 
-def _hermite(t0: float, y0, f0, t1: float, y1, f1):
-    """The cubic Hermite interpolant of a step's ends and slopes, evaluated like a dense output."""
-    h = t1 - t0
+def _hermite_weights(s):
+    s = np.asarray(s, dtype=float)
+    s2, s3 = s * s, s * s * s
+    return 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, 3 * s2 - 2 * s3, s3 - s2
 
-    def at(t):
-        s = (np.asarray(t, dtype=float) - t0) / h
-        s2, s3 = s * s, s * s * s
-        return (np.multiply.outer(y0, 2 * s3 - 3 * s2 + 1) + np.multiply.outer(h * f0, s3 - 2 * s2 + s)
-                + np.multiply.outer(y1, 3 * s2 - 2 * s3) + np.multiply.outer(h * f1, s3 - s2))
 
-    return at
+# the cubic Hermite basis at the scanned fractions of a step (0, the inner ones, 1): numpy rows,
+# and per inner instant the four weights as floats
+_GRID_WEIGHTS = _hermite_weights([0.0, *_INTERIOR, 1.0])
+_INNER_WEIGHTS = tuple(zip(*(w[1:-1].tolist() for w in _GRID_WEIGHTS)))
+_FEW_READS = 8  # up to this many variables read by the atoms, the first look is computed on floats
+_INF = math.inf
+
+
+class _Hermite:
+    """The cubic Hermite interpolant of a step's ends and slopes, evaluated like a dense output.
+
+    ``grid()`` gives it at the scanned instants (the step's ends and the inner fractions
+    ``_INTERIOR``) with fixed weights; ``inner_values`` the same numbers for a few variables, on
+    floats (the same operations in the same order, so the same values)."""
+
+    __slots__ = ("t0", "h", "y0", "hf0", "y1", "hf1")
+
+    def __init__(self, t0: float, y0, f0, t1: float, y1, f1):
+        self.t0, self.h = t0, t1 - t0
+        self.y0, self.hf0, self.y1, self.hf1 = y0, self.h * f0, y1, self.h * f1
+
+    def _combine(self, w0, w1, w2, w3):
+        return (np.multiply.outer(self.y0, w0) + np.multiply.outer(self.hf0, w1)
+                + np.multiply.outer(self.y1, w2) + np.multiply.outer(self.hf1, w3))
+
+    def __call__(self, t):
+        return self._combine(*_hermite_weights((np.asarray(t, dtype=float) - self.t0) / self.h))
+
+    def grid(self) -> np.ndarray:
+        return self._combine(*_GRID_WEIGHTS)
+
+    def inner_values(self, reads: tuple[int, ...], base: list) -> list[list]:
+        """Per inner instant, ``base`` (a state as floats) with the variables ``reads`` replaced
+        by the interpolant's values."""
+        if len(reads) > _FEW_READS:
+            return self.grid()[:, 1:-1].T.tolist()
+        y0, hf0, y1, hf1 = self.y0.tolist(), self.hf0.tolist(), self.y1.tolist(), self.hf1.tolist()
+        ends = [(j, y0[j], hf0[j], y1[j], hf1[j]) for j in reads]
+        out = []
+        for w0, w1, w2, w3 in _INNER_WEIGHTS:
+            values = list(base)
+            for j, a, b, c, d in ends:
+                values[j] = a * w0 + b * w1 + c * w2 + d * w3
+            out.append(values)
+        return out
 
 
 def _dips(g):
@@ -349,7 +389,9 @@ class _Run:
         solver_cls = _SOLVERS[opts.method]
         solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=opts.rtol, atol=opts.atol)
         mask = code.monitor(self.t, self.y)
+        g_old = None  # the atoms at the step's start, when the step before computed them
         while True:
+            g_new = None
             self.steps += 1
             if self.steps > opts.max_steps:
                 raise _Stop(Status.INTEGRATION, f"more than {opts.max_steps} integrator steps by t = {solver.t:.6g} in {self.mode_text()}; "
@@ -373,8 +415,12 @@ class _Run:
                 # or been touched tangentially: a first look on the cubic Hermite interpolant of the
                 # step's ends (free for an explicit method), the full dense output where it finds anything
                 if f_old is not None:
-                    probe = _hermite(t_old, self.y, f_old, t_new, y_new, solver.f)
-                    if self.scan_step(code, probe, t_old, t_new, mask, exact=solver.dense_output):
+                    probe = _Hermite(t_old, self.y, f_old, t_new, y_new, solver.f)
+                    g_new = code.atoms(t_new, y_new)
+                    if g_old is None:
+                        g_old = code.atoms(t_old, self.y)
+                    if (not self.first_look_quiet(code, probe, t_old, t_new, g_old, g_new, y_new.tolist())
+                            and self.scan_step(code, probe, t_old, t_new, mask, exact=solver.dense_output)):
                         return
                 else:
                     dense = solver.dense_output()
@@ -386,7 +432,7 @@ class _Run:
                 self.record_grid(t_new, dense if dense is not None else solver.dense_output())
             if solver.status == "finished" and self.reaches_at_end(code, dense or solver.dense_output(), t_old, t_new, new_mask):
                 return
-            mask = new_mask
+            mask, g_old = new_mask, g_new
             self.t, self.y = float(t_new), y_new
             if solver.status == "finished":
                 return
@@ -402,7 +448,8 @@ class _Run:
         giving the step's dense output; anything found on the first look is looked at again there."""
         ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
         everywhere = [t_old, *ts, t_new]
-        ys = dense(np.array(everywhere))  # one evaluation of the step's polynomial for all instants
+        # one evaluation of the step's polynomial for all instants
+        ys = dense.grid() if isinstance(dense, _Hermite) else dense(np.array(everywhere))
         for i, ti in enumerate(ts, start=1):
             inner = code.monitor(ti, ys[:, i])
             if inner >= 0 and inner != mask:
@@ -420,6 +467,31 @@ class _Run:
                 return self.scan_step(code, exact(), t_old, t_new, mask)
             self.note_near_misses(code, dense, everywhere, g, inner, dips)
         return False
+
+    def first_look_quiet(self, code: ModeCode, probe: _Hermite, t_old: float, t_new: float, g_old, g_new, base: list) -> bool:
+        """scan_step's usual verdict on the first look (the Hermite interpolant), cheaply: True when
+        at every inner instant every atom is finite, on the side of 0 it has at both ends, and no
+        closer to 0 than at both ends (an atom 0 at both ends: 0 inside); then scan_step would find
+        nothing (the same values: the interpolant of the atoms' variables on floats, the atoms' own
+        code). Anything else is left to scan_step. ``g_old``, ``g_new``: the atoms at
+        the ends; ``base``: the state at the end as floats (the variables the atoms do not read)."""
+        bounds = []
+        for a, b in zip(g_old, g_new):
+            if a == 0.0 and b == 0.0:
+                bounds.append((0.0, 0.0))  # 0 at both ends (a command held at 0): 0 inside
+            elif 0.0 < abs(a) < _INF and 0.0 < abs(b) < _INF and a * b > 0.0:
+                bounds.append((min(abs(a), abs(b)), b))
+            else:
+                return False
+        ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
+        for t, values in zip(ts, probe.inner_values(code.atom_reads, base)):
+            for x, (lim, b) in zip(code.atoms(t, _Values(values)), bounds):
+                if b == 0.0:
+                    if x != 0.0:
+                        return False
+                elif not (lim <= abs(x) < _INF and x * b > 0.0):
+                    return False
+        return True
 
     def note_near_misses(self, code: ModeCode, dense, ts: list[float], g, inner, dips) -> None:
         exprs = self.atom_exprs(code)
