@@ -558,7 +558,7 @@ class _Run:
         changed = mask ^ new_mask
         roots = []
         exprs = self.atom_exprs(code)
-        fast = _dense_evaluator(dense)
+        fast = _dense_evaluator(dense, code.atom_reads)
         found: dict[tuple, float] = {}  # an atom's two sides -> the crossing located for them
         values: dict[float, tuple] = {}  # every atom at the instants evaluated in this step
 
@@ -706,16 +706,39 @@ class _Values(list):
         return self
 
 
-def _dense_evaluator(dense):
+def _dense_evaluator(dense, reads: tuple[int, ...] | None = None):
     """A cheaper call of a DOP853 dense output at one instant: the same arithmetic as scipy's
     Dop853DenseOutput (the same operations in the same order, so the same values), without
-    its per-call checks and allocations. Other interpolants are called as they are."""
+    its per-call checks and allocations. Other interpolants are called as they are.
+
+    ``reads``: when given (and few), only these variables are computed, the others are 0 (for
+    the atoms, which read only their own variables)."""
     F = getattr(dense, "F", None)
     if F is None or type(dense).__name__ != "Dop853DenseOutput":
         return dense
     t_old, h, y_old = dense.t_old, dense.h, dense.y_old
     rows = F[::-1].copy()
     x_factors = [i % 2 == 0 for i in range(len(rows))]
+    if reads is not None and len(reads) <= _FEW_READS:
+        t_old_f, h_f = float(t_old), float(h)
+        row_lists = [r.tolist() for r in rows]
+        y_old_list = y_old.tolist()
+        columns = [(j, [r[j] for r in row_lists], y_old_list[j]) for j in reads]
+        n = len(y_old_list)
+
+        def at_reads(t: float) -> _Values:
+            x = (t - t_old_f) / h_f
+            one_minus = 1 - x
+            factors = [x if even else one_minus for even in x_factors]
+            values = _Values([0.0] * n)
+            for j, column, y0 in columns:
+                y = 0.0
+                for f, m in zip(column, factors):
+                    y = (y + f) * m
+                values[j] = y + y0
+            return values
+
+        return at_reads
     if len(y_old) <= 8:  # few variables: Python floats are cheaper than numpy calls
         t_old_f, h_f = float(t_old), float(h)
         row_lists = [r.tolist() for r in rows]
