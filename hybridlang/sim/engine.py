@@ -30,7 +30,8 @@ _SOLVERS = {
     "BDF": integrate.BDF,
     "LSODA": integrate.LSODA,
 }
-_EPS = np.finfo(float).eps
+_EPS = float(np.finfo(float).eps)  # a Python float: the event arithmetic stays on floats
+_TOL = 8 * _EPS
 _EXPLICIT = {"DOP853", "RK45", "RK23"}
 _INTERIOR = (0.2, 0.4, 0.6, 0.8)  # where each step's atoms are also looked at (crossings in and out)
 _CHATTER_JUMPS = 100  # this many jump instants within _chatter_span(t): chattering on a switching surface
@@ -48,7 +49,7 @@ class _Stop(Exception):
 
 
 def _time_tol(t: float) -> float:
-    return 8 * _EPS * max(1.0, abs(t))
+    return _TOL * max(1.0, abs(t))
 
 
 def _hermite_weights(s):
@@ -146,6 +147,15 @@ class Simulator:
         self.automata = tuple(a.name for a in system.automata)
         self.mode_names = tuple(a.mode_names for a in system.automata)
         self.initial_modes = tuple(a.mode_names.index(a.initial) for a in system.automata)
+        self._side_groups: dict[tuple[int, ...], tuple[int, ...]] = {}
+
+    def side_groups(self, modes: tuple[int, ...], exprs: tuple) -> tuple[int, ...]:
+        """Per atom of a mode vector, the index of the first atom with the same two sides."""
+        groups = self._side_groups.get(modes)
+        if groups is None:
+            first: dict[tuple, int] = {}
+            groups = self._side_groups[modes] = tuple(first.setdefault(_sides(e), k) for k, e in enumerate(exprs))
+        return groups
 
     def run(
         self,
@@ -400,7 +410,7 @@ class _Run:
             message = solver.step()
             if solver.status == "failed":
                 raise _Stop(Status.INTEGRATION, _integration_failure(message, solver.t, self.mode_text()))
-            t_old, t_new = solver.t_old, solver.t
+            t_old, t_new = float(solver.t_old), float(solver.t)  # floats: cheaper arithmetic, the same values
             y_new = solver.y
             new_mask = code.monitor(t_new, y_new)
             if new_mask < 0:
@@ -558,8 +568,9 @@ class _Run:
         changed = mask ^ new_mask
         roots = []
         exprs = self.atom_exprs(code)
+        groups = self.sim.side_groups(code.modes, exprs)
         fast = _dense_evaluator(dense, code.atom_reads)
-        found: dict[tuple, float] = {}  # an atom's two sides -> the crossing located for them
+        found: dict[int, float] = {}  # the atoms of the same two sides (a group) -> the crossing located for them
         values: dict[float, tuple] = {}  # every atom at the instants evaluated in this step
 
         def atoms_at(t: float) -> tuple:
@@ -570,13 +581,14 @@ class _Run:
 
         for k, op in enumerate(code.atom_ops):
             if changed >> k & 1:
-                sides = _sides(exprs[k])
-                t_k = self.locate(atoms_at, k, op, t_old, t_new, bool(mask >> k & 1), guess=found.get(sides))
-                found.setdefault(sides, t_k)
+                group = groups[k]
+                t_k = self.locate(atoms_at, k, op, t_old, t_new, bool(mask >> k & 1), guess=found.get(group))
+                found.setdefault(group, t_k)
                 roots.append((min(t_k, t_cap), k))
         roots.sort()
+        state_at = _dense_evaluator(dense) if len(self.y) <= 8 else dense  # the same values as dense
         for t_hit, _k in roots:
-            y_hit = dense(t_hit)
+            y_hit = state_at(t_hit)
             tol = _time_tol(t_hit)
             crossing = {}
             for t_i, i in roots:
@@ -618,8 +630,9 @@ class _Run:
         g_lo, g_hi = g(lo), g(hi)
         side = 0  # -1: lo moved last, 1: hi moved last
         mark, since = hi - lo, 0  # the bracket must halve every 3 trials, else bisect
+        isfinite = math.isfinite
         for _ in range(200):
-            tol = _time_tol(hi)
+            tol = _TOL * max(1.0, abs(hi))  # _time_tol(hi)
             if hi - lo <= tol:
                 break
             if since == 3:
@@ -629,11 +642,11 @@ class _Run:
                 stalled = False
             since += 1
             mid = 0.5 * (lo + hi)
-            if not stalled and g_hi != g_lo and math.isfinite(g_lo) and math.isfinite(g_hi):
+            if not stalled and g_hi != g_lo and isfinite(g_lo) and isfinite(g_hi):
                 secant = hi - g_hi * (hi - lo) / (g_hi - g_lo)
-                if math.isfinite(secant):
+                if isfinite(secant):
                     mid = min(max(secant, lo + 0.5 * tol), hi - 0.5 * tol)
-            g_mid = g(mid)
+            g_mid = atoms_at(mid)[k]
             if tracked(g_mid) == before:
                 if side == -1:  # Anderson-Bjorck: the end that stays has its value scaled down
                     m = 1.0 - g_mid / g_lo if g_lo != 0.0 else 0.5
