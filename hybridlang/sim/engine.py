@@ -70,7 +70,7 @@ class _Hermite:
     """The cubic Hermite interpolant of a step's ends and slopes, evaluated like a dense output.
 
     ``grid()`` gives it at the scanned instants (the step's ends and the inner fractions
-    ``_INTERIOR``) with fixed weights; ``inner_values`` the same numbers for a few variables, on
+    ``_INTERIOR``) with fixed weights; ``_inner_values`` the same numbers for a few variables, on
     floats (the same operations in the same order, so the same values)."""
 
     __slots__ = ("t0", "h", "y0", "hf0", "y1", "hf1")
@@ -89,20 +89,19 @@ class _Hermite:
     def grid(self) -> np.ndarray:
         return self._combine(*_GRID_WEIGHTS)
 
-    def inner_values(self, reads: tuple[int, ...], base: list) -> list[list]:
-        """Per inner instant, ``base`` (a state as floats) with the variables ``reads`` replaced
-        by the interpolant's values."""
-        if len(reads) > _FEW_READS:
-            return self.grid()[:, 1:-1].T.tolist()
-        y0, hf0, y1, hf1 = self.y0.tolist(), self.hf0.tolist(), self.y1.tolist(), self.hf1.tolist()
-        ends = [(j, y0[j], hf0[j], y1[j], hf1[j]) for j in reads]
-        out = []
-        for w0, w1, w2, w3 in _INNER_WEIGHTS:
-            values = list(base)
-            for j, a, b, c, d in ends:
-                values[j] = a * w0 + b * w1 + c * w2 + d * w3
-            out.append(values)
-        return out
+
+def _inner_values(reads: tuple[int, ...], h: float, y0: list, f0: list, y1: list, f1: list) -> list[list]:
+    """_Hermite(t0, y0, f0, t0 + h, y1, f1).grid() at the inner instants, for the variables
+    ``reads`` (the others as in y1), from the ends as floats: the same operations in the same
+    order as the interpolant's numpy evaluation, so the same values."""
+    ends = [(j, y0[j], h * f0[j], y1[j], h * f1[j]) for j in reads]
+    out = []
+    for w0, w1, w2, w3 in _INNER_WEIGHTS:
+        values = _Values(y1)
+        for j, a, b, c, d in ends:
+            values[j] = a * w0 + b * w1 + c * w2 + d * w3
+        out.append(values)
+    return out
 
 
 def _dips(g):
@@ -399,9 +398,9 @@ class _Run:
         solver_cls = _SOLVERS[opts.method]
         solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=opts.rtol, atol=opts.atol)
         mask = code.monitor(self.t, self.y)
-        g_old = None  # the atoms at the step's start, when the step before computed them
+        g_old = ends_old = None  # the atoms, state and slope at the step's start, when the step before had them
         while True:
-            g_new = None
+            g_new = ends_new = None
             self.steps += 1
             if self.steps > opts.max_steps:
                 raise _Stop(Status.INTEGRATION, f"more than {opts.max_steps} integrator steps by t = {solver.t:.6g} in {self.mode_text()}; "
@@ -425,13 +424,14 @@ class _Run:
                 # or been touched tangentially: a first look on the cubic Hermite interpolant of the
                 # step's ends (free for an explicit method), the full dense output where it finds anything
                 if f_old is not None:
-                    probe = _Hermite(t_old, self.y, f_old, t_new, y_new, solver.f)
+                    ends_new = (y_new.tolist(), solver.f.tolist())
                     g_new = code.atoms(t_new, y_new)
                     if g_old is None:
-                        g_old = code.atoms(t_old, self.y)
-                    if (not self.first_look_quiet(code, probe, t_old, t_new, g_old, g_new, y_new.tolist())
-                            and self.scan_step(code, probe, t_old, t_new, mask, exact=solver.dense_output)):
-                        return
+                        g_old, ends_old = code.atoms(t_old, self.y), (self.y.tolist(), f_old.tolist())
+                    if not self.first_look_quiet(code, t_old, t_new, g_old, g_new, ends_old, ends_new):
+                        probe = _Hermite(t_old, self.y, f_old, t_new, y_new, solver.f)
+                        if self.scan_step(code, probe, t_old, t_new, mask, exact=solver.dense_output):
+                            return
                 else:
                     dense = solver.dense_output()
                     if self.scan_step(code, dense, t_old, t_new, mask):
@@ -442,7 +442,7 @@ class _Run:
                 self.record_grid(t_new, dense if dense is not None else solver.dense_output())
             if solver.status == "finished" and self.reaches_at_end(code, dense or solver.dense_output(), t_old, t_new, new_mask):
                 return
-            mask, g_old = new_mask, g_new
+            mask, g_old, ends_old = new_mask, g_new, ends_new
             self.t, self.y = float(t_new), y_new
             if solver.status == "finished":
                 return
@@ -478,13 +478,13 @@ class _Run:
             self.note_near_misses(code, dense, everywhere, g, inner, dips)
         return False
 
-    def first_look_quiet(self, code: ModeCode, probe: _Hermite, t_old: float, t_new: float, g_old, g_new, base: list) -> bool:
+    def first_look_quiet(self, code: ModeCode, t_old: float, t_new: float, g_old, g_new, ends_old, ends_new) -> bool:
         """scan_step's usual verdict on the first look (the Hermite interpolant), cheaply: True when
         at every inner instant every atom is finite, on the side of 0 it has at both ends, and no
         closer to 0 than at both ends (an atom 0 at both ends: 0 inside); then scan_step would find
         nothing (the same values: the interpolant of the atoms' variables on floats, the atoms' own
-        code). Anything else is left to scan_step. ``g_old``, ``g_new``: the atoms at
-        the ends; ``base``: the state at the end as floats (the variables the atoms do not read)."""
+        code). Anything else is left to scan_step. ``g_old``, ``g_new``: the atoms at the ends;
+        ``ends_old``, ``ends_new``: the state and its derivative at the ends, as lists of floats."""
         bounds = []
         for a, b in zip(g_old, g_new):
             if a == 0.0 and b == 0.0:
@@ -493,9 +493,16 @@ class _Run:
                 bounds.append((min(abs(a), abs(b)), b))
             else:
                 return False
+        reads = code.atom_reads
+        if len(reads) <= _FEW_READS:
+            inner = _inner_values(reads, t_new - t_old, *ends_old, *ends_new)
+        else:
+            y0, f0 = (np.array(x, dtype=float) for x in ends_old)
+            y1, f1 = (np.array(x, dtype=float) for x in ends_new)
+            inner = [_Values(v) for v in _Hermite(t_old, y0, f0, t_new, y1, f1).grid()[:, 1:-1].T.tolist()]
         ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
-        for t, values in zip(ts, probe.inner_values(code.atom_reads, base)):
-            for x, (lim, b) in zip(code.atoms(t, _Values(values)), bounds):
+        for t, values in zip(ts, inner):
+            for x, (lim, b) in zip(code.atoms(t, values), bounds):
                 if b == 0.0:
                     if x != 0.0:
                         return False
