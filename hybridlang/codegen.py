@@ -383,6 +383,8 @@ class CodeGenerator:
             "time_dependent": time_dependent,
             "source": source,
             "atom_reads": tuple(sorted({self.var_index[name] for a in atom_list for name in symbols(a, Op.VAR)})),
+            "guards": tuple(guards),  # the conditions as compiled: their atoms are the nodes of atom_exprs
+            "invariants": tuple(invariants),
         }
         return namespace["_factory"], info
 

@@ -18,7 +18,7 @@ import numpy as np
 from scipy import integrate
 
 from ..codegen import CodeGenerator, ModeCode
-from ..ir import Op, System
+from ..ir import COMPARISONS, Op, System, Type
 from .options import SimOptions
 from .result import Event, Run, Samples, Status
 
@@ -147,6 +147,7 @@ class Simulator:
         self.mode_names = tuple(a.mode_names for a in system.automata)
         self.initial_modes = tuple(a.mode_names.index(a.initial) for a in system.automata)
         self._side_groups: dict[tuple[int, ...], tuple[int, ...]] = {}
+        self._inert: dict[tuple, bool] = {}
 
     def side_groups(self, modes: tuple[int, ...], exprs: tuple) -> tuple[int, ...]:
         """Per atom of a mode vector, the index of the first atom with the same two sides."""
@@ -155,6 +156,49 @@ class Simulator:
             first: dict[tuple, int] = {}
             groups = self._side_groups[modes] = tuple(first.setdefault(_sides(e), k) for k, e in enumerate(exprs))
         return groups
+
+    def crossings_inert(self, modes: tuple[int, ...], mask: int, new_mask: int) -> bool:
+        """Whether the atoms that changed from ``mask`` to ``new_mask`` can take no jump and break no
+        invariant wherever their crossings lie: at the crossing of each, the guards are false and
+        the invariants true (three-valued) given only what handle_crossings' evaluation there
+        is sure to see: that atom's own value at its crossing, and the atoms of the same two sides
+        (their lhs - rhs is that atom's, of the sign it has at the located instant) where that
+        decides them; every other atom unknown. Then handle_crossings would return False.
+
+        Holds for the located instants only if each changed atom already shows its new sign on
+        the dense output at the step's end (``ends_show_new_signs``), where the location starts."""
+        key = (modes, mask, new_mask)
+        verdict = self._inert.get(key)
+        if verdict is None:
+            if len(self._inert) > 10_000:
+                self._inert.clear()
+            verdict = self._inert[key] = self._decide_inert(modes, mask, new_mask)
+        return verdict
+
+    def _decide_inert(self, modes: tuple[int, ...], mask: int, new_mask: int) -> bool:
+        info = self.codegen.factory(modes)[1]
+        exprs = info["atom_exprs"]
+        groups = self.side_groups(modes, exprs)
+        changed = mask ^ new_mask
+        for k, atom in enumerate(exprs):
+            if not changed >> k & 1:
+                continue
+            sign = _NEW_SIGN[(atom.op, bool(mask >> k & 1))]  # of g_k at its located crossing
+            values: dict[int, bool | None] = {}  # by node: the atoms compiled into the conditions are these nodes
+            for j, other in enumerate(exprs):
+                if groups[j] != groups[k]:
+                    continue
+                seen = _TRUTH[other.op][sign]  # evaluated on the state there: g_j is g_k
+                if changed >> j & 1 and other.op is not Op.NE:  # a crossing value when its crossing coincides
+                    forced = True if other.op is Op.EQ else not (mask >> j & 1)
+                    values[id(other)] = forced if j == k or seen == forced else None
+                else:
+                    values[id(other)] = seen
+            if any(_kleene(g, values) is not False for g in info["guards"]):
+                return False
+            if any(_kleene(c, values) is not True for c in info["invariants"]):
+                return False
+        return True
 
     def run(
         self,
@@ -416,9 +460,13 @@ class _Run:
                 self.locate_non_finite(solver, code)
             dense = None
             if new_mask != mask:
-                dense = solver.dense_output()
-                if self.handle_crossings(code, dense, t_old, t_new, mask, new_mask):
-                    return
+                # atoms changed: locate their crossings and take the first jump, unless nothing
+                # found there could matter (an atom leaving the boundary a reset put it on, say)
+                if not (opts.method == "DOP853" and t_new > t_old and self.sim.crossings_inert(code.modes, mask, new_mask)
+                        and self.ends_show_new_signs(code, t_new, self.y, y_new, mask, new_mask)):
+                    dense = solver.dense_output()
+                    if self.handle_crossings(code, dense, t_old, t_new, mask, new_mask):
+                        return
             elif code.atom_ops and t_new > t_old:
                 # the ends agree, but a guard may have held in between (in and out within one step),
                 # or been touched tangentially: a first look on the cubic Hermite interpolant of the
@@ -477,6 +525,24 @@ class _Run:
                 return self.scan_step(code, exact(), t_old, t_new, mask)
             self.note_near_misses(code, dense, everywhere, g, inner, dips)
         return False
+
+    def ends_show_new_signs(self, code: ModeCode, t_new: float, y_old, y_new, mask: int, new_mask: int) -> bool:
+        """Whether every atom that changed in the step has its new sign on the step's DOP853 dense
+        output at the end, y_old + (y_new - y_old) (what that polynomial gives there, computed
+        without it): then so has it at the instant handle_crossings locates for it. Values of the
+        atoms' variables that are 0 or not finite are left to handle_crossings."""
+        old, new = y_old.tolist(), y_new.tolist()
+        end = _Values(new)
+        for j in code.atom_reads:
+            x = old[j] + (new[j] - old[j])
+            if not (0.0 < abs(x) < _INF):
+                return False
+            end[j] = x
+        changed = mask ^ new_mask
+        for k, g in enumerate(code.atoms(t_new, end)):
+            if changed >> k & 1 and _tracker(code.atom_ops[k])(g) == bool(mask >> k & 1):
+                return False
+        return True
 
     def first_look_quiet(self, code: ModeCode, t_old: float, t_new: float, g_old, g_new, ends_old, ends_new) -> bool:
         """scan_step's usual verdict on the first look (the Hermite interpolant), cheaply: True when
@@ -787,6 +853,56 @@ def _dense_evaluator(dense, reads: tuple[int, ...] | None = None):
         return y
 
     return at
+
+
+# the sign of an atom's g = lhs - rhs at a located crossing (an instant where its tracked sign is
+# the new one), from the atom's operator and its tracked sign before: g < 0, g <= 0, g > 0, g >= 0
+_NEW_SIGN = {
+    (Op.LT, True): "ge", (Op.LT, False): "lt",
+    (Op.LE, True): "gt", (Op.LE, False): "le",
+    (Op.GE, True): "lt", (Op.GE, False): "ge",
+    (Op.GT, True): "le", (Op.GT, False): "gt",
+    (Op.EQ, True): "le", (Op.EQ, False): "gt",
+    (Op.NE, True): "le", (Op.NE, False): "gt",
+}
+# the truth of g op 0 given such a sign (None: not decided by it)
+_TRUTH = {
+    Op.LT: {"lt": True, "le": None, "gt": False, "ge": False},
+    Op.LE: {"lt": True, "le": True, "gt": False, "ge": None},
+    Op.GT: {"lt": False, "le": False, "gt": True, "ge": None},
+    Op.GE: {"lt": False, "le": None, "gt": True, "ge": True},
+    Op.EQ: {"lt": False, "le": None, "gt": False, "ge": None},
+    Op.NE: {"lt": True, "le": None, "gt": True, "ge": None},
+}
+
+
+def _kleene(e, values: dict) -> bool | None:
+    """A condition's truth in three-valued logic (None: unknown), the atoms' values given by node
+    in ``values`` (the nodes the compiled condition reads as atoms); every other comparison, and
+    anything else, unknown."""
+    op = e.op
+    if op is Op.BOOL:
+        return bool(e.payload)
+    if op in COMPARISONS:
+        return values.get(id(e))
+    if op is Op.NOT:
+        a = _kleene(e.args[0], values)
+        return None if a is None else not a
+    if op in (Op.AND, Op.OR, Op.IMPLIES):
+        a = _kleene(e.args[0], values)
+        if op is Op.IMPLIES:
+            a = None if a is None else not a
+        b = _kleene(e.args[1], values)
+        if op is Op.AND:
+            return False if a is False or b is False else (True if a is True and b is True else None)
+        return True if a is True or b is True else (False if a is False and b is False else None)
+    if op is Op.ITE and e.type is Type.BOOL:
+        c = _kleene(e.args[0], values)
+        if c is not None:
+            return _kleene(e.args[1] if c else e.args[2], values)
+        a, b = _kleene(e.args[1], values), _kleene(e.args[2], values)
+        return a if a is not None and a == b else None
+    return None
 
 
 def _tracker(op: Op):
