@@ -1,0 +1,144 @@
+"""The simulator's cheap paths give what the full ones give: the first look at a step's interior
+on floats, the dense output evaluated for a few variables, the dense output at a step's end
+without it, and crossings dismissed without locating them only where locating could not matter."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import DOP853
+
+import hybridlang
+from hybridlang import Status
+from hybridlang.ir import Op, Type, apply, boolean, num, var
+from hybridlang.sim import engine
+
+
+def sim(text: str, **kw) -> hybridlang.Run:
+    return hybridlang.loads(text, name="test.ha").simulate(**kw)
+
+
+def _steps(n_steps: int = 6):
+    """(dense output, y before, y after) of each of the first steps of a small nonlinear system."""
+
+    def rhs(t, y):
+        return [y[1], -math.sin(y[0]) - 0.3 * y[1] + math.cos(2 * t), y[0] * y[1] - y[2]]
+
+    solver = DOP853(rhs, 0.0, np.array([0.3, -1.2, 2.0]), 50.0, rtol=1e-9, atol=1e-12)
+    out = []
+    for _ in range(n_steps):
+        y_old = solver.y.copy()
+        solver.step()
+        out.append((solver.dense_output(), y_old, solver.y.copy()))
+    return out
+
+
+def test_the_first_look_on_floats_is_the_interpolant_bit_for_bit():
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        y0, f0, y1, f1 = (rng.normal(size=5) * 10.0 ** rng.integers(-5, 5) for _ in range(4))
+        t0 = float(rng.uniform(-3, 3))
+        t1 = t0 + float(rng.uniform(1e-6, 2))
+        grid = engine._Hermite(t0, y0, f0, t1, y1, f1).grid()
+        inner = engine._inner_values((0, 2, 3), t1 - t0, y0.tolist(), f0.tolist(), y1.tolist(), f1.tolist())
+        for i, values in enumerate(inner, start=1):
+            assert [values[j] for j in (0, 2, 3)] == [grid[j, i] for j in (0, 2, 3)]
+            assert [values[j] for j in (1, 4)] == [y1[1], y1[4]]  # the others as at the end
+
+
+@pytest.mark.parametrize("reads", [None, (0, 2), (1,), ()])
+def test_the_cheaper_dense_evaluators_give_scipys_values(reads):
+    for dense, _, _ in _steps():
+        at = engine._dense_evaluator(dense, reads)
+        for t in np.linspace(dense.t_old, dense.t, 7).tolist():
+            got, want = at(t), dense(t)
+            for j in (range(3) if reads is None else reads):
+                assert got[j] == want[j]
+
+
+def test_the_dense_output_at_a_steps_end_is_the_start_plus_the_difference():
+    """What engine._Run.ends_show_new_signs relies on."""
+    for dense, y_old, y_new in _steps(20):
+        at = engine._dense_evaluator(dense, (0, 1, 2))
+        assert list(at(float(dense.t))) == [a + (b - a) for a, b in zip(y_old.tolist(), y_new.tolist())]
+        assert dense(dense.t).tolist() == [a + (b - a) for a, b in zip(y_old.tolist(), y_new.tolist())]
+
+
+def test_three_valued_conditions():
+    x, zero = var("x"), num(0)
+    a, b = apply(Op.LE, x, zero), apply(Op.GT, x, zero)
+    both, either, implies = apply(Op.AND, a, b), apply(Op.OR, a, b), apply(Op.IMPLIES, a, b)
+    assert engine._kleene(both, {id(a): False}) is False
+    assert engine._kleene(both, {id(a): True}) is None
+    assert engine._kleene(both, {id(a): True, id(b): True}) is True
+    assert engine._kleene(either, {id(b): True}) is True
+    assert engine._kleene(either, {id(a): False}) is None
+    assert engine._kleene(implies, {id(a): False}) is True
+    assert engine._kleene(implies, {id(a): True, id(b): False}) is False
+    assert engine._kleene(apply(Op.NOT, a), {id(a): True}) is False
+    assert engine._kleene(boolean(True), {}) is True
+    # an equal comparison that is another node is not the compiled atom: unknown
+    assert engine._kleene(apply(Op.LE, x, zero), {id(a): True}) is None
+    assert apply(Op.ITE, a, boolean(True), boolean(True)).type is Type.BOOL
+    assert engine._kleene(apply(Op.ITE, a, boolean(True), boolean(True)), {}) is True
+
+
+BALL = """system Ball
+var h = 1
+var v = 0
+automaton B {{
+  initial mode Fall {{
+    flow {{ h' = v; v' = -9.81 }}
+    invariant h >= 0
+    jump {target} when h <= 0 and v < 0 do {{ h := 0; v := -0.9 * v }}
+  }}
+  mode Up {{
+    flow {{ h' = v; v' = -9.81 }}
+    invariant h >= 0
+    jump Fall when {leave}
+  }}
+}}"""
+
+
+def _bounces(n: int) -> list[float]:
+    """The bounce times of a ball dropped from 1 m (restitution 0.9)."""
+    g, t, v = 9.81, math.sqrt(2 / 9.81), math.sqrt(2 * 9.81)
+    out = [t]
+    for _ in range(n - 1):
+        v *= 0.9
+        t += 2 * v / g
+        out.append(t)
+    return out
+
+
+def test_leaving_the_ground_after_a_bounce_is_not_located_and_changes_nothing():
+    """After each bounce h = 0 exactly, so h <= 0 turns false in the next step: nothing can
+    come of it (the guard needs h <= 0, the invariant h >= 0 holds just after), and the bounces
+    are where they are."""
+    run = sim(BALL.format(target="Fall", leave="h < 0"), until=3, dt=0)
+    assert run.status is Status.COMPLETED
+    times = [e.time for e in run.events]
+    assert times == pytest.approx(_bounces(len(times)), abs=1e-9)
+    assert len(times) == len([t for t in _bounces(20) if t <= 3])
+
+
+def test_a_guard_that_holds_just_off_the_ground_is_taken_there():
+    """Up is left as soon as h > 0 (with v > 0), an instant after the bounce: that crossing
+    matters and is located."""
+    run = sim(BALL.format(target="Up", leave="h > 0 and v > 0"), until=2, dt=0)
+    events = [(e.source, e.target) for e in run.events]
+    assert events[:4] == [("Fall", "Up"), ("Up", "Fall")] * 2
+    times = [e.time for e in run.events]
+    assert times[1] - times[0] == pytest.approx(0, abs=1e-12)
+    assert times[0::2] == pytest.approx(_bounces(len(times[0::2])), abs=1e-9)
+
+
+def test_a_guard_on_the_other_atoms_just_off_the_ground_is_taken_there():
+    """The same, with the guard reading h only through not (h <= 0): still located, as the
+    other atom (v > 3) is not known there without it."""
+    text = BALL.format(target="Up", leave="not (h <= 0) and v > 3")
+    run = sim(text, until=1, dt=0)
+    assert [(e.source, e.target) for e in run.events][:2] == [("Fall", "Up"), ("Up", "Fall")]
+    assert run.events[1].time - run.events[0].time == pytest.approx(0, abs=1e-12)
