@@ -18,7 +18,7 @@ import numpy as np
 from scipy import integrate
 
 from ..codegen import CodeGenerator, ModeCode
-from ..ir import Op, System
+from ..ir import COMPARISONS, Op, System, Type
 from .options import SimOptions
 from .result import Event, Run, Samples, Status
 
@@ -30,7 +30,8 @@ _SOLVERS = {
     "BDF": integrate.BDF,
     "LSODA": integrate.LSODA,
 }
-_EPS = np.finfo(float).eps
+_EPS = float(np.finfo(float).eps)  # a Python float: the event arithmetic stays on floats
+_TOL = 8 * _EPS
 _EXPLICIT = {"DOP853", "RK45", "RK23"}
 _INTERIOR = (0.2, 0.4, 0.6, 0.8)  # where each step's atoms are also looked at (crossings in and out)
 _CHATTER_JUMPS = 100  # this many jump instants within _chatter_span(t): chattering on a switching surface
@@ -48,20 +49,59 @@ class _Stop(Exception):
 
 
 def _time_tol(t: float) -> float:
-    return 8 * _EPS * max(1.0, abs(t))
+    return _TOL * max(1.0, abs(t))
 
 
-def _hermite(t0: float, y0, f0, t1: float, y1, f1):
-    """The cubic Hermite interpolant of a step's ends and slopes, evaluated like a dense output."""
-    h = t1 - t0
+def _hermite_weights(s):
+    s = np.asarray(s, dtype=float)
+    s2, s3 = s * s, s * s * s
+    return 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, 3 * s2 - 2 * s3, s3 - s2
 
-    def at(t):
-        s = (np.asarray(t, dtype=float) - t0) / h
-        s2, s3 = s * s, s * s * s
-        return (np.multiply.outer(y0, 2 * s3 - 3 * s2 + 1) + np.multiply.outer(h * f0, s3 - 2 * s2 + s)
-                + np.multiply.outer(y1, 3 * s2 - 2 * s3) + np.multiply.outer(h * f1, s3 - s2))
 
-    return at
+# the cubic Hermite basis at the scanned fractions of a step (0, the inner ones, 1): numpy rows,
+# and per inner instant the four weights as floats
+_GRID_WEIGHTS = _hermite_weights([0.0, *_INTERIOR, 1.0])
+_INNER_WEIGHTS = tuple(zip(*(w[1:-1].tolist() for w in _GRID_WEIGHTS)))
+_FEW_READS = 8  # up to this many variables read by the atoms, the first look is computed on floats
+_INF = math.inf
+
+
+class _Hermite:
+    """The cubic Hermite interpolant of a step's ends and slopes, evaluated like a dense output.
+
+    ``grid()`` gives it at the scanned instants (the step's ends and the inner fractions
+    ``_INTERIOR``) with fixed weights; ``_inner_values`` the same numbers for a few variables, on
+    floats (the same operations in the same order, so the same values)."""
+
+    __slots__ = ("t0", "h", "y0", "hf0", "y1", "hf1")
+
+    def __init__(self, t0: float, y0, f0, t1: float, y1, f1):
+        self.t0, self.h = t0, t1 - t0
+        self.y0, self.hf0, self.y1, self.hf1 = y0, self.h * f0, y1, self.h * f1
+
+    def _combine(self, w0, w1, w2, w3):
+        return (np.multiply.outer(self.y0, w0) + np.multiply.outer(self.hf0, w1)
+                + np.multiply.outer(self.y1, w2) + np.multiply.outer(self.hf1, w3))
+
+    def __call__(self, t):
+        return self._combine(*_hermite_weights((np.asarray(t, dtype=float) - self.t0) / self.h))
+
+    def grid(self) -> np.ndarray:
+        return self._combine(*_GRID_WEIGHTS)
+
+
+def _inner_values(reads: tuple[int, ...], h: float, y0: list, f0: list, y1: list, f1: list) -> list[list]:
+    """_Hermite(t0, y0, f0, t0 + h, y1, f1).grid() at the inner instants, for the variables
+    ``reads`` (the others as in y1), from the ends as floats: the same operations in the same
+    order as the interpolant's numpy evaluation, so the same values."""
+    ends = [(j, y0[j], h * f0[j], y1[j], h * f1[j]) for j in reads]
+    out = []
+    for w0, w1, w2, w3 in _INNER_WEIGHTS:
+        values = _Values(y1)
+        for j, a, b, c, d in ends:
+            values[j] = a * w0 + b * w1 + c * w2 + d * w3
+        out.append(values)
+    return out
 
 
 def _dips(g):
@@ -106,6 +146,59 @@ class Simulator:
         self.automata = tuple(a.name for a in system.automata)
         self.mode_names = tuple(a.mode_names for a in system.automata)
         self.initial_modes = tuple(a.mode_names.index(a.initial) for a in system.automata)
+        self._side_groups: dict[tuple[int, ...], tuple[int, ...]] = {}
+        self._inert: dict[tuple, bool] = {}
+
+    def side_groups(self, modes: tuple[int, ...], exprs: tuple) -> tuple[int, ...]:
+        """Per atom of a mode vector, the index of the first atom with the same two sides."""
+        groups = self._side_groups.get(modes)
+        if groups is None:
+            first: dict[tuple, int] = {}
+            groups = self._side_groups[modes] = tuple(first.setdefault(_sides(e), k) for k, e in enumerate(exprs))
+        return groups
+
+    def crossings_inert(self, modes: tuple[int, ...], mask: int, new_mask: int) -> bool:
+        """Whether the atoms that changed from ``mask`` to ``new_mask`` can take no jump and break no
+        invariant wherever their crossings lie: at the crossing of each, the guards are false and
+        the invariants true (three-valued) given only what handle_crossings' evaluation there
+        is sure to see: that atom's own value at its crossing, and the atoms of the same two sides
+        (their lhs - rhs is that atom's, of the sign it has at the located instant) where that
+        decides them; every other atom unknown. Then handle_crossings would return False.
+
+        Holds for the located instants only if each changed atom already shows its new sign on
+        the dense output at the step's end (``ends_show_new_signs``), where the location starts."""
+        key = (modes, mask, new_mask)
+        verdict = self._inert.get(key)
+        if verdict is None:
+            if len(self._inert) > 10_000:
+                self._inert.clear()
+            verdict = self._inert[key] = self._decide_inert(modes, mask, new_mask)
+        return verdict
+
+    def _decide_inert(self, modes: tuple[int, ...], mask: int, new_mask: int) -> bool:
+        info = self.codegen.factory(modes)[1]
+        exprs = info["atom_exprs"]
+        groups = self.side_groups(modes, exprs)
+        changed = mask ^ new_mask
+        for k, atom in enumerate(exprs):
+            if not changed >> k & 1:
+                continue
+            sign = _NEW_SIGN[(atom.op, bool(mask >> k & 1))]  # of g_k at its located crossing
+            values: dict[int, bool | None] = {}  # by node: the atoms compiled into the conditions are these nodes
+            for j, other in enumerate(exprs):
+                if groups[j] != groups[k]:
+                    continue
+                seen = _TRUTH[other.op][sign]  # evaluated on the state there: g_j is g_k
+                if changed >> j & 1 and other.op is not Op.NE:  # a crossing value when its crossing coincides
+                    forced = True if other.op is Op.EQ else not (mask >> j & 1)
+                    values[id(other)] = forced if j == k or seen == forced else None
+                else:
+                    values[id(other)] = seen
+            if any(_kleene(g, values) is not False for g in info["guards"]):
+                return False
+            if any(_kleene(c, values) is not True for c in info["invariants"]):
+                return False
+        return True
 
     def run(
         self,
@@ -349,7 +442,9 @@ class _Run:
         solver_cls = _SOLVERS[opts.method]
         solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=opts.rtol, atol=opts.atol)
         mask = code.monitor(self.t, self.y)
+        g_old = ends_old = None  # the atoms, state and slope at the step's start, when the step before had them
         while True:
+            g_new = ends_new = None
             self.steps += 1
             if self.steps > opts.max_steps:
                 raise _Stop(Status.INTEGRATION, f"more than {opts.max_steps} integrator steps by t = {solver.t:.6g} in {self.mode_text()}; "
@@ -358,24 +453,33 @@ class _Run:
             message = solver.step()
             if solver.status == "failed":
                 raise _Stop(Status.INTEGRATION, _integration_failure(message, solver.t, self.mode_text()))
-            t_old, t_new = solver.t_old, solver.t
+            t_old, t_new = float(solver.t_old), float(solver.t)  # floats: cheaper arithmetic, the same values
             y_new = solver.y
             new_mask = code.monitor(t_new, y_new)
             if new_mask < 0:
                 self.locate_non_finite(solver, code)
             dense = None
             if new_mask != mask:
-                dense = solver.dense_output()
-                if self.handle_crossings(code, dense, t_old, t_new, mask, new_mask):
-                    return
+                # atoms changed: locate their crossings and take the first jump, unless nothing
+                # found there could matter (an atom leaving the boundary a reset put it on, say)
+                if not (opts.method == "DOP853" and t_new > t_old and self.sim.crossings_inert(code.modes, mask, new_mask)
+                        and self.ends_show_new_signs(code, t_new, self.y, y_new, mask, new_mask)):
+                    dense = solver.dense_output()
+                    if self.handle_crossings(code, dense, t_old, t_new, mask, new_mask):
+                        return
             elif code.atom_ops and t_new > t_old:
                 # the ends agree, but a guard may have held in between (in and out within one step),
                 # or been touched tangentially: a first look on the cubic Hermite interpolant of the
                 # step's ends (free for an explicit method), the full dense output where it finds anything
                 if f_old is not None:
-                    probe = _hermite(t_old, self.y, f_old, t_new, y_new, solver.f)
-                    if self.scan_step(code, probe, t_old, t_new, mask, exact=solver.dense_output):
-                        return
+                    ends_new = (y_new.tolist(), solver.f.tolist())
+                    g_new = code.atoms(t_new, y_new)
+                    if g_old is None:
+                        g_old, ends_old = code.atoms(t_old, self.y), (self.y.tolist(), f_old.tolist())
+                    if not self.first_look_quiet(code, t_old, t_new, g_old, g_new, ends_old, ends_new):
+                        probe = _Hermite(t_old, self.y, f_old, t_new, y_new, solver.f)
+                        if self.scan_step(code, probe, t_old, t_new, mask, exact=solver.dense_output):
+                            return
                 else:
                     dense = solver.dense_output()
                     if self.scan_step(code, dense, t_old, t_new, mask):
@@ -386,7 +490,7 @@ class _Run:
                 self.record_grid(t_new, dense if dense is not None else solver.dense_output())
             if solver.status == "finished" and self.reaches_at_end(code, dense or solver.dense_output(), t_old, t_new, new_mask):
                 return
-            mask = new_mask
+            mask, g_old, ends_old = new_mask, g_new, ends_new
             self.t, self.y = float(t_new), y_new
             if solver.status == "finished":
                 return
@@ -402,7 +506,8 @@ class _Run:
         giving the step's dense output; anything found on the first look is looked at again there."""
         ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
         everywhere = [t_old, *ts, t_new]
-        ys = dense(np.array(everywhere))  # one evaluation of the step's polynomial for all instants
+        # one evaluation of the step's polynomial for all instants
+        ys = dense.grid() if isinstance(dense, _Hermite) else dense(np.array(everywhere))
         for i, ti in enumerate(ts, start=1):
             inner = code.monitor(ti, ys[:, i])
             if inner >= 0 and inner != mask:
@@ -420,6 +525,56 @@ class _Run:
                 return self.scan_step(code, exact(), t_old, t_new, mask)
             self.note_near_misses(code, dense, everywhere, g, inner, dips)
         return False
+
+    def ends_show_new_signs(self, code: ModeCode, t_new: float, y_old, y_new, mask: int, new_mask: int) -> bool:
+        """Whether every atom that changed in the step has its new sign on the step's DOP853 dense
+        output at the end, y_old + (y_new - y_old) (what that polynomial gives there, computed
+        without it): then so has it at the instant handle_crossings locates for it. Values of the
+        atoms' variables that are 0 or not finite are left to handle_crossings."""
+        old, new = y_old.tolist(), y_new.tolist()
+        end = _Values(new)
+        for j in code.atom_reads:
+            x = old[j] + (new[j] - old[j])
+            if not (0.0 < abs(x) < _INF):
+                return False
+            end[j] = x
+        changed = mask ^ new_mask
+        for k, g in enumerate(code.atoms(t_new, end)):
+            if changed >> k & 1 and _tracker(code.atom_ops[k])(g) == bool(mask >> k & 1):
+                return False
+        return True
+
+    def first_look_quiet(self, code: ModeCode, t_old: float, t_new: float, g_old, g_new, ends_old, ends_new) -> bool:
+        """scan_step's usual verdict on the first look (the Hermite interpolant), cheaply: True when
+        at every inner instant every atom is finite, on the side of 0 it has at both ends, and no
+        closer to 0 than at both ends (an atom 0 at both ends: 0 inside); then scan_step would find
+        nothing (the same values: the interpolant of the atoms' variables on floats, the atoms' own
+        code). Anything else is left to scan_step. ``g_old``, ``g_new``: the atoms at the ends;
+        ``ends_old``, ``ends_new``: the state and its derivative at the ends, as lists of floats."""
+        bounds = []
+        for a, b in zip(g_old, g_new):
+            if a == 0.0 and b == 0.0:
+                bounds.append((0.0, 0.0))  # 0 at both ends (a command held at 0): 0 inside
+            elif 0.0 < abs(a) < _INF and 0.0 < abs(b) < _INF and a * b > 0.0:
+                bounds.append((min(abs(a), abs(b)), b))
+            else:
+                return False
+        reads = code.atom_reads
+        if len(reads) <= _FEW_READS:
+            inner = _inner_values(reads, t_new - t_old, *ends_old, *ends_new)
+        else:
+            y0, f0 = (np.array(x, dtype=float) for x in ends_old)
+            y1, f1 = (np.array(x, dtype=float) for x in ends_new)
+            inner = [_Values(v) for v in _Hermite(t_old, y0, f0, t_new, y1, f1).grid()[:, 1:-1].T.tolist()]
+        ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
+        for t, values in zip(ts, inner):
+            for x, (lim, b) in zip(code.atoms(t, values), bounds):
+                if b == 0.0:
+                    if x != 0.0:
+                        return False
+                elif not (lim <= abs(x) < _INF and x * b > 0.0):
+                    return False
+        return True
 
     def note_near_misses(self, code: ModeCode, dense, ts: list[float], g, inner, dips) -> None:
         exprs = self.atom_exprs(code)
@@ -486,8 +641,9 @@ class _Run:
         changed = mask ^ new_mask
         roots = []
         exprs = self.atom_exprs(code)
-        fast = _dense_evaluator(dense)
-        found: dict[tuple, float] = {}  # an atom's two sides -> the crossing located for them
+        groups = self.sim.side_groups(code.modes, exprs)
+        fast = _dense_evaluator(dense, code.atom_reads)
+        found: dict[int, float] = {}  # the atoms of the same two sides (a group) -> the crossing located for them
         values: dict[float, tuple] = {}  # every atom at the instants evaluated in this step
 
         def atoms_at(t: float) -> tuple:
@@ -498,13 +654,14 @@ class _Run:
 
         for k, op in enumerate(code.atom_ops):
             if changed >> k & 1:
-                sides = _sides(exprs[k])
-                t_k = self.locate(atoms_at, k, op, t_old, t_new, bool(mask >> k & 1), guess=found.get(sides))
-                found.setdefault(sides, t_k)
+                group = groups[k]
+                t_k = self.locate(atoms_at, k, op, t_old, t_new, bool(mask >> k & 1), guess=found.get(group))
+                found.setdefault(group, t_k)
                 roots.append((min(t_k, t_cap), k))
         roots.sort()
+        state_at = _dense_evaluator(dense) if len(self.y) <= 8 else dense  # the same values as dense
         for t_hit, _k in roots:
-            y_hit = dense(t_hit)
+            y_hit = state_at(t_hit)
             tol = _time_tol(t_hit)
             crossing = {}
             for t_i, i in roots:
@@ -546,8 +703,9 @@ class _Run:
         g_lo, g_hi = g(lo), g(hi)
         side = 0  # -1: lo moved last, 1: hi moved last
         mark, since = hi - lo, 0  # the bracket must halve every 3 trials, else bisect
+        isfinite = math.isfinite
         for _ in range(200):
-            tol = _time_tol(hi)
+            tol = _TOL * max(1.0, abs(hi))  # _time_tol(hi)
             if hi - lo <= tol:
                 break
             if since == 3:
@@ -557,11 +715,11 @@ class _Run:
                 stalled = False
             since += 1
             mid = 0.5 * (lo + hi)
-            if not stalled and g_hi != g_lo and math.isfinite(g_lo) and math.isfinite(g_hi):
+            if not stalled and g_hi != g_lo and isfinite(g_lo) and isfinite(g_hi):
                 secant = hi - g_hi * (hi - lo) / (g_hi - g_lo)
-                if math.isfinite(secant):
+                if isfinite(secant):
                     mid = min(max(secant, lo + 0.5 * tol), hi - 0.5 * tol)
-            g_mid = g(mid)
+            g_mid = atoms_at(mid)[k]
             if tracked(g_mid) == before:
                 if side == -1:  # Anderson-Bjorck: the end that stays has its value scaled down
                     m = 1.0 - g_mid / g_lo if g_lo != 0.0 else 0.5
@@ -634,16 +792,39 @@ class _Values(list):
         return self
 
 
-def _dense_evaluator(dense):
+def _dense_evaluator(dense, reads: tuple[int, ...] | None = None):
     """A cheaper call of a DOP853 dense output at one instant: the same arithmetic as scipy's
     Dop853DenseOutput (the same operations in the same order, so the same values), without
-    its per-call checks and allocations. Other interpolants are called as they are."""
+    its per-call checks and allocations. Other interpolants are called as they are.
+
+    ``reads``: when given (and few), only these variables are computed, the others are 0 (for
+    the atoms, which read only their own variables)."""
     F = getattr(dense, "F", None)
     if F is None or type(dense).__name__ != "Dop853DenseOutput":
         return dense
     t_old, h, y_old = dense.t_old, dense.h, dense.y_old
     rows = F[::-1].copy()
     x_factors = [i % 2 == 0 for i in range(len(rows))]
+    if reads is not None and len(reads) <= _FEW_READS:
+        t_old_f, h_f = float(t_old), float(h)
+        row_lists = [r.tolist() for r in rows]
+        y_old_list = y_old.tolist()
+        columns = [(j, [r[j] for r in row_lists], y_old_list[j]) for j in reads]
+        n = len(y_old_list)
+
+        def at_reads(t: float) -> _Values:
+            x = (t - t_old_f) / h_f
+            one_minus = 1 - x
+            factors = [x if even else one_minus for even in x_factors]
+            values = _Values([0.0] * n)
+            for j, column, y0 in columns:
+                y = 0.0
+                for f, m in zip(column, factors):
+                    y = (y + f) * m
+                values[j] = y + y0
+            return values
+
+        return at_reads
     if len(y_old) <= 8:  # few variables: Python floats are cheaper than numpy calls
         t_old_f, h_f = float(t_old), float(h)
         row_lists = [r.tolist() for r in rows]
@@ -672,6 +853,56 @@ def _dense_evaluator(dense):
         return y
 
     return at
+
+
+# the sign of an atom's g = lhs - rhs at a located crossing (an instant where its tracked sign is
+# the new one), from the atom's operator and its tracked sign before: g < 0, g <= 0, g > 0, g >= 0
+_NEW_SIGN = {
+    (Op.LT, True): "ge", (Op.LT, False): "lt",
+    (Op.LE, True): "gt", (Op.LE, False): "le",
+    (Op.GE, True): "lt", (Op.GE, False): "ge",
+    (Op.GT, True): "le", (Op.GT, False): "gt",
+    (Op.EQ, True): "le", (Op.EQ, False): "gt",
+    (Op.NE, True): "le", (Op.NE, False): "gt",
+}
+# the truth of g op 0 given such a sign (None: not decided by it)
+_TRUTH = {
+    Op.LT: {"lt": True, "le": None, "gt": False, "ge": False},
+    Op.LE: {"lt": True, "le": True, "gt": False, "ge": None},
+    Op.GT: {"lt": False, "le": False, "gt": True, "ge": None},
+    Op.GE: {"lt": False, "le": None, "gt": True, "ge": True},
+    Op.EQ: {"lt": False, "le": None, "gt": False, "ge": None},
+    Op.NE: {"lt": True, "le": None, "gt": True, "ge": None},
+}
+
+
+def _kleene(e, values: dict) -> bool | None:
+    """A condition's truth in three-valued logic (None: unknown), the atoms' values given by node
+    in ``values`` (the nodes the compiled condition reads as atoms); every other comparison, and
+    anything else, unknown."""
+    op = e.op
+    if op is Op.BOOL:
+        return bool(e.payload)
+    if op in COMPARISONS:
+        return values.get(id(e))
+    if op is Op.NOT:
+        a = _kleene(e.args[0], values)
+        return None if a is None else not a
+    if op in (Op.AND, Op.OR, Op.IMPLIES):
+        a = _kleene(e.args[0], values)
+        if op is Op.IMPLIES:
+            a = None if a is None else not a
+        b = _kleene(e.args[1], values)
+        if op is Op.AND:
+            return False if a is False or b is False else (True if a is True and b is True else None)
+        return True if a is True or b is True else (False if a is False and b is False else None)
+    if op is Op.ITE and e.type is Type.BOOL:
+        c = _kleene(e.args[0], values)
+        if c is not None:
+            return _kleene(e.args[1] if c else e.args[2], values)
+        a, b = _kleene(e.args[1], values), _kleene(e.args[2], values)
+        return a if a is not None and a == b else None
+    return None
 
 
 def _tracker(op: Op):
