@@ -244,8 +244,44 @@ def test_following_bounds_at_their_truths():
     assert res["land_3481"].verdict is Verdict.UNKNOWN
 
 
-def test_pd_parking_is_an_honest_unknown():
-    # a time budget keeps it short: the analysis is stopped and says so (a full one takes ~50 s)
-    res = hybridlang.load(SPECS / "parking.ha").check(method="reach", properties=["heading_bounds"], timeout=5)
-    assert res[0].verdict is Verdict.UNKNOWN
-    assert res[0].reason.startswith("reach: ")
+PD_PARKING = """system P
+import "lib/parking_task.ha"
+import "lib/robot_pd.ha"
+horizon 20
+# FALSE: the first turn overshoots 135 deg to phi = 2.4298 (derive.py parking_pd)
+property heading_242: always phi <= 2.42
+# FALSE: the worst run stops 0.14566 from x = 14
+property parks_014: eventually (Controller.Stationary and abs(x - 14) <= 0.14 and abs(y - 14) <= 0.05 and abs(phi - pi/2) <= 0.03) within 16
+"""
+
+
+def test_pd_parking_proofs_survive_sampled_simulations_and_their_tightened_twins_fail():
+    # the three properties of specs/parking.ha and two tightened just past their truths, in one
+    # reach run (one box: the flowpipe is shared, so the twins cannot get a split of their own)
+    model = hybridlang.loads(PD_PARKING, name="t.ha", folder=SPECS)
+    res = {r.name: r for r in model.check(method="reach", max_boxes=1)}
+    for name in ("parked_cars", "heading_bounds", "parks"):
+        assert res[name].verdict is Verdict.PROVED, (name, res[name].reason)
+    assert res["heading_242"].verdict is Verdict.UNKNOWN
+    assert res["parks_014"].verdict is Verdict.UNKNOWN
+    rng = np.random.default_rng(1)
+    deg = math.pi / 180
+    worst_x, max_phi = 0.0, -math.inf
+    for i in range(300):
+        if i < 8:
+            x0, y0, phi0 = (0.05 * (1 if i & 1 else -1), 0.05 * (1 if i & 2 else -1), (1 if i & 4 else -1) * 0.5 * deg)
+        else:
+            x0, y0 = rng.uniform(-0.05, 0.05, 2)
+            phi0 = rng.uniform(-0.5, 0.5) * deg
+        run = model.simulate(set={"x": x0, "y": y0, "phi": phi0}, dt=0.02)
+        x, y, phi = run.samples["x"], run.samples["y"], run.samples["phi"]
+        assert not np.any((x >= 15) & (x <= 17) & (y >= 7) & (y <= 14))
+        assert not np.any((x >= 11) & (x <= 13) & (y >= 7) & (y <= 14))
+        assert np.all((phi >= -0.05) & (phi <= 2.53))
+        assert run.modes["Controller"] == "Stationary"
+        assert abs(run.values["y"] - 14) <= 0.05 and abs(run.values["phi"] - math.pi / 2) <= 0.03
+        worst_x = max(worst_x, abs(run.values["x"] - 14))
+        max_phi = max(max_phi, float(phi.max()))
+    assert 0.12 < worst_x <= 0.25
+    assert 2.42 < max_phi < 2.53
+
