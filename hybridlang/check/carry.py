@@ -34,7 +34,16 @@ def carry(start: Sequence[TM], deviation: Deviation | None, st: Step, field, tim
     """The end state of ``st`` (a step from ``start``), or None to keep the step's own end (its
     remainders are tiny, or grow no faster than exp(rate t)). ``deviation``: the one ``start``
     carries, if any. ``jacobian(segment)``: an interval matrix enclosing df/dx over a tube.
-    ``fixed``: components the flow leaves alone, kept exactly as they start."""
+    ``fixed``: components the flow leaves alone, kept exactly as they start.
+
+    Soundness: the state of each run is core(d) + delta with delta in the deviation; the mean
+    value theorem maps delta by the flow's Jacobian at points core(d) + theta delta, which are
+    in the start set as long as its remainders contain 0 (checked, and kept so), so the
+    trajectories from them stay in the step's tube, over which ``jacobian`` encloses df/dx."""
+    if not all(x.rem[0] <= 0.0 <= x.rem[1] for x in start):
+        # the mean-value argument needs the core itself in the start set (so that the tube of
+        # ``st`` holds the runs from every point between the core and a state)
+        return None if deviation is None else Carried(list(st.end), None, math.inf, 0)
     if deviation is None:
         growth = 1.0 + rate * st.h
         if not any(b.rem[1] - b.rem[0] > max(above, (a.rem[1] - a.rem[0]) * growth) for a, b in zip(start, st.end)):
@@ -55,6 +64,7 @@ def carry(start: Sequence[TM], deviation: Deviation | None, st: Step, field, tim
     box = moved.hull()
     lo, hi = box.lo, box.hi
     keep = set(fixed)
-    state = [x if i in keep else TM(x.basis, y.coeffs, (float(lo[i]), float(hi[i])))
+    # (the remainders keep 0, so that the next step's mean-value argument holds as well)
+    state = [x if i in keep else TM(x.basis, y.coeffs, (min(float(lo[i]), 0.0), max(float(hi[i]), 0.0)))
              for i, (x, y) in enumerate(zip(start, core_step.end))]
     return Carried(state, moved, A.norm_inf(), 1)
