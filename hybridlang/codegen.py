@@ -157,7 +157,9 @@ class _Emitter:
         self.consts = consts
         self.temps: dict[int, str] = {}
         self.lines: list[str] = []
-        self.atom_names: dict[int, str] = {}
+        # the atoms' names, by structure: a condition may hold several equal copies of an atom
+        # (the same comparison written in two guards), and every copy must read the one name
+        self.atom_names: dict[Expr, str] = {}
 
     def prepare(self, roots: Sequence[Expr]) -> None:
         """Find non-trivial nodes used more than once (outside conditional branches): temporaries."""
@@ -204,8 +206,8 @@ class _Emitter:
         key = id(e)
         if key in self.temps:
             return self.temps[key]
-        if key in self.atom_names:
-            return self.atom_names[key]
+        if e.op in COMPARISONS and e in self.atom_names:
+            return self.atom_names[e]
         op = e.op
         if op is Op.NUM:
             return repr(float(e.payload))  # type: ignore[arg-type]
@@ -437,7 +439,7 @@ class CodeGenerator:
             for k, a in enumerate(atom_list):
                 # f[k] is None, or the value the atom takes at an event instant (see the engine)
                 out.append(f"a{k} = ({g_text(em, a)} {_COMPARE[a.op]} 0.0) if f[{k}] is None else f[{k}]")
-                em.atom_names[id(a)] = f"a{k}"
+                em.atom_names[a] = f"a{k}"
             for i, c in enumerate(conditions):
                 test = em.expr(c)
                 out.append(f"if {test if on_true == 'hold' else f'not {test}'}:")

@@ -162,6 +162,27 @@ automaton A { initial mode P { flow { x' = 1; y' = 1 }; jump Q when x >= 3 or y 
     assert jump_times(run) == pytest.approx([1.5], abs=1e-9)
 
 
+@pytest.mark.parametrize("jumps", [
+    "jump Q when x == 1.5 and y > 2; jump Q when x == 1.5",
+    "jump Q when (x == 1.5 and y > 2) or x == 1.5",
+    "jump Q when y > 2 and x == 1.5; jump R when x == 1.5 and y < 2",
+])
+def test_an_atom_written_twice_is_one_atom_at_its_crossing(jumps):
+    """Every copy of a comparison reads the atom's value at the event instant: a copy compiled
+    inline would compare the state just past the crossing (x = 1.5000000000000049) with 1.5."""
+    text = f"""system Twice
+var x = 0
+var y = 1
+automaton A {{ initial mode P {{ flow {{ x' = 1 }}; {jumps} }}
+              mode Q {{ }}
+              mode R {{ }} }}"""
+    run = sim(text, until=3)
+    assert jump_times(run) == pytest.approx([1.5], abs=1e-9)
+    ensemble = hybridlang.loads(text, name="test.ha").simulate_many(np.array([[0.0, 1.0], [0.0, 1.0]]), until=3)
+    for events in ensemble.events:
+        assert [e.time for e in events] == pytest.approx([1.5], abs=1e-9)
+
+
 def test_time_guards_are_exact():
     run = sim("""system Clock
 var c = 0

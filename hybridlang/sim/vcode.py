@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..codegen import CodeGenerator, _Emitter
-from ..ir import Op
+from ..ir import COMPARISONS, Op
 
 _NP_FUNCTIONS = {
     Op.SIN: "_np.sin",
@@ -44,8 +44,8 @@ class _VectorEmitter(_Emitter):
         key = id(e)
         if key in self.temps:
             return self.temps[key]
-        if key in self.atom_names:
-            return self.atom_names[key]
+        if e.op in COMPARISONS and e in self.atom_names:  # by structure, as in the scalar emitter
+            return self.atom_names[e]
         op = e.op
         a = e.args
         if op in _NP_FUNCTIONS:
@@ -161,7 +161,7 @@ class VectorCodeGenerator:
             out = []
             for k, atom in enumerate(atom_list):
                 out.append(f"a{k} = _np.where(HF[{k}], FV[{k}], ({em.expr(atom.args[0])} - {em.expr(atom.args[1])}) {_COMPARE[atom.op]} 0.0)")
-                em.atom_names[id(atom)] = f"a{k}"
+                em.atom_names[atom] = f"a{k}"
             out.append("res = _np.full(t.shape[0], -1)")
             for i in reversed(range(len(conditions))):
                 test = em.expr(conditions[i])
