@@ -25,8 +25,13 @@ _BINARY = {
 _FUNCTION_NAMES = {op: name for name, (op, _) in FUNCTIONS.items()}
 
 
-def number_text(value: Fraction) -> str:
-    """An exact decimal if there is a short one, else a quotient."""
+def number_text(value: Fraction | float) -> str:
+    """An exact decimal if there is a short one, else a quotient. A float (a constant the
+    simulator's code generator folded) is written as the shortest decimal that reads back as it."""
+    if isinstance(value, float):
+        if value.is_integer() and abs(value) < 1e15:
+            return str(int(value))
+        return repr(float(value))
     if value.denominator == 1:
         return str(value.numerator)
     den = value.denominator

@@ -183,6 +183,27 @@ automaton A {{ initial mode P {{ flow {{ x' = 1 }}; {jumps} }}
         assert [e.time for e in events] == pytest.approx([1.5], abs=1e-9)
 
 
+def test_a_tangential_touch_warning_prints_a_folded_constant():
+    """The code generator folds -1 into a float; the warning about its atom prints it as a number."""
+    run = sim("""system Touch
+horizon 10
+var x = 0
+var y = 0.5
+automaton A {
+  initial mode M0 {
+    flow { x' = cos(time); y' = -9.81 }
+    jump M0 when y >= 0 do { y := -y; x := -x }
+    jump M1 when (x <= -1) and (x > 2) do { y := 1; x := -x }
+  }
+  mode M1 { }
+}""")
+    assert run.status is Status.COMPLETED
+    touches = [w for w in run.warnings if "tangential touch" in w]
+    assert touches and all("the condition x <= (-1) came within" in w for w in touches), run.warnings
+    # x = sin(t) touches -1 at t = 3 pi / 2 (x is not negated: y starts at 0.5 and falls for ever)
+    assert float(touches[0].split("at t = ")[1].split()[0]) == pytest.approx(1.5 * math.pi, abs=1e-6)
+
+
 def test_time_guards_are_exact():
     run = sim("""system Clock
 var c = 0
