@@ -94,6 +94,24 @@ def test_parameters_are_sampled_and_time_dependent_flows():
     assert_matches_single_runs(tank, tank.sample(10, seed=1))
 
 
+def test_a_guard_that_holds_only_inside_a_step_is_taken():
+    """x = x0 + sin(t) peaks at x0 + 1 inside a step: its ends hide the crossing of 0.999, which
+    the interior look of each step finds (as the single-run simulator's scan_step does)."""
+    model = hybridlang.loads("""system Peak
+horizon 5
+var x = 0
+automaton A { initial mode P { flow { x' = cos(time) }; jump Hit when x >= 0.999 }
+              mode Hit { } }""")
+    starts = [0.0, 0.0005, -0.5, 0.5, 0.0]
+    result = model.simulate_many(np.array([[x0] for x0 in starts]))
+    assert_matches_single_runs(model, result)
+    assert [ev.time for ev in result.events[0]] == pytest.approx([math.asin(0.999)], abs=1e-6)
+    assert [ev.time for ev in result.events[1]] == pytest.approx([math.asin(0.9985)], abs=1e-6)
+    assert result.events[2] == ()  # peaks at 0.5
+    assert [ev.time for ev in result.events[3]] == pytest.approx([math.asin(0.499)], abs=1e-6)
+    assert result.mode_sequence(0, "A") == ("P", "Hit")
+
+
 VECTOR_FUNCTIONS = """
 system Functions
 horizon 6

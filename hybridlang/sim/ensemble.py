@@ -10,6 +10,8 @@ Events are exact per trajectory: after each step the tracked sign of every atom 
 with the previous one; where it changed, the step's dense output (DOP853's 7th-order
 interpolant) is built for those trajectories and the crossing is bracketed and refined by the
 single-run simulator's regula falsi (Anderson-Bjorck), vectorized over all (trajectory, atom) pairs.
+A step whose ends show no change is looked at inside, as the single run's scan_step does
+(``_Lockstep.scan_interior``), so a guard that holds only within one step is not missed.
 Then each trajectory's crossings are taken in time order with the single-run semantics
 (``ensemble_jumps``): guards evaluated just past the crossing with the engine's crossing and
 boundary flags, resets, the zero-time chain, invariants, and the engine's own Zeno detection;
@@ -29,7 +31,7 @@ import numpy as np
 from scipy import integrate
 
 from ..ir import Op
-from .engine import Simulator, _integration_failure, _Run
+from .engine import _INNER_WEIGHTS, _INTERIOR, Simulator, _integration_failure, _Run
 from .ensemble_jumps import JumpsMixin
 from .options import SimOptions
 from .result import Event, Status
@@ -133,6 +135,7 @@ class _Lockstep(JumpsMixin):
         self.mode_list: list[tuple[int, ...]] = []
         self.mode_index: dict[tuple[int, ...], int] = {}
         self.mask = np.zeros((1, m), dtype=bool)  # tracked atom signs, the mode's atoms first
+        self.G = np.zeros((1, m))  # the atoms' values at each run's current instant, likewise
         self.status: list[Status | None] = [None] * m
         self.messages = [""] * m
         self.var_names = var_names
@@ -185,9 +188,13 @@ class _Lockstep(JumpsMixin):
             grown = np.zeros((k, self.m), dtype=bool)
             grown[: self.mask.shape[0]] = self.mask
             self.mask = grown
+            values = np.zeros((k, self.m))
+            values[: self.G.shape[0]] = self.G
+            self.G = values
         if k:
             codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])[:, None]
             self.mask[:k, sel] = _tracked(g, codes)
+            self.G[:k, sel] = g
 
     def initial_step(self, code, t, y0, p, f0) -> np.ndarray:
         """scipy's select_initial_step (common.py), per column."""
@@ -289,8 +296,10 @@ class _Lockstep(JumpsMixin):
             codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])[:, None]
             new_mask = _tracked(gv, codes)
             old_mask = self.mask[:k, rows]
+            g_old = self.G[:k, rows]
             crossed = (new_mask != old_mask).any(axis=0)
             self.mask[:k, rows] = new_mask
+            self.G[:k, rows] = gv
         # advance everyone accepted; those that crossed are handled (and maybe moved back) below
         self.T[rows] = t_acc
         self.Y[:, rows] = y_acc
@@ -301,6 +310,14 @@ class _Lockstep(JumpsMixin):
             handled = self.handle_crossings(code, rows[c], t[acc][c], y[:, acc][:, c], y_acc[:, c], K[:, :, acc][:, :, c],
                                             h[acc][c], p[:, acc][:, c], old_mask[:, c], new_mask[:, c])
             finished[c[handled]] = False
+        if k:
+            # the ends agree: a guard may still have held in between (engine._Run.scan_step)
+            quiet = np.flatnonzero(~crossed & (h[acc] > 0))
+            if len(quiet):
+                handled = self.scan_interior(code, rows[quiet], t[acc][quiet], y[:, acc][:, quiet], y_acc[:, quiet],
+                                             K[0][:, acc][:, quiet], f_new[:, acc][:, quiet], K, acc[quiet], h[acc][quiet],
+                                             p[:, acc][:, quiet], old_mask[:, quiet], g_old[:, quiet], gv[:, quiet], codes)
+                finished[quiet[handled]] = False
         done = rows[finished & self.live[rows]]
         if len(done):
             self.live[done] = False
@@ -319,6 +336,55 @@ class _Lockstep(JumpsMixin):
                         f"(last finite state: {run.state_text(self.Y[:, i])}); the solution may blow up", t, self.Y[:, i], g)
 
     # ------------------------------------------------------------ events
+
+    def scan_interior(self, code, rows, t_old, y_old, y_new, f_old, f_new, K, cols, h, p, mask, g_old, g_new, codes) -> np.ndarray:
+        """engine._Run.scan_step for runs whose step ends show no crossing, all at once: a first
+        look at the atoms at the step's inner instants on the cubic Hermite interpolant of its
+        ends; where an atom changes its tracked sign there, is not finite, or comes closer to 0
+        inside than at both ends, the same instants on the step's dense output, and a sign change
+        found there is a crossing (located up to the first such instant and handled like any
+        other). ``K[:, :, cols]``: the stages of these runs. Returns which of ``rows`` stopped at
+        a crossing."""
+        m = len(rows)
+        handled = np.zeros(m, dtype=bool)
+        hf0, hf1 = h * f_old, h * f_new
+        times = [t_old + f * h for f in _INTERIOR]
+        with np.errstate(all="ignore"):
+            probe = []
+            for (w0, w1, w2, w3), ti in zip(_INNER_WEIGHTS, times):
+                yi = y_old * w0 + hf0 * w1 + y_new * w2 + hf1 * w3
+                probe.append((np.isfinite(yi).all(axis=0), code.atoms(ti, yi, p)))
+            inner = np.stack([g for _, g in probe])  # (instants, atoms, runs)
+            look = ~(np.isfinite(inner).all(axis=(0, 1)) & np.isfinite(g_old).all(axis=0) & np.isfinite(g_new).all(axis=0))
+            for finite, g in probe:
+                look |= finite & (_tracked(g, codes) != mask).any(axis=0)
+            closest = np.abs(inner).min(axis=0)
+            look |= ((closest < np.abs(g_old)) & (closest < np.abs(g_new))).any(axis=0)
+        s = np.flatnonzero(look)
+        if not len(s):
+            return handled
+        ts, ys, ye, hs, ps = t_old[s], y_old[:, s], y_new[:, s], h[s], p[:, s]
+        Ks = K[:, :, cols[s]]
+        first = np.full(len(s), -1)
+        first_mask = np.zeros((len(codes), len(s)), dtype=bool)
+        with np.errstate(all="ignore"):
+            F = self.dense_coefficients(code, ts, ys, ye, Ks, hs, ps)
+            every = np.arange(len(s))
+            for i in range(len(_INTERIOR)):
+                ti = times[i][s]
+                yi = self.dense(F, ts, hs, ys, every, ti)
+                mi = _tracked(code.atoms(ti, yi, ps), codes)
+                new = (first < 0) & np.isfinite(yi).all(axis=0) & (mi != mask[:, s]).any(axis=0)
+                first[new] = i
+                first_mask[:, new] = mi[:, new]
+        c = np.flatnonzero(first >= 0)
+        if not len(c):
+            return handled
+        t_end = np.array([times[i][q] for i, q in zip(first[c].tolist(), s[c].tolist())])
+        stopped = self.handle_crossings(code, rows[s[c]], ts[c], ys[:, c], ye[:, c], Ks[:, :, c], hs[c], ps[:, c],
+                                        mask[:, s[c]], first_mask[:, c], t_end=t_end, F=F[:, :, c])
+        handled[s[c[stopped]]] = True
+        return handled
 
     def dense_coefficients(self, code, t_old, y_old, y_new, K, h, p) -> np.ndarray:
         """DOP853's dense output (scipy's _dense_output_impl) for the columns given."""
@@ -351,11 +417,12 @@ class _Lockstep(JumpsMixin):
                 y *= 1 - x
         return y + y_old[:, cols]
 
-    def locate(self, code, F, t_old, h, y_old, p, cols, atoms, codes, before) -> np.ndarray:
-        """The engine's ``locate`` (Anderson-Bjorck regula falsi on the dense output), for all pairs at once."""
+    def locate(self, code, F, t_old, h, y_old, p, cols, atoms, codes, before, t_end=None) -> np.ndarray:
+        """The engine's ``locate`` (Anderson-Bjorck regula falsi on the dense output), for all pairs
+        at once, in (t_old, t_end] (default: the step's end)."""
         npairs = len(cols)
         lo = t_old[cols].copy()
-        hi = t_old[cols] + h[cols]
+        hi = t_old[cols] + h[cols] if t_end is None else t_end[cols].copy()
         pcols = p[:, cols]
         arange = np.arange(npairs)
 

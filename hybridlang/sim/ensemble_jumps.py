@@ -69,10 +69,12 @@ class JumpsMixin:
 
     # ------------------------------------------------------------ crossings
 
-    def handle_crossings(self, code, rows, t_old, y_old, y_new, K, h, p, old_mask, new_mask) -> np.ndarray:
+    def handle_crossings(self, code, rows, t_old, y_old, y_new, K, h, p, old_mask, new_mask, t_end=None, F=None) -> np.ndarray:
         """Locate the changed atoms of each crossed run; take its first crossing with an enabled
         jump or a failing invariant, as ``engine._Run.handle_crossings``. Returns which of
-        ``rows`` stopped at a crossing (their step's end no longer applies)."""
+        ``rows`` stopped at a crossing (their step's end no longer applies). ``t_end``: where
+        ``new_mask`` holds, per run, when not at the step's end (an inner instant of the step);
+        ``F``: the step's dense output coefficients, when already computed."""
         mc = len(rows)
         k = len(code.atom_ops)
         g = self.mode_ids[rows[0]]
@@ -80,11 +82,12 @@ class JumpsMixin:
         not_ne = np.array([op is not Op.NE for op in code.atom_ops])[:, None]
         is_eq = np.array([op is Op.EQ for op in code.atom_ops])[:, None]
         with np.errstate(all="ignore"):
-            F = self.dense_coefficients(code, t_old, y_old, y_new, K, h, p)
+            if F is None:
+                F = self.dense_coefficients(code, t_old, y_old, y_new, K, h, p)
             changed = old_mask != new_mask
             pair_col, pair_atom = np.nonzero(changed.T)
             before_pairs = old_mask[pair_atom, pair_col]
-            roots = self.locate(code, F, t_old, h, y_old, p, pair_col, pair_atom, ops[pair_atom], before_pairs)
+            roots = self.locate(code, F, t_old, h, y_old, p, pair_col, pair_atom, ops[pair_atom], before_pairs, t_end)
         R = np.full((k, mc), np.inf)
         R[pair_atom, pair_col] = roots
         order = np.sort(R, axis=0)
