@@ -162,6 +162,48 @@ automaton A { initial mode P { flow { x' = 1; y' = 1 }; jump Q when x >= 3 or y 
     assert jump_times(run) == pytest.approx([1.5], abs=1e-9)
 
 
+@pytest.mark.parametrize("jumps", [
+    "jump Q when x == 1.5 and y > 2; jump Q when x == 1.5",
+    "jump Q when (x == 1.5 and y > 2) or x == 1.5",
+    "jump Q when y > 2 and x == 1.5; jump R when x == 1.5 and y < 2",
+])
+def test_an_atom_written_twice_is_one_atom_at_its_crossing(jumps):
+    """Every copy of a comparison reads the atom's value at the event instant: a copy compiled
+    inline would compare the state just past the crossing (x = 1.5000000000000049) with 1.5."""
+    text = f"""system Twice
+var x = 0
+var y = 1
+automaton A {{ initial mode P {{ flow {{ x' = 1 }}; {jumps} }}
+              mode Q {{ }}
+              mode R {{ }} }}"""
+    run = sim(text, until=3)
+    assert jump_times(run) == pytest.approx([1.5], abs=1e-9)
+    ensemble = hybridlang.loads(text, name="test.ha").simulate_many(np.array([[0.0, 1.0], [0.0, 1.0]]), until=3)
+    for events in ensemble.events:
+        assert [e.time for e in events] == pytest.approx([1.5], abs=1e-9)
+
+
+def test_a_tangential_touch_warning_prints_a_folded_constant():
+    """The code generator folds -1 into a float; the warning about its atom prints it as a number."""
+    run = sim("""system Touch
+horizon 10
+var x = 0
+var y = 0.5
+automaton A {
+  initial mode M0 {
+    flow { x' = cos(time); y' = -9.81 }
+    jump M0 when y >= 0 do { y := -y; x := -x }
+    jump M1 when (x <= -1) and (x > 2) do { y := 1; x := -x }
+  }
+  mode M1 { }
+}""")
+    assert run.status is Status.COMPLETED
+    touches = [w for w in run.warnings if "tangential touch" in w]
+    assert touches and all("the condition x <= (-1) came within" in w for w in touches), run.warnings
+    # x = sin(t) touches -1 at t = 3 pi / 2 (x is not negated: y starts at 0.5 and falls for ever)
+    assert float(touches[0].split("at t = ")[1].split()[0]) == pytest.approx(1.5 * math.pi, abs=1e-6)
+
+
 def test_time_guards_are_exact():
     run = sim("""system Clock
 var c = 0
