@@ -110,7 +110,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="seconds for the whole check: then the verdicts so far are reported, the rest unknown")
     chk.add_argument("--falsify-runs", type=int, default=200, metavar="N", help="simulation budget of falsification (default 200)")
     chk.add_argument("--bmc-jumps", type=int, default=12, metavar="K", help="jump bound of bounded model checking (default 12)")
-    chk.add_argument("--order", type=int, default=5, help="Taylor model order of reachability (default 5)")
+    chk.add_argument("--order", type=int, default=None,
+                     help="Taylor model order of reachability (default: 6 for up to 2 uncertain values, else 5)")
     chk.add_argument("--step", type=_float, default=0.05, help="initial flowpipe step (default 0.05)")
     chk.add_argument("--max-boxes", type=_positive_int, default=32, metavar="N", help="split the initial set into at most N boxes")
     chk.add_argument("--allow-imports-outside", action="store_true", help="let imports leave the folder of the spec")

@@ -285,3 +285,35 @@ def test_pd_parking_proofs_survive_sampled_simulations_and_their_tightened_twins
     assert 0.12 < worst_x <= 0.25
     assert 2.42 < max_phi < 2.53
 
+
+
+def test_pd_following_proofs_on_a_quarter_of_the_start_set_survive_sampled_simulations():
+    # x0 in [5, 6] (the campaign proves the whole [5, 9] in 5-7 boxes): stays_above and converges
+    # proved in one box at the sixth order; twins tightened past what 200 sampled runs reach fail
+    task = (SPECS / "lib" / "following_task.ha").read_text()
+    assert "var x = 5 in [5, 9]" in task
+    task = task.replace("var x = 5 in [5, 9]", "var x = 5 in [5, 6]")
+    task = "\n".join(line for line in task.splitlines() if not line.startswith("property "))
+    model = hybridlang.loads("system F\n" + task + '\nimport "robot_pd.ha"\nhorizon 10\n', name="t.ha", folder=SPECS / "lib")
+    rng = np.random.default_rng(3)
+    lowest, latest = math.inf, 0.0
+    for x0 in [5.0, 6.0] + list(rng.uniform(5, 6, 198)):
+        run = model.simulate(set={"x": x0}, dt=0.01)
+        y = run.samples["y"]
+        lowest = min(lowest, float(y.min()))
+        stationary = np.array(run.samples.mode_of("Controller")) == "Stationary"
+        t, x, phi = run.samples.time, run.samples["x"], run.samples["phi"]
+        near = stationary & (np.abs(y - x) <= 0.5) & (np.abs(phi - math.pi / 4) <= 0.03)
+        assert np.any(near) and float(t[near][0]) <= 8
+        latest = max(latest, float(t[near][0]))
+    assert -3.2 < lowest < -3.0 and latest < 8
+    props = f"""
+property stays_above: always y >= -3.5
+property converges: eventually (Controller.Stationary and abs(y - x) <= 0.5 and abs(phi - pi/4) <= 0.03) within 8
+property above_tightened: always y >= {lowest + 0.005!r}
+"""
+    model = hybridlang.loads("system F\n" + task + '\nimport "robot_pd.ha"\nhorizon 10\n' + props, name="t.ha", folder=SPECS / "lib")
+    res = {r.name: r for r in model.check(method="reach", max_boxes=1)}
+    assert res["stays_above"].verdict is Verdict.PROVED, res["stays_above"].reason
+    assert res["converges"].verdict is Verdict.PROVED, res["converges"].reason
+    assert res["above_tightened"].verdict is Verdict.UNKNOWN

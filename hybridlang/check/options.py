@@ -17,7 +17,7 @@ class CheckOptions:
     timeout: float | None = None  # seconds per property (None: no limit)
     falsify_runs: int = 200
     bmc_jumps: int = 12
-    order: int = 5  # Taylor model order
+    order: int | None = None  # Taylor model order (None: by the number of uncertain values, reach.auto_order)
     step: float = 0.05  # initial flowpipe step
     max_boxes: int = 32  # initial-set boxes after splitting
 
@@ -28,7 +28,7 @@ class CheckOptions:
             raise OptionError("--jobs must be at least 1")
         if self.timeout is not None and not self.timeout > 0:
             raise OptionError("--timeout must be positive")
-        if not 1 <= self.order <= 10:
+        if self.order is not None and not 1 <= self.order <= 10:
             raise OptionError("the Taylor model order must be between 1 and 10")
         if not self.step > 0:
             raise OptionError("the flowpipe step must be positive")

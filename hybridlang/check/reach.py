@@ -44,7 +44,7 @@ class Abort(Exception):
 
 @dataclass(frozen=True)
 class ReachOptions:
-    order: int = 5
+    order: int | None = None  # None: auto_order of the number of uncertain values
     step: float = 0.05
     min_step: float = 1e-5
     max_step: float = 0.2
@@ -110,6 +110,13 @@ class _Branch:
     step_cap: float = math.inf
 
 
+def auto_order(uncertain: int) -> int:
+    """The Taylor model order for this many uncertain values: 6 for up to 2 (their models have
+    at most 84 terms; the PD robot following its path needs the sixth order to keep y - x),
+    else 5 (126 terms for 3 values, 210 at the sixth order: the cost grows with the terms)."""
+    return 6 if uncertain <= 2 else 5
+
+
 def uncertain_dimensions(system: System, consts: dict[str, tuple[float, float]]) -> tuple[list[Dimension], dict]:
     """The initial set and parameter box as normalized dimensions, plus fixed values (enclosures)."""
     ev = TMEvaluator(basis(1, 0), consts)
@@ -156,7 +163,7 @@ class Reach:
         self.dims = dims
         self.horizon = horizon
         self.opt = options
-        self.basis = basis(len(dims) + 1, options.order)
+        self.basis = basis(len(dims) + 1, options.order if options.order is not None else auto_order(len(dims)))
         self.ev = TMEvaluator(self.basis, consts)
         self.consts = {n: 0.5 * (lo + hi) for n, (lo, hi) in consts.items()}
         self.var_names = [v.name for v in system.variables]
@@ -171,6 +178,7 @@ class Reach:
         self._spec_cache: dict = {}
         self._jacobians: dict = {}
         self.gathered = False  # a crossing was gathered into a box (see _cross_gathered)
+        self.rescaled = False  # a crossing was integrated in the guard's coordinate (see _cross_rescaled)
         self.rescale_failures: list[str] = []  # why crossings in the guard's coordinate failed (diagnostics)
         self.interval_consts = interval_constants(system) if options.lohner else {}
 
@@ -359,8 +367,9 @@ class Reach:
                         ps.reason = f"not shown to hold by t = {ps.bound:g} on the path {paths[-1] or 'with no jumps'}"
         except Abort as exc:
             aborted = exc
-            if self.gathered and exc.split_may_help:
-                # smaller boxes would gather again, at the cost of a whole analysis each
+            if self.gathered and exc.split_may_help and not self.rescale_failures:
+                # smaller boxes would gather again, at the cost of a whole analysis each (unless
+                # the crossing failed in the guard's coordinate, where a smaller spread helps)
                 aborted = Abort(f"{exc.reason} (after a crossing gathered into a box)", split_may_help=False)
         decided = {}
         reasons = {}
@@ -530,8 +539,11 @@ class Reach:
         if worst > self.opt.max_remainder:
             # interval remainders grow on stiff, damped flows (e.g. the PD wheel loop): the box
             # wraps each step although the solutions contract; report it instead of crawling on
+            # (a smaller box has smaller nonlinear terms, and a smaller spread of speeds in a
+            # crossing in the guard's coordinate: splitting may help, now that the stiff loops
+            # this once stopped at are carried by Lohner deviations)
             raise Abort(f"precision lost in {self.mode_text(branch.modes)} at t = {branch.time.range()[0]:.4g}: "
-                        f"the remainder grew to {worst:.3g} (stiff or strongly coupled flow)", split_may_help=False)
+                        f"the remainder grew to {worst:.3g}")
         while h >= self.opt.min_step:
             t0 = branch.time
             st = flow_step(field_fn, branch.state, h, lambda hh, t0=t0: t0 + TM.variable(self.basis, self.basis.time_var, 0.0, hh))
@@ -643,6 +655,7 @@ class Reach:
             raise Abort(f"the crossing of {name} in the guard's coordinate: {exc}") from None
         for seg, t_seg in tubes:
             self.check_region(props, seg, t_seg, instant=False, known=[self.real(g_expr, seg, t_seg)])
+        self.rescaled = True
         branch.state, branch.time = state, time
         self.check_region(props, branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
