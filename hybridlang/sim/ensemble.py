@@ -47,10 +47,17 @@ _E5 = _DOP.E5
 _D = _DOP.D
 _A_EXTRA = _DOP.A_EXTRA
 _C_EXTRA = _DOP.C_EXTRA
+# the inner instants of scan_interior's first look as a column, and the Hermite weights there
+# (engine._INNER_WEIGHTS), one column per basis function
+_FRACTIONS = np.array(_INTERIOR)[:, None]
+_WEIGHTS = tuple(np.array(w)[:, None, None] for w in zip(*_INNER_WEIGHTS))
+assert all(np.abs(w).max() <= 1.0 for w in _WEIGHTS)  # the bound that makes the interpolant finite (scan_interior)
+_FINITE_BOUND = 1e300  # |values| and |h * slopes| up to this: their interpolant is finite
 _ERROR_EXPONENT = -1 / (_DOP.error_estimator_order + 1)
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 # tracked sign of an atom (as codegen's _TRACK): LT g < 0, LE g <= 0, GE g >= 0, else g > 0
 _OP_CODE = {Op.LT: 0, Op.LE: 1, Op.GE: 2}
+_COMPARES = (np.less, np.less_equal, np.greater_equal, np.greater)  # the tracked sign by code: compare(g, 0)
 # runs per vectorized step: the stages of a step over more runs than this leave the processor's
 # caches and the step gets slower per run, not faster
 CHUNK = 1024
@@ -145,6 +152,7 @@ class _Lockstep(JumpsMixin):
         self._boundary: dict = {}
         self._resets: dict = {}
         self._targets: dict = {}
+        self._scan: dict = {}  # per mode vector: scan_setup
 
     # ------------------------------------------------------------ bookkeeping
 
@@ -255,7 +263,8 @@ class _Lockstep(JumpsMixin):
             y_new = y + h * _combine(_B, K[:_NS])
             f_new = code.rhs(t_new, y_new, p)
             K[_NS] = f_new
-            scale = self.atol + np.maximum(np.abs(y), np.abs(y_new)) * self.rtol
+            ymag = np.maximum(np.abs(y), np.abs(y_new))
+            scale = self.atol + ymag * self.rtol
             e5 = np.sum((_combine(_E5, K) / scale) ** 2, axis=0)
             e3 = np.sum((_combine(_E3, K) / scale) ** 2, axis=0)
             zero = (e5 == 0) & (e3 == 0)
@@ -293,7 +302,7 @@ class _Lockstep(JumpsMixin):
         if k:
             with np.errstate(all="ignore"):
                 gv = code.atoms(t_acc, y_acc, p[:, acc])
-            codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])[:, None]
+            codes = self.scan_setup(code)[0]
             new_mask = _tracked(gv, codes)
             old_mask = self.mask[:k, rows]
             g_old = self.G[:k, rows]
@@ -314,9 +323,8 @@ class _Lockstep(JumpsMixin):
             # the ends agree: a guard may still have held in between (engine._Run.scan_step)
             quiet = np.flatnonzero(~crossed & (h[acc] > 0))
             if len(quiet):
-                handled = self.scan_interior(code, rows[quiet], t[acc][quiet], y[:, acc][:, quiet], y_acc[:, quiet],
-                                             K[0][:, acc][:, quiet], f_new[:, acc][:, quiet], K, acc[quiet], h[acc][quiet],
-                                             p[:, acc][:, quiet], old_mask[:, quiet], g_old[:, quiet], gv[:, quiet], codes)
+                handled = self.scan_interior(code, rows[quiet], acc[quiet], t, y, y_new, K, h, p, ymag,
+                                             old_mask[:, quiet], g_old[:, quiet], gv[:, quiet])
                 finished[quiet[handled]] = False
         done = rows[finished & self.live[rows]]
         if len(done):
@@ -337,41 +345,34 @@ class _Lockstep(JumpsMixin):
 
     # ------------------------------------------------------------ events
 
-    def scan_interior(self, code, rows, t_old, y_old, y_new, f_old, f_new, K, cols, h, p, mask, g_old, g_new, codes) -> np.ndarray:
+    def scan_interior(self, code, rows, cols, t, y, y_new, K, h, p, ymag, mask, g_old, g_new) -> np.ndarray:
         """engine._Run.scan_step for runs whose step ends show no crossing, all at once: a first
         look at the atoms at the step's inner instants on the cubic Hermite interpolant of its
         ends; where an atom changes its tracked sign there, is not finite, or comes closer to 0
         inside than at both ends, the same instants on the step's dense output, and a sign change
         found there is a crossing (located up to the first such instant and handled like any
-        other). ``K[:, :, cols]``: the stages of these runs. Returns which of ``rows`` stopped at
-        a crossing."""
-        m = len(rows)
-        handled = np.zeros(m, dtype=bool)
-        hf0, hf1 = h * f_old, h * f_new
-        times = [t_old + f * h for f in _INTERIOR]
-        with np.errstate(all="ignore"):
-            probe = []
-            for (w0, w1, w2, w3), ti in zip(_INNER_WEIGHTS, times):
-                yi = y_old * w0 + hf0 * w1 + y_new * w2 + hf1 * w3
-                probe.append((np.isfinite(yi).all(axis=0), code.atoms(ti, yi, p)))
-            inner = np.stack([g for _, g in probe])  # (instants, atoms, runs)
-            look = ~(np.isfinite(inner).all(axis=(0, 1)) & np.isfinite(g_old).all(axis=0) & np.isfinite(g_new).all(axis=0))
-            for finite, g in probe:
-                look |= finite & (_tracked(g, codes) != mask).any(axis=0)
-            closest = np.abs(inner).min(axis=0)
-            look |= ((closest < np.abs(g_old)) & (closest < np.abs(g_new))).any(axis=0)
-        s = np.flatnonzero(look)
+        other). Returns which of ``rows`` stopped at a crossing.
+
+        ``cols``: the columns of these runs in the step's arrays (``t``, ``y``, ``y_new``, ``h``,
+        ``p``, the stages ``K``; ``ymag``: max(|y|, |y_new|)); ``mask``, ``g_old``, ``g_new``:
+        per run, the atoms' tracked signs and their values at the step's ends."""
+        handled = np.zeros(len(rows), dtype=bool)
+        codes = self.scan_setup(code)[0]
+        t_old, hq = t[cols], h[cols]
+        times = t_old + _FRACTIONS * hq  # (instants, runs), as t_old + f * h
+        s = np.flatnonzero(self.first_look(code, cols, times, y, y_new, K, h, p, ymag, mask, g_old, g_new))
         if not len(s):
             return handled
-        ts, ys, ye, hs, ps = t_old[s], y_old[:, s], y_new[:, s], h[s], p[:, s]
-        Ks = K[:, :, cols[s]]
+        cs = cols[s]
+        ts, ys, ye, hs, ps = t_old[s], y[:, cs], y_new[:, cs], hq[s], p[:, cs]
+        Ks = K[:, :, cs]
         first = np.full(len(s), -1)
         first_mask = np.zeros((len(codes), len(s)), dtype=bool)
         with np.errstate(all="ignore"):
             F = self.dense_coefficients(code, ts, ys, ye, Ks, hs, ps)
             every = np.arange(len(s))
             for i in range(len(_INTERIOR)):
-                ti = times[i][s]
+                ti = times[i, s]
                 yi = self.dense(F, ts, hs, ys, every, ti)
                 mi = _tracked(code.atoms(ti, yi, ps), codes)
                 new = (first < 0) & np.isfinite(yi).all(axis=0) & (mi != mask[:, s]).any(axis=0)
@@ -380,11 +381,78 @@ class _Lockstep(JumpsMixin):
         c = np.flatnonzero(first >= 0)
         if not len(c):
             return handled
-        t_end = np.array([times[i][q] for i, q in zip(first[c].tolist(), s[c].tolist())])
+        t_end = times[first[c], s[c]]
         stopped = self.handle_crossings(code, rows[s[c]], ts[c], ys[:, c], ye[:, c], Ks[:, :, c], hs[c], ps[:, c],
                                         mask[:, s[c]], first_mask[:, c], t_end=t_end, F=F[:, :, c])
         handled[s[c[stopped]]] = True
         return handled
+
+    def first_look(self, code, cols, times, y, y_new, K, h, p, ymag, mask, g_old, g_new) -> np.ndarray:
+        """scan_interior's first look, on the cubic Hermite interpolant: which runs it looks at
+        again on the exact dense output. ``times``: the inner instants (instants, runs).
+
+        Only the variables the atoms read are interpolated, at the four instants in one array
+        (the same element-wise operations as one instant at a time, so the same values), and the
+        atoms are evaluated once over all of them. A sign change at an inner instant counts only
+        where the whole interpolated state is finite there; that holds everywhere when the step's
+        values and h times its slopes are at most _FINITE_BOUND in magnitude (the interpolant's
+        weights are at most 1), checked over the whole block first; otherwise it is computed."""
+        m = len(cols)
+        codes, reads, track = self.scan_setup(code)
+        with np.errstate(all="ignore"):
+            hq = h[cols]
+            yi = self.hermite(reads, cols, y, y_new, K, hq)  # (reads, instants, runs)
+            rows = yi.transpose(1, 0, 2).reshape(len(reads), -1)  # per variable, instant after instant
+            Y = [None] * self.n
+            for row, j in enumerate(reads):
+                Y[j] = rows[row]
+            P = np.tile(p[:, cols], len(_INTERIOR)) if p.shape[0] else p
+            inner = code.atoms(times.reshape(-1), Y, P).reshape(len(codes), len(_INTERIOR), m)  # (atoms, instants, runs)
+            if np.isfinite(inner.sum() + g_old.sum() + g_new.sum()):
+                look = np.zeros(m, dtype=bool)  # every value is finite
+            else:
+                look = ~(np.isfinite(inner).all(axis=(0, 1)) & np.isfinite(g_old).all(axis=0) & np.isfinite(g_new).all(axis=0))
+            changed = (track(inner) != mask[:, None, :]).any(axis=0)  # (instants, runs)
+            slopes = K[0::_NS]  # f_old, f_new
+            bound = float(ymag.max()) + float(h.max()) * (abs(float(slopes.max())) + abs(float(slopes.min())))
+            if not bound <= _FINITE_BOUND:
+                changed &= np.isfinite(self.hermite(range(self.n), cols, y, y_new, K, hq)).all(axis=1)
+            look |= changed.any(axis=0)
+            closest = np.abs(inner).min(axis=1)
+            look |= (closest < np.minimum(np.abs(g_old), np.abs(g_new))).any(axis=0)
+        return look
+
+    @staticmethod
+    def hermite(reads, cols, y, y_new, K, h) -> np.ndarray:
+        """The cubic Hermite interpolant of the ends and slopes of the steps ``cols`` at the inner
+        instants, for the variables ``reads``: (instants, reads, runs), each value computed as
+        y_old * w0 + h f_old * w1 + y_new * w2 + h f_new * w3 (engine._INNER_WEIGHTS)."""
+        m = y.shape[1]
+        flat = (np.asarray(reads, dtype=np.intp)[:, None] * m + cols).ravel()
+        shape = (len(reads), len(cols))
+        slopes = K[0::_NS].reshape(2, -1).take(flat, axis=1).reshape((2, *shape))  # f_old, f_new
+        w0, w1, w2, w3 = _WEIGHTS
+        return (y.reshape(-1).take(flat).reshape(shape) * w0 + (h * slopes[0]) * w1
+                + y_new.reshape(-1).take(flat).reshape(shape) * w2 + (h * slopes[1]) * w3)
+
+    def scan_setup(self, code):
+        """Per mode vector: the atoms' operator codes (a column), the variables they read, and
+        their tracked signs as a function of values shaped (atoms, instants, runs)."""
+        setup = self._scan.get(code.modes)
+        if setup is None:
+            codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])[:, None]
+            compares = [_COMPARES[c] for c in codes[:, 0].tolist()]  # as _tracked, atom by atom
+            if len(set(compares)) == 1:
+                def track(g, compare=compares[0]):
+                    return compare(g, 0.0)
+            else:
+                def track(g, compares=compares):
+                    out = np.empty(g.shape, dtype=bool)
+                    for a, compare in enumerate(compares):
+                        compare(g[a], 0.0, out=out[a])
+                    return out
+            setup = self._scan[code.modes] = (codes, tuple(code.atom_reads), track)
+        return setup
 
     def dense_coefficients(self, code, t_old, y_old, y_new, K, h, p) -> np.ndarray:
         """DOP853's dense output (scipy's _dense_output_impl) for the columns given."""

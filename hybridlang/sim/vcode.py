@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..codegen import CodeGenerator, _Emitter
-from ..ir import COMPARISONS, Op
+from ..ir import COMPARISONS, Op, symbols
 
 _NP_FUNCTIONS = {
     Op.SIN: "_np.sin",
@@ -100,6 +100,7 @@ class VectorCode:
     jumps: tuple = ()  # codegen.JumpRef of each jump
     invariant_texts: tuple = ()
     time_dependent: bool = False
+    atom_reads: tuple = ()  # the variables (indices) the atoms read; atoms(t, Y, P) reads only these rows of Y
 
 
 class VectorCodeGenerator:
@@ -190,4 +191,5 @@ class VectorCodeGenerator:
             atom_sides=tuple((a.args[0], a.args[1]) for a in atom_list),
             reset_vars=tuple(tuple(i for i, _ in rs) for rs in parts["reset_exprs"]), jumps=tuple(parts["jumps"]),
             invariant_texts=tuple(parts["invariant_texts"]), time_dependent=parts["time_dependent"],
+            atom_reads=tuple(sorted({cg.var_index[name] for a in atom_list for name in symbols(a, Op.VAR)})),
         )
