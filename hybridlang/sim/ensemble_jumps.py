@@ -147,16 +147,16 @@ class JumpsMixin:
                     automaton = self.sim.automata[ref.automaton]
                     names = self.sim.mode_names[ref.automaton]
                     source, dest = names[self.mode_list[g][ref.automaton]], names[ref.target]
-                    for c, q in enumerate(sel.tolist()):
-                        i = int(rows[q])
-                        if not finite[c]:
+                    events = self.events
+                    for c, (q, i, tq, fin) in enumerate(zip(sel.tolist(), rows[sel].tolist(), t[sel].tolist(), finite.tolist())):
+                        if not fin:
                             alive[q] = False
                             run = self.runs[i]
                             run.modes = self.mode_list[g]
                             self.finish(i, Status.NON_FINITE, f"the jump {automaton}.{source} -> {dest} at t = {t[q]:.6g} gives a non-finite "
                                         f"value: {run.state_text(new[:, c])}", t[q], Y[:, q], g)
                             continue
-                        self.events[i].append(Event(float(t[q]), automaton, source, dest))
+                        events[i].append(Event(tq, automaton, source, dest))
                     ok = sel[finite]
                     Y[:, ok] = new[:, finite]
                     cur[ok] = target
@@ -189,12 +189,11 @@ class JumpsMixin:
     def chain_end(self, rows, pos, t, Y, cur, count, code, hf, fv, alive, settled) -> None:
         """No jump is enabled any more: accumulation of jump instants, then the invariants."""
         keep = np.ones(len(pos), dtype=bool)
-        for c, q in enumerate(pos.tolist()):
-            if count[q] == 0:
-                continue
-            i = int(rows[q])
+        jumped = np.flatnonzero(count[pos] != 0)
+        for c, q, i, tq, g in zip(jumped.tolist(), pos[jumped].tolist(), rows[pos[jumped]].tolist(), t[pos[jumped]].tolist(),
+                                  cur[pos[jumped]].tolist()):
             run = self.runs[i]
-            run.t, run.modes = float(t[q]), self.mode_list[cur[q]]
+            run.t, run.modes = tq, self.mode_list[g]
             try:
                 run.note_jump_instant()
             except _Stop as stop:
