@@ -23,16 +23,16 @@ def _check(model, **kw):
     return results, time.perf_counter() - start
 
 
-def verdicts(spec: str, repeats: int) -> dict:
+def verdicts(spec: str, repeats: int, jobs: int = 1) -> dict:
     model = hybridlang.load(ROOT / spec)
-    runs = [_check(model) for _ in range(repeats)]
+    runs = [_check(model, jobs=jobs) for _ in range(repeats)]
     totals = [t for _, t in runs]
     results = runs[-1][0]
     per = {r.name: [] for r in results}
     for res, _ in runs:
         for r in res:
             per[r.name].append(r.seconds)
-    return {"spec": spec, "total": median(totals), "repeats": repeats,
+    return {"spec": spec, "total": median(totals), "repeats": repeats, "jobs": jobs,
             "properties": [{"name": r.name, "verdict": r.verdict.value, "method": r.method, "seconds": median(per[r.name]),
                             "reason": r.reason} for r in results]}
 

@@ -29,7 +29,7 @@ FINDINGS = Path(__file__).resolve().parent / "findings.md"
 SINGLE_TARGET = 1.1
 ENSEMBLE_TARGET = 30.0
 FRONTEND_TARGET = 0.050
-CHECK_TARGET = 8.0
+CHECK_TARGETS = {"specs/parking_ideal.ha": 8.0, "specs/parking.ha": 60.0, "specs/following.ha": 40.0}
 
 
 def settings(quick: bool) -> dict:
@@ -117,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
     say("\n[4/5] checker")
     checks = [checker.verdicts("specs/parking_ideal.ha", cfg["check_repeats"]), checker.verdicts("specs/following_ideal.ha", cfg["check_repeats"])]
     if cfg["pd_checks"]:
-        checks += [checker.verdicts("specs/parking.ha", 1), checker.verdicts("specs/following.ha", 1)]
+        checks += [checker.verdicts("specs/parking.ha", 1), checker.verdicts("specs/following.ha", 1, jobs=2)]
     for c in checks:
         say(f"  {c['spec']:<26} total {c['total']:7.2f} s  " + ", ".join(f"{p['name']} {p['verdict']} {p['seconds']:.2f} s" for p in c["properties"]))
     scal = checker.scaling(cfg["widths"], cfg["horizons"], cfg["scale_repeats"])
@@ -217,13 +217,16 @@ def main(argv: list[str] | None = None) -> int:
     for c in checks:
         for p in c["properties"]:
             rows4.append([f"`{c['spec']}`", p["name"], p["verdict"], p["method"], f"{p['seconds']:.2f}"])
-        target = f" (target {CHECK_TARGET:.0f} s: {'met' if c['total'] <= CHECK_TARGET else 'missed'})" if c["spec"] == "specs/parking_ideal.ha" else ""
-        rows4.append([f"`{c['spec']}`", "**total**", "", "", f"**{c['total']:.2f}**{target}"])
+        goal = CHECK_TARGETS.get(c["spec"])
+        target = f" (target {goal:.0f} s: {'met' if c['total'] <= goal else 'missed'})" if goal else ""
+        jobs = f", {c['jobs']} jobs" if c.get("jobs", 1) > 1 else ""
+        rows4.append([f"`{c['spec']}`", f"**total**{jobs}", "", "", f"**{c['total']:.2f}**{target}"])
     md += table(["spec", "property", "verdict", "method", "seconds"], rows4, "llllr")
     if not cfg["pd_checks"]:
         md += ["", "(quick mode: the PD-wheel specs are not checked.)"]
-    md += ["", "The PD-wheel verdicts are `unknown` (reachability loses precision in the stiff wheel loop); another engineer is "
-           "working on it — these are the current verdicts and times.", "",
+    md += ["", "Targets from Flow* 2.1.0 on this kind of machine (one run per property): about 8 s for the ideal parking "
+           "three, 57 + 42 + 82 s for the PD parking three (target 60 s together), 35 + 66-79 s for the PD following two (target "
+           "40 s together). PD following is checked with 2 jobs (its start set is split into boxes, analysed in parallel).", "",
            "Growth of the ideal parking `parks` property (`eventually ... within 16`) with the width of the initial set (x, y, phi "
            "ranges scaled about their centre) and with the horizon:", ""]
     md += table(["initial set", "verdict", "seconds", "boxes"], [[f"x{r['width']:g}", r["verdict"], f"{r['seconds']:.2f}", r["boxes"]] for r in scal["widths"]], "llrr")

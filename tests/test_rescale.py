@@ -78,7 +78,7 @@ def _spy(monkeypatch):
 def test_a_spread_crossing_keeps_its_crossing_time_a_function_of_the_start(monkeypatch):
     calls = _spy(monkeypatch)
     results = {r.name: r for r in hybridlang.loads(LANE).check(method="reach", max_boxes=1)}
-    assert calls["rescaled"] == 1 and calls["gathered"] == 0
+    assert calls["rescaled"] >= 1 and calls["gathered"] == 0
     for name in ("latched", "tied", "lands"):
         assert results[name].verdict is Verdict.PROVED, (name, results[name].reason)
     for name in ("tied_tightened", "lands_early", "latched_tightened"):
@@ -87,6 +87,7 @@ def test_a_spread_crossing_keeps_its_crossing_time_a_function_of_the_start(monke
 
 def test_the_state_on_the_surface_encloses_the_closed_form(monkeypatch):
     calls = _spy(monkeypatch)
+    monkeypatch.setattr(reach.Reach, "_split_branch", lambda self, *a: False)  # one piece: d spans the box
     hybridlang.loads(LANE).check(method="reach", max_boxes=1, properties=["latched"])
     state, time, names = calls["states"][0]  # just before the reset of the jump into B
     for d in np.linspace(-1.0, 1.0, 41):
@@ -107,6 +108,7 @@ def test_without_the_rescaling_the_correlation_is_lost(monkeypatch):
         raise reach.Abort("rescaling switched off for this test")
 
     monkeypatch.setattr(reach.Reach, "_cross_rescaled", off)
+    monkeypatch.setattr(reach.Reach, "_split_branch", lambda self, *a: False)
     results = {r.name: r for r in hybridlang.loads(LANE).check(method="reach", max_boxes=1)}
     assert results["tied"].verdict is Verdict.UNKNOWN
 
@@ -173,3 +175,44 @@ def test_a_component_with_no_flow_stays_exactly_constant_through_a_step():
     assert st is not None
     assert st.end[0].rem == (0.0, 0.0) and not np.any(st.end[0].coeffs)
     assert st.end[2].rem == (0.0, 0.0) and st.end[2].range() == (-1.0, -1.0)
+
+
+def test_a_box_whose_crossing_spreads_too_far_is_split_where_it_stands(monkeypatch):
+    # x0 in [0, 0.5]: the runs cross over 0.5 s, their speeds in the guard's coordinate a factor
+    # of 10^6 apart, and the stiff pair's remainders grow: the box is halved at the crossing
+    # (no analysis repeated) until each piece crosses tightly; the verdicts are those of LANE
+    wide = LANE.replace("var x = 0 in [0, 0.1]", "var x = 0 in [0, 0.5]").replace("z >= 0.8999", "z >= 0.4999")
+    wide = wide.replace("z >= 0.9001", "z >= 0.5001")
+    splits = []
+    original = reach.Reach._split_branch
+
+    def counted(self, *args, **kwargs):
+        done = original(self, *args, **kwargs)
+        splits.append(done)
+        return done
+
+    monkeypatch.setattr(reach.Reach, "_split_branch", counted)
+    results = {r.name: r for r in hybridlang.loads(wide).check(method="reach", max_boxes=1)}
+    assert any(splits)
+    for name in ("latched", "tied", "lands"):
+        assert results[name].verdict is Verdict.PROVED, (name, results[name].reason)
+    for name in ("tied_tightened", "lands_early", "latched_tightened"):
+        assert results[name].verdict is not Verdict.PROVED, name
+
+
+def test_restricting_a_model_to_half_its_domain_encloses_it_there():
+    from hybridlang.check.taylor import restrict
+
+    b = basis(3, 5)
+    x = TM.variable(b, 0, 1.0, 0.5) * TM.variable(b, 1, 2.0, 0.3) + TM.variable(b, 0, 0.0, 1.0).power(3)
+    x = TM(b, x.coeffs, (-1e-9, 2e-9))
+    for lo, hi in [(-1.0, 0.0), (0.0, 1.0), (-0.5, 0.25)]:
+        r = restrict(x, 0, lo, hi)
+        for u in np.linspace(-1, 1, 9):
+            for v in np.linspace(-1, 1, 5):
+                d0 = 0.5 * (lo + hi) + 0.5 * (hi - lo) * u
+                assert r.contains_at([u, v, 0.0], x.value_at([d0, v, 0.0]) + 2e-9, 0.0)
+                assert r.contains_at([u, v, 0.0], x.value_at([d0, v, 0.0]) - 1e-9, 0.0)
+        assert r.range()[1] - r.range()[0] < x.range()[1] - x.range()[0]
+    with pytest.raises(ValueError):
+        restrict(x, 0, -1.5, 0.0)

@@ -19,8 +19,10 @@ from .boxes import ReachSummary, reach_properties
 from .falsify import falsify_search
 from .induction import check_induction
 from .options import CheckOptions
-from .reach import ReachOptions
+from .reach import ReachOptions, auto_order, constant_enclosures, uncertain_dimensions
 from .verdict import Bound, PropertyResult, Verdict
+
+REFINE_BOXES = 4  # boxes of the second reach pass, at the next Taylor model order
 
 INDUCTION_TIMEOUT = 30.0  # seconds: an inductive proof is quick or not found
 _FAIL = {PropertyKind.ALWAYS: Verdict.VIOLATED, PropertyKind.EVENTUALLY: Verdict.VIOLATED,
@@ -118,27 +120,38 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
     if method in ("auto", "reach"):
         todo = [p for p in props if p.name not in results]
         if todo:
-            horizon = max(property_bound(model, p) for p in todo)
-            states = [(p.name, p.kind, model.system.inline(p.condition.expr), property_bound(model, p)) for p in todo]
             deadline = _time.perf_counter() + options.timeout * len(todo) if options.timeout else None
-            summary = _reach_or_unsupported(
-                model.system, states, horizon,
-                options=ReachOptions(order=options.order, step=options.step),
-                max_boxes=options.max_boxes, jobs=options.jobs, deadline=deadline,
-            )
-            share = summary.seconds / len(todo)
-            for prop in todo:
-                spent[prop.name] += share
-                if summary.decided[prop.name]:
-                    forever = summary.all_rest and prop.within is None and prop.kind is not PropertyKind.EVENTUALLY
-                    bound = Bound(None) if forever else Bound(property_bound(model, prop))
-                    boxes = f"{summary.boxes} box{'es' if summary.boxes != 1 else ''}"
-                    results[prop.name] = PropertyResult(
-                        prop.name, prop.kind.value, _HOLD[prop.kind], bound, "reach", spent[prop.name],
-                        f"Taylor-model flowpipes over the initial set ({boxes}, {share:.2f} s each property's share)",
-                    )
-                else:
-                    notes[prop.name].append(f"reach: {summary.reasons[prop.name]}")
+            # the order by the number of uncertain values first; what it leaves open, once more at
+            # the next order over at most REFINE_BOXES boxes (unless an order was asked for)
+            passes = [(options.order, options.max_boxes)]
+            if options.order is None:
+                first = auto_order(len(uncertain_dimensions(model.system, constant_enclosures(model.system))[0]))
+                passes.append((first + 1, min(options.max_boxes, REFINE_BOXES)))
+            for k, (order, max_boxes) in enumerate(passes):
+                todo = [p for p in todo if p.name not in results]
+                if not todo or (k > 0 and deadline is not None and _time.perf_counter() > deadline):
+                    break
+                states = [(p.name, p.kind, model.system.inline(p.condition.expr), property_bound(model, p)) for p in todo]
+                summary = _reach_or_unsupported(
+                    model.system, states, max(property_bound(model, p) for p in todo),
+                    options=ReachOptions(order=order, step=options.step),
+                    max_boxes=max_boxes, jobs=options.jobs, deadline=deadline,
+                )
+                share = summary.seconds / len(todo)
+                label = "reach" if k == 0 else f"reach at order {order}"
+                for prop in todo:
+                    spent[prop.name] += share
+                    if summary.decided[prop.name]:
+                        forever = summary.all_rest and prop.within is None and prop.kind is not PropertyKind.EVENTUALLY
+                        bound = Bound(None) if forever else Bound(property_bound(model, prop))
+                        boxes = f"{summary.boxes} box{'es' if summary.boxes != 1 else ''}"
+                        at = "" if k == 0 else f", order {order}"
+                        results[prop.name] = PropertyResult(
+                            prop.name, prop.kind.value, _HOLD[prop.kind], bound, "reach", spent[prop.name],
+                            f"Taylor-model flowpipes over the initial set ({boxes}{at}, {share:.2f} s each property's share)",
+                        )
+                    else:
+                        notes[prop.name].append(f"{label}: {summary.reasons[prop.name]}")
 
     # what no proof decided gets the whole falsification budget
     if method == "auto" and quick < options.falsify_runs and any(p.name not in results for p in props):

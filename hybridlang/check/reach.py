@@ -19,6 +19,8 @@ import math
 import time as _time
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..codegen import specialize
 from ..ir import COMPARISONS, Expr, Op, PropertyKind, System
 from ..printer import to_source
@@ -29,7 +31,7 @@ from .interval import DomainError, Interval, evaluate_interval
 from .interval import constant_enclosures as interval_constants
 from .lohner import Deviation, IMat, Scaled
 from .rescale import to_surface
-from .taylor import TM, basis, compose_time
+from .taylor import TM, basis, compose_time, restrict
 from .tmeval import TMEvaluator, Unsupported
 
 
@@ -61,6 +63,8 @@ class ReachOptions:
     lohner_rho: float = 3.0  # step length cap: h * ||Jacobian|| <= this while carrying
     max_window_steps: int = 400  # steps of a crossing spread over several steps
     rescale_crossings: bool = True  # such a crossing: integrate it in the guard's coordinate (rescale.py)
+    rescale_growth: float = 20.0  # ... and split the box there when the remainders grow more than this
+    max_pieces: int = 16  # splits of a box in the middle of its analysis (_split_branch)
     gather_crossings: bool = True  # ... or, failing that, gather it into a box (else abort: split the box)
 
 
@@ -108,6 +112,7 @@ class _Branch:
     deviation: Deviation | None = None
     carried: list[TM] | None = None
     step_cap: float = math.inf
+    params: dict | None = None  # the parameters' models on this branch's part of the box (see _split_branch)
 
 
 def auto_order(uncertain: int) -> int:
@@ -178,6 +183,7 @@ class Reach:
         self._spec_cache: dict = {}
         self._jacobians: dict = {}
         self.gathered = False  # a crossing was gathered into a box (see _cross_gathered)
+        self.pieces = 0  # splits made in the middle of the analysis
         self.rescaled = False  # a crossing was integrated in the guard's coordinate (see _cross_rescaled)
         self.rescale_failures: list[str] = []  # why crossings in the guard's coordinate failed (diagnostics)
         self.interval_consts = interval_constants(system) if options.lohner else {}
@@ -348,7 +354,7 @@ class Reach:
 
     def run(self) -> BoxOutcome:
         start = _Branch(tuple(a.mode_names.index(a.initial) for a in self.system.automata),
-                        list(self.initial), TM.constant(self.basis, 0.0), 0, [])
+                        list(self.initial), TM.constant(self.basis, 0.0), 0, [], params=dict(self.env_params))
         stack = [start]
         all_rest = True
         paths = []
@@ -356,6 +362,8 @@ class Reach:
         try:
             while stack:
                 branch = stack.pop()
+                if branch.params is not None:
+                    self.env_params = branch.params
                 for ps in self.props:
                     ps.satisfied = False
                 rest = self.follow(branch, stack)
@@ -397,7 +405,8 @@ class Reach:
                         raise Abort(f"an invariant of {self.mode_text(branch.modes)} may fail on entry", split_may_help=False)
                 return True
             for ref in enabled[1:]:
-                stack.append(self.jump(_Branch(branch.modes, list(branch.state), branch.time, branch.jumps, list(branch.path)), ref))
+                fork = _Branch(branch.modes, list(branch.state), branch.time, branch.jumps, list(branch.path), params=branch.params)
+                stack.append(self.jump(fork, ref))
             self.jump(branch, enabled[0], in_place=True)
         raise Abort(f"more than {self.opt.max_chain} jumps at one instant (Zeno)", split_may_help=False)
 
@@ -411,7 +420,7 @@ class Reach:
                 raise Abort(f"reset of {var}: {exc.args[0]}", split_may_help=False) from None
         modes = list(branch.modes)
         modes[ai] = target
-        out = branch if in_place else _Branch(branch.modes, new_state, branch.time, branch.jumps, branch.path)
+        out = branch if in_place else _Branch(branch.modes, new_state, branch.time, branch.jumps, branch.path, params=branch.params)
         out.modes, out.state = tuple(modes), new_state
         out.jumps = branch.jumps + 1
         out.path = branch.path + [f"{j.automaton}.{j.target}"]
@@ -576,6 +585,8 @@ class Reach:
                     self._cross_rescaled(branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props)
                     return
                 except Abort as exc:
+                    if self._split_branch(branch, stack, g_expr):
+                        return  # both halves come back to this crossing, with half the spread
                     if not self.opt.gather_crossings:
                         raise
                     self.rescale_failures.append(exc.reason)
@@ -611,6 +622,33 @@ class Reach:
         branch.state = state
         self.check_region(props, branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
+
+    def _split_branch(self, branch: _Branch, stack: list, g_expr) -> bool:
+        """Split the branch's part of the box in two where it stands (no analysis is repeated):
+        the uncertain value on which the guard's value depends most is halved, every model
+        (state, time, parameters) restricted to each half (taylor.restrict). The branch goes on
+        with the lower half, the upper one is pushed on the stack. False when the pieces are
+        used up or the guard does not depend on the uncertain values."""
+        if self.pieces >= self.opt.max_pieces or not self.dims:
+            return False
+        G = self.real(g_expr, branch.state, branch.time)
+        e = self.basis.exponents
+        weights = [float(np.abs(G.coeffs[e[:, k] > 0]).sum()) for k in range(len(self.dims))]
+        k = max(range(len(weights)), key=weights.__getitem__)
+        if not weights[k] > 0:
+            return False
+        params = branch.params if branch.params is not None else self.env_params
+        halves = []
+        for lo, hi in ((-1.0, 0.0), (0.0, 1.0)):
+            halves.append(([restrict(x, k, lo, hi) for x in branch.state], restrict(branch.time, k, lo, hi),
+                           {n: restrict(x, k, lo, hi) for n, x in params.items()}))
+        (state_a, time_a, params_a), (state_b, time_b, params_b) = halves
+        stack.append(_Branch(branch.modes, state_b, time_b, branch.jumps, list(branch.path), params=params_b))
+        branch.state, branch.time, branch.params = state_a, time_a, params_a
+        branch.deviation, branch.carried, branch.step_cap = None, None, math.inf
+        self.env_params = params_a
+        self.pieces += 1
+        return True
 
     def _cross_rescaled(self, branch: _Branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props) -> None:
         """A crossing spread over several steps, followed in the guard's own coordinate (rescale.py):
@@ -653,6 +691,11 @@ class Reach:
                                         lohner_rho=self.opt.lohner_rho, max_steps=self.opt.max_window_steps)
         except ArithmeticError as exc:
             raise Abort(f"the crossing of {name} in the guard's coordinate: {exc}") from None
+        before = max(x.rem[1] - x.rem[0] for x in branch.state)
+        after = max(x.rem[1] - x.rem[0] for x in state)
+        if self.pieces < self.opt.max_pieces and after > max(self.opt.rescale_growth * before, self.opt.lohner_above):
+            # (a wide spread of speeds makes the remainders grow: halves would cross tighter)
+            raise Abort(f"the remainders grew {after / max(before, 1e-300):.3g}-fold crossing {name} in the guard's coordinate")
         for seg, t_seg in tubes:
             self.check_region(props, seg, t_seg, instant=False, known=[self.real(g_expr, seg, t_seg)])
         self.rescaled = True

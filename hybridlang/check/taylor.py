@@ -371,19 +371,45 @@ def _integration_table(b: Basis):
 
 
 @functools.cache
-def _drop_time_cached(nvars: int, order: int) -> np.ndarray:
+def _drop_var_cached(nvars: int, order: int, k: int) -> np.ndarray:
     b = basis(nvars, order)
-    tv = b.time_var
     out = []
     for e in b.exponents:
         e2 = [int(x) for x in e]
-        e2[tv] = 0
+        e2[k] = 0
         out.append(b.index[tuple(e2)])
     return np.array(out, dtype=np.int64)
 
 
+def _drop_time_cached(nvars: int, order: int) -> np.ndarray:
+    return _drop_var_cached(nvars, order, nvars - 1)
+
+
 def _drop_time_index(b: Basis) -> np.ndarray:
     return _drop_time_cached(b.nvars, b.order)
+
+
+def restrict(tm: TM, k: int, lo: float, hi: float) -> TM:
+    """tm on the part lo <= d_k <= hi of its domain (-1 <= lo < hi <= 1), re-parametrized so that
+    the new d_k runs over [-1, 1]: d_k replaced by the model (lo + hi)/2 + (hi - lo)/2 d_k, by
+    Horner's scheme in d_k with the rounding of every operation in the remainder."""
+    b = tm.basis
+    e = b.exponents
+    top = int(e[:, k].max())
+    drop = _drop_var_cached(b.nvars, b.order, k)
+    if not -1.0 <= lo < hi <= 1.0:
+        raise ValueError("the restriction must lie inside [-1, 1]")
+    s = TM.variable(b, k, 0.5 * lo + 0.5 * hi, 0.5 * hi - 0.5 * lo)  # (its values lie in [lo, hi]: the domain)
+    parts = []
+    for j in range(top + 1):
+        mask = e[:, k] == j
+        c = np.zeros(b.size)
+        np.add.at(c, drop[mask], tm.coeffs[mask])
+        parts.append(TM(b, c, ZERO))
+    result = parts[top]
+    for j in range(top - 1, -1, -1):
+        result = result * s + parts[j]
+    return TM(b, result.coeffs, iadd(result.rem, tm.rem))
 
 
 def compose_time(tm: TM, s: TM) -> TM:

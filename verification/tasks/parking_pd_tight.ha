@@ -22,3 +22,5 @@ property parks_014: eventually (Controller.Stationary and abs(x - 14) <= 0.14 an
 property parks_015: eventually (Controller.Stationary and abs(x - 14) <= 0.15 and abs(y - 14) <= 0.05 and abs(phi - pi/2) <= 0.03) within 16
 # FALSE for every run: the robot drives through a third car on the last leg.
 property third_car: always not (x in [13.5, 14.5] and y in [10, 11])
+# Flow*'s precision bar on the PD variant: parks with the x tolerance tightened to 0.17
+property parks_017: eventually (Controller.Stationary and abs(x - 14) <= 0.17 and abs(y - 14) <= 0.05 and abs(phi - pi/2) <= 0.03) within 16
