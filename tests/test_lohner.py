@@ -208,8 +208,18 @@ def test_a_crossing_spread_over_many_steps_is_gathered_soundly(monkeypatch):
         return original(self, *args, **kwargs)
 
     monkeypatch.setattr(reach.Reach, "_cross_gathered", counted)
+    # (the box is not halved where it stands: the gathering is what is tested here)
+    monkeypatch.setattr(reach.Reach, "_split_branch", lambda self, *a: False)
     results = {r.name: r for r in hybridlang.loads(SPREAD).check(method="reach", max_boxes=1)}
     assert calls
+    for name in ("switches", "below_start", "b_below_half"):
+        assert results[name].verdict is Verdict.PROVED, (name, results[name].reason)
+    for name in ("switches_early", "b_tightened"):
+        assert results[name].verdict is Verdict.UNKNOWN, name
+
+
+def test_the_spread_crossing_halved_where_it_stands_gives_the_same_verdicts():
+    results = {r.name: r for r in hybridlang.loads(SPREAD).check(method="reach", max_boxes=1)}
     for name in ("switches", "below_start", "b_below_half"):
         assert results[name].verdict is Verdict.PROVED, (name, results[name].reason)
     for name in ("switches_early", "b_tightened"):
