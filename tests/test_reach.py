@@ -178,25 +178,7 @@ def test_ideal_parking_proofs_survive_sampled_simulations():
     model = hybridlang.load(SPECS / "parking_ideal.ha")
     res = {r.name: r for r in model.check(method="reach")}
     assert all(r.verdict is Verdict.PROVED for r in res.values()), {n: r.reason for n, r in res.items()}
-    rng = np.random.default_rng(0)
-    worst_x = 0.0
-    max_phi = -math.inf
-    deg = math.pi / 180
-    for i in range(1000):
-        if i < 8:  # the corners first
-            x0, y0, phi0 = (0.05 * (1 if i & 1 else -1), 0.05 * (1 if i & 2 else -1), (1 if i & 4 else -1) * 0.5 * deg)
-        else:
-            x0, y0 = rng.uniform(-0.05, 0.05, 2)
-            phi0 = rng.uniform(-0.5, 0.5) * deg
-        run = model.simulate(set={"x": x0, "y": y0, "phi": phi0}, dt=0.02)
-        x, y, phi = run.samples["x"], run.samples["y"], run.samples["phi"]
-        assert not np.any((x >= 15) & (x <= 17) & (y >= 7) & (y <= 14))
-        assert not np.any((x >= 11) & (x <= 13) & (y >= 7) & (y <= 14))
-        assert np.all((phi >= -0.05) & (phi <= 2.53))
-        assert run.modes["Controller"] == "Stationary" and run.time <= 16
-        assert abs(run.values["y"] - 14) <= 0.05 and abs(run.values["phi"] - math.pi / 2) <= 0.03
-        worst_x = max(worst_x, abs(run.values["x"] - 14))
-        max_phi = max(max_phi, float(phi.max()))
+    worst_x, max_phi = _sampled_parking_runs(model, 1000, seed=0, rest_by=16)
     assert 0.085 < worst_x <= 0.25
     assert 2.35 < max_phi < 3 * math.pi / 4 + 1e-6
 
@@ -264,24 +246,7 @@ def test_pd_parking_proofs_survive_sampled_simulations_and_their_tightened_twins
         assert res[name].verdict is Verdict.PROVED, (name, res[name].reason)
     assert res["heading_242"].verdict is Verdict.UNKNOWN
     assert res["parks_014"].verdict is Verdict.UNKNOWN
-    rng = np.random.default_rng(1)
-    deg = math.pi / 180
-    worst_x, max_phi = 0.0, -math.inf
-    for i in range(300):
-        if i < 8:
-            x0, y0, phi0 = (0.05 * (1 if i & 1 else -1), 0.05 * (1 if i & 2 else -1), (1 if i & 4 else -1) * 0.5 * deg)
-        else:
-            x0, y0 = rng.uniform(-0.05, 0.05, 2)
-            phi0 = rng.uniform(-0.5, 0.5) * deg
-        run = model.simulate(set={"x": x0, "y": y0, "phi": phi0}, dt=0.02)
-        x, y, phi = run.samples["x"], run.samples["y"], run.samples["phi"]
-        assert not np.any((x >= 15) & (x <= 17) & (y >= 7) & (y <= 14))
-        assert not np.any((x >= 11) & (x <= 13) & (y >= 7) & (y <= 14))
-        assert np.all((phi >= -0.05) & (phi <= 2.53))
-        assert run.modes["Controller"] == "Stationary"
-        assert abs(run.values["y"] - 14) <= 0.05 and abs(run.values["phi"] - math.pi / 2) <= 0.03
-        worst_x = max(worst_x, abs(run.values["x"] - 14))
-        max_phi = max(max_phi, float(phi.max()))
+    worst_x, max_phi = _sampled_parking_runs(model, 300, seed=1)
     assert 0.12 < worst_x <= 0.25
     assert 2.42 < max_phi < 2.53
 
@@ -317,3 +282,28 @@ property above_tightened: always y >= {lowest + 0.005!r}
     assert res["stays_above"].verdict is Verdict.PROVED, res["stays_above"].reason
     assert res["converges"].verdict is Verdict.PROVED, res["converges"].reason
     assert res["above_tightened"].verdict is Verdict.UNKNOWN
+
+
+def _sampled_parking_runs(model, count: int, seed: int, rest_by: float | None = None) -> tuple[float, float]:
+    """Simulate ``count`` parking runs (the 8 corners of the initial set first, then random ones),
+    assert that each satisfies the three parking properties, and return the worst |x - 14| at
+    rest and the largest heading reached."""
+    rng = np.random.default_rng(seed)
+    deg = math.pi / 180
+    worst_x, max_phi = 0.0, -math.inf
+    for i in range(count):
+        if i < 8:
+            x0, y0, phi0 = (0.05 * (1 if i & 1 else -1), 0.05 * (1 if i & 2 else -1), (1 if i & 4 else -1) * 0.5 * deg)
+        else:
+            x0, y0 = rng.uniform(-0.05, 0.05, 2)
+            phi0 = rng.uniform(-0.5, 0.5) * deg
+        run = model.simulate(set={"x": x0, "y": y0, "phi": phi0}, dt=0.02)
+        x, y, phi = run.samples["x"], run.samples["y"], run.samples["phi"]
+        assert not np.any((x >= 15) & (x <= 17) & (y >= 7) & (y <= 14))
+        assert not np.any((x >= 11) & (x <= 13) & (y >= 7) & (y <= 14))
+        assert np.all((phi >= -0.05) & (phi <= 2.53))
+        assert run.modes["Controller"] == "Stationary" and (rest_by is None or run.time <= rest_by)
+        assert abs(run.values["y"] - 14) <= 0.05 and abs(run.values["phi"] - math.pi / 2) <= 0.03
+        worst_x = max(worst_x, abs(run.values["x"] - 14))
+        max_phi = max(max_phi, float(phi.max()))
+    return worst_x, max_phi

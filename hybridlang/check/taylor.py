@@ -393,13 +393,20 @@ def restrict(tm: TM, k: int, lo: float, hi: float) -> TM:
     """tm on the part lo <= d_k <= hi of its domain (-1 <= lo < hi <= 1), re-parametrized so that
     the new d_k runs over [-1, 1]: d_k replaced by the model (lo + hi)/2 + (hi - lo)/2 d_k, by
     Horner's scheme in d_k with the rounding of every operation in the remainder."""
+    if not -1.0 <= lo < hi <= 1.0:
+        raise ValueError("the restriction must lie inside [-1, 1]")
+    b = tm.basis
+    s = TM.variable(b, k, 0.5 * lo + 0.5 * hi, 0.5 * hi - 0.5 * lo)  # (its values lie in [lo, hi]: the domain)
+    return _compose_var(tm, k, s)
+
+
+def _compose_var(tm: TM, k: int, s: TM) -> TM:
+    """tm with its variable k replaced by the model s: Horner's scheme in that variable,
+    tm = sum_j c_j s^j, the rounding of every operation in the remainder."""
     b = tm.basis
     e = b.exponents
     top = int(e[:, k].max())
     drop = _drop_var_cached(b.nvars, b.order, k)
-    if not -1.0 <= lo < hi <= 1.0:
-        raise ValueError("the restriction must lie inside [-1, 1]")
-    s = TM.variable(b, k, 0.5 * lo + 0.5 * hi, 0.5 * hi - 0.5 * lo)  # (its values lie in [lo, hi]: the domain)
     parts = []
     for j in range(top + 1):
         mask = e[:, k] == j
@@ -419,21 +426,7 @@ def compose_time(tm: TM, s: TM) -> TM:
     values substituted lie in [0, 1] (where tm's remainder was validated); the caller checks that
     (a loose range bound of ``s`` may poke out of [0, 1] without harm).
     """
-    b = tm.basis
-    tv = b.time_var
-    e = b.exponents
-    top = int(e[:, tv].max())
-    drop = _drop_time_index(b)
-    parts = []
-    for k in range(top + 1):
-        mask = e[:, tv] == k
-        c = np.zeros(b.size)
-        np.add.at(c, drop[mask], tm.coeffs[mask])
-        parts.append(TM(b, c, ZERO))
-    result = parts[top]
-    for k in range(top - 1, -1, -1):
-        result = result * s + parts[k]
-    return TM(b, result.coeffs, iadd(result.rem, tm.rem))
+    return _compose_var(tm, tm.basis.time_var, s)
 
 
 # ---------------------------------------------------------------- elementary functions
