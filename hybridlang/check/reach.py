@@ -585,7 +585,7 @@ class Reach:
                     self._cross_rescaled(branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props)
                     return
                 except Abort as exc:
-                    if self._split_branch(branch, stack, g_expr):
+                    if exc.split_may_help and self._split_branch(branch, stack, g_expr):
                         return  # both halves come back to this crossing, with half the spread
                     if not self.opt.gather_crossings:
                         raise
@@ -659,6 +659,9 @@ class Reach:
         ai, j, target, guard, resets = ref
         name = f"{j.automaton}.{j.source} -> {j.target}"
         lie = self._entry_and_rate(branch, ref, g_expr, flows)
+        if not self.real(lie, branch.state, branch.time).range()[0] > 0:
+            # (a guard some runs only touch: no coordinate change can help, nor can halving the box)
+            raise Abort(f"the guard of {name} may be met tangentially", split_may_help=False)
         distance = -self.real(g_expr, branch.state, branch.time)  # > 0 for the whole box
 
         def rate(state, time):

@@ -36,8 +36,10 @@ from .tmeval import Unsupported
 Field = Callable[[Sequence[TM], TM], list[TM]]  # (state, time) -> derivatives
 
 
-class NotTransversal(ArithmeticError):
-    """The rate of the guard may be <= 0 somewhere on a step's tube."""
+class NotTransversal(Exception):
+    """The rate of the guard may be <= 0 somewhere on a step's tube. Not an ArithmeticError, so
+    that it ends the integration at once: a shorter step does not make runs that turn back
+    before the guard (a guard only touched) reach it."""
 
 
 def rescaled_field(field: Field, rate: Callable[[Sequence[TM], TM], TM], distance: TM) -> Field:
@@ -80,6 +82,8 @@ def to_surface(field: Field, rate: Callable[[Sequence[TM], TM], TM], state: Sequ
             st = flow_step(f, aug, dtau, time_at)
         except ArithmeticError:
             st = None
+        except NotTransversal:
+            raise ArithmeticError("the guard's rate may reach 0 (some runs may turn back before it)") from None
         if st is None:
             dtau *= 0.5
             if dtau < min_step:
@@ -90,7 +94,7 @@ def to_surface(field: Field, rate: Callable[[Sequence[TM], TM], TM], state: Sequ
         if jacobian is not None:
             try:
                 out = carry(aug, deviation, st, f, time_at, jacobian, above=lohner_above, rate=lohner_rate, fixed=fixed)
-            except ArithmeticError:
+            except (ArithmeticError, NotTransversal):
                 out = None
         if out is None or out.deviation is None:
             aug, deviation, cap = (list(st.end) if out is None else out.state), None, 1.0
