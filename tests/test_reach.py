@@ -241,7 +241,7 @@ def test_pd_parking_proofs_survive_sampled_simulations_and_their_tightened_twins
     # the three properties of specs/parking.ha and two tightened just past their truths, in one
     # reach run (one box: the flowpipe is shared, so the twins cannot get a split of their own)
     model = hybridlang.loads(PD_PARKING, name="t.ha", folder=SPECS)
-    res = {r.name: r for r in model.check(method="reach", max_boxes=1)}
+    res = {r.name: r for r in model.check(method="reach", max_boxes=1, order=5)}  # (order given: no second pass)
     for name in ("parked_cars", "heading_bounds", "parks"):
         assert res[name].verdict is Verdict.PROVED, (name, res[name].reason)
     assert res["heading_242"].verdict is Verdict.UNKNOWN
@@ -278,7 +278,7 @@ property converges: eventually (Controller.Stationary and abs(y - x) <= 0.5 and 
 property above_tightened: always y >= {lowest + 0.005!r}
 """
     model = hybridlang.loads("system F\n" + task + '\nimport "robot_pd.ha"\nhorizon 10\n' + props, name="t.ha", folder=SPECS / "lib")
-    res = {r.name: r for r in model.check(method="reach", max_boxes=1)}
+    res = {r.name: r for r in model.check(method="reach", max_boxes=1, order=6)}  # (order given: no second pass)
     assert res["stays_above"].verdict is Verdict.PROVED, res["stays_above"].reason
     assert res["converges"].verdict is Verdict.PROVED, res["converges"].reason
     assert res["above_tightened"].verdict is Verdict.UNKNOWN
