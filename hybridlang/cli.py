@@ -103,7 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
     chk.add_argument("--method", choices=CHECK_METHODS, default="auto", help="auto (default): falsify, then induction, bmc, reach")
     chk.add_argument("--json", metavar="FILE", help="write the verdicts as JSON")
     chk.add_argument("--cex-dir", metavar="DIR", help="write each counterexample or witness as DIR/PROPERTY.json")
-    chk.add_argument("--jobs", type=_positive_int, default=1, metavar="N", help="worker processes for the initial-set boxes")
+    chk.add_argument("--jobs", type=_positive_int, default=1, metavar="N", help="worker processes for the initial-set boxes (the set starts as N boxes)")
     chk.add_argument("--seed", type=int, default=0, help="seed of the falsification search (default 0)")
     chk.add_argument("--timeout", type=_float, metavar="S", help="seconds per property for each method")
     chk.add_argument("--total-timeout", type=_float, metavar="S",

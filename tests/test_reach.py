@@ -307,3 +307,48 @@ def _sampled_parking_runs(model, count: int, seed: int, rest_by: float | None = 
         worst_x = max(worst_x, abs(run.values["x"] - 14))
         max_phi = max(max_phi, float(phi.max()))
     return worst_x, max_phi
+
+
+VERIFICATION = Path(__file__).resolve().parents[1] / "verification"
+
+
+def test_van_der_pol_is_proved_safe_and_no_run_sampled_outside_the_initial_set_refutes_it():
+    # ARCH-COMP VDP (mu = 1): x0 in [1.25, 1.55], y0 in [2.35, 2.45], T = 7. The whole box is
+    # proved for y < 2.75 and y < 2.7; the largest y of any run is 2.67868 (derive.py), so
+    # y < 2.678 fails everywhere and y < 2.67866 at one corner: neither may be proved
+    from scipy.integrate import solve_ivp
+
+    model = hybridlang.load(VERIFICATION / "tasks" / "vanderpol.ha")
+    res = {r.name: r for r in model.check(method="reach", jobs=2)}
+    assert res["safe"].verdict is Verdict.PROVED, res["safe"].reason
+    assert res["safe_tight"].verdict is Verdict.PROVED, res["safe_tight"].reason
+    assert res["safe_tightened"].verdict is Verdict.UNKNOWN
+    assert res["safe_corner"].verdict is Verdict.UNKNOWN
+
+    def vdp(_t, z):
+        return [z[1], (1 - z[0] ** 2) * z[1] - z[0]]
+
+    rng = np.random.default_rng(5)
+    starts = [(x, y) for x in (1.25, 1.55) for y in (2.35, 2.45)] + list(zip(rng.uniform(1.25, 1.55, 400), rng.uniform(2.35, 2.45, 400)))
+    peak = 0.0
+    for x0, y0 in starts:
+        sol = solve_ivp(vdp, (0, 7), [x0, y0], method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)
+        peak = max(peak, float(sol.sol(np.linspace(0, 7, 7001))[1].max()))
+    assert 2.678 < peak < 2.7
+
+
+@pytest.mark.parametrize("count", [1, 2, 3, 5])
+def test_the_initial_set_starts_as_one_box_per_worker_and_they_tile_it(count):
+    from hybridlang.check.boxes import _first_boxes
+    from hybridlang.check.reach import Dimension
+
+    dims = [Dimension("var", "x", 5.0, 9.0), Dimension("var", "y", -0.5, 0.5)]
+    boxes = _first_boxes(dims, count)
+    assert len(boxes) == count
+    # their volumes add up to the whole, and every sampled point lies in one box (or on a face)
+    volume = sum((b[0].hi - b[0].lo) * (b[1].hi - b[1].lo) for b in boxes)
+    assert volume == pytest.approx(4.0, rel=1e-12)
+    rng = np.random.default_rng(count)
+    for x, y in zip(rng.uniform(5, 9, 500), rng.uniform(-0.5, 0.5, 500)):
+        inside = [b for b in boxes if b[0].lo <= x <= b[0].hi and b[1].lo <= y <= b[1].hi]
+        assert len(inside) >= 1

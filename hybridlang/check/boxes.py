@@ -1,7 +1,8 @@
 """Reachability over the whole initial box, splitting it where precision is short.
 
-Boxes are independent, so they are analysed in parallel worker processes (``jobs``); memory
-is bounded by the number of boxes kept (``max_boxes``).
+Boxes are independent, so they are analysed in parallel worker processes (``jobs``; the
+initial set starts as that many boxes); memory is bounded by the number of boxes kept
+(``max_boxes``).
 """
 
 from __future__ import annotations
@@ -39,6 +40,20 @@ def _split(dims: list[Dimension]) -> tuple[list[Dimension], list[Dimension]]:
     return left, right
 
 
+def _first_boxes(dims: list[Dimension], count: int) -> list[list[Dimension]]:
+    """The initial set as ``count`` boxes (the widest halved first), one per worker: a smaller
+    box is cheaper to follow, so the workers share the work from the start instead of one of
+    them analysing the whole set while the others wait (PD following: one box in 73 s, two
+    halves side by side in about 45 s)."""
+    boxes = [dims]
+    if not dims:
+        return boxes
+    while len(boxes) < count:
+        widest = max(range(len(boxes)), key=lambda i: max(d.hi - d.lo for d in boxes[i]))
+        boxes[widest : widest + 1] = list(_split(boxes[widest]))
+    return boxes
+
+
 def reach_properties(system: System, props: list, horizon: float, *, options: ReachOptions, max_boxes: int, jobs: int,
                      deadline: float | None) -> ReachSummary:
     """Decide ``props`` (tuples of PropertyState fields) on every box of the initial set."""
@@ -48,7 +63,7 @@ def reach_properties(system: System, props: list, horizon: float, *, options: Re
     consts = constant_enclosures(system)
     dims, fixed = uncertain_dimensions(system, consts)
     names = [p[0] for p in props]
-    pending = [dims]
+    pending = _first_boxes(dims, jobs if jobs <= max_boxes else 1)
     holds = {n: True for n in names}
     reasons = {n: "" for n in names}
     boxes = 0

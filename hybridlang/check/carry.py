@@ -26,6 +26,7 @@ class Carried:
     deviation: Deviation | None  # None: back to plain steps
     norm: float  # an upper bound of ||df/dx|| over the step (inf when not carrying)
     steps: int  # validated steps this took (the core's)
+    local: list[float] | None = None  # the widths of the core step's own remainders (its local error)
 
 
 def carry(start: Sequence[TM], deviation: Deviation | None, st: Step, field, time_at: Callable[[float], TM],
@@ -50,9 +51,10 @@ def carry(start: Sequence[TM], deviation: Deviation | None, st: Step, field, tim
             return None
         deviation = Deviation.from_box([x.rem[0] for x in start], [x.rem[1] for x in start])
     core = [TM(x.basis, x.coeffs, (0.0, 0.0)) for x in start]
-    core_step = flow_step(field, core, st.h, time_at)
+    # (the core has the start's polynomials: the full step's Picard polynomials serve it too)
+    core_step = flow_step(field, core, st.h, time_at, poly=st.poly)
     if core_step is None:  # the full step's remainders enclose the core's tube too
-        core_step = flow_step(field, core, st.h, time_at, guess=[x.rem for x in st.segment], tighten=8)
+        core_step = flow_step(field, core, st.h, time_at, guess=[x.rem for x in st.segment], tighten=8, poly=st.poly)
     A = jacobian(st.segment) if core_step is not None else None
     phi = flow_jacobian(A, st.h) if A is not None else None
     moved = None
@@ -67,4 +69,4 @@ def carry(start: Sequence[TM], deviation: Deviation | None, st: Step, field, tim
     # (the remainders keep 0, so that the next step's mean-value argument holds as well)
     state = [x if i in keep else TM(x.basis, y.coeffs, (min(float(lo[i]), 0.0), max(float(hi[i]), 0.0)))
              for i, (x, y) in enumerate(zip(start, core_step.end))]
-    return Carried(state, moved, A.norm_inf(), 1)
+    return Carried(state, moved, A.norm_inf(), 1, [x.rem[1] - x.rem[0] for x in core_step.end])

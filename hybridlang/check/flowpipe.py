@@ -25,6 +25,7 @@ class Step:
     h: float
     segment: list[TM]  # over (d, s): the tube of the step
     end: list[TM]  # at s = 1, over d
+    poly: list[TM] | None = None  # the Picard polynomials (no remainders), for another step to reuse
 
 
 def _poly_only(tms: Sequence[TM]) -> list[TM]:
@@ -32,19 +33,26 @@ def _poly_only(tms: Sequence[TM]) -> list[TM]:
 
 
 def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[float], TM], *, estimate: float = 1e-12,
-         guess: Sequence[tuple[float, float]] | None = None, tighten: int = 3) -> Step | None:
+         guess: Sequence[tuple[float, float]] | None = None, tighten: int = 3,
+         poly: Sequence[TM] | None = None) -> Step | None:
     """Validated step of length h from x0 (models over d with no time dependence). ``guess``:
-    remainders to try first (e.g. those of a step from a larger set of the same polynomials)."""
+    remainders to try first (e.g. those of a step from a larger set of the same polynomials).
+    ``poly``: the Picard polynomials of a step of the same length from the same polynomials (a
+    step from x0's core reuses those of the step from x0; any polynomial is sound, only the
+    remainder is validated)."""
     n = len(x0)
     b = x0[0].basis
     tloc = time_at(h)
-    # polynomial approximation: k Picard iterations without remainders
-    p = _poly_only(x0)
-    x0_poly = _poly_only(x0)
-    for _ in range(b.order + 1):
-        f = field(p, tloc)
-        p = [x0_poly[i] + _poly_only([f[i]])[0].integrate_time(h) for i in range(n)]
-        p = _poly_only(p)
+    if poly is not None:
+        p = list(poly)
+    else:
+        # polynomial approximation: k Picard iterations without remainders
+        p = _poly_only(x0)
+        x0_poly = _poly_only(x0)
+        for _ in range(b.order + 1):
+            f = field(p, tloc)
+            p = [x0_poly[i] + _poly_only([f[i]])[0].integrate_time(h) for i in range(n)]
+            p = _poly_only(p)
     # remainder: start from an estimate, then widen until the Picard operator maps the tube into itself
     if guess is not None:
         guess = [hull(g, (0.0, 0.0)) for g in guess]
@@ -84,7 +92,7 @@ def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[floa
                 new = [_meet(new[i], tighter[i]) for i in range(n)]
             segment = [TM(b, p[i].coeffs, new[i]) for i in range(n)]
             end = [s.at_time(1.0) for s in segment]
-            return Step(h, segment, end)
+            return Step(h, segment, end, p)
         # epsilon-inflation: a component whose image fitted gets its (inflated) image as the next
         # guess, one that did not is widened; widening all of them alike can keep a stiff coupled
         # pair (e' = v, v' = -kp e - kd v) out of balance forever

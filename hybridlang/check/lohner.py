@@ -130,12 +130,30 @@ class Scaled:
         return float(_up(self.hi * self.M.norm_inf() * _SLACK))
 
 
-def flow_jacobian(A: IMat | Scaled, h: float, *, order: int = 24) -> IMat | None:
+@dataclass(frozen=True)
+class Averaged:
+    """[A] enclosing df/dx over a step's tube, and ``first`` enclosing the integral of A along
+    every run over the step (the series' first term; from a Taylor model of A in the step's
+    time, it leaves out most of the set's motion during the step that [A] takes in)."""
+
+    A: IMat
+    first: IMat
+
+    def norm_inf(self) -> float:
+        return self.A.norm_inf()
+
+
+def flow_jacobian(A: IMat | Scaled | Averaged, h: float, *, order: int = 24) -> IMat | None:
     """An enclosure of Phi(h) for Phi' = A(t) Phi, Phi(0) = I, A(t) in [A] (None if h ||A|| is
     too large for the series to be bounded at this order).
 
     For ``Scaled`` A(t) = k(t) M(t): the k-th term of the series integrates products
-    k(t1)..k(tk) M(t1)..M(tk), each in [lo^k, hi^k] [M]^k, so it lies in h^k / k! [lo^k, hi^k] [M]^k."""
+    k(t1)..k(tk) M(t1)..M(tk), each in [lo^k, hi^k] [M]^k, so it lies in h^k / k! [lo^k, hi^k] [M]^k.
+    For ``Averaged``: the first term, the integral of A(t) over the step, is ``first``; the
+    others are bounded by [A] as above."""
+    first = None
+    if isinstance(A, Averaged):
+        A, first = A.A, A.first
     if isinstance(A, Scaled):
         if not 0.0 <= A.lo <= A.hi:
             return None
@@ -152,6 +170,9 @@ def flow_jacobian(A: IMat | Scaled, h: float, *, order: int = 24) -> IMat | None
     total = identity(n)
     for k in range(1, order + 1):
         term = (term @ base).scale(1.0 / k)
+        if k == 1 and first is not None:
+            total = total + first
+            continue
         total = total + (term if not isinstance(A, Scaled) else term.times_range(A.lo**k / _SLACK, float(_up(A.hi**k * _SLACK))))
     # tail: sum_{k > K} rho^k / k! <= rho^(K+1) / (K+1)! / (1 - rho / (K + 2))
     tail = rho ** (order + 1) / math.factorial(order + 1) / (1.0 - rho / (order + 2))

@@ -25,11 +25,12 @@ from ..codegen import specialize
 from ..ir import COMPARISONS, Expr, Op, PropertyKind, System
 from ..printer import to_source
 from ..symbolic import NotDifferentiable, derivative, lie_derivative
+from . import sharpen
 from .carry import carry
 from .flowpipe import step as flow_step
 from .interval import DomainError, Interval, evaluate_interval
 from .interval import constant_enclosures as interval_constants
-from .lohner import Deviation, IMat, Scaled
+from .lohner import Averaged, Deviation, IMat, Scaled
 from .rescale import to_surface
 from .taylor import TM, basis, compose_time, restrict
 from .tmeval import TMEvaluator, Unsupported
@@ -60,12 +61,17 @@ class ReachOptions:
     lohner: bool = True  # carry remainders as a parallelepiped mapped by the flow's Jacobian (lohner.py)
     lohner_above: float = 1e-10  # ... once a state's remainder is wider than this
     lohner_rate: float = 5.0  # ... and grows faster than exp(rate t) in a plain step (wrapping)
+    average_jacobian: bool = True  # ... its first term from a Taylor model of the Jacobian over the step
     lohner_rho: float = 3.0  # step length cap: h * ||Jacobian|| <= this while carrying
     max_window_steps: int = 400  # steps of a crossing spread over several steps
     rescale_crossings: bool = True  # such a crossing: integrate it in the guard's coordinate (rescale.py)
     rescale_growth: float = 20.0  # ... and split the box there when the remainders grow more than this
     max_pieces: int = 16  # splits of a box in the middle of its analysis (_split_branch)
     gather_crossings: bool = True  # ... or, failing that, gather it into a box (else abort: split the box)
+    step_rtol: float = 1e-2  # local error per unit time, relative to a state's spread, steps aim at (0: grow always)
+    step_atol: float = 1e-3  # ... the spread counted at least this (relative to the state's size)
+    step_floor: float = 1e-3  # ... and steps shortened no further than this by it
+    sharpen_pieces: int = 48  # bisections of a region tried to sharpen a property's bound (sharpen.py; 0: off)
 
 
 @dataclass
@@ -182,6 +188,7 @@ class Reach:
         self.max_jumps_seen = 0
         self._spec_cache: dict = {}
         self._jacobians: dict = {}
+        self._last_local: list[float] | None = None  # the local error of the last carried step (see _step_factor)
         self.gathered = False  # a crossing was gathered into a box (see _cross_gathered)
         self.pieces = 0  # splits made in the middle of the analysis
         self.rescaled = False  # a crossing was integrated in the guard's coordinate (see _cross_rescaled)
@@ -242,12 +249,14 @@ class Reach:
     def real(self, expr: Expr, state: list[TM], time: TM) -> TM:
         return self.ev.evaluate(expr, self.env(state), time)
 
-    def decide(self, expr: Expr, state: list[TM], time: TM, known: list[TM] = ()) -> bool | None:
+    def decide(self, expr: Expr, state: list[TM], time: TM, known: list[TM] = (), sharpen: bool = False) -> bool | None:
         """True / False when the condition holds / fails on the whole region, else None.
 
         ``known`` are models K with K <= 0 on the region's true points (a guard not yet crossed):
         a difference D then satisfies D <= max(D - k K) and D >= min(D + k K) for every k >= 0,
         which removes the dependency a plain range bound loses near the guard.
+        ``sharpen``: a comparison the plain bound leaves open is tried again with the bound
+        sharpened by bisecting the region (sharpen.py).
         """
         env = self.env(state)
         memo: dict[int, bool | None] = {}
@@ -295,6 +304,9 @@ class Reach:
                     return None
                 lo, hi = diff.range()
                 out = _compare(op, lo, hi)
+                if out is None and sharpen and op is not Op.EQ and op is not Op.NE:
+                    lo, hi = self._sharpened(op, diff, lo, hi)
+                    out = _compare(op, lo, hi)
                 for K in known if out is None else ():
                     for k in _multipliers(diff, K):
                         lo = max(lo, (diff + K.scale(k)).range()[0])
@@ -306,6 +318,20 @@ class Reach:
             raise Abort(f"cannot decide a {op.value} condition")
 
         return go(expr)
+
+    def _sharpened(self, op: Op, diff: TM, lo: float, hi: float) -> tuple[float, float]:
+        """lo, hi sharpened towards a decision: first the side that would make the comparison
+        true, then the other."""
+        budget = self.opt.sharpen_pieces
+        if op is Op.LE or op is Op.LT:
+            hi = sharpen.upper(diff, 0.0, budget)
+            if _compare(op, lo, hi) is None:
+                lo = sharpen.lower(diff, 0.0, budget)
+        else:
+            lo = sharpen.lower(diff, 0.0, budget)
+            if _compare(op, lo, hi) is None:
+                hi = sharpen.upper(diff, 0.0, budget)
+        return lo, hi
 
     def field(self, flows: dict[str, Expr]):
         zero = TM.constant(self.basis, 0.0)
@@ -343,7 +369,7 @@ class Reach:
         if time.range()[0] > bound or self.decide(cond, state, time, known) is want:
             return True
         if depth <= 0:
-            return False
+            return self.opt.sharpen_pieces > 0 and self.decide(cond, state, time, known, sharpen=True) is want
         for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
             part = [x.time_slice(s0, s1) for x in state]
             if not self._holds(cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], want, depth - 1, bound):
@@ -463,10 +489,11 @@ class Reach:
                     if self.decide(inv, st.segment, t_seg) is not True:
                         raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds", split_may_help=True)
                 self.check_region(props, st.segment, t_seg, instant=False)
+                start = branch.state
                 branch.state = self._carry(branch, st, field_fn, flows, t_seg)
                 branch.time = branch.time.add_scalar(st.h)
                 self.check_region(props, branch.state, branch.time, instant=True)
-                h = min(self.opt.max_step, h * 1.25, branch.step_cap)
+                h = min(self.opt.max_step, h * self._step_factor(start, st, branch.state), branch.step_cap)
                 continue
             if len(hits) > 1:
                 raise Abort(f"two guards of {self.mode_text(branch.modes)} may become true in the same step")
@@ -474,11 +501,33 @@ class Reach:
             self.settle(branch, stack)
             h = self.opt.step
 
+    def _step_factor(self, start: list[TM], st, end: list[TM]) -> float:
+        """The next step's length over this one's: local error control while a Lohner deviation
+        is carried. The error a step adds (the core step's own remainder) per unit time, relative
+        to each state's spread, is kept near ``step_rtol``: above it the step shrinks (not below
+        ``step_floor``), well below it the step grows by 1.25; plain steps always grow by 1.25
+        (their remainder's growth is mostly the flow's, which no shorter step removes).
+        The truncation of a Taylor model in the initial values makes this error fall with the
+        step: the Van der Pol orbit lost its precision by t = 3 at the steps pure growth chose."""
+        rtol = self.opt.step_rtol
+        local = self._last_local
+        if rtol <= 0 or local is None:
+            return 1.25
+        worst = 0.0
+        for err, x in zip(local, end):
+            lo, hi = x.poly_range()
+            scale = max(hi - lo, self.opt.step_atol * max(1.0, abs(lo), abs(hi)))
+            worst = max(worst, err / (st.h * scale))
+        if worst > rtol:
+            return max(0.5, math.sqrt(rtol / worst), self.opt.step_floor / st.h)
+        return 1.25 if worst < 0.25 * rtol else 1.0
+
     # ------------------------------------------------------------ Lohner remainders
 
     def _carry(self, branch: _Branch, st, field_fn, flows, t_seg) -> list[TM]:
         """The state at the end of step ``st``: the step's own end while remainders are tiny, then
         core plus Lohner deviation (carry.py). Keeps ``branch.deviation`` in step with the state."""
+        self._last_local = None
         if not self.opt.lohner:
             return st.end
         start = branch.state
@@ -486,11 +535,12 @@ class Reach:
         t0 = branch.time
         time_at = lambda hh, t0=t0: t0 + TM.variable(self.basis, self.basis.time_var, 0.0, hh)  # noqa: E731
         out = carry(start, deviation, st, field_fn, time_at,
-                    lambda segment: self._jacobian_enclosure(branch.modes, flows, segment, t_seg),
+                    lambda segment: self._jacobian_enclosure(branch.modes, flows, segment, t_seg, st.h),
                     above=self.opt.lohner_above, rate=self.opt.lohner_rate,
                     fixed=[i for i, name in enumerate(self.var_names) if name not in flows])
         if out is None:
             return st.end
+        self._last_local = out.local
         self.steps += out.steps
         if out.deviation is None:
             branch.deviation, branch.carried, branch.step_cap = None, None, math.inf
@@ -520,8 +570,12 @@ class Reach:
             self._jacobians[modes] = entries
         return self._jacobians[modes]
 
-    def _jacobian_enclosure(self, modes, flows, segment: list[TM], t_seg: TM) -> IMat | None:
-        """An interval matrix enclosing df/dx over the step's tube (None if it has no bounded one)."""
+    def _jacobian_enclosure(self, modes, flows, segment: list[TM], t_seg: TM, h: float | None = None) -> IMat | Averaged | None:
+        """An interval matrix enclosing df/dx over the step's tube (None if it has no bounded one);
+        given the step's length h, also an enclosure of its integral over the step along every
+        run (``lohner.Averaged``): each entry that depends on the state is a Taylor model in the
+        initial values and the step's time, integrated over the step, so the set's motion during
+        the step averages out instead of widening the entry."""
         entries = self._jacobian_entries(modes, flows)
         if entries is None:
             return None
@@ -537,7 +591,26 @@ class Reach:
             if not isinstance(iv, Interval) or not iv.is_bounded:
                 return None
             lo[i][j], hi[i][j] = iv.lo, iv.hi
-        return IMat.from_bounds(lo, hi)
+        A = IMat.from_bounds(lo, hi)
+        if h is None or not self.opt.average_jacobian:
+            return A
+        first = A.scale(h)
+        flo, fhi = first.lo.copy(), first.hi.copy()
+        env = self.env(segment)
+        for i, j, d in entries:
+            if _is_static(d):
+                continue
+            try:
+                a = self.ev.evaluate(d, env, t_seg)
+            except (Unsupported, ArithmeticError):
+                continue
+            # the runs from the start set are in the tube at each instant, so A along each of
+            # them is in a's set at (d, s): its integral over the step is in h int_0^1 a ds
+            r = a.integrate_time(h).at_time(1.0).range()
+            flo[i, j], fhi[i, j] = max(flo[i, j], r[0]), min(fhi[i, j], r[1])
+        if np.any(flo > fhi):
+            return A
+        return Averaged(A, IMat.from_bounds(flo, fhi))
 
     def _validated_step(self, field_fn, branch: _Branch, h: float):
         if self.steps > self.opt.max_steps:

@@ -37,9 +37,10 @@ Field = Callable[[Sequence[TM], TM], list[TM]]  # (state, time) -> derivatives
 
 
 class NotTransversal(Exception):
-    """The rate of the guard may be <= 0 somewhere on a step's tube. Not an ArithmeticError, so
-    that it ends the integration at once: a shorter step does not make runs that turn back
-    before the guard (a guard only touched) reach it."""
+    """The rate of the guard may be <= 0 somewhere on a step's tube. Not an ArithmeticError (which
+    the flowpipe step takes for "try a shorter step"): ``to_surface`` shortens the step only while
+    the rate is positive at the step's start; runs that turn back before the guard (a guard only
+    touched) never reach it, whatever the step."""
 
 
 def rescaled_field(field: Field, rate: Callable[[Sequence[TM], TM], TM], distance: TM) -> Field:
@@ -63,7 +64,7 @@ def to_surface(field: Field, rate: Callable[[Sequence[TM], TM], TM], state: Sequ
                time_at: Callable[[float], TM], on_step: Callable[[Step], None], *,
                jacobian: Callable[[list[TM]], IMat | None] | None = None, fixed: Sequence[int] = (),
                lohner_above: float = 1e-10, lohner_rate: float = 5.0, lohner_rho: float = 3.0,
-               min_step: float = 2.0**-12, max_steps: int = 10000) -> tuple[list[TM], TM, int]:
+               min_step: float = 2.0**-12, max_steps: int = 10000, max_grazes: int = 2) -> tuple[list[TM], TM, int]:
     """Integrate from tau = 0 to 1; ``on_step`` sees every validated step (its segment over
     (d, s): the states followed by the time). With ``jacobian`` (an interval matrix enclosing
     the augmented field's Jacobian over a tube), a state whose remainder wraps is carried with
@@ -72,7 +73,7 @@ def to_surface(field: Field, rate: Callable[[Sequence[TM], TM], TM], state: Sequ
     f = rescaled_field(field, rate, distance)
     aug = list(state) + [time]
     deviation = None
-    done, dtau, cap, attempts = 0.0, 1.0, 1.0, 0
+    done, dtau, cap, attempts, grazes = 0.0, 1.0, 1.0, 0, 0
     while done < 1.0:
         dtau = min(dtau, cap, 1.0 - done)  # dyadic fractions >= min_step: their sums are exact
         attempts += 1
@@ -83,7 +84,13 @@ def to_surface(field: Field, rate: Callable[[Sequence[TM], TM], TM], state: Sequ
         except ArithmeticError:
             st = None
         except NotTransversal:
-            raise ArithmeticError("the guard's rate may reach 0 (some runs may turn back before it)") from None
+            # a rate that may reach 0 on the step's tube: where it is positive at the step's start,
+            # a shorter step (a narrower tube) may keep it positive; where it may be 0 already,
+            # no step can (runs that only touch the guard, or turn back before it)
+            grazes += 1
+            if grazes > max_grazes or not _rate_positive(rate, aug):
+                raise ArithmeticError("the guard's rate may reach 0 (some runs may turn back before it)") from None
+            st = None
         if st is None:
             dtau *= 0.5
             if dtau < min_step:
@@ -104,6 +111,13 @@ def to_surface(field: Field, rate: Callable[[Sequence[TM], TM], TM], state: Sequ
         done += dtau
         dtau = min(1.0, 2.0 * dtau)
     return aug[:-1], aug[-1], attempts
+
+
+def _rate_positive(rate: Callable[[Sequence[TM], TM], TM], aug: Sequence[TM]) -> bool:
+    try:
+        return rate(list(aug[:-1]), aug[-1]).range()[0] > 0.0
+    except (ArithmeticError, Unsupported):
+        return False
 
 
 def _dyadic_below(x: float, least: float) -> float:

@@ -152,6 +152,13 @@ def _exponents(nvars: int, degree: int):
             yield (first,) + rest
 
 
+@functools.cache
+def _beyond(order: int) -> np.ndarray:
+    """D[d1, d2] = 1 where a product of degrees d1 and d2 exceeds the order."""
+    d = np.arange(order + 1)
+    return (d[:, None] + d[None, :] > order).astype(float)
+
+
 def _gamma(n: int) -> float:
     return _up(n * _U / (1 - n * _U))
 
@@ -265,16 +272,14 @@ class TM:
         b = self.basis
         a, q = self.coeffs, other.coeffs
         prod = np.bincount(b.mul_t, weights=a[b.mul_i] * q[b.mul_j], minlength=b.size)
-        # terms beyond the order: bounded by the l1 norms per degree
-        na = np.array([np.abs(a[m]).sum() for m in b.degree_masks])
-        nq = np.array([np.abs(q[m]).sum() for m in b.degree_masks])
+        # terms beyond the order: bounded by the l1 norms per degree, sum over d1 + d2 > k of
+        # |a_d1|_1 |q_d2|_1 (its float evaluation, at most (k + 1)^2 terms, rounded up by the factor)
         k = b.order
-        dropped = 0.0
-        for d1 in range(k + 1):
-            if na[d1]:
-                dropped += na[d1] * nq[max(0, k + 1 - d1) :].sum()
+        na = np.bincount(b.degree, weights=np.abs(a), minlength=k + 1)
+        nq = np.bincount(b.degree, weights=np.abs(q), minlength=k + 1)
+        dropped = float(na @ _beyond(k) @ nq)
         l1a, l1q = float(na.sum()), float(nq.sum())
-        err = _gamma(b.mul_terms) * l1a * l1q + _up(dropped) * (1 + 4 * _U)
+        err = _gamma(b.mul_terms) * l1a * l1q + (_up(dropped * (1 + 4 * (k + 2) ** 2 * _U)) if dropped else 0.0)
         ra, rq = self.poly_range(), other.poly_range()
         rem = iadd(imul(ra, other.rem), imul(rq, self.rem))
         rem = iadd(rem, imul(self.rem, other.rem))
@@ -439,23 +444,18 @@ def _series(x: TM, derivs: list[tuple[float, float]], bound: tuple[float, float]
     """
     b = x.basis
     k = b.order
-    c = float(x.coeffs[0])
-    d = x.add_scalar(-c)
-    d.coeffs[0] = 0.0
-    drange = d.range()
+    drange, powers, ranges = _powers(x)
     result = TM.constant(b, 0.0)
-    power = TM.constant(b, 1.0)
     fact = 1.0
     for j in range(k + 1):
+        power, pr = powers[j], ranges[j]
         if j > 0:
-            power = power * d
             fact *= j
         lo, hi = derivs[j]
         mid = 0.5 * lo + 0.5 * hi
         rad = _up(max(hi - mid, mid - lo))
         coef = mid / fact  # rounded: its error (<= U |coef|) joins the coefficient's radius
         term = power.scale(coef)
-        pr = power.range()
         extra = imul(sym((rad / fact + 2 * _U * abs(coef)) * (1 + 4 * _U)), pr)
         term = TM(b, term.coeffs, iadd(term.rem, extra))
         result = result + term
@@ -464,6 +464,28 @@ def _series(x: TM, derivs: list[tuple[float, float]], bound: tuple[float, float]
     fact *= k + 1
     lag = imul(bound, sym(_up(dk / fact) * (1 + 8 * _U)))
     return TM(b, result.coeffs, iadd(result.rem, lag))
+
+
+_POWERS: list = []  # the last few (x, its powers): sin and cos of one argument share them
+
+
+def _powers(x: TM):
+    """The range of d = x - c (c: x's constant term), the models d^j for j <= order and their
+    ranges; kept for the last few x (by identity, its coefficients and remainder compared too)."""
+    for y, coeffs, rem, out in _POWERS:
+        if y is x and rem == x.rem and np.array_equal(coeffs, x.coeffs):
+            return out
+    b = x.basis
+    c = float(x.coeffs[0])
+    d = x.add_scalar(-c)
+    d.coeffs[0] = 0.0
+    powers = [TM.constant(b, 1.0)]
+    for _ in range(b.order):
+        powers.append(powers[-1] * d)
+    out = (d.range(), powers, [p.range() for p in powers])
+    _POWERS.insert(0, (x, x.coeffs.copy(), x.rem, out))
+    del _POWERS[4:]
+    return out
 
 
 def _widen(v: float, ulps: int = 4) -> tuple[float, float]:
