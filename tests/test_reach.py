@@ -249,6 +249,14 @@ def test_pd_parking_proofs_survive_sampled_simulations_and_their_tightened_twins
     worst_x, max_phi = _sampled_parking_runs(model, 300, seed=1)
     assert 0.12 < worst_x <= 0.25
     assert 2.42 < max_phi < 2.53
+    # 3,000 more runs in lockstep, stopped at t = 16: each is parked then (so parks holds at 16)
+    runs = model.sample(3000, seed=11, until=16)
+    assert runs.ok.all()
+    k = runs.automata.index("Controller")
+    assert all(modes[k] == "Stationary" for modes in runs.modes)
+    x, y, phi = runs.values("x"), runs.values("y"), runs.values("phi")
+    assert np.all(np.abs(x - 14) <= 0.25) and np.all(np.abs(y - 14) <= 0.05) and np.all(np.abs(phi - math.pi / 2) <= 0.03)
+    assert float(np.max(np.abs(x - 14))) <= 0.14566  # (the worst run of all, a corner, derive.py)
 
 
 
@@ -272,6 +280,13 @@ def test_pd_following_proofs_on_a_quarter_of_the_start_set_survive_sampled_simul
         assert np.any(near) and float(t[near][0]) <= 8
         latest = max(latest, float(t[near][0]))
     assert -3.2 < lowest < -3.0 and latest < 8
+    # 2,000 more runs in lockstep, stopped at t = 8: each has converged by then
+    runs = model.sample(2000, seed=12, until=8)
+    assert runs.ok.all()
+    k = runs.automata.index("Controller")
+    assert all(modes[k] == "Stationary" for modes in runs.modes)
+    x, y, phi = runs.values("x"), runs.values("y"), runs.values("phi")
+    assert np.all(np.abs(y - x) <= 0.5) and np.all(np.abs(phi - math.pi / 4) <= 0.03)
     props = f"""
 property stays_above: always y >= -3.5
 property converges: eventually (Controller.Stationary and abs(y - x) <= 0.5 and abs(phi - pi/4) <= 0.03) within 8
