@@ -52,8 +52,9 @@ def _explain(rows) -> str:
 def test_campaign_task(task, request):
     if not task.fast and not _slow_enabled(request.config):
         pytest.skip("slow task: run with -m slow or HYBRIDLANG_SLOW=1")
-    rows, _wall = campaign.run_task(task, jobs=1, cross=True, log=lambda *_: None)
+    rows, _wall = campaign.run_task(task, jobs=1, cross=True, samples=50, log=lambda *_: None)
     auto = [r for r in rows if r.run == "auto"]
+    assert all(r.sampled >= 1 for r in auto if r.verdict in ("proved", "unreachable"))
     assert [r.prop for r in auto] == list(task.expect)
     soundness = [r for r in rows if r.status == campaign.SOUNDNESS]
     assert not soundness, "SOUNDNESS FAILURE\n" + _explain(soundness)
@@ -152,3 +153,43 @@ def test_a_wrong_expectation_fails_the_run_and_writes_the_report(tmp_path):
     assert "| t | q | violated | violated |" in text
     assert "confirmed: reference evaluator: fails at t = " in text
     assert not [f for f in tmp_path.iterdir() if f.name.endswith(".tmp")]
+
+
+SAMPLED = """system S
+horizon 2
+var x = 0 in [0, 1]
+automaton A { initial mode M { flow { x' = 1 } } }
+property p: always x <= 3.5
+# FALSE only for x0 > 0.95 (the last 5% of the initial set)
+property q: always x <= 2.95
+"""
+
+
+def test_sampling_refutes_a_false_proved_verdict_and_confirms_a_true_one():
+    import hybridlang
+
+    model = hybridlang.loads(SAMPLED)
+    props = {p.name: p for p in model.system.properties}
+    runs, why = campaign.confirm_by_sampling(model, props["p"], 40)
+    assert runs == 40 and why == ""
+    runs, why = campaign.confirm_by_sampling(model, props["q"], 40)
+    assert "refutes" in why and runs <= 40
+
+
+def test_a_wrong_proof_is_a_soundness_failure_when_sampling_refutes_it(tmp_path, monkeypatch):
+    # a checker that lies: every property "proved"; the manifest's truth for q is wrong too,
+    # so only the sampling can catch it
+    import hybridlang
+    from hybridlang.check.verdict import Bound, PropertyResult, Verdict
+
+    spec = tmp_path / "s.ha"
+    spec.write_text(SAMPLED)
+    task = campaign.Task("t", spec, True, {"p": campaign.Expectation("proved", True), "q": campaign.Expectation("proved", True)})
+
+    def lying_check(self, properties=None, **_kw):
+        return [PropertyResult(n, "always", Verdict.PROVED, Bound(2.0), "reach", 0.0, "trust me") for n in properties]
+
+    monkeypatch.setattr(hybridlang.Model, "check", lying_check)
+    rows, _ = campaign.run_task(task, cross=False, samples=30, log=lambda *_: None)
+    status = {r.prop: r.status for r in rows}
+    assert status == {"p": campaign.OK, "q": campaign.SOUNDNESS}

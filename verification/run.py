@@ -15,7 +15,10 @@ numerically, and written next to the property in its spec. For every task the ca
    the row is REPLAY FAILED; the product's own replay check (``simulate --replay``: the same
    jumps, the failure at the recorded instant) is run too, and where only it disagrees the
    report lists the counterexample under "replay disagreements";
-3. cross-checks: each single method of the task's ``cross`` list (``bmc``, ``reach``,
+3. samples every ``proved`` / ``unreachable`` verdict of ``auto``: the falsifier (nominal
+   point, corners, random points, then a robustness-guided search; ``--samples`` runs, seed 1)
+   must find no run that violates (hits) it, else the row is a SOUNDNESS FAILURE;
+4. cross-checks: each single method of the task's ``cross`` list (``bmc``, ``reach``,
    ``falsify``) is run alone; any verdict it decides must agree with the truth. This catches a
    proof method that would wrongly prove a property whose only counterexamples sit at the edge
    of the initial set, where ``auto``'s falsifier finds them first and hides the proof attempt.
@@ -51,7 +54,7 @@ if str(REPO) not in sys.path:  # run from a checkout without installing
 
 import hybridlang  # noqa: E402
 from hybridlang.check.cexfile import check_replay  # noqa: E402
-from hybridlang.check.falsify import sample_interval  # noqa: E402
+from hybridlang.check.falsify import falsify_search, sample_interval  # noqa: E402
 from hybridlang.evaluate import EvaluationError, evaluate  # noqa: E402
 from hybridlang.sim.options import SimOptions  # noqa: E402
 
@@ -174,6 +177,7 @@ class Row:
     replay: str = ""  # for counterexamples and witnesses
     replay_agrees: bool = True  # the product's own replay check (simulate --replay) reproduces it
     run: str = "auto"  # the method asked for: auto, or a cross-check method
+    sampled: int = 0  # for proved / unreachable verdicts: sampled runs that confirmed it
 
     @property
     def ok(self) -> bool:
@@ -266,7 +270,16 @@ def _check(model, task: Task, method: str, jobs: int):
     return model.check(properties=list(task.expect), method=method, jobs=jobs, **options)
 
 
-def run_task(task: Task, *, jobs: int = 1, cross: bool = True, log=print) -> tuple[list[Row], float]:
+def confirm_by_sampling(model, prop, runs: int) -> tuple[int, str]:
+    """(runs made, "") when no sampled run refutes the proved property; else (runs, why)."""
+    search = falsify_search(model, prop, budget_runs=runs, seed=1, deadline_s=600.0)
+    if search.counterexample is None:
+        return search.runs, ""
+    cex = search.counterexample
+    return search.runs, f"a sampled run refutes it: {cex.explanation} (initial {cex.initial}, params {cex.params})"
+
+
+def run_task(task: Task, *, jobs: int = 1, cross: bool = True, samples: int = 0, log=print) -> tuple[list[Row], float]:
     """Check one task (and its cross-checks); the rows and the wall time."""
     t0 = time.perf_counter()
     rows: list[Row] = []
@@ -312,6 +325,10 @@ def run_task(task: Task, *, jobs: int = 1, cross: bool = True, log=print) -> tup
                 row.replay = "NOT CONFIRMED: no counterexample attached"
                 if row.ok:
                     row.status = REPLAY
+            elif method == "auto" and verdict in ("proved", "unreachable") and samples > 0:
+                row.sampled, refuted = confirm_by_sampling(model, props[r.name], samples)
+                if refuted:
+                    row.status, row.reason = SOUNDNESS, f"{refuted}; the proof said: {r.reason}"
             rows.append(row)
             if not row.ok:
                 log(f"  {'!!! ' if row.status in (SOUNDNESS, WRONG_CEX) else ''}{row.status}: {task.name}.{row.prop} "
@@ -362,12 +379,16 @@ def render(rows: list[Row], walls: dict[str, float], tasks: list[Task], *, fast_
     out.append("")
     out.append("## Verdicts (method auto)")
     out.append("")
-    out.append("| task | property | expected | verdict | bound | method | seconds | status |")
-    out.append("|---|---|---|---|---|---|---:|---|")
+    out.append("Sampled: for a `proved` / `unreachable` verdict, the falsifier's runs (nominal point, corners, random "
+               "points, robustness-guided search) that confirmed it.")
+    out.append("")
+    out.append("| task | property | expected | verdict | bound | method | seconds | sampled | status |")
+    out.append("|---|---|---|---|---|---|---:|---:|---|")
     for r in rows:
         if r.run == "auto":
             status = r.status if r.ok else f"**{r.status}**"
-            out.append(f"| {r.task} | {r.prop} | {r.expected} | {r.verdict} | {_cell(r.bound)} | {r.method} | {r.seconds:.2f} | {status} |")
+            sampled = str(r.sampled) if r.sampled else ""
+            out.append(f"| {r.task} | {r.prop} | {r.expected} | {r.verdict} | {_cell(r.bound)} | {r.method} | {r.seconds:.2f} | {sampled} | {status} |")
     out.append("")
     out.append("## Tasks")
     out.append("")
@@ -439,12 +460,12 @@ def write_atomically(path: Path, text: str) -> None:
 # ---------------------------------------------------------------- main
 
 
-def campaign(tasks: list[Task], *, jobs: int = 1, cross: bool = True, log=print) -> tuple[list[Row], dict[str, float]]:
+def campaign(tasks: list[Task], *, jobs: int = 1, cross: bool = True, samples: int = 0, log=print) -> tuple[list[Row], dict[str, float]]:
     rows: list[Row] = []
     walls: dict[str, float] = {}
     for task in tasks:
         log(f"== {task.name} ({os.path.relpath(task.spec, REPO)}, {len(task.expect)} properties{', fast' if task.fast else ''})")
-        task_rows, wall = run_task(task, jobs=jobs, cross=cross, log=log)
+        task_rows, wall = run_task(task, jobs=jobs, cross=cross, samples=samples, log=log)
         rows.extend(task_rows)
         walls[task.name] = wall
         mine = [r for r in task_rows if r.run == "auto"]
@@ -458,6 +479,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=1, help="worker processes per check (CheckOptions.jobs)")
     parser.add_argument("--task", action="append", default=[], help="only this task (repeatable)")
     parser.add_argument("--no-cross", action="store_true", help="skip the single-method cross-checks")
+    parser.add_argument("--samples", type=int, default=None,
+                        help="sampled runs that must confirm each proved / unreachable verdict (default 1000, 100 with --fast; 0: none)")
     parser.add_argument("--manifest", type=Path, default=MANIFEST)
     parser.add_argument("--results", type=Path, default=RESULTS, help="where to write the report (default verification/RESULTS.md)")
     parser.add_argument("--list", action="store_true", help="list the tasks and exit")
@@ -483,7 +506,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{t.name:28} {'fast' if t.fast else 'slow'}  {os.path.relpath(t.spec, REPO)}  {', '.join(t.expect)}")
         return 0
     started = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")
-    rows, walls = campaign(tasks, jobs=args.jobs, cross=not args.no_cross)
+    samples = args.samples if args.samples is not None else (100 if args.fast else 1000)
+    if samples < 0:
+        parser.error("--samples must be at least 0")
+    rows, walls = campaign(tasks, jobs=args.jobs, cross=not args.no_cross, samples=samples)
     write_atomically(args.results, render(rows, walls, tasks, fast_only=args.fast, jobs=args.jobs, started=started))
     print(summary(rows))
     sound = [r for r in rows if r.status == SOUNDNESS]
