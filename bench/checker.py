@@ -70,15 +70,16 @@ def scaling(widths: list[float], horizons: list[float], repeats: int) -> dict:
     return {"widths": rows_w, "horizons": rows_h}
 
 
-SPLIT_SPEC = "verification/tasks/parking_tight.ha"
-# x within 0.0905 of 14, the worst run at 0.09017: reach splits the initial set into its maximum
-# of 32 boxes and still reports unknown (checked alone, parks_095 is decided in one box)
-SPLIT_PROPERTY = "parks_0905"
+SPLIT_SPEC = "verification/tasks/vanderpol.ha"
+# ARCH-COMP Van der Pol, y < 2.7 (the true maximum 2.67868): reach splits the initial set into
+# about 30 boxes (one box loses its margin near the peak at t = 6.4)
+SPLIT_PROPERTY = "safe_tight"
 
 
 def splitting(repeats: int) -> dict:
     """Set splitting with jobs 1 against 2, on a property that needs it (the ideal parking
-    initial set is decided in one box at every width where ``parks`` holds)."""
+    initial set is decided in one box at every width where ``parks`` holds, and so is the tight
+    ``parks_0905``)."""
     model = hybridlang.load(ROOT / SPLIT_SPEC, allow_imports_outside=True)
     outs = {}
     times = interleaved({f"jobs{j}": (lambda j=j: outs.__setitem__(j, model.check(properties=[SPLIT_PROPERTY], jobs=j))) for j in (1, 2)},

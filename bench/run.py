@@ -235,8 +235,8 @@ def main(argv: list[str] | None = None) -> int:
     md += ["", "At every width where `parks` holds (up to about x2.7, where the worst run's |x - 14| reaches 0.25) reach decides it "
            "in one box: the time does not grow with the width, nor with the horizon (the property is decided by t = 16).", ""]
     if j:
-        md += [f"Set splitting with `jobs`: `{j['property']}` of `{j['spec']}` (x within 0.0905 of 14, the worst run at 0.09017: reach "
-               f"splits the initial set up to its limit of 32 boxes and reports unknown), medians of {j['repeats']}: jobs 1 **{j['jobs1']:.2f} s** ({j['verdict1']}) "
+        md += [f"Set splitting with `jobs`: `{j['property']}` of `{j['spec']}` (Van der Pol's y < 2.7 against its true maximum 2.67868: reach "
+               f"splits the initial set into {j['boxes']} boxes with jobs 1), medians of {j['repeats']}: jobs 1 **{j['jobs1']:.2f} s** ({j['verdict1']}) "
                f"against jobs 2 **{j['jobs2']:.2f} s** ({j['verdict2']}): {j['jobs1'] / j['jobs2']:.2f}x faster with 2 jobs, on a machine "
                "whose 2 cores are shared with other work.", ""]
     else:
