@@ -25,7 +25,7 @@ from ..codegen import specialize
 from ..ir import COMPARISONS, Expr, Op, PropertyKind, System
 from ..printer import to_source
 from ..symbolic import NotDifferentiable, derivative, lie_derivative
-from . import sharpen
+from . import exactq, sharpen
 from .carry import carry
 from .flowpipe import step as flow_step
 from .interval import DomainError, Interval, evaluate_interval
@@ -71,6 +71,7 @@ class ReachOptions:
     step_rtol: float = 1e-2  # local error per unit time, relative to a state's spread, steps aim at (0: grow always)
     step_atol: float = 1e-3  # ... the spread counted at least this (relative to the state's size)
     step_floor: float = 1e-3  # ... and steps shortened no further than this by it
+    exact_ms: int = 500  # z3's time for a nonlinear comparison the bounds leave open there (exactq.py; 0: off)
     sharpen_pieces: int = 48  # bisections of a region tried to sharpen a property's bound (sharpen.py; 0: off)
 
 
@@ -256,7 +257,8 @@ class Reach:
         a difference D then satisfies D <= max(D - k K) and D >= min(D + k K) for every k >= 0,
         which removes the dependency a plain range bound loses near the guard.
         ``sharpen``: a comparison the plain bound leaves open is tried again with the bound
-        sharpened by bisecting the region (sharpen.py).
+        sharpened by bisecting the region (sharpen.py), and if nonlinear in the state, by z3 on
+        the comparison itself over the region (exactq.py).
         """
         env = self.env(state)
         memo: dict[int, bool | None] = {}
@@ -307,6 +309,13 @@ class Reach:
                 if out is None and sharpen and op is not Op.EQ and op is not Op.NE:
                     lo, hi = self._sharpened(op, diff, lo, hi)
                     out = _compare(op, lo, hi)
+                    if out is None and self.opt.exact_ms > 0 and exactq.nonlinear(e):
+                        # the last word: z3 on the comparison itself, over the region (exactq.py)
+                        variables = dict(zip(self.var_names, state))
+                        for want in (True, False):
+                            if exactq.atom(self.system, e, variables, self.env_params, time, want=want, timeout_ms=self.opt.exact_ms):
+                                out = want
+                                break
                 for K in known if out is None else ():
                     for k in _multipliers(diff, K):
                         lo = max(lo, (diff + K.scale(k)).range()[0])
