@@ -43,8 +43,8 @@ def _split(dims: list[Dimension]) -> tuple[list[Dimension], list[Dimension]]:
 def _first_boxes(dims: list[Dimension], count: int) -> list[list[Dimension]]:
     """The initial set as ``count`` boxes (the widest halved first), one per worker: a smaller
     box is cheaper to follow, so the workers share the work from the start instead of one of
-    them analysing the whole set while the others wait (PD following: one box in 73 s, two
-    halves side by side in about 45 s)."""
+    them analysing the whole set while the others wait (PD following: one box in 58 s, two
+    halves side by side in about 36 s)."""
     boxes = [dims]
     if not dims:
         return boxes
