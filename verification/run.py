@@ -14,7 +14,9 @@ numerically, and written next to the property in its spec. For every task the ca
    evaluator (``hybridlang.evaluate``) must find the violation (the hit) on the samples, or
    the row is REPLAY FAILED; the product's own replay check (``simulate --replay``: the same
    jumps, the failure at the recorded instant) is run too, and where only it disagrees the
-   report lists the counterexample under "replay disagreements";
+   report lists the counterexample under "replay disagreements"; a counterexample must also
+   carry its independent evidence (check/validate.py: an enclosure of that run), shown in the
+   verdict table, else the row is NO EVIDENCE;
 3. samples every ``proved`` / ``unreachable`` verdict of ``auto``: the falsifier (nominal
    point, corners, random points, then a robustness-guided search; ``--samples`` runs, seed 1)
    must find no run that violates (hits) it, else the row is a SOUNDNESS FAILURE;
@@ -71,6 +73,7 @@ SOUNDNESS = "SOUNDNESS FAILURE"
 WRONG_CEX = "WRONG COUNTEREXAMPLE"
 UNDECIDED = "UNDECIDED"
 REPLAY = "REPLAY FAILED"
+NO_EVIDENCE = "NO EVIDENCE"
 ERROR = "ERROR"
 
 
@@ -178,6 +181,7 @@ class Row:
     replay_agrees: bool = True  # the product's own replay check (simulate --replay) reproduces it
     run: str = "auto"  # the method asked for: auto, or a cross-check method
     sampled: int = 0  # for proved / unreachable verdicts: sampled runs that confirmed it
+    evidence: str = ""  # for violated / witnessed verdicts: the independent evidence the run is real
 
     @property
     def ok(self) -> bool:
@@ -312,6 +316,10 @@ def run_task(task: Task, *, jobs: int = 1, cross: bool = True, samples: int = 0,
                 status = OK  # a single method may leave a property open; it must only never contradict the truth
             row = Row(task.name, r.name, r.kind, e.text, verdict, str(r.bound), r.method, r.seconds, status, r.reason, run=method)
             if r.counterexample is not None:
+                ev = r.counterexample.evidence
+                row.evidence = f"{ev.method}: t in [{ev.time[0]:.6g}, {ev.time[1]:.6g}]" if ev is not None else "none"
+                if ev is None and row.ok:
+                    row.status = NO_EVIDENCE
                 try:
                     confirmed, agrees, text = replay(model, props[r.name], r.counterexample)
                 except Exception as exc:
@@ -380,15 +388,18 @@ def render(rows: list[Row], walls: dict[str, float], tasks: list[Task], *, fast_
     out.append("## Verdicts (method auto)")
     out.append("")
     out.append("Sampled: for a `proved` / `unreachable` verdict, the falsifier's runs (nominal point, corners, random "
-               "points, robustness-guided search) that confirmed it.")
+               "points, robustness-guided search) that confirmed it. Evidence: for a `violated` / `witnessed` verdict, "
+               "how the run was shown real independently of the code that found it (`enclosure`: validated Taylor-model "
+               "enclosures of that one run, check/validate.py) and the time interval on which the failure or hit was shown.")
     out.append("")
-    out.append("| task | property | expected | verdict | bound | method | seconds | sampled | status |")
-    out.append("|---|---|---|---|---|---|---:|---:|---|")
+    out.append("| task | property | expected | verdict | bound | method | seconds | sampled | evidence | status |")
+    out.append("|---|---|---|---|---|---|---:|---:|---|---|")
     for r in rows:
         if r.run == "auto":
             status = r.status if r.ok else f"**{r.status}**"
             sampled = str(r.sampled) if r.sampled else ""
-            out.append(f"| {r.task} | {r.prop} | {r.expected} | {r.verdict} | {_cell(r.bound)} | {r.method} | {r.seconds:.2f} | {sampled} | {status} |")
+            out.append(f"| {r.task} | {r.prop} | {r.expected} | {r.verdict} | {_cell(r.bound)} | {r.method} | {r.seconds:.2f} | {sampled} "
+                       f"| {_cell(r.evidence)} | {status} |")
     out.append("")
     out.append("## Tasks")
     out.append("")

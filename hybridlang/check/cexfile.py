@@ -5,7 +5,14 @@ Format (every key required)::
     {"spec": "specs/parking.ha", "property": "parks", "kind": "eventually",
      "initial": {"x": 0.05, ...}, "params": {"k": 0.1, ...}, "until": 16.0, "time": 16.0,
      "events": [{"time": 3.0, "automaton": "Controller", "from": "Steering", "to": "Moving"}, ...],
-     "robustness": -0.0065, "explanation": "abs(x - 14) = 0.0565 > 0.05 at t = 13.6 in ..."}
+     "robustness": -0.0065, "explanation": "abs(x - 14) = 0.0565 > 0.05 at t = 13.6 in ...",
+     "evidence": {"method": "enclosure", "time": [13.59, 13.61], "state": {"x": [14.0564, 14.0566], ...},
+                  "modes": "Controller.Stationary, ...", "summary": "validated: ..."}}
+
+``evidence`` (written by ``check``, optional when read) is why the run is real: an enclosure of
+it computed independently of the simulator (validate.py), with the time interval on which the
+failure (or hit) was shown and the state's enclosure there (empty when the evidence is that the
+condition never holds on [0, T]).
 
 ``hybridlang simulate FILE --replay F.json`` simulates from ``initial`` and ``params`` until
 ``until`` and ``check_replay`` says whether the recorded jumps and the property's failure (or
@@ -26,7 +33,7 @@ from ..sim.options import SimOptions
 from ..sim.result import Run
 from .falsify import sample_interval
 from .monitor import monitor
-from .verdict import Counterexample
+from .verdict import Counterexample, Evidence
 
 JUMP_TIME_TOLERANCE = 1e-6
 KINDS = tuple(k.value for k in PropertyKind)
@@ -57,6 +64,17 @@ def counterexample_to_dict(cex: Counterexample, spec_path: str | os.PathLike[str
         "events": [{"time": float(t), "automaton": a, "from": s, "to": d} for t, a, s, d in cex.events],
         "robustness": float(cex.robustness),
         "explanation": cex.explanation,
+        **({"evidence": evidence_to_dict(cex.evidence)} if cex.evidence is not None else {}),
+    }
+
+
+def evidence_to_dict(evidence: Evidence) -> dict:
+    return {
+        "method": evidence.method,
+        "time": [float(evidence.time[0]), float(evidence.time[1])],
+        "state": {name: [float(lo), float(hi)] for name, (lo, hi) in evidence.state.items()},
+        "modes": evidence.modes,
+        "summary": evidence.summary,
     }
 
 
@@ -142,6 +160,29 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
             raise bad(f"events[{i}] is missing {', '.join(repr(k) for k in lost)}")
         events.append((number(f"events[{i}].time", ev["time"]), string(f"events[{i}].automaton", ev["automaton"]),
                        string(f"events[{i}].from", ev["from"]), string(f"events[{i}].to", ev["to"])))
+    evidence = None
+    if "evidence" in data:
+        ev = data["evidence"]
+        if not isinstance(ev, dict):
+            raise bad(f"'evidence' must be an object, got {_type(ev)}")
+        lost = [k for k in ("method", "time", "state", "modes", "summary") if k not in ev]
+        if lost:
+            raise bad(f"'evidence' is missing {', '.join(repr(k) for k in lost)}")
+
+        def pair(key: str, value: object) -> tuple[float, float]:
+            if not isinstance(value, list) or len(value) != 2:
+                raise bad(f"{key!r} must be a list of two numbers, got {_type(value)}")
+            return number(key, value[0]), number(key, value[1])
+
+        if not isinstance(ev["state"], dict):
+            raise bad(f"'evidence.state' must be an object, got {_type(ev['state'])}")
+        evidence = Evidence(
+            method=string("evidence.method", ev["method"]),
+            time=pair("evidence.time", ev["time"]),
+            state={name: pair(f"evidence.state.{name}", x) for name, x in ev["state"].items()},
+            modes=string("evidence.modes", ev["modes"]),
+            summary=string("evidence.summary", ev["summary"]),
+        )
     cex = Counterexample(
         property=string("property", data["property"]),
         kind=kind,
@@ -152,6 +193,7 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
         events=tuple(events),
         robustness=number("robustness", data["robustness"]),
         explanation=string("explanation", data["explanation"]),
+        evidence=evidence,
     )
     return spec, cex
 

@@ -1,6 +1,7 @@
 """The checker's orchestration: which method decides which property, in what order.
 
-``auto`` tries, per property: falsification (a false property fails fast with a concrete run),
+``auto`` tries, per property: falsification (a false property fails fast with a concrete run,
+reported only once validate.py has shown the run real by an independent enclosure),
 then an inductive invariant (``always`` and ``reachable``: a proof for all time), then exact
 bounded model checking when every flow has a polynomial closed form, then
 Taylor-model reachability over the initial box (one pass for all remaining properties). A
@@ -20,11 +21,13 @@ from .falsify import falsify_search
 from .induction import check_induction
 from .options import CheckOptions
 from .reach import ReachOptions, auto_order, constant_enclosures, uncertain_dimensions
+from .validate import Validator, validate
 from .verdict import Bound, PropertyResult, Verdict
 
 REFINE_BOXES = 4  # boxes of the second reach pass, at the next Taylor model order
 
 INDUCTION_TIMEOUT = 30.0  # seconds: an inductive proof is quick or not found
+VALIDATION_TIMEOUT = 180.0  # seconds to validate one counterexample (validate.py; the PD robot over 16 s takes about a minute)
 _FAIL = {PropertyKind.ALWAYS: Verdict.VIOLATED, PropertyKind.EVENTUALLY: Verdict.VIOLATED,
          PropertyKind.REACHABLE: Verdict.WITNESSED}
 _HOLD = {PropertyKind.ALWAYS: Verdict.PROVED, PropertyKind.EVENTUALLY: Verdict.PROVED,
@@ -58,20 +61,32 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
     notes: dict[str, list[str]] = {p.name: [] for p in props}
     spent: dict[str, float] = {p.name: 0.0 for p in props}
     method = options.method
+    validation_s = min(options.timeout or VALIDATION_TIMEOUT, VALIDATION_TIMEOUT)
+    validators = {p.name: Validator(model.system, p, seconds=validation_s) for p in props}
+    unvalidated: set[str] = set()  # properties whose search gave up on runs it could not validate
 
     def run_falsify(budget: int) -> None:
         for prop in props:
-            if prop.name in results:
+            if prop.name in results or prop.name in unvalidated:
                 continue
             t0 = _time.perf_counter()
             deadline = options.timeout if options.timeout else 120.0
-            search = falsify_search(model, prop, budget_runs=max(1, budget), seed=options.seed, deadline_s=deadline)
+            search = falsify_search(model, prop, budget_runs=max(1, budget), seed=options.seed, deadline_s=deadline,
+                                    accept=validators[prop.name])
             cex = search.counterexample
             spent[prop.name] += _time.perf_counter() - t0
             if cex is not None:
                 results[prop.name] = PropertyResult(
                     prop.name, prop.kind.value, _FAIL[prop.kind], Bound(cex.time), "falsify", spent[prop.name],
-                    cex.explanation, cex,
+                    _validated_text(cex), cex,
+                )
+            elif search.rejected:
+                if search.stopped_by == "unvalidated":
+                    unvalidated.add(prop.name)
+                count = len(search.rejected)
+                notes[prop.name].append(
+                    f"falsify: {count} counterexample{'s' if count != 1 else ''} found by simulation but not validated "
+                    f"({search.rejected[0]})"
                 )
             elif budget == options.falsify_runs or method == "falsify":
                 notes[prop.name].append(f"falsify: no counterexample in {search.runs} run{'s' if search.runs != 1 else ''}")
@@ -109,10 +124,16 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
             t0 = _time.perf_counter()
             result = bmc.check_bmc(model.system, prop, max_jumps=options.bmc_jumps, timeout_s=options.timeout or 60.0)
             spent[prop.name] += _time.perf_counter() - t0
+            if result.verdict.decided and result.counterexample is not None:
+                cex = _as_replayed(model, prop, result.counterexample)
+                check = validate(model.system, prop, cex, targets=(cex.time,), seconds=validation_s)
+                spent[prop.name] += check.seconds
+                if check.evidence is None:
+                    notes[prop.name].append(f"bmc: a counterexample found by z3 but not validated ({check.reason})")
+                    continue
+                cex = replace(cex, evidence=check.evidence)
+                result = replace(result, counterexample=cex, reason=_validated_text(cex))
             if result.verdict.decided:
-                if result.counterexample is not None:
-                    cex = _as_replayed(model, prop, result.counterexample)
-                    result = replace(result, counterexample=cex, reason=f"{cex.explanation} (replayed in the simulator)")
                 results[prop.name] = replace(result, seconds=spent[prop.name])
             else:
                 notes[prop.name].append(f"bmc: {result.reason}")
@@ -198,6 +219,11 @@ def _as_replayed(model: Model, prop: Property, cex):
         cex, time=float(outcome.time), robustness=float(outcome.robustness), explanation=outcome.explanation,
         events=tuple((float(e.time), e.automaton, e.source, e.target) for e in run.events),
     )
+
+
+def _validated_text(cex) -> str:
+    t0, t1 = cex.evidence.time
+    return f"{cex.explanation} (validated by an enclosure of the run: t in [{t0:.6g}, {t1:.6g}])"
 
 
 def _box(model: Model) -> list:

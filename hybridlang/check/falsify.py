@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import itertools
 import time as _time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +39,7 @@ SAMPLES_PER_RUN = 2000
 MARGIN = 1e-6  # relative margin a violation or a hit needs (times the run's scale)
 TIE = 1e-9  # relative time within which an event at the bound is a tie
 MAX_CORNER_DIMENSION = 10
+MAX_CANDIDATES = 4  # runs breaking the property that ``accept`` may reject before the search gives up
 
 
 def sample_interval(until: float) -> float:
@@ -65,7 +67,8 @@ class FalsifyResult:
     seconds: float
     best_robustness: float  # the most violating robustness seen (for reachable: the closest to a hit)
     best_point: dict[str, float]  # where it was seen (variables and parameters of the box)
-    stopped_by: str  # "found", "budget", "deadline" or "exhausted" (the search converged)
+    stopped_by: str  # "found", "budget", "deadline", "exhausted" (the search converged) or "unvalidated"
+    rejected: tuple[str, ...] = ()  # why the runs that broke it on the simulator were not accepted
 
 
 class _Found(Exception):
@@ -104,9 +107,13 @@ def _fixed_values(model: Model) -> tuple[dict[str, float], dict[str, float]]:
 
 
 class _Search:
-    def __init__(self, model: Model, prop: Property, budget_runs: int, deadline_s: float):
+    def __init__(self, model: Model, prop: Property, budget_runs: int, deadline_s: float,
+                 accept: Callable[[Counterexample, Run], Counterexample | str] | None = None):
         self.model = model
         self.prop = prop
+        self.accept = accept
+        self.rejected: list[str] = []  # why candidates were not accepted
+        self.accepted: Counterexample | None = None
         self.dims = search_box(model)
         self.until = property_until(model, prop)
         self.dt = sample_interval(self.until)
@@ -137,13 +144,26 @@ class _Search:
             (initial if d.kind == "var" else params)[d.name] = value
         return initial, params
 
+    def found(self, run: Run, outcome: Outcome) -> None:
+        """A run that breaks the property on the simulator: ``_Found`` if it is accepted (validated,
+        see validate.py), else the search goes on (at most MAX_CANDIDATES are looked at)."""
+        if self.accept is not None:
+            answer = self.accept(_counterexample(self.prop, run, outcome, self.until), run)
+            if isinstance(answer, str):
+                self.rejected.append(answer)
+                if len(self.rejected) >= MAX_CANDIDATES:
+                    raise _Spent("unvalidated")
+                return
+            self.accepted = answer
+        raise _Found(run, outcome)
+
     def objective(self, run: Run, outcome: Outcome) -> float:
         """Smaller is closer to a counterexample; a confirmed one raises ``_Found``."""
         kind = self.prop.kind
         margin = MARGIN * outcome.scale
         if kind is PropertyKind.REACHABLE:
             if outcome.holds and outcome.robustness >= margin:
-                raise _Found(run, outcome)
+                self.found(run, outcome)
             return -outcome.robustness
         if not outcome.holds:
             if kind is PropertyKind.EVENTUALLY:
@@ -152,9 +172,10 @@ class _Search:
                 if later.holds:
                     return outcome.robustness
                 if outcome.stopped:
-                    raise _Found(run, outcome)
+                    self.found(run, outcome)
+                    return outcome.robustness
             if outcome.robustness < -margin:
-                raise _Found(run, outcome)
+                self.found(run, outcome)
         return outcome.robustness
 
     def evaluate(self, u) -> float:
@@ -235,18 +256,24 @@ class _Search:
             return spent.why
 
 
-def falsify_search(model: Model, prop: Property | str, *, budget_runs: int, seed: int, deadline_s: float) -> FalsifyResult:
-    """Like ``falsify``, with the search's statistics."""
+def falsify_search(model: Model, prop: Property | str, *, budget_runs: int, seed: int, deadline_s: float,
+                   accept: Callable[[Counterexample, Run], Counterexample | str] | None = None) -> FalsifyResult:
+    """Like ``falsify``, with the search's statistics.
+
+    ``accept``: called with each run that breaks the property on the simulator (as a counterexample
+    and as the run); it returns the
+    counterexample to report (with its evidence), else why not (the search then goes on, up to
+    MAX_CANDIDATES rejected runs; the reasons are in ``FalsifyResult.rejected``)."""
     prop = _property(model, prop)
     if budget_runs < 1:
         raise ValueError("budget_runs must be at least 1")
-    search = _Search(model, prop, budget_runs, deadline_s)
+    search = _Search(model, prop, budget_runs, deadline_s, accept)
     found = search.run(seed)
     seconds = _time.monotonic() - search.start
     cex = None
     if isinstance(found, tuple):
         run, outcome = found
-        cex = _counterexample(prop, run, outcome, search.until)
+        cex = search.accepted or _counterexample(prop, run, outcome, search.until)
         stopped_by = "found"
         best_rob = outcome.robustness
         best_u = next(u for u, v in search.cache.items() if v == float("inf"))
@@ -256,7 +283,7 @@ def falsify_search(model: Model, prop: Property | str, *, budget_runs: int, seed
         best_rob = -best_value if prop.kind is PropertyKind.REACHABLE else best_value
     initial, params = search.point(best_u)
     best_point = {d.name: (initial if d.kind == "var" else params)[d.name] for d in search.dims}
-    return FalsifyResult(cex, len(search.cache), seconds, best_rob, best_point, stopped_by)
+    return FalsifyResult(cex, len(search.cache), seconds, best_rob, best_point, stopped_by, tuple(search.rejected))
 
 
 def falsify(model: Model, prop: Property | str, *, budget_runs: int, seed: int, deadline_s: float) -> Counterexample | None:

@@ -58,6 +58,7 @@ from numbers import Rational
 
 from ..errors import InternalError
 from ..ir import Expr, Op, Type
+from ..logic3 import and3, not3, or3
 
 __all__ = [
     "DomainError",
@@ -841,26 +842,6 @@ def possibly_gt(a: Interval, b: Interval) -> bool:
 
 def possibly_ge(a: Interval, b: Interval) -> bool:
     return le(b, a) is not False
-
-
-def not3(a: Truth) -> Truth:
-    return None if a is None else not a
-
-
-def and3(a: Truth, b: Truth) -> Truth:
-    if a is False or b is False:
-        return False
-    if a is True and b is True:
-        return True
-    return None
-
-
-def or3(a: Truth, b: Truth) -> Truth:
-    if a is True or b is True:
-        return True
-    if a is False and b is False:
-        return False
-    return None
 
 
 _COMPARE: dict[Op, Callable[[Interval, Interval], Truth]] = {Op.LT: lt, Op.LE: le, Op.GT: gt, Op.GE: ge, Op.EQ: eq, Op.NE: ne}

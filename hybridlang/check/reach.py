@@ -22,8 +22,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..codegen import specialize
-from ..ir import COMPARISONS, Expr, Op, PropertyKind, System
+from ..ir import COMPARISONS, Expr, Op, PropertyKind, System, boolean, transform
+from ..logic3 import kleene
 from ..printer import to_source
+from ..rest import may_rest
 from ..symbolic import NotDifferentiable, derivative, lie_derivative
 from . import exactq, sharpen
 from .carry import carry
@@ -73,6 +75,15 @@ class ReachOptions:
     step_floor: float = 1e-3  # ... and steps shortened no further than this by it
     exact_ms: int = 500  # z3's time for a nonlinear comparison the bounds leave open there (exactq.py; 0: off)
     sharpen_pieces: int = 48  # bisections of a region tried to sharpen a property's bound (sharpen.py; 0: off)
+    # for following one run (validate.py): instants a step should end at, halvings of a step's
+    # time range tried for an eventually property on the step's segment, and whether a branch
+    # ends as soon as every eventually property is satisfied on it (the others being none)
+    targets: tuple[float, ...] = ()
+    eventually_slices: int = 0
+    stop_when_satisfied: bool = False
+    # ... and whether jumps enabled together are resolved as the simulator does (the first in
+    # declaration order: one run of the system) instead of exploring every choice
+    first_enabled: bool = False
 
 
 @dataclass
@@ -84,6 +95,17 @@ class PropertyState:
     ok: bool = True  # always: no possible violation seen; reachable: no possible hit seen
     satisfied: bool = False  # eventually: satisfied on the current branch
     reason: str = ""
+    witness: Witness | None = None  # eventually: where it was first shown to hold (the last branch's)
+
+
+@dataclass(frozen=True)
+class Witness:
+    """A region of the flowpipe on which a condition was decided true: a time range, the state's
+    ranges there and the modes."""
+
+    time: tuple[float, float]
+    state: tuple[tuple[float, float], ...]  # per variable, in declaration order
+    modes: str
 
 
 @dataclass
@@ -195,6 +217,7 @@ class Reach:
         self.rescaled = False  # a crossing was integrated in the guard's coordinate (see _cross_rescaled)
         self.rescale_failures: list[str] = []  # why crossings in the guard's coordinate failed (diagnostics)
         self.interval_consts = interval_constants(system) if options.lohner else {}
+        self.current_modes: tuple[int, ...] = tuple(a.mode_names.index(a.initial) for a in system.automata)
 
     def _start_value(self, name: str, fixed: dict) -> TM:
         for k, d in enumerate(self.dims):
@@ -230,10 +253,10 @@ class Reach:
                     continue
                 jumps.append((ai, j, a.mode_names.index(j.target), g, [(v, spec(e)) for v, e in j.resets]))
         props = [spec(p.condition) for p in self.props]
-        time_dependent = any(any(n.op is Op.TIME for n in _walk(g)) for _, _, _, g, _ in jumps) or any(
-            any(n.op is Op.TIME for n in _walk(i)) for i in invariants
-        )
-        info = (flows, jumps, invariants, props, time_dependent, names)
+        # may_rest: the combination can be at rest only if nothing reads time and the flows are
+        # Lipschitz (rest.py); at_rest then needs every flow exactly zero on the region
+        rest_possible = may_rest(flows.values(), [g for _, _, _, g, _ in jumps] + invariants)
+        info = (flows, jumps, invariants, props, rest_possible, names)
         self._spec_cache[modes] = info
         return info
 
@@ -261,72 +284,39 @@ class Reach:
         the comparison itself over the region (exactq.py).
         """
         env = self.env(state)
-        memo: dict[int, bool | None] = {}
 
-        def go(e: Expr) -> bool | None:
-            key = id(e)
-            if key in memo:
-                return memo[key]
-            out = node(e)
-            memo[key] = out
+        def compare(e: Expr) -> bool | None:
+            op = e.op
+            try:
+                left, right = self.ev.evaluate(e.args[0], env, time), self.ev.evaluate(e.args[1], env, time)
+            except Unsupported:
+                return None
+            exact = _exact_comparison(op, left, right)
+            if exact is not None:
+                return exact
+            diff = left - right
+            lo, hi = diff.range()
+            out = _compare(op, lo, hi)
+            if out is None and sharpen and op is not Op.EQ and op is not Op.NE:
+                lo, hi = self._sharpened(op, diff, lo, hi)
+                out = _compare(op, lo, hi)
+                if out is None and self.opt.exact_ms > 0 and exactq.nonlinear(e):
+                    # the last word: z3 on the comparison itself, over the region (exactq.py)
+                    variables = dict(zip(self.var_names, state))
+                    for want in (True, False):
+                        if exactq.atom(self.system, e, variables, self.env_params, time, want=want, timeout_ms=self.opt.exact_ms):
+                            out = want
+                            break
+            for K in known if out is None else ():
+                for k in _multipliers(diff, K):
+                    lo = max(lo, (diff + K.scale(k)).range()[0])
+                    hi = min(hi, (diff - K.scale(k)).range()[1])
+                out = _compare(op, lo, hi)
+                if out is not None:
+                    break
             return out
 
-        def node(e: Expr) -> bool | None:
-            op = e.op
-            if op is Op.BOOL:
-                return bool(e.payload)
-            if op is Op.NOT:
-                v = go(e.args[0])
-                return None if v is None else not v
-            if op is Op.AND:
-                a, b = go(e.args[0]), go(e.args[1])
-                if a is False or b is False:
-                    return False
-                return True if a and b else None
-            if op is Op.OR:
-                a, b = go(e.args[0]), go(e.args[1])
-                if a is True or b is True:
-                    return True
-                return False if a is False and b is False else None
-            if op is Op.IMPLIES:
-                a, b = go(e.args[0]), go(e.args[1])
-                if a is False or b is True:
-                    return True
-                return False if a is True and b is False else None
-            if op is Op.ITE:
-                c = go(e.args[0])
-                if c is None:
-                    x, y = go(e.args[1]), go(e.args[2])
-                    return x if x == y else None
-                return go(e.args[1] if c else e.args[2])
-            if op in COMPARISONS:
-                try:
-                    diff = self.ev.evaluate(e.args[0], env, time) - self.ev.evaluate(e.args[1], env, time)
-                except Unsupported:
-                    return None
-                lo, hi = diff.range()
-                out = _compare(op, lo, hi)
-                if out is None and sharpen and op is not Op.EQ and op is not Op.NE:
-                    lo, hi = self._sharpened(op, diff, lo, hi)
-                    out = _compare(op, lo, hi)
-                    if out is None and self.opt.exact_ms > 0 and exactq.nonlinear(e):
-                        # the last word: z3 on the comparison itself, over the region (exactq.py)
-                        variables = dict(zip(self.var_names, state))
-                        for want in (True, False):
-                            if exactq.atom(self.system, e, variables, self.env_params, time, want=want, timeout_ms=self.opt.exact_ms):
-                                out = want
-                                break
-                for K in known if out is None else ():
-                    for k in _multipliers(diff, K):
-                        lo = max(lo, (diff + K.scale(k)).range()[0])
-                        hi = min(hi, (diff - K.scale(k)).range()[1])
-                    out = _compare(op, lo, hi)
-                    if out is not None:
-                        break
-                return out
-            raise Abort(f"cannot decide a {op.value} condition")
-
-        return go(expr)
+        return kleene(expr, compare)
 
     def _sharpened(self, op: Op, diff: TM, lo: float, hi: float) -> tuple[float, float]:
         """lo, hi sharpened towards a decision: first the side that would make the comparison
@@ -355,22 +345,48 @@ class Reach:
 
     # ------------------------------------------------------------ properties
 
-    def check_region(self, props_spec: list[Expr], state: list[TM], time: TM, *, instant: bool, known: list[TM] = ()) -> None:
+    def check_region(self, props_spec: list[Expr], state: list[TM], time: TM, *, instant: bool, known: list[TM] = (),
+                     start: tuple | None = None) -> None:
+        """``start``: (state, time, flows) at the start of the step whose segment this is, for
+        conditions decided by their rate (``_by_rate``)."""
         t_lo, t_hi = time.range()
         for ps, cond in zip(self.props, props_spec):
             if t_lo > ps.bound:
                 continue
             if ps.kind is PropertyKind.ALWAYS:
-                if ps.ok and not self._holds(cond, state, time, known, True, 0 if instant else self.opt.slice_depth, ps.bound):
+                if ps.ok and not self._holds(cond, state, time, known, True, 0 if instant else self.opt.slice_depth, ps.bound) \
+                        and not (start and self.decide(self._by_rate(cond, start[2], start[0], start[1], state, time), state, time) is True):
                     ps.ok = False
                     ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif ps.kind is PropertyKind.REACHABLE:
-                if ps.ok and not self._holds(cond, state, time, known, False, 0 if instant else self.opt.slice_depth, ps.bound):
+                if ps.ok and not self._holds(cond, state, time, known, False, 0 if instant else self.opt.slice_depth, ps.bound) \
+                        and not (start and self.decide(self._by_rate(cond, start[2], start[0], start[1], state, time), state, time) is False):
                     ps.ok = False
                     ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
-            elif not ps.satisfied and instant and t_hi <= ps.bound:
-                if self.decide(cond, state, time, known) is True:
-                    ps.satisfied = True
+            elif not ps.satisfied and t_hi <= ps.bound:
+                if instant and self.decide(cond, state, time, known) is True:
+                    self._satisfied(ps, state, time)
+                elif not instant and self.opt.eventually_slices > 0:
+                    self._satisfied_on_slice(ps, cond, state, time, known, self.opt.eventually_slices)
+
+    def _satisfied(self, ps: PropertyState, state: list[TM], time: TM) -> None:
+        ps.satisfied = True
+        ps.witness = Witness(_floats(time.range()), tuple(_floats(x.range()) for x in state), self.mode_text(self.current_modes))
+
+    def _satisfied_on_slice(self, ps: PropertyState, cond, state, time, known, depth: int) -> bool:
+        """An eventually property decided true on the whole of some time slice of a segment (the
+        run passes through that slice, so the condition holds at those instants)."""
+        verdict = self.decide(cond, state, time, known)
+        if verdict is True:
+            self._satisfied(ps, state, time)
+            return True
+        if verdict is False or depth <= 0:  # false on the whole region: on every slice too
+            return False
+        for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
+            part = [x.time_slice(s0, s1) for x in state]
+            if self._satisfied_on_slice(ps, cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], depth - 1):
+                return True
+        return False
 
     def _holds(self, cond, state, time, known, want: bool, depth: int, bound: float) -> bool:
         """The condition is decided ``want`` on the region's instants up to ``bound``, halving its
@@ -424,6 +440,7 @@ class Reach:
     def settle(self, branch: _Branch, stack: list) -> bool:
         """Take the zero-time jumps enabled now; False when the branch was forked instead."""
         for _ in range(self.opt.max_chain):
+            self.current_modes = branch.modes
             flows, jumps, invariants, props, _, _ = self.vector(branch.modes)
             self.check_region(props, branch.state, branch.time, instant=True)
             enabled = []
@@ -439,7 +456,7 @@ class Reach:
                     if self.decide(inv, branch.state, branch.time) is not True:
                         raise Abort(f"an invariant of {self.mode_text(branch.modes)} may fail on entry", split_may_help=False)
                 return True
-            for ref in enabled[1:]:
+            for ref in enabled[1:] if not self.opt.first_enabled else ():
                 fork = _Branch(branch.modes, list(branch.state), branch.time, branch.jumps, list(branch.path), params=branch.params)
                 stack.append(self.jump(fork, ref))
             self.jump(branch, enabled[0], in_place=True)
@@ -465,8 +482,8 @@ class Reach:
         return out
 
     def at_rest(self, branch: _Branch) -> bool:
-        flows, _, _, _, time_dependent, _ = self.vector(branch.modes)
-        if time_dependent:
+        flows, _, _, _, rest_possible, _ = self.vector(branch.modes)
+        if not rest_possible:
             return False
         f = self.field(flows)(branch.state, branch.time)
         return all(d.is_exact_zero for d in f)
@@ -484,20 +501,29 @@ class Reach:
                 self.check_region(props, branch.state, forever, instant=False)
                 for ps, cond in zip(self.props, props):
                     if ps.kind is PropertyKind.EVENTUALLY and not ps.satisfied and branch.time.range()[1] <= ps.bound:
-                        if self.decide(cond, branch.state, branch.time) is True:
-                            ps.satisfied = True
+                        # the state stays: the condition may hold now or at a later instant up to
+                        # the bound (a condition on time), at the targets or at the bound itself
+                        later = [t for t in self.opt.targets if branch.time.range()[1] < t < ps.bound] + [ps.bound]
+                        for when in [branch.time] + [TM.constant(self.basis, t) for t in later if math.isfinite(t)]:
+                            if self.decide(cond, branch.state, when) is True:
+                                self._satisfied(ps, branch.state, when)
+                                break
                 return True
+            if self.opt.stop_when_satisfied and all(ps.satisfied for ps in self.props):
+                return False
+            self.current_modes = branch.modes
             flows, jumps, invariants, props, _, _ = self.vector(branch.modes)
             field_fn = self.field(flows)
-            st = self._validated_step(field_fn, branch, h)
+            st = self._validated_step(field_fn, branch, self._toward_target(branch, h))
             h = st.h
             t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)
             hits = [ref for ref in jumps if self.decide(ref[3], st.segment, t_seg) is not False]
             if not hits:
                 for inv in invariants:
-                    if self.decide(inv, st.segment, t_seg) is not True:
+                    if self.decide(inv, st.segment, t_seg) is not True and self.decide(
+                            self._by_rate(inv, flows, branch.state, branch.time, st.segment, t_seg), st.segment, t_seg) is not True:
                         raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds", split_may_help=True)
-                self.check_region(props, st.segment, t_seg, instant=False)
+                self.check_region(props, st.segment, t_seg, instant=False, start=(branch.state, branch.time, flows))
                 start = branch.state
                 branch.state = self._carry(branch, st, field_fn, flows, t_seg)
                 branch.time = branch.time.add_scalar(st.h)
@@ -505,10 +531,50 @@ class Reach:
                 h = min(self.opt.max_step, h * self._step_factor(start, st, branch.state), branch.step_cap)
                 continue
             if len(hits) > 1:
+                # two guards may hold in this step: a shorter one may separate their instants
+                if st.h * 0.25 >= self.opt.min_step:
+                    h = st.h * 0.25
+                    continue
                 raise Abort(f"two guards of {self.mode_text(branch.modes)} may become true in the same step")
             self.cross(branch, hits[0], field_fn, jumps, invariants, props, stack, h)
             self.settle(branch, stack)
             h = self.opt.step
+
+    def _by_rate(self, cond: Expr, flows, start: list[TM], t_start: TM, segment: list[TM], t_seg: TM) -> Expr:
+        """A condition on a step that starts on its boundary (a ball leaving the floor it bounced
+        on, h >= 0 from h = 0), with the comparisons decided by their rate replaced by their
+        value: when d = a - b is nondecreasing along the flow on the whole segment (its
+        derivative >= 0), a >= b or a > b true at the step's start stays true and a <= b or
+        a < b false at the start stays false; when d is nonincreasing, the other way round. The
+        caller decides the result on the segment as usual."""
+
+        def leaf(n: Expr) -> Expr | None:
+            if n.op not in (Op.GE, Op.GT, Op.LE, Op.LT) or self.decide(n, segment, t_seg) is not None:
+                return None
+            at_start = self.decide(n, start, t_start)
+            if at_start is None:
+                return None
+            try:
+                rate = self.real(lie_derivative(_sub(n.args[0], n.args[1]), flows, self.var_names), segment, t_seg).range()
+            except (NotDifferentiable, Unsupported):
+                return None
+            upward = n.op in (Op.GE, Op.GT)  # true for large d
+            # the value at the start is kept if d moves towards where it already is
+            keeps = rate[0] >= 0 if upward == at_start else rate[1] <= 0
+            return boolean(at_start) if keeps else None
+
+        return transform(cond, leaf)
+
+    def _toward_target(self, branch: _Branch, h: float) -> float:
+        """The step shortened to end at the next target instant (options.targets) it would pass."""
+        if not self.opt.targets:
+            return h
+        t_lo, t_hi = branch.time.range()
+        t_mid = 0.5 * (t_lo + t_hi)
+        for target in self.opt.targets:
+            if target - t_hi > self.opt.min_step and target - t_mid < h:
+                return target - t_mid
+        return h
 
     def _step_factor(self, start: list[TM], st, end: list[TM]) -> float:
         """The next step's length over this one's: local error control while a Lohner deviation
@@ -686,7 +752,7 @@ class Reach:
         d_lo = self.real(lie, st.segment, t_seg).range()[0]
         if not d_lo > 0:
             raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed transversally")
-        self._window_quiet(branch, ref, jumps, invariants, st.segment, t_seg)
+        self._window_quiet(branch, ref, jumps, [], st.segment, t_seg)  # the invariants up to the crossing, below
         # the crossing time sigma(d) in [0, 1] of the window, as a Taylor model
         G = self.real(g_expr, st.segment, t_seg)
         sigma = self._root(G, d_lo * H)
@@ -697,6 +763,11 @@ class Reach:
         before = [compose_time(x, hi_sigma * lam) for x in st.segment]
         t_before = branch.time + (hi_sigma * lam).scale(H)
         g_before = self.real(g_expr, before, t_before)  # <= 0 before the crossing
+        # the invariants must hold until the jump, not past it (where the window goes on); a
+        # comparison of the crossing atom's two sides is decided by the atom being false there
+        strict = atom.op in (Op.GE, Op.LE, Op.EQ)  # false before the crossing: g < 0 (else g <= 0)
+        before_jump = [_while_below(inv, g_expr.args[0], g_expr.args[1], strict) for inv in invariants]
+        self._window_quiet(branch, ref, [], before_jump, before, t_before, known=[g_before])
         self.check_region(props, before, t_before, instant=False, known=[g_before])
         # the state at the crossing, then the reset
         state = [compose_time(x, sigma) for x in st.segment]
@@ -762,7 +833,7 @@ class Reach:
             for value in (True, False):
                 if self.decide(_substitute(guard, atom, value), seg, t_seg) is not value:
                     raise Abort("a guard whose other conditions are not settled while it is crossed")
-            self._window_quiet(branch, ref, jumps, invariants, seg, t_seg)
+            self._window_quiet(branch, ref, jumps, invariants, seg, t_seg, known=[self.real(g_expr, seg, t_seg)])
             tubes.append((seg, t_seg))
 
         tubes: list = []  # the properties are checked once the surface is reached (a failed try leaves no trace)
@@ -894,14 +965,15 @@ class Reach:
         self.check_region(props, branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
 
-    def _window_quiet(self, branch: _Branch, ref, jumps, invariants, segment: list[TM], t_seg: TM) -> None:
-        """On a crossing window the other jumps stay disabled and the invariants hold."""
+    def _window_quiet(self, branch: _Branch, ref, jumps, invariants, segment: list[TM], t_seg: TM, known: list[TM] = ()) -> None:
+        """On a crossing window the other jumps stay disabled and the invariants hold (``known``:
+        models K <= 0 on the region's true points, as in ``decide``)."""
         j = ref[1]
         for other in jumps:
             if other is not ref and self.decide(other[3], segment, t_seg) is not False:
                 raise Abort(f"another guard of {self.mode_text(branch.modes)} may hold while {j.automaton}.{j.target} is crossed")
         for inv in invariants:
-            if self.decide(inv, segment, t_seg) is not True:
+            if self.decide(inv, segment, t_seg, known) is not True:
                 raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds on a crossing window")
 
     def _entry_and_rate(self, branch: _Branch, ref, g_expr, flows) -> Expr:
@@ -1064,6 +1136,15 @@ def _multipliers(diff: TM, K: TM) -> list[float]:
     return out
 
 
+def _exact_comparison(op: Op, left: TM, right: TM) -> bool | None:
+    """Two sides that are exact doubles (constant models with no remainder, such as a counter
+    set by a reset) compared exactly, without the rounding a subtraction would add."""
+    if not (left.is_constant and right.is_constant and left.rem == (0.0, 0.0) and right.rem == (0.0, 0.0)):
+        return None
+    a, b = float(left.coeffs[0]), float(right.coeffs[0])
+    return {Op.LT: a < b, Op.LE: a <= b, Op.GT: a > b, Op.GE: a >= b, Op.EQ: a == b, Op.NE: a != b}[op]
+
+
 def _compare(op: Op, lo: float, hi: float) -> bool | None:
     if op is Op.GE or op is Op.GT:
         if lo > 0 or (op is Op.GE and lo >= 0):
@@ -1096,6 +1177,42 @@ def _sub(a: Expr, b: Expr) -> Expr:
     from ..ir import apply
 
     return apply(Op.SUB, a, b)
+
+
+# the truth of a op b given the sign of a - b ("lt": < 0, "le": <= 0, "gt": > 0, "ge": >= 0; None: open)
+_TRUTH_BY_SIGN = {
+    Op.LT: {"lt": True, "le": None, "gt": False, "ge": False},
+    Op.LE: {"lt": True, "le": True, "gt": False, "ge": None},
+    Op.GT: {"lt": False, "le": False, "gt": True, "ge": None},
+    Op.GE: {"lt": False, "le": None, "gt": True, "ge": True},
+    Op.EQ: {"lt": False, "le": None, "gt": False, "ge": None},
+    Op.NE: {"lt": True, "le": None, "gt": True, "ge": None},
+}
+
+
+def _floats(pair) -> tuple[float, float]:
+    return float(pair[0]), float(pair[1])
+
+
+def _while_below(expr: Expr, a: Expr, b: Expr, strict: bool) -> Expr:
+    """``expr`` with each comparison of a and b (either way round) replaced by its truth while
+    a - b < 0 (``strict``) or a - b <= 0, where that decides it."""
+    from ..ir import boolean, transform
+
+    below, above = ("lt", "gt") if strict else ("le", "ge")
+
+    def leaf(n: Expr) -> Expr | None:
+        if n.op not in COMPARISONS:
+            return None
+        if n.args == (a, b):
+            value = _TRUTH_BY_SIGN[n.op][below]
+        elif n.args == (b, a):
+            value = _TRUTH_BY_SIGN[n.op][above]
+        else:
+            return None
+        return None if value is None else boolean(value)
+
+    return transform(expr, leaf)
 
 
 def _substitute(expr: Expr, atom: Expr, value: bool) -> Expr:

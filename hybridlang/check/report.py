@@ -38,8 +38,16 @@ def results_to_json(results: Sequence[PropertyResult], cex_paths: dict[str, str]
             "seconds": round(r.seconds, 4) if math.isfinite(r.seconds) else None,
             "reason": r.reason,
             "counterexample": cex_paths.get(r.name),
+            "evidence": _evidence(r),
         })
     return json.dumps({"properties": out}, indent=1, allow_nan=False) + "\n"
+
+
+def _evidence(r: PropertyResult) -> dict | None:
+    from .cexfile import evidence_to_dict
+
+    cex = r.counterexample
+    return evidence_to_dict(cex.evidence) if cex is not None and cex.evidence is not None else None
 
 
 def exit_status(results: Sequence[PropertyResult]) -> int:

@@ -1,8 +1,9 @@
 """What the checker returns: one frozen result per property, carrying its evidence.
 
 ``proved`` / ``unreachable`` hold for every initial state and parameter value in the declared
-sets, within the stated bound. ``violated`` / ``witnessed`` carry a concrete run that the
-simulator has confirmed. Anything else is ``unknown``, with the reason.
+sets, within the stated bound. ``violated`` / ``witnessed`` carry a concrete run and the
+evidence that it is real: an enclosure of that run computed independently of the simulator that
+found it (validate.py). Anything else is ``unknown``, with the reason.
 """
 
 from __future__ import annotations
@@ -42,6 +43,19 @@ class Bound:
 
 
 @dataclass(frozen=True)
+class Evidence:
+    """Why a counterexample is a real run, from a computation independent of the one that found
+    it (validate.py): the time interval on which the failure (or hit) was shown, and the state's
+    enclosure and the modes there."""
+
+    method: str  # "enclosure": Taylor-model reachability from the run's start
+    time: tuple[float, float]
+    state: dict[str, tuple[float, float]]  # per variable (empty when the evidence covers [0, T] as a whole)
+    modes: str
+    summary: str
+
+
+@dataclass(frozen=True)
 class Counterexample:
     """A concrete run: initial values, parameter values, its jumps, and where the property fails.
 
@@ -57,6 +71,7 @@ class Counterexample:
     events: tuple[tuple[float, str, str, str], ...]  # (time, automaton, from, to)
     robustness: float  # how clearly: < 0 breaks an always/eventually property, >= 0 hits a reachable one
     explanation: str = ""
+    evidence: Evidence | None = None  # set once validated; a verdict is reported only with it
 
 
 @dataclass(frozen=True)
