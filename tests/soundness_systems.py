@@ -1,0 +1,478 @@
+"""Small hybrid systems whose truth is known exactly, for the soundness fuzzer (issue 11).
+
+Each family draws its constants (rates, thresholds, offsets, horizons, margins) from a seeded
+``random.Random`` and returns an ``Instance``: the spec text, the truth of every property, and the
+jumps the nominal run must take. The truth is computed here from closed forms with the math
+module (x = c t, x = v0 t + g t^2 / 2, x = X e^(-k t), x = r sin t, ...), never with hybridlang's
+simulator. Every tightened bound is at least ``MIN_MARGIN`` (relative) away from the true
+extremum, event time or reachability instant, so the truth is unambiguous, and the constants are
+short decimals so that the spec's exact rationals and the float arithmetic here agree far
+below that margin.
+
+Property names are structural: the same name has the same role in every instance of a family
+(``reach_late``: the event is reachable by a bound just past its instant, ``reach_early``: not
+by a bound just short of it, ``max_above`` / ``max_below``: a bound just above / below the true
+maximum, ...), so that known wrong verdicts can be listed by family, method and property.
+
+Truths: ``proved`` / ``violated`` for ``always`` and ``eventually``, ``witnessed`` /
+``unreachable`` for ``reachable``. The runs are deterministic except where two jumps are enabled
+at once (family ``priority``); there only properties whose truth is the same for either jump
+are stated. No property is stated about a mode that a zero-time chain only passes through.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, field
+
+MIN_MARGIN = 1e-6  # relative distance between a tightened bound and the truth, at least
+
+
+@dataclass(frozen=True)
+class Instance:
+    family: str
+    index: int
+    variant: str
+    text: str
+    truth: dict[str, str]  # property -> proved / violated / witnessed / unreachable
+    events: tuple[tuple[float, str, str, str], ...]  # the nominal run's jumps (time, automaton, from, to)
+    horizon: float
+    # properties that hold up to their bound but not for all time: a "proved, all time" claim is wrong
+    not_forever: frozenset[str] = field(default_factory=frozenset)
+    point_events: bool = False  # the jumps happen at an isolated instant, a touch or a narrow window
+
+    @property
+    def id(self) -> str:
+        return f"{self.family}-{self.index}-{self.variant}"
+
+
+def num(value: float) -> str:
+    """A literal for ``value`` that reads back as the same double (and so, exactly, as a rational
+    within 1e-16 relative of the value used for the truth)."""
+    text = repr(float(value))
+    if text.startswith("-"):
+        return f"({text})"
+    return text
+
+
+def _margin(rng: random.Random) -> float:
+    """A relative margin, log-uniform in [1e-5, 1e-2] (always >= MIN_MARGIN)."""
+    return max(MIN_MARGIN, 10 ** rng.uniform(-5, -2))
+
+
+def _short(rng: random.Random, lo: float, hi: float, digits: int = 2) -> float:
+    return round(rng.uniform(lo, hi), digits)
+
+
+def _event_props(t: float, d: float, target: str) -> tuple[list[str], dict[str, str]]:
+    """reach_late / reach_early / ev_late / ev_early around an event at time t into ``target``."""
+    lines = [
+        f"property reach_late: reachable {target} within {num(t * (1 + d))}",
+        f"property reach_early: reachable {target} within {num(t * (1 - d))}",
+        f"property ev_late: eventually {target} within {num(t * (1 + d))}",
+        f"property ev_early: eventually {target} within {num(t * (1 - d))}",
+    ]
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated"}
+    return lines, truth
+
+
+def _spec(name: str, horizon: float, body: list[str]) -> str:
+    return "\n".join([f"system {name}", f"horizon {num(horizon)}", *body]) + "\n"
+
+
+# ---------------------------------------------------------------- families
+
+
+def clock_point(rng: random.Random, index: int) -> Instance:
+    """x' = c from 0; a jump guarded by a condition that holds at one instant only, t* = a / c."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    variant = rng.choice(["and", "eq", "in"])
+    guard = {"and": f"x >= {num(a)} and x <= {num(a)}", "eq": f"x == {num(a)}", "in": f"x in [{num(a)}, {num(a)}]"}[variant]
+    t = a / c
+    horizon = 2 * t
+    lines, truth = _event_props(t, d, "C.B")
+    text = _spec("ClockPoint", horizon, [
+        "var x = 0",
+        "automaton C {",
+        "  initial mode A {",
+        f"    flow {{ x' = {num(c)} }}",
+        f"    jump B when {guard}",
+        "  }",
+        "  mode B { }",
+        "}",
+        *lines,
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        "property stays: always C.A",
+    ])
+    truth |= {"max_above": "proved", "max_below": "violated", "stays": "violated"}
+    return Instance("clock_point", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=True)
+
+
+def clock_set(rng: random.Random, index: int) -> Instance:
+    """x' = c from x0 in [0, w]; jump when x >= a: the first run reaches it at (a - w) / c, the
+    last at a / c."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 1, 3)
+    w = _short(rng, 0.1, 0.9 * a)
+    d = _margin(rng)
+    early, late = (a - w) / c, a / c
+    horizon = 2 * late
+    text = _spec("ClockSet", horizon, [
+        f"var x = 0 in [0, {num(w)}]",
+        "automaton C {",
+        "  initial mode A {",
+        f"    flow {{ x' = {num(c)} }}",
+        f"    jump B when x >= {num(a)}",
+        "  }",
+        "  mode B { }",
+        "}",
+        f"property reach_late: reachable C.B within {num(early * (1 + d))}",
+        f"property reach_early: reachable C.B within {num(early * (1 - d))}",
+        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+        f"property ev_early: eventually C.B within {num(late * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        f"property early_x: always x <= {num((w + c * early * (1 - d)) * (1 + d))} within {num(early * (1 - d))}",
+    ])
+    # early_x: before the first jump, x <= w + c t <= w + c * early (1 - d): proved with margin
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated", "early_x": "proved"}
+    return Instance("clock_set", index, "set", text, truth, ((late, "C", "A", "B"),), horizon)
+
+
+def chain(rng: random.Random, index: int) -> Instance:
+    """The integrator chain x' = v, v' = g from x = 0, v = v0: x = v0 t + g t^2 / 2; a jump when
+    x reaches a (crossed, or as a point guard), at t* = (sqrt(v0^2 + 2 g a) - v0) / g."""
+    g = _short(rng, 0.2, 2)
+    v0 = _short(rng, 0, 2)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    variant = rng.choice(["cross", "point"])
+    guard = f"x >= {num(a)}" if variant == "cross" else f"x >= {num(a)} and x <= {num(a)}"
+    t = (math.sqrt(v0 * v0 + 2 * g * a) - v0) / g
+    horizon = 2 * t
+    lines, truth = _event_props(t, d, "C.B")
+    vmax = v0 + g * t
+    text = _spec("Chain", horizon, [
+        "var x = 0",
+        f"var v = {num(v0)}",
+        "automaton C {",
+        "  initial mode A {",
+        f"    flow {{ x' = v; v' = {num(g)} }}",
+        f"    jump B when {guard}",
+        "  }",
+        "  mode B { }",
+        "}",
+        *lines,
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        f"property v_above: always v <= {num(vmax * (1 + d))}",
+        f"property v_below: always v <= {num(vmax * (1 - d))}",
+    ])
+    truth |= {"max_above": "proved", "max_below": "violated", "v_above": "proved", "v_below": "violated"}
+    return Instance("chain", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "point")
+
+
+def touch(rng: random.Random, index: int) -> Instance:
+    """x' = v, v' = -g from x = 0, v = w: x = w t - g t^2 / 2 touches its apex w^2 / (2 g) at
+    t = w / g without crossing it. Variants: a guard at the apex (taken at the touch), a guard
+    just above it (never taken), a guard on time alone that holds at t = s only
+    (2 s time - time^2 >= s^2)."""
+    g = rng.choice([0.5, 1.0, 2.0])
+    w = rng.choice([0.5, 1.0, 1.5, 2.0])
+    d = _margin(rng)
+    apex, ta = w * w / (2 * g), w / g
+    variant = rng.choice(["touch", "miss", "time"])
+    body = ["var x = 0", f"var v = {num(w)}", "automaton C {", "  initial mode A {", f"    flow {{ x' = v; v' = {num(-g)} }}"]
+    if variant == "touch":
+        body.append(f"    jump B when x >= {num(apex)}")
+        horizon = 2 * ta
+    elif variant == "miss":
+        e = _margin(rng)
+        body.append(f"    jump B when x >= {num(apex * (1 + e))}")
+        horizon = 2 * ta
+    else:
+        s = round(rng.uniform(0.2, 0.9) * ta, 3)  # before the apex: x still rises at the touch
+        body.append(f"    jump B when {num(2 * s)} * time - time^2 >= {num(s * s)}")
+        horizon = 2 * s
+    body += ["  }", "  mode B { }", "}"]
+    if variant == "touch":
+        lines, truth = _event_props(ta, d, "C.B")
+        body += lines
+        body += [f"property max_above: always x <= {num(apex * (1 + d))}",
+                 f"property max_below: always x <= {num(apex * (1 - d))}", "property stays: always C.A"]
+        truth |= {"max_above": "proved", "max_below": "violated", "stays": "violated"}
+        events = ((ta, "C", "A", "B"),)
+    elif variant == "miss":
+        body += ["property reach: reachable C.B", "property stays: always C.A",
+                 f"property max_above: always x <= {num(apex * (1 + d))}",
+                 f"property max_below: always x <= {num(apex * (1 - d))}"]
+        truth = {"reach": "unreachable", "stays": "proved", "max_above": "proved", "max_below": "violated"}
+        events = ()
+    else:
+        lines, truth = _event_props(s, d, "C.B")
+        xs = w * s - g * s * s / 2  # frozen from t = s on; x rises before
+        body += lines
+        body += ["property stays: always C.A", f"property max_above: always x <= {num(xs * (1 + d))}",
+                 f"property max_below: always x <= {num(xs * (1 - d))}"]
+        truth |= {"stays": "violated", "max_above": "proved", "max_below": "violated"}
+        events = ((s, "C", "A", "B"),)
+    return Instance("touch", index, variant, _spec("Touch", horizon, body), truth, events, horizon, point_events=True)
+
+
+def decay(rng: random.Random, index: int) -> Instance:
+    """x' = -k x from X: x = X e^(-k t); a jump when x falls to a = f X, at t* = ln(1 / f) / k
+    (f = 1/2: t* = ln 2 / k). Guards: crossed (x <= a) or an equality (x == a)."""
+    k = _short(rng, 0.2, 2)
+    X = _short(rng, 1, 5)
+    f = rng.choice([0.5, 0.5, 0.25, 0.8])
+    a = X * f  # exact: X has two decimals, f is a power of 2 or 0.8 (checked below)
+    a = round(a, 4)
+    d = _margin(rng)
+    variant = rng.choice(["cross", "eq"])
+    guard = f"x <= {num(a)}" if variant == "cross" else f"x == {num(a)}"
+    t = math.log(X / a) / k
+    horizon = 2 * t
+    lines, truth = _event_props(t, d, "C.B")
+    text = _spec("Decay", horizon, [
+        f"var x = {num(X)}",
+        "automaton C {",
+        "  initial mode A {",
+        f"    flow {{ x' = {num(-k)} * x }}",
+        f"    jump B when {guard}",
+        "  }",
+        "  mode B { }",
+        "}",
+        *lines,
+        f"property min_below: always x >= {num(a * (1 - d))}",
+        f"property min_above: always x >= {num(a * (1 + d))}",
+    ])
+    truth |= {"min_below": "proved", "min_above": "violated"}
+    return Instance("decay", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "eq")
+
+
+def harmonic(rng: random.Random, index: int) -> Instance:
+    """x' = y, y' = -x from (0, r): x = r sin t, y = r cos t. Variants: no jump (the extrema of
+    r sin over [0, H]), and a narrow window: a jump when x >= r (1 - eps), at t1 = asin(1 - eps)
+    (the window is 2 acos(1 - eps) wide)."""
+    r = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    variant = rng.choice(["free", "window"])
+    if variant == "free":
+        horizon = _short(rng, 2, 7)
+        smax = 1.0 if horizon >= math.pi / 2 else math.sin(horizon)
+        smin = -1.0 if horizon >= 3 * math.pi / 2 else min(0.0, math.sin(horizon))
+        body = [
+            "var x = 0", f"var y = {num(r)}",
+            "automaton C {", "  initial mode A {", "    flow { x' = y; y' = -x }", "  }", "}",
+            f"property max_above: always x <= {num(r * smax * (1 + d))}",
+            f"property max_below: always x <= {num(r * smax * (1 - d))}",
+            f"property energy_above: always x^2 + y^2 <= {num(r * r * (1 + d))}",
+            f"property energy_below: always x^2 + y^2 >= {num(r * r * (1 - d))}",
+        ]
+        truth = {"max_above": "proved", "max_below": "violated", "energy_above": "proved", "energy_below": "proved"}
+        if smin < 0:
+            body += [f"property min_below: always x >= {num(r * smin * (1 + d))}",
+                     f"property min_above: always x >= {num(r * smin * (1 - d))}"]
+            truth |= {"min_below": "proved", "min_above": "violated"}
+        return Instance("harmonic", index, variant, _spec("Harmonic", horizon, body), truth, (), horizon)
+    eps = 10 ** rng.uniform(-4, -2)
+    level = round(r * (1 - eps), 6)
+    t1 = math.asin(level / r)
+    horizon = 3.0
+    lines, truth = _event_props(t1, d, "C.B")
+    body = [
+        "var x = 0", f"var y = {num(r)}",
+        "automaton C {", "  initial mode A {", "    flow { x' = y; y' = -x }", f"    jump B when x >= {num(level)}", "  }",
+        "  mode B { }", "}",
+        *lines,
+        f"property max_above: always x <= {num(level * (1 + d))}",
+        f"property max_below: always x <= {num(level * (1 - d))}",
+    ]
+    truth |= {"max_above": "proved", "max_below": "violated"}
+    return Instance("harmonic", index, variant, _spec("Harmonic", horizon, body), truth, ((t1, "C", "A", "B"),), horizon,
+                    point_events=True)
+
+
+def not_at_rest(rng: random.Random, index: int) -> Instance:
+    """Flows that are 0 at the start but depend on time: the system is NOT at rest.
+    x' = max(0, time - s) (also written with min, through a let), x = (t - s)^2 / 2 after s;
+    x' = if time >= s then q else 0, x = q (t - s) after s."""
+    s = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    variant = rng.choice(["max", "min", "let", "if"])
+    if variant == "if":
+        q = _short(rng, 0.5, 2)
+        rate = f"if time >= {num(s)} then {num(q)} else 0"
+
+        def x_at(t):
+            return max(0.0, q * (t - s))
+
+        t_one = s + 1 / q
+    else:
+        rate = {"max": f"max(0, time - {num(s)})", "min": f"-min(0, {num(s)} - time)", "let": "r"}[variant]
+
+        def x_at(t):
+            return max(0.0, t - s) ** 2 / 2
+
+        t_one = s + math.sqrt(2)
+    horizon = t_one + 1.5
+    xh = x_at(horizon)
+    body = ["var x = 0"]
+    if variant == "let":
+        body.append(f"let r = max(0, time - {num(s)})")
+    body += [
+        "automaton C {", "  initial mode A {", f"    flow {{ x' = {rate} }}", "  }", "}",
+        "property tiny_within: always x <= 0.1 within " + num(horizon),
+        "property tiny: always x <= 0.1",
+        "property reach_one: reachable x >= 1",
+        f"property reach_late: reachable x >= 1 within {num(t_one * (1 + d))}",
+        f"property reach_early: reachable x >= 1 within {num(t_one * (1 - d))}",
+        f"property zero_before: always x <= 0 within {num(s * (1 - d))}",
+        f"property top_above: always x <= {num(xh * (1 + d))}",
+        f"property top_below: always x <= {num(xh * (1 - d))}",
+    ]
+    truth = {"tiny_within": "violated", "tiny": "violated", "reach_one": "witnessed", "reach_late": "witnessed",
+             "reach_early": "unreachable", "zero_before": "proved", "top_above": "proved", "top_below": "violated"}
+    return Instance("not_at_rest", index, variant, _spec("NotAtRest", horizon, body), truth, (), horizon,
+                    not_forever=frozenset({"zero_before", "top_above"}))
+
+
+def zero_chain(rng: random.Random, index: int) -> Instance:
+    """x' = c; at t* = a / c a zero-time chain A -> B (y := 1) -> E (x := 0) -> D (z := 2)."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    t = a / c
+    horizon = 2 * t
+    text = _spec("ZeroChain", horizon, [
+        "var x = 0", "var y = 0", "var z = 0",
+        "automaton C {",
+        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} do {{ y := 1 }} }}",
+        "  mode B { jump E when y >= 1 do { x := 0 } }",
+        "  mode E { jump D when x <= 0 do { z := 2 } }",
+        "  mode D { }",
+        "}",
+        f"property reach_late: reachable C.D within {num(t * (1 + d))}",
+        f"property reach_early: reachable C.D within {num(t * (1 - d))}",
+        f"property ev_late: eventually C.D within {num(t * (1 + d))}",
+        f"property ev_early: eventually C.D within {num(t * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property z_before: always z <= 1 within {num(t * (1 - d))}",
+        "property z_after: always z <= 1",
+        "property final: always C.D implies (x <= 0 and y >= 1 and z >= 2)",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "z_before": "proved", "z_after": "violated", "final": "proved"}
+    events = ((t, "C", "A", "B"), (t, "C", "B", "E"), (t, "C", "E", "D"))
+    return Instance("zero_chain", index, "chain", text, truth, events, horizon)
+
+
+def priority(rng: random.Random, index: int) -> Instance:
+    """x' = c; two jumps enabled at the same instant t* = a / c (the same guard, or x >= a and
+    time >= a / c). The simulator takes the first declared; the checker considers both; the
+    properties are true or false for either choice."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    t = a / c
+    horizon = 2 * t
+    variant = rng.choice(["same", "time", "time-first"])
+    jb = f"    jump B when x >= {num(a)}"
+    je = f"    jump E when {'x >= ' + num(a) if variant == 'same' else 'time >= ' + num(a) + ' / ' + num(c)}"
+    jumps = [je, jb] if variant == "time-first" else [jb, je]
+    first = "E" if variant == "time-first" else "B"
+    text = _spec("Priority", horizon, [
+        "var x = 0",
+        "automaton C {", "  initial mode A {", f"    flow {{ x' = {num(c)} }}", *jumps, "  }",
+        "  mode B { }", "  mode E { }", "}",
+        f"property reach_late: reachable C.B or C.E within {num(t * (1 + d))}",
+        f"property reach_early: reachable C.B or C.E within {num(t * (1 - d))}",
+        f"property ev_late: eventually C.B or C.E within {num(t * (1 + d))}",
+        f"property ev_early: eventually C.B or C.E within {num(t * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        "property stays: always C.A",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated", "stays": "violated"}
+    return Instance("priority", index, variant, text, truth, ((t, "C", "A", first),), horizon)
+
+
+def reset_onto(rng: random.Random, index: int) -> Instance:
+    """x' = c; at t* = a / c the jump A -> B resets y to b + delta, and B (y' = -1) is left by
+    y <= b (also written y == b): with delta = 0 the reset lands exactly on the guard and the jump
+    B -> D follows at t*; else at t* + delta."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    b = _short(rng, 0.5, 2)
+    d = _margin(rng)
+    variant = rng.choice(["onto", "onto-eq", "near"])
+    delta = _short(rng, 0.05, 0.5) if variant == "near" else 0.0
+    t = a / c
+    te = t + delta
+    guard = f"y == {num(b)}" if variant == "onto-eq" else f"y <= {num(b)}"
+    reset = num(b) if delta == 0 else f"{num(b)} + {num(delta)}"
+    horizon = 2 * te
+    text = _spec("ResetOnto", horizon, [
+        "var x = 0", f"var y = {num(b + 1)}",
+        "automaton C {",
+        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} do {{ y := {reset} }} }}",
+        f"  mode B {{ flow {{ y' = -1 }}; jump D when {guard} }}",
+        "  mode D { }",
+        "}",
+        f"property reach_late: reachable C.D within {num(te * (1 + d))}",
+        f"property reach_early: reachable C.D within {num(te * (1 - d))}",
+        f"property ev_late: eventually C.D within {num(te * (1 + d))}",
+        f"property ev_early: eventually C.D within {num(te * (1 - d))}",
+        f"property y_floor: always y >= {num(b * (1 - d))}",
+        f"property y_floor_tight: always y >= {num(b * (1 + d))}",
+        f"property x_top: always x <= {num(a * (1 + d))}",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "y_floor": "proved", "y_floor_tight": "violated", "x_top": "proved"}
+    events = ((t, "C", "A", "B"), (te, "C", "B", "D"))
+    return Instance("reset_onto", index, variant, text, truth, events, horizon, point_events=variant == "onto-eq")
+
+
+FAMILIES = {
+    "clock_point": clock_point,
+    "clock_set": clock_set,
+    "chain": chain,
+    "touch": touch,
+    "decay": decay,
+    "harmonic": harmonic,
+    "not_at_rest": not_at_rest,
+    "zero_chain": zero_chain,
+    "priority": priority,
+    "reset_onto": reset_onto,
+}
+
+
+def instance(family: str, index: int, seed: int = 0) -> Instance:
+    rng = random.Random(f"soundness/{family}/{seed}/{index}")
+    return FAMILIES[family](rng, index)
+
+
+def instances(family: str, count: int, seed: int = 0) -> list[Instance]:
+    return [instance(family, i, seed) for i in range(count)]
+
+
+def wrong_verdicts(inst: Instance, results) -> dict[str, str]:
+    """property -> 'gave X, truth Y' for each result that contradicts the truth (unknown is fine),
+    and for each all-time proof of a property that is true only up to its bound."""
+    wrong = {}
+    for r in results:
+        truth = inst.truth.get(r.name)
+        if truth is None:
+            continue
+        verdict = r.verdict.value
+        if verdict != "unknown" and verdict != truth:
+            wrong[r.name] = f"gave {verdict} by {r.method}, truth {truth}: {r.reason[:200]}"
+        elif verdict == truth and r.name in inst.not_forever and r.bound.time is None:
+            wrong[r.name] = f"gave {verdict} for all time by {r.method}, true only up to its bound: {r.reason[:200]}"
+    return wrong

@@ -1,0 +1,252 @@
+"""The soundness fuzzer (issue 11: every verdict is evidence).
+
+tests/soundness_systems.py draws small hybrid systems whose truth is known from closed forms;
+each instance is checked with every method (falsify, bmc, induction, reach, auto). A decided
+verdict that contradicts the truth fails; ``unknown`` is always allowed. The simulator's jump
+instants are compared with the closed forms too (tolerance 1e-9 relative to max(1, t)).
+
+Wrong verdicts of today's code are listed in KNOWN_WRONG (by family, variant and method: the
+properties that come out wrong) and their tests are strict expected failures that raise
+``KnownWrongVerdict``: a wrong verdict on a property not listed is a real failure, and a listed
+case that comes out right makes the strict xfail fail, so that it is removed from the list.
+tests/SOUNDNESS_FINDINGS.md gives a minimal spec, the command, the verdict and the truth of each.
+
+The default run checks DEFAULT_COUNT instances per family (seed 0); ``-m fuzz`` checks
+FUZZ_COUNT per family for the seed in HYBRIDLANG_SOUNDNESS_SEED (default 1), where the known
+wrong verdicts are non-strict expected failures (their appearance depends on the constants).
+"""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from soundness_systems import FAMILIES, Instance, instances, wrong_verdicts
+
+import hybridlang
+from hybridlang.check.engine import check_model
+from hybridlang.check.options import CheckOptions
+
+METHODS = ("falsify", "bmc", "induction", "reach", "auto")
+DEFAULT_COUNT = 2
+FUZZ_COUNT = int(os.environ.get("HYBRIDLANG_SOUNDNESS_COUNT", "12"))
+FUZZ_SEED = int(os.environ.get("HYBRIDLANG_SOUNDNESS_SEED", "1"))
+OPTIONS = {"timeout": 3.0, "falsify_runs": 20, "seed": 0}
+
+POINT = "the simulator steps over a guard that holds at one instant only"
+_EV = {"ev_late", "max_above"}
+
+# (family, variant, method) -> the properties whose verdict is wrong today, and why
+# (strict False: whether it shows depends on the draw of the constants)
+KNOWN_WRONG: dict[tuple[str, str, str], tuple[set[str], str, bool]] = {}
+
+
+def _known(family: str, variants: tuple[str, ...], methods: tuple[str, ...], props: set[str], why: str,
+           strict: bool = True) -> None:
+    for v in variants:
+        for m in methods:
+            KNOWN_WRONG[(family, v, m)] = (props, why, strict)
+
+
+# W2: falsify (and auto, which reports falsify's run) builds its counterexample on a simulation
+# that steps over a guard holding at one instant only: the run stays in A past t*, so x exceeds
+# its frozen value and the event never comes; that "violated" run does not follow the semantics
+_known("clock_point", ("and", "in"), ("falsify", "auto"), _EV, POINT)
+_known("chain", ("point",), ("falsify", "auto"), _EV | {"v_above"}, POINT)
+_known("touch", ("time", "touch"), ("falsify", "auto"), _EV, POINT + " (a touch)")
+_known("harmonic", ("window",), ("falsify", "auto"), _EV, POINT + " (a narrow window)", strict=False)
+
+# W1: reach takes a flow that is 0 at t = 0 but grows with time (through max, min or a let) for
+# a run at rest: it proves false properties, and auto proves a bounded truth "for all time"
+_REST = "reach takes a flow that is 0 now but depends on time for a system at rest"
+_known("not_at_rest", ("max", "min", "let"), ("reach",),
+       {"tiny", "tiny_within", "reach_one", "reach_late", "top_above", "top_below"}, _REST)
+_known("not_at_rest", ("max", "min", "let"), ("auto",), {"top_above"}, _REST)
+
+# simulator: (family, variant) of the instances whose jump instants are off today
+KNOWN_SIM_WRONG: dict[tuple[str, str], str] = {  # (the window: not strict, it depends on the draw)
+    ("clock_point", "and"): POINT,
+    ("clock_point", "in"): POINT,
+    ("chain", "point"): POINT,
+    ("touch", "time"): POINT + " (a touch of time)",
+    ("touch", "touch"): POINT + " (a touch at the apex)",
+    ("harmonic", "window"): "a narrow window's jump is 3e-9 to 1.4e-8 s early, or missed",
+}
+
+
+class KnownWrongVerdict(AssertionError):
+    """Only the wrong verdicts listed in KNOWN_WRONG came out wrong."""
+
+
+_models: dict[str, hybridlang.Model] = {}
+
+
+def _model(inst: Instance):
+    if inst.id not in _models:
+        _models[inst.id] = hybridlang.loads(inst.text, name=f"{inst.id}.ha")
+    return _models[inst.id]
+
+
+def _check(inst: Instance, method: str) -> None:
+    results = check_model(_model(inst), options=CheckOptions(method=method, **OPTIONS))
+    assert [r.name for r in results] == list(inst.truth)
+    wrong = wrong_verdicts(inst, results)
+    known, why, _strict = KNOWN_WRONG.get((inst.family, inst.variant, method), (set(), "", True))
+    unexpected = {p: w for p, w in wrong.items() if p not in known}
+    assert not unexpected, f"wrong verdicts on {inst.id} by {method}:\n" + "\n".join(
+        f"  {p}: {w}" for p, w in unexpected.items()) + "\n" + inst.text
+    if wrong:
+        raise KnownWrongVerdict(f"issue 11: known wrong verdicts on {inst.id} by {method} ({why}): {sorted(wrong)}")
+
+
+def _sim(inst: Instance) -> None:
+    run = _model(inst).simulate(until=inst.horizon, dt=0)
+    got = [(e.time, e.automaton, e.source, e.target) for e in run.events]
+    want = list(inst.events)
+    ok = len(got) == len(want) and all(
+        g[1:] == w[1:] and abs(g[0] - w[0]) <= 1e-9 * max(1.0, abs(w[0])) for g, w in zip(got, want))
+    if not ok:
+        message = f"jumps of {inst.id}: got {got}, closed form {want}"
+        if (inst.family, inst.variant) in KNOWN_SIM_WRONG:
+            raise KnownWrongVerdict(message)
+        raise AssertionError(message + "\n" + inst.text)
+
+
+def _check_params(count: int, seed: int, strict: bool):
+    out = []
+    for family in FAMILIES:
+        for inst in instances(family, count, seed):
+            for method in METHODS:
+                marks = []
+                key = (inst.family, inst.variant, method)
+                if key in KNOWN_WRONG:
+                    marks = [pytest.mark.xfail(strict=strict and KNOWN_WRONG[key][2], raises=KnownWrongVerdict,
+                                               reason=f"issue 11: wrong verdict: {KNOWN_WRONG[key][1]}")]
+                out.append(pytest.param(inst, method, id=f"{inst.id}-{method}", marks=marks))
+    return out
+
+
+def _sim_params(count: int, seed: int, strict: bool):
+    out = []
+    for family in FAMILIES:
+        for inst in instances(family, count, seed):
+            marks = []
+            if (inst.family, inst.variant) in KNOWN_SIM_WRONG:
+                marks = [pytest.mark.xfail(strict=strict and inst.family != "harmonic", raises=KnownWrongVerdict,
+                                           reason=f"issue 11: {KNOWN_SIM_WRONG[(inst.family, inst.variant)]}")]
+            out.append(pytest.param(inst, id=inst.id, marks=marks))
+    return out
+
+
+@pytest.mark.parametrize(("inst", "method"), _check_params(DEFAULT_COUNT, 0, strict=True))
+def test_verdicts(inst, method):
+    _check(inst, method)
+
+
+@pytest.mark.parametrize("inst", _sim_params(DEFAULT_COUNT, 0, strict=True))
+def test_jump_instants(inst):
+    _sim(inst)
+
+
+@pytest.mark.fuzz
+@pytest.mark.parametrize(("inst", "method"), _check_params(FUZZ_COUNT, FUZZ_SEED, strict=False))
+def test_verdicts_fuzz(inst, method):
+    _check(inst, method)
+
+
+@pytest.mark.fuzz
+@pytest.mark.parametrize("inst", _sim_params(FUZZ_COUNT, FUZZ_SEED, strict=False))
+def test_jump_instants_fuzz(inst):
+    _sim(inst)
+
+
+def test_truths_are_consistent():
+    """The generator's own sanity: every property has a truth of its kind, margins are kept."""
+    kinds = {"always": {"proved", "violated"}, "eventually": {"proved", "violated"},
+             "reachable": {"witnessed", "unreachable"}}
+    for family in FAMILIES:
+        for inst in instances(family, 8, 0):
+            model = _model(inst)
+            props = {p.name: p.kind.value for p in model.system.properties}
+            assert set(props) == set(inst.truth), inst.id
+            for name, kind in props.items():
+                assert inst.truth[name] in kinds[kind], (inst.id, name)
+
+
+# ---------------------------------------------------------------- the minimal specs of the findings
+# (tests/SOUNDNESS_FINDINGS.md): fixed constants, so each is a deterministic strict xfail
+
+MINIMAL = {
+    "W1-not-at-rest": ("""system NotAtRest
+horizon 4
+var x = 0
+automaton C { initial mode A { flow { x' = max(0, time - 1) } } }
+property tiny: always x <= 0.1
+property reach_one: reachable x >= 1
+property top: always x <= 4.6
+""", {"tiny": "violated", "reach_one": "witnessed", "top": "proved"}, {"top"}, ("reach", "auto")),
+    "W2-point-guard": ("""system Point
+horizon 2
+var x = 0
+automaton C {
+  initial mode A {
+    flow { x' = 1 }
+    jump B when x >= 1 and x <= 1
+  }
+  mode B { }
+}
+property max_above: always x <= 1.001
+property ev_late: eventually C.B within 1.001
+""", {"max_above": "proved", "ev_late": "proved"}, set(), ("falsify", "auto")),
+    "W2-touch": ("""system Touch
+horizon 2
+var x = 0
+var v = 1
+automaton C {
+  initial mode A { flow { x' = v; v' = -1 }; jump B when x >= 0.5 }
+  mode B { }
+}
+property ev_late: eventually C.B within 1.001
+""", {"ev_late": "proved"}, set(), ("falsify", "auto")),
+    "W2-time-touch": ("""system TimeTouch
+horizon 1
+var x = 0
+automaton C {
+  initial mode A { flow { x' = 1 }; jump B when 1 * time - time^2 >= 0.25 }
+  mode B { }
+}
+property max_above: always x <= 0.5005
+""", {"max_above": "proved"}, set(), ("falsify", "auto")),
+    "W2-window": ("""system Window
+horizon 3
+var x = 0
+var y = 1
+automaton C {
+  initial mode A { flow { x' = y; y' = -x }; jump B when x >= 0.9999 }
+  mode B { }
+}
+property max_above: always x <= 0.99995
+property ev_late: eventually C.B within 1.5567
+""", {"max_above": "proved", "ev_late": "proved"}, set(), ("falsify", "auto")),
+}
+
+
+def _minimal_params():
+    out = []
+    for name, (_text, _truth, _nf, wrong_methods) in MINIMAL.items():
+        for method in METHODS:
+            marks = []
+            if method in wrong_methods:
+                marks = [pytest.mark.xfail(strict=True, raises=KnownWrongVerdict, reason=f"issue 11: wrong verdict: {name}")]
+            out.append(pytest.param(name, method, id=f"{name}-{method}", marks=marks))
+    return out
+
+
+@pytest.mark.parametrize(("name", "method"), _minimal_params())
+def test_minimal_findings(name, method):
+    text, truth, not_forever, _ = MINIMAL[name]
+    inst = Instance("minimal", 0, name, text, truth, (), 0.0, frozenset(not_forever))
+    results = check_model(hybridlang.loads(text, name=f"{name}.ha"), options=CheckOptions(method=method, **OPTIONS))
+    wrong = wrong_verdicts(inst, results)
+    if wrong:
+        raise KnownWrongVerdict(f"issue 11: wrong verdicts on {name} by {method}: {wrong}")
