@@ -304,17 +304,29 @@ def not_at_rest(rng: random.Random, index: int) -> Instance:
     x' = if time >= s then q else 0, x = q (t - s) after s."""
     s = _short(rng, 0.5, 3)
     d = _margin(rng)
-    variant = rng.choice(["max", "min", "let", "if"])
-    if variant == "if":
+    variant = rng.choice(["max", "min", "let", "if", "switch", "self", "chain", "after_jump"])
+    extra: list[str] = []
+    if variant in ("if", "switch", "self"):
         q = _short(rng, 0.5, 2)
         rate = f"if time >= {num(s)} then {num(q)} else 0"
+        if variant == "switch":  # another automaton switches on at t = s; the flow reads its mode
+            rate = f"if Sw.On then {num(q)} else 0"
+            extra = ["automaton Sw {", f"  initial mode Off {{ jump On when time >= {num(s)} }}", "  mode On { }", "}"]
 
         def x_at(t):
             return max(0.0, q * (t - s))
 
         t_one = s + 1 / q
+    elif variant == "chain":  # y' = max(0, time - s), x' = y: x = (t - s)^3 / 6
+        rate = "y"
+
+        def x_at(t):
+            return max(0.0, t - s) ** 3 / 6
+
+        t_one = s + 6 ** (1 / 3)
     else:
-        rate = {"max": f"max(0, time - {num(s)})", "min": f"-min(0, {num(s)} - time)", "let": "r"}[variant]
+        rate = {"max": f"max(0, time - {num(s)})", "min": f"-min(0, {num(s)} - time)", "let": "r",
+                "after_jump": f"max(0, time - {num(s)})"}[variant]
 
         def x_at(t):
             return max(0.0, t - s) ** 2 / 2
@@ -325,8 +337,20 @@ def not_at_rest(rng: random.Random, index: int) -> Instance:
     body = ["var x = 0"]
     if variant == "let":
         body.append(f"let r = max(0, time - {num(s)})")
-    body += [
-        "automaton C {", "  initial mode A {", f"    flow {{ x' = {rate} }}", "  }", "}",
+    if variant == "self":  # no flow until a jump on time alone
+        automaton = ["automaton C {", f"  initial mode A {{ jump B when time >= {num(s)} }}",
+                     f"  mode B {{ flow {{ x' = {num(q)} }} }}", "}"]
+    elif variant == "chain":
+        body.append("var y = 0")
+        automaton = ["automaton C {", "  initial mode A {", f"    flow {{ y' = max(0, time - {num(s)}); x' = y }}", "  }", "}"]
+    elif variant == "after_jump":  # a clock runs out at p < s; in B the flow is 0 at the jump, then grows
+        p = round(s * rng.uniform(0.2, 0.8), 3)
+        body.append(f"var u = {num(p)}")
+        automaton = ["automaton C {", "  initial mode A { flow { u' = -1 }; jump B when u <= 0 }",
+                     f"  mode B {{ flow {{ x' = {rate} }} }}", "}"]
+    else:
+        automaton = ["automaton C {", "  initial mode A {", f"    flow {{ x' = {rate} }}", "  }", "}"]
+    body += extra + automaton + [
         "property tiny_within: always x <= 0.1 within " + num(horizon),
         "property tiny: always x <= 0.1",
         "property reach_one: reachable x >= 1",
@@ -338,7 +362,10 @@ def not_at_rest(rng: random.Random, index: int) -> Instance:
     ]
     truth = {"tiny_within": "violated", "tiny": "violated", "reach_one": "witnessed", "reach_late": "witnessed",
              "reach_early": "unreachable", "zero_before": "proved", "top_above": "proved", "top_below": "violated"}
-    return Instance("not_at_rest", index, variant, _spec("NotAtRest", horizon, body), truth, (), horizon,
+    events = {"switch": ((s, "Sw", "Off", "On"),), "self": ((s, "C", "A", "B"),)}.get(variant, ())
+    if variant == "after_jump":
+        events = ((p, "C", "A", "B"),)
+    return Instance("not_at_rest", index, variant, _spec("NotAtRest", horizon, body), truth, events, horizon,
                     not_forever=frozenset({"zero_before", "top_above"}))
 
 
@@ -439,6 +466,140 @@ def reset_onto(rng: random.Random, index: int) -> Instance:
     return Instance("reset_onto", index, variant, text, truth, events, horizon, point_events=variant == "onto-eq")
 
 
+def sawtooth(rng: random.Random, index: int) -> Instance:
+    """x' = c with a self-loop x >= a (or x == a) resetting x := 0 and counting n := n + 1: the
+    k-th jump at T_k = k a / c."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 2)
+    d = _margin(rng)
+    k = rng.randint(2, 5)
+    variant = rng.choice(["cross", "eq"])
+    guard = f"x >= {num(a)}" if variant == "cross" else f"x == {num(a)}"
+    period = a / c
+    tk = k * period
+    horizon = (k + 0.5) * period
+    text = _spec("Sawtooth", horizon, [
+        "var x = 0", "var n = 0",
+        "automaton C {",
+        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump A when {guard} do {{ x := 0; n := n + 1 }} }}",
+        "}",
+        f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
+        f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
+        f"property ev_late: eventually n >= {k} within {num(tk * (1 + d))}",
+        f"property ev_early: eventually n >= {k} within {num(tk * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        f"property count_max: always n <= {k}",
+        f"property count_below: always n <= {k - 1}",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated", "count_max": "proved", "count_below": "violated"}
+    events = tuple((i * period, "C", "A", "A") for i in range(1, k + 1))
+    return Instance("sawtooth", index, variant, text, truth, events, horizon, not_forever=frozenset({"count_max"}))
+
+
+def bounce(rng: random.Random, index: int) -> Instance:
+    """A ball h' = v, v' = -g from h = 0, v = w, bouncing (v := -e v, n := n + 1) at h <= 0 and
+    v < 0: the k-th bounce at T_k = (2 w / g)(1 + e + ... + e^(k-1)); the apexes are
+    (w e^j)^2 / (2 g)."""
+    g = rng.choice([1.0, 2.0, 9.81])
+    w = _short(rng, 1, 4, 1)
+    e = rng.choice([0.5, 0.75, 0.8])
+    d = _margin(rng)
+    k = rng.randint(1, 3)
+    times = [2 * w / g * sum(e ** j for j in range(i)) for i in range(1, k + 2)]
+    tk = times[k - 1]
+    horizon = (times[k - 1] + times[k]) / 2
+    apex1, apex2 = w * w / (2 * g), (w * e) ** 2 / (2 * g)
+    text = _spec("Bounce", horizon, [
+        "var h = 0", f"var v = {num(w)}", "var n = 0",
+        "automaton B {",
+        f"  initial mode Fly {{ flow {{ h' = v; v' = {num(-g)} }}; jump Fly when h <= 0 and v < 0 do {{ v := {num(-e)} * v; n := n + 1 }} }}",
+        "}",
+        f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
+        f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
+        f"property ev_late: eventually n >= {k} within {num(tk * (1 + d))}",
+        f"property ev_early: eventually n >= {k} within {num(tk * (1 - d))}",
+        f"property max_above: always h <= {num(apex1 * (1 + d))}",
+        f"property max_below: always h <= {num(apex1 * (1 - d))}",
+        f"property second_above: always n >= 1 implies h <= {num(apex2 * (1 + d))}",
+        f"property floor: always h >= {num(-apex1 * d)}",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated", "second_above": "proved", "floor": "proved"}
+    if k >= 2:
+        text += f"property second_below: always n >= 1 implies h <= {num(apex2 * (1 - d))}\n"
+        truth["second_below"] = "violated"
+    events = tuple((t, "B", "Fly", "Fly") for t in times[:k])
+    return Instance("bounce", index, f"e{e}", text, truth, events, horizon)
+
+
+def param_rate(rng: random.Random, index: int) -> Instance:
+    """x' = k with the parameter k in [k1, k2]; a jump when x >= a: the first run at a / k2, the
+    last at a / k1; before a / k2, x <= k2 t."""
+    k1 = _short(rng, 0.5, 2)
+    k2 = round(k1 + _short(rng, 0.1, 1), 2)
+    a = _short(rng, 1, 3)
+    d = _margin(rng)
+    early, late = a / k2, a / k1
+    tx = early / 2
+    horizon = 2 * late
+    text = _spec("ParamRate", horizon, [
+        f"param k = {num(k1)} in [{num(k1)}, {num(k2)}]",
+        "var x = 0",
+        "automaton C {", f"  initial mode A {{ flow {{ x' = k }}; jump B when x >= {num(a)} }}", "  mode B { }", "}",
+        f"property reach_late: reachable C.B within {num(early * (1 + d))}",
+        f"property reach_early: reachable C.B within {num(early * (1 - d))}",
+        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+        f"property ev_early: eventually C.B within {num(late * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property x_top: always x <= {num(k2 * tx * (1 + d))} within {num(tx)}",
+        f"property x_top_below: always x <= {num(k2 * tx * (1 - d))} within {num(tx)}",
+        f"property x_low: reachable x <= {num(k1 * tx * (1 + d))} and time >= {num(tx)}",
+    ])
+    # x_low: the slowest run has x = k1 tx at t = tx (witnessed)
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "x_top": "proved", "x_top_below": "violated", "x_low": "witnessed"}
+    return Instance("param_rate", index, "param", text, truth, ((late, "C", "A", "B"),), horizon)
+
+
+def follower(rng: random.Random, index: int) -> Instance:
+    """A network: Leader x' = c jumps at t* = a / c; Follower reacts in the same instant through a
+    mode test (y := x), then y' = 1: y = a + (t - t*) afterwards."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    t = a / c
+    horizon = 2 * t
+    ytop = a + (horizon - t)
+    text = _spec("Follower", horizon, [
+        "var x = 0", "var y = 0",
+        "automaton Leader {",
+        f"  initial mode L1 {{ flow {{ x' = {num(c)} }}; jump L2 when x >= {num(a)} }}",
+        "  mode L2 { }",
+        "}",
+        "automaton Follower {",
+        "  initial mode F1 { jump F2 when Leader.L2 do { y := x } }",
+        "  mode F2 { flow { y' = 1 } }",
+        "}",
+        f"property reach_late: reachable Follower.F2 within {num(t * (1 + d))}",
+        f"property reach_early: reachable Follower.F2 within {num(t * (1 - d))}",
+        f"property ev_late: eventually Follower.F2 within {num(t * (1 + d))}",
+        f"property ev_early: eventually Follower.F2 within {num(t * (1 - d))}",
+        f"property y_from: always Follower.F2 implies y >= {num(a * (1 - d))}",
+        f"property y_top: always y <= {num(ytop * (1 + d))}",
+        f"property y_top_below: always y <= {num(ytop * (1 - d))}",
+        "property together: always Leader.L1 or Follower.F2",
+    ])
+    # together: F2 follows L2 in the same instant; a zero-time state (L2, F1) in between is not
+    # a state at a time of its own, but a checker may count it: no truth stated for it
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "y_from": "proved", "y_top": "proved", "y_top_below": "violated"}
+    text = text.replace("property together: always Leader.L1 or Follower.F2\n", "")
+    events = ((t, "Leader", "L1", "L2"), (t, "Follower", "F1", "F2"))
+    return Instance("follower", index, "net", text, truth, events, horizon)
+
+
 FAMILIES = {
     "clock_point": clock_point,
     "clock_set": clock_set,
@@ -450,6 +611,10 @@ FAMILIES = {
     "zero_chain": zero_chain,
     "priority": priority,
     "reset_onto": reset_onto,
+    "sawtooth": sawtooth,
+    "bounce": bounce,
+    "param_rate": param_rate,
+    "follower": follower,
 }
 
 

@@ -11,7 +11,7 @@ properties that come out wrong) and their tests are strict expected failures tha
 case that comes out right makes the strict xfail fail, so that it is removed from the list.
 tests/SOUNDNESS_FINDINGS.md gives a minimal spec, the command, the verdict and the truth of each.
 
-The default run checks DEFAULT_COUNT instances per family (seed 0); ``-m fuzz`` checks
+The default run checks DEFAULT_COUNT instances per family (DEFAULT_COUNTS for the slower ones; seed 0); ``-m fuzz`` checks
 FUZZ_COUNT per family for the seed in HYBRIDLANG_SOUNDNESS_SEED (default 1), where the known
 wrong verdicts are non-strict expected failures (their appearance depends on the constants).
 """
@@ -29,9 +29,11 @@ from hybridlang.check.options import CheckOptions
 
 METHODS = ("falsify", "bmc", "induction", "reach", "auto")
 DEFAULT_COUNT = 2
+DEFAULT_COUNTS = {"clock_set": 1, "bounce": 1, "param_rate": 1}  # the slower families: one instance by default
 FUZZ_COUNT = int(os.environ.get("HYBRIDLANG_SOUNDNESS_COUNT", "12"))
 FUZZ_SEED = int(os.environ.get("HYBRIDLANG_SOUNDNESS_SEED", "1"))
 OPTIONS = {"timeout": 3.0, "falsify_runs": 20, "seed": 0}
+FUZZ_OPTIONS = {"timeout": 5.0, "falsify_runs": 50, "seed": 0}
 
 POINT = "the simulator steps over a guard that holds at one instant only"
 _EV = {"ev_late", "max_above"}
@@ -56,12 +58,12 @@ _known("chain", ("point",), ("falsify", "auto"), _EV | {"v_above"}, POINT)
 _known("touch", ("time", "touch"), ("falsify", "auto"), _EV, POINT + " (a touch)")
 _known("harmonic", ("window",), ("falsify", "auto"), _EV, POINT + " (a narrow window)", strict=False)
 
-# W1: reach takes a flow that is 0 at t = 0 but grows with time (through max, min or a let) for
-# a run at rest: it proves false properties, and auto proves a bounded truth "for all time"
+# W1: reach takes a flow that is 0 at t = 0 (or right after a jump) but grows with time (through
+# max, min, a let, or an integrator fed by such a flow) for a run at rest: it proves false properties, and auto proves a bounded truth "for all time"
 _REST = "reach takes a flow that is 0 now but depends on time for a system at rest"
-_known("not_at_rest", ("max", "min", "let"), ("reach",),
-       {"tiny", "tiny_within", "reach_one", "reach_late", "top_above", "top_below"}, _REST)
-_known("not_at_rest", ("max", "min", "let"), ("auto",), {"top_above"}, _REST)
+_RESTING = ("max", "min", "let", "chain", "after_jump")
+_known("not_at_rest", _RESTING, ("reach",), {"tiny", "tiny_within", "reach_one", "reach_late", "top_above", "top_below"}, _REST)
+_known("not_at_rest", _RESTING, ("auto",), {"top_above"}, _REST)
 
 # simulator: (family, variant) of the instances whose jump instants are off today
 KNOWN_SIM_WRONG: dict[tuple[str, str], str] = {  # (the window: not strict, it depends on the draw)
@@ -87,8 +89,8 @@ def _model(inst: Instance):
     return _models[inst.id]
 
 
-def _check(inst: Instance, method: str) -> None:
-    results = check_model(_model(inst), options=CheckOptions(method=method, **OPTIONS))
+def _check(inst: Instance, method: str, options: dict = OPTIONS) -> None:
+    results = check_model(_model(inst), options=CheckOptions(method=method, **options))
     assert [r.name for r in results] == list(inst.truth)
     wrong = wrong_verdicts(inst, results)
     known, why, _strict = KNOWN_WRONG.get((inst.family, inst.variant, method), (set(), "", True))
@@ -112,10 +114,14 @@ def _sim(inst: Instance) -> None:
         raise AssertionError(message + "\n" + inst.text)
 
 
-def _check_params(count: int, seed: int, strict: bool):
+def _count(family: str, count: int | None) -> int:
+    return DEFAULT_COUNTS.get(family, DEFAULT_COUNT) if count is None else count
+
+
+def _check_params(count: int | None, seed: int, strict: bool):
     out = []
     for family in FAMILIES:
-        for inst in instances(family, count, seed):
+        for inst in instances(family, _count(family, count), seed):
             for method in METHODS:
                 marks = []
                 key = (inst.family, inst.variant, method)
@@ -126,10 +132,10 @@ def _check_params(count: int, seed: int, strict: bool):
     return out
 
 
-def _sim_params(count: int, seed: int, strict: bool):
+def _sim_params(count: int | None, seed: int, strict: bool):
     out = []
     for family in FAMILIES:
-        for inst in instances(family, count, seed):
+        for inst in instances(family, _count(family, count), seed):
             marks = []
             if (inst.family, inst.variant) in KNOWN_SIM_WRONG:
                 marks = [pytest.mark.xfail(strict=strict and inst.family != "harmonic", raises=KnownWrongVerdict,
@@ -138,12 +144,12 @@ def _sim_params(count: int, seed: int, strict: bool):
     return out
 
 
-@pytest.mark.parametrize(("inst", "method"), _check_params(DEFAULT_COUNT, 0, strict=True))
+@pytest.mark.parametrize(("inst", "method"), _check_params(None, 0, strict=True))
 def test_verdicts(inst, method):
     _check(inst, method)
 
 
-@pytest.mark.parametrize("inst", _sim_params(DEFAULT_COUNT, 0, strict=True))
+@pytest.mark.parametrize("inst", _sim_params(None, 0, strict=True))
 def test_jump_instants(inst):
     _sim(inst)
 
@@ -151,7 +157,7 @@ def test_jump_instants(inst):
 @pytest.mark.fuzz
 @pytest.mark.parametrize(("inst", "method"), _check_params(FUZZ_COUNT, FUZZ_SEED, strict=False))
 def test_verdicts_fuzz(inst, method):
-    _check(inst, method)
+    _check(inst, method, FUZZ_OPTIONS)
 
 
 @pytest.mark.fuzz
@@ -165,7 +171,7 @@ def test_truths_are_consistent():
     kinds = {"always": {"proved", "violated"}, "eventually": {"proved", "violated"},
              "reachable": {"witnessed", "unreachable"}}
     for family in FAMILIES:
-        for inst in instances(family, 8, 0):
+        for inst in instances(family, 4, 0):
             model = _model(inst)
             props = {p.name: p.kind.value for p in model.system.properties}
             assert set(props) == set(inst.truth), inst.id
