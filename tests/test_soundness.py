@@ -191,6 +191,30 @@ property tiny: always x <= 0.1
 property reach_one: reachable x >= 1
 property top: always x <= 4.6
 """, {"tiny": "violated", "reach_one": "witnessed", "top": "proved"}, {"top"}, ("reach", "auto")),
+    "W1-integrator": ("""system Chain0
+horizon 5
+var x = 0
+var y = 0
+automaton C { initial mode A { flow { y' = max(0, time - 1); x' = y } } }
+property low: always x <= 0.1
+""", {"low": "violated"}, set(), ("reach",)),
+    "W1-after-jump": ("""system Wake2
+horizon 20
+var x = 2
+var y = 0
+automaton C {
+  initial mode A { flow { x' = -1 }; jump B when x <= 0 }
+  mode B { flow { y' = max(0, time - 10) } }
+}
+property low: always y <= 1
+property ry: reachable y >= 1
+""", {"low": "violated", "ry": "witnessed"}, set(), ("reach",)),
+    "W1-sin": ("""system SinRest
+horizon 5
+var x = 0
+automaton C { initial mode A { flow { x' = max(0, sin(time) - 0.5) } } }
+property low: always x <= 0.01
+""", {"low": "violated"}, set(), ("reach",)),
     "W2-point-guard": ("""system Point
 horizon 2
 var x = 0
