@@ -197,7 +197,9 @@ def touch(rng: random.Random, index: int) -> Instance:
         horizon = 2 * ta
     else:
         s = round(rng.uniform(0.2, 0.9) * ta, 3)  # before the apex: x still rises at the touch
-        body.append(f"    jump B when {num(2 * s)} * time - time^2 >= {num(s * s)}")
+        # (the literals are exactly 2 s and s^2: s has 3 decimals, s^2 6; a float product would
+        # round s^2 up or down and the guard would never hold, or hold on an interval)
+        body.append(f"    jump B when {num(round(2 * s, 3))} * time - time^2 >= {num(round(s * s, 6))}")
         horizon = 2 * s
     body += ["  }", "  mode B { }", "}"]
     if variant == "touch":
@@ -600,6 +602,69 @@ def follower(rng: random.Random, index: int) -> Instance:
     return Instance("follower", index, "net", text, truth, events, horizon)
 
 
+def scaled(rng: random.Random, index: int) -> Instance:
+    """clock_set at other scales: x' = c 10^p from x0 in [0, w 10^q], jump when x >= a 10^q
+    (p, q in -3..3): event times from 10^-6 to 10^6 times those of clock_set."""
+    p = rng.randint(-3, 3)
+    q = rng.randint(-3, 3)
+    c = _short(rng, 0.5, 3) * 10 ** p
+    a0 = _short(rng, 1, 3)
+    a, w = a0 * 10 ** q, _short(rng, 0.1, 0.9 * a0) * 10 ** q
+    c, a, w = float(f"{c:.3g}"), float(f"{a:.3g}"), float(f"{w:.3g}")
+    d = _margin(rng)
+    early, late = (a - w) / c, a / c
+    horizon = 2 * late
+    text = _spec("Scaled", horizon, [
+        f"var x = 0 in [0, {num(w)}]",
+        "automaton C {", f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}", "  mode B { }", "}",
+        f"property reach_late: reachable C.B within {num(early * (1 + d))}",
+        f"property reach_early: reachable C.B within {num(early * (1 - d))}",
+        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+        f"property ev_early: eventually C.B within {num(late * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated"}
+    return Instance("scaled", index, f"p{p}q{q}", text, truth, ((late, "C", "A", "B"),), horizon)
+
+
+def at_zero(rng: random.Random, index: int) -> Instance:
+    """Guards that already hold at t = 0: x' = c from x0 in [a - w, a + w], jump when x >= a. The
+    runs from x0 >= a jump at t = 0 (urgent), the lowest at w / c; x is frozen in B, so
+    max x = a + w. Bounds `within 0` are exercised."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 1, 3)
+    w = _short(rng, 0.1, 0.9)
+    d = _margin(rng)
+    variant = rng.choice(["set", "point"])
+    if variant == "point":  # x0 = a exactly: every run jumps at t = 0
+        init, late, top = f"var x = {num(a)}", 0.0, a
+    else:
+        init, late, top = f"var x = {num(a)} in [{num(a - w)}, {num(a + w)}]", w / c, a + w
+    horizon = 2 * max(late, 0.5)
+    body = [
+        init,
+        "automaton C {", f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}", "  mode B { }", "}",
+        "property reach_zero: reachable C.B within 0",
+        f"property max_above: always x <= {num(top * (1 + d))}",
+        f"property max_below: always x <= {num(top * (1 - d))}",
+        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+    ]
+    truth = {"reach_zero": "witnessed", "max_above": "proved", "max_below": "violated", "ev_late": "proved"}
+    if variant == "set":
+        body.append(f"property ev_early: eventually C.B within {num(late * (1 - d))}")
+        truth["ev_early"] = "violated"
+    else:
+        body.append(f"property x_zero: always x <= {num(a * (1 + d))} within 0")
+        truth["x_zero"] = "proved"
+    events = ((0.0, "C", "A", "B"),) if variant == "point" else ()
+    # (the nominal run of the set starts at the midpoint a: it jumps at t = 0 as well)
+    if variant == "set":
+        events = ((0.0, "C", "A", "B"),)
+    return Instance("at_zero", index, variant, _spec("AtZero", horizon, body), truth, events, horizon)
+
+
 FAMILIES = {
     "clock_point": clock_point,
     "clock_set": clock_set,
@@ -615,6 +680,8 @@ FAMILIES = {
     "bounce": bounce,
     "param_rate": param_rate,
     "follower": follower,
+    "scaled": scaled,
+    "at_zero": at_zero,
 }
 
 

@@ -65,14 +65,19 @@ _RESTING = ("max", "min", "let", "chain", "after_jump")
 _known("not_at_rest", _RESTING, ("reach",), {"tiny", "tiny_within", "reach_one", "reach_late", "top_above", "top_below"}, _REST)
 _known("not_at_rest", _RESTING, ("auto",), {"top_above"}, _REST)
 
-# simulator: (family, variant) of the instances whose jump instants are off today
-KNOWN_SIM_WRONG: dict[tuple[str, str], str] = {  # (the window: not strict, it depends on the draw)
-    ("clock_point", "and"): POINT,
-    ("clock_point", "in"): POINT,
-    ("chain", "point"): POINT,
-    ("touch", "time"): POINT + " (a touch of time)",
-    ("touch", "touch"): POINT + " (a touch at the apex)",
-    ("harmonic", "window"): "a narrow window's jump is 3e-9 to 1.4e-8 s early, or missed",
+# simulator: (family, variant) -> (why the jump instants are off today, strict); not strict where
+# it depends on the draw
+_WINDOW = "a narrow window's jump is 3e-9 to 1.4e-8 s early, or missed"
+_LOOSE = "the crossing instant is off by up to 2e-9 (the integration tolerance), not within 1e-9"
+KNOWN_SIM_WRONG: dict[tuple[str, str], tuple[str, bool]] = {
+    ("clock_point", "and"): (POINT, True),
+    ("clock_point", "in"): (POINT, True),
+    ("chain", "point"): (POINT, True),
+    ("touch", "time"): (POINT + " (a touch of time)", True),
+    ("touch", "touch"): (POINT + " (a touch at the apex)", True),
+    ("harmonic", "window"): (_WINDOW, False),
+    ("decay", "cross"): (_LOOSE, False),
+    ("decay", "eq"): (_LOOSE, False),
 }
 
 
@@ -137,9 +142,9 @@ def _sim_params(count: int | None, seed: int, strict: bool):
     for family in FAMILIES:
         for inst in instances(family, _count(family, count), seed):
             marks = []
-            if (inst.family, inst.variant) in KNOWN_SIM_WRONG:
-                marks = [pytest.mark.xfail(strict=strict and inst.family != "harmonic", raises=KnownWrongVerdict,
-                                           reason=f"issue 11: {KNOWN_SIM_WRONG[(inst.family, inst.variant)]}")]
+            known = KNOWN_SIM_WRONG.get((inst.family, inst.variant))
+            if known is not None:
+                marks = [pytest.mark.xfail(strict=strict and known[1], raises=KnownWrongVerdict, reason=f"issue 11: {known[0]}")]
             out.append(pytest.param(inst, id=inst.id, marks=marks))
     return out
 
@@ -177,6 +182,24 @@ def test_truths_are_consistent():
             assert set(props) == set(inst.truth), inst.id
             for name, kind in props.items():
                 assert inst.truth[name] in kinds[kind], (inst.id, name)
+
+
+def test_touch_literals_are_exact():
+    """A touch holds at one instant only if the spec's literals are exactly the apex (as
+    rationals): 2 s time - time^2 >= s^2, and h >= w^2 / (2 g)."""
+    import re
+    from fractions import Fraction
+
+    for seed in (0, 1, 2):
+        for inst in instances("touch", 30, seed):
+            if inst.variant == "time":
+                m = re.search(r"when ([0-9.]+) \* time - time\^2 >= ([0-9.]+)", inst.text)
+                assert (Fraction(m.group(1)) / 2) ** 2 == Fraction(m.group(2)), inst.id
+            elif inst.variant == "touch":
+                w = Fraction(re.search(r"var v = ([0-9.]+)", inst.text).group(1))
+                g = -Fraction(re.search(r"v' = \((-[0-9.]+)\)", inst.text).group(1))
+                apex = Fraction(re.search(r"jump B when x >= ([0-9.]+)", inst.text).group(1))
+                assert apex == w * w / (2 * g), inst.id
 
 
 # ---------------------------------------------------------------- the minimal specs of the findings
