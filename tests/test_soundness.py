@@ -29,7 +29,7 @@ from hybridlang.check.options import CheckOptions
 
 METHODS = ("falsify", "bmc", "induction", "reach", "auto")
 DEFAULT_COUNT = 2
-DEFAULT_COUNTS = {"clock_set": 1, "bounce": 1, "param_rate": 1}  # the slower families: one instance by default
+DEFAULT_COUNTS = {"clock_set": 1, "bounce": 1, "param_rate": 1, "scaled": 1}  # the slower families: one instance by default
 FUZZ_COUNT = int(os.environ.get("HYBRIDLANG_SOUNDNESS_COUNT", "12"))
 FUZZ_SEED = int(os.environ.get("HYBRIDLANG_SOUNDNESS_SEED", "1"))
 OPTIONS = {"timeout": 3.0, "falsify_runs": 20, "seed": 0}
