@@ -121,11 +121,13 @@ def clock_set(rng: random.Random, index: int) -> Instance:
     d = _margin(rng)
     early, late = (a - w) / c, a / c
     horizon = 2 * late
+    variant = rng.choice(["set", "inv"])  # inv: the mode's invariant x <= a ends where the guard starts
     text = _spec("ClockSet", horizon, [
         f"var x = 0 in [0, {num(w)}]",
         "automaton C {",
         "  initial mode A {",
         f"    flow {{ x' = {num(c)} }}",
+        *([f"    invariant x <= {num(a)}"] if variant == "inv" else []),
         f"    jump B when x >= {num(a)}",
         "  }",
         "  mode B { }",
@@ -141,7 +143,7 @@ def clock_set(rng: random.Random, index: int) -> Instance:
     # early_x: before the first jump, x <= w + c t <= w + c * early (1 - d): proved with margin
     truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
              "max_above": "proved", "max_below": "violated", "early_x": "proved"}
-    return Instance("clock_set", index, "set", text, truth, ((late, "C", "A", "B"),), horizon)
+    return Instance("clock_set", index, variant, text, truth, ((late, "C", "A", "B"),), horizon)
 
 
 def chain(rng: random.Random, index: int) -> Instance:
@@ -509,19 +511,29 @@ def bounce(rng: random.Random, index: int) -> Instance:
     e = rng.choice([0.5, 0.75, 0.8])
     d = _margin(rng)
     k = rng.randint(1, 3)
-    times = [2 * w / g * sum(e ** j for j in range(i)) for i in range(1, k + 2)]
-    tk = times[k - 1]
-    horizon = (times[k - 1] + times[k]) / 2
-    apex1, apex2 = w * w / (2 * g), (w * e) ** 2 / (2 * g)
+    variant = rng.choice([f"e{e}", "param"])
+    e2 = e + 0.1 if variant == "param" else e  # param: e in [e, e + 0.1]; the lowest e bounces first
+
+    def bounce_times(r):
+        return [2 * w / g * sum(r ** j for j in range(i)) for i in range(1, k + 2)]
+
+    times, times2 = bounce_times(e), bounce_times(e2)
+    tk, tk2 = times[k - 1], times2[k - 1]
+    horizon = (times2[k - 1] + times[k]) / 2  # after the k-th bounce of every run, before any (k+1)-th
+    if not times2[k - 1] < times[k]:
+        horizon = times[k] * (1 - 1e-3)
+    apex1, apex2 = w * w / (2 * g), (w * e2) ** 2 / (2 * g)
+    restitution = num(-e) if variant != "param" else "(-r)"
     text = _spec("Bounce", horizon, [
+        *([f"param r = {num(e)} in [{num(e)}, {num(e2)}]"] if variant == "param" else []),
         "var h = 0", f"var v = {num(w)}", "var n = 0",
         "automaton B {",
-        f"  initial mode Fly {{ flow {{ h' = v; v' = {num(-g)} }}; jump Fly when h <= 0 and v < 0 do {{ v := {num(-e)} * v; n := n + 1 }} }}",
+        f"  initial mode Fly {{ flow {{ h' = v; v' = {num(-g)} }}; jump Fly when h <= 0 and v < 0 do {{ v := {restitution} * v; n := n + 1 }} }}",
         "}",
         f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
         f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
-        f"property ev_late: eventually n >= {k} within {num(tk * (1 + d))}",
-        f"property ev_early: eventually n >= {k} within {num(tk * (1 - d))}",
+        f"property ev_late: eventually n >= {k} within {num(tk2 * (1 + d))}",
+        f"property ev_early: eventually n >= {k} within {num(tk2 * (1 - d))}",
         f"property max_above: always h <= {num(apex1 * (1 + d))}",
         f"property max_below: always h <= {num(apex1 * (1 - d))}",
         f"property second_above: always n >= 1 implies h <= {num(apex2 * (1 + d))}",
@@ -532,8 +544,8 @@ def bounce(rng: random.Random, index: int) -> Instance:
     if k >= 2:
         text += f"property second_below: always n >= 1 implies h <= {num(apex2 * (1 - d))}\n"
         truth["second_below"] = "violated"
-    events = tuple((t, "B", "Fly", "Fly") for t in times[:k])
-    return Instance("bounce", index, f"e{e}", text, truth, events, horizon)
+    events = tuple((t, "B", "Fly", "Fly") for t in times[:k])  # the nominal run: r = e
+    return Instance("bounce", index, variant, text, truth, events, horizon)
 
 
 def param_rate(rng: random.Random, index: int) -> Instance:
