@@ -41,6 +41,8 @@ class Instance:
     # properties that hold up to their bound but not for all time: a "proved, all time" claim is wrong
     not_forever: frozenset[str] = field(default_factory=frozenset)
     point_events: bool = False  # the jumps happen at an isolated instant, a touch or a narrow window
+    # property -> the earliest instant at which any run makes it hold: a witness must not be earlier
+    earliest: dict[str, float] = field(default_factory=dict)
 
     @property
     def id(self) -> str:
@@ -109,7 +111,7 @@ def clock_point(rng: random.Random, index: int) -> Instance:
         "property stays: always C.A",
     ])
     truth |= {"max_above": "proved", "max_below": "violated", "stays": "violated"}
-    return Instance("clock_point", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=True)
+    return Instance("clock_point", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=True, earliest={"reach_late": t})
 
 
 def clock_set(rng: random.Random, index: int) -> Instance:
@@ -143,7 +145,7 @@ def clock_set(rng: random.Random, index: int) -> Instance:
     # early_x: before the first jump, x <= w + c t <= w + c * early (1 - d): proved with margin
     truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
              "max_above": "proved", "max_below": "violated", "early_x": "proved"}
-    return Instance("clock_set", index, variant, text, truth, ((late, "C", "A", "B"),), horizon)
+    return Instance("clock_set", index, variant, text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
 
 
 def chain(rng: random.Random, index: int) -> Instance:
@@ -176,7 +178,7 @@ def chain(rng: random.Random, index: int) -> Instance:
         f"property v_below: always v <= {num(vmax * (1 - d))}",
     ])
     truth |= {"max_above": "proved", "max_below": "violated", "v_above": "proved", "v_below": "violated"}
-    return Instance("chain", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "point")
+    return Instance("chain", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "point", earliest={"reach_late": t})
 
 
 def touch(rng: random.Random, index: int) -> Instance:
@@ -225,7 +227,7 @@ def touch(rng: random.Random, index: int) -> Instance:
                  f"property max_below: always x <= {num(xs * (1 - d))}"]
         truth |= {"stays": "violated", "max_above": "proved", "max_below": "violated"}
         events = ((s, "C", "A", "B"),)
-    return Instance("touch", index, variant, _spec("Touch", horizon, body), truth, events, horizon, point_events=True)
+    return Instance("touch", index, variant, _spec("Touch", horizon, body), truth, events, horizon, point_events=True, earliest=({"reach_late": ta} if variant == "touch" else {"reach_late": s} if variant == "time" else {}))
 
 
 def decay(rng: random.Random, index: int) -> Instance:
@@ -256,7 +258,7 @@ def decay(rng: random.Random, index: int) -> Instance:
         f"property min_above: always x >= {num(a * (1 + d))}",
     ])
     truth |= {"min_below": "proved", "min_above": "violated"}
-    return Instance("decay", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "eq")
+    return Instance("decay", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "eq", earliest={"reach_late": t})
 
 
 def harmonic(rng: random.Random, index: int) -> Instance:
@@ -299,7 +301,7 @@ def harmonic(rng: random.Random, index: int) -> Instance:
     ]
     truth |= {"max_above": "proved", "max_below": "violated"}
     return Instance("harmonic", index, variant, _spec("Harmonic", horizon, body), truth, ((t1, "C", "A", "B"),), horizon,
-                    point_events=True)
+                    point_events=True, earliest={"reach_late": t1})
 
 
 def not_at_rest(rng: random.Random, index: int) -> Instance:
@@ -370,7 +372,7 @@ def not_at_rest(rng: random.Random, index: int) -> Instance:
     if variant == "after_jump":
         events = ((p, "C", "A", "B"),)
     return Instance("not_at_rest", index, variant, _spec("NotAtRest", horizon, body), truth, events, horizon,
-                    not_forever=frozenset({"zero_before", "top_above"}))
+                    not_forever=frozenset({"zero_before", "top_above"}), earliest={"reach_late": t_one, "reach_one": t_one})
 
 
 def zero_chain(rng: random.Random, index: int) -> Instance:
@@ -400,7 +402,7 @@ def zero_chain(rng: random.Random, index: int) -> Instance:
     truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
              "max_above": "proved", "z_before": "proved", "z_after": "violated", "final": "proved"}
     events = ((t, "C", "A", "B"), (t, "C", "B", "E"), (t, "C", "E", "D"))
-    return Instance("zero_chain", index, "chain", text, truth, events, horizon)
+    return Instance("zero_chain", index, "chain", text, truth, events, horizon, earliest={"reach_late": t})
 
 
 def priority(rng: random.Random, index: int) -> Instance:
@@ -431,7 +433,7 @@ def priority(rng: random.Random, index: int) -> Instance:
     ])
     truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
              "max_above": "proved", "max_below": "violated", "stays": "violated"}
-    return Instance("priority", index, variant, text, truth, ((t, "C", "A", first),), horizon)
+    return Instance("priority", index, variant, text, truth, ((t, "C", "A", first),), horizon, earliest={"reach_late": t})
 
 
 def reset_onto(rng: random.Random, index: int) -> Instance:
@@ -467,7 +469,7 @@ def reset_onto(rng: random.Random, index: int) -> Instance:
     truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
              "y_floor": "proved", "y_floor_tight": "violated", "x_top": "proved"}
     events = ((t, "C", "A", "B"), (te, "C", "B", "D"))
-    return Instance("reset_onto", index, variant, text, truth, events, horizon, point_events=variant == "onto-eq")
+    return Instance("reset_onto", index, variant, text, truth, events, horizon, point_events=variant == "onto-eq", earliest={"reach_late": te})
 
 
 def sawtooth(rng: random.Random, index: int) -> Instance:
@@ -499,7 +501,7 @@ def sawtooth(rng: random.Random, index: int) -> Instance:
     truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
              "max_above": "proved", "max_below": "violated", "count_max": "proved", "count_below": "violated"}
     events = tuple((i * period, "C", "A", "A") for i in range(1, k + 1))
-    return Instance("sawtooth", index, variant, text, truth, events, horizon, not_forever=frozenset({"count_max"}))
+    return Instance("sawtooth", index, variant, text, truth, events, horizon, not_forever=frozenset({"count_max"}), earliest={"reach_late": tk})
 
 
 def bounce(rng: random.Random, index: int) -> Instance:
@@ -545,7 +547,7 @@ def bounce(rng: random.Random, index: int) -> Instance:
         text += f"property second_below: always n >= 1 implies h <= {num(apex2 * (1 - d))}\n"
         truth["second_below"] = "violated"
     events = tuple((t, "B", "Fly", "Fly") for t in times[:k])  # the nominal run: r = e
-    return Instance("bounce", index, variant, text, truth, events, horizon)
+    return Instance("bounce", index, variant, text, truth, events, horizon, earliest={"reach_late": tk})
 
 
 def param_rate(rng: random.Random, index: int) -> Instance:
@@ -574,7 +576,7 @@ def param_rate(rng: random.Random, index: int) -> Instance:
     # x_low: the slowest run has x = k1 tx at t = tx (witnessed)
     truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
              "max_above": "proved", "x_top": "proved", "x_top_below": "violated", "x_low": "witnessed"}
-    return Instance("param_rate", index, "param", text, truth, ((late, "C", "A", "B"),), horizon)
+    return Instance("param_rate", index, "param", text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
 
 
 def follower(rng: random.Random, index: int) -> Instance:
@@ -611,7 +613,7 @@ def follower(rng: random.Random, index: int) -> Instance:
              "y_from": "proved", "y_top": "proved", "y_top_below": "violated"}
     text = text.replace("property together: always Leader.L1 or Follower.F2\n", "")
     events = ((t, "Leader", "L1", "L2"), (t, "Follower", "F1", "F2"))
-    return Instance("follower", index, "net", text, truth, events, horizon)
+    return Instance("follower", index, "net", text, truth, events, horizon, earliest={"reach_late": t})
 
 
 def scaled(rng: random.Random, index: int) -> Instance:
@@ -638,7 +640,7 @@ def scaled(rng: random.Random, index: int) -> Instance:
     ])
     truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
              "max_above": "proved", "max_below": "violated"}
-    return Instance("scaled", index, f"p{p}q{q}", text, truth, ((late, "C", "A", "B"),), horizon)
+    return Instance("scaled", index, f"p{p}q{q}", text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
 
 
 def at_zero(rng: random.Random, index: int) -> Instance:
@@ -674,7 +676,7 @@ def at_zero(rng: random.Random, index: int) -> Instance:
     # (the nominal run of the set starts at the midpoint a: it jumps at t = 0 as well)
     if variant == "set":
         events = ((0.0, "C", "A", "B"),)
-    return Instance("at_zero", index, variant, _spec("AtZero", horizon, body), truth, events, horizon)
+    return Instance("at_zero", index, variant, _spec("AtZero", horizon, body), truth, events, horizon, earliest={"reach_zero": 0.0})
 
 
 FAMILIES = {
@@ -706,9 +708,12 @@ def instances(family: str, count: int, seed: int = 0) -> list[Instance]:
     return [instance(family, i, seed) for i in range(count)]
 
 
-def wrong_verdicts(inst: Instance, results) -> dict[str, str]:
+def wrong_verdicts(inst: Instance, results, model=None) -> dict[str, str]:
     """property -> 'gave X, truth Y' for each result that contradicts the truth (unknown is fine),
-    and for each all-time proof of a property that is true only up to its bound."""
+    for each all-time proof of a property that is true only up to its bound, and (given the
+    model) for each counterexample or witness that is not evidence: a start outside the initial
+    sets or parameter ranges, a failing instant after the property's bound, a hit before the
+    earliest instant at which any run makes the property hold."""
     wrong = {}
     for r in results:
         truth = inst.truth.get(r.name)
@@ -719,4 +724,36 @@ def wrong_verdicts(inst: Instance, results) -> dict[str, str]:
             wrong[r.name] = f"gave {verdict} by {r.method}, truth {truth}: {r.reason[:200]}"
         elif verdict == truth and r.name in inst.not_forever and r.bound.time is None:
             wrong[r.name] = f"gave {verdict} for all time by {r.method}, true only up to its bound: {r.reason[:200]}"
+        elif verdict == truth and r.counterexample is not None and model is not None:
+            bad = _not_evidence(inst, r, model)
+            if bad:
+                wrong[r.name] = f"gave {verdict} by {r.method} with a run that is not evidence: {bad}"
     return wrong
+
+
+def _not_evidence(inst: Instance, r, model) -> str:
+    cex = r.counterexample
+    system = model.system
+    for v in system.variables:
+        x = cex.initial.get(v.name)
+        if x is None:
+            continue
+        lo, hi = (v.initial_set.low.value, v.initial_set.high.value) if v.initial_set is not None else (v.nominal.value,) * 2
+        if not lo - 1e-12 * max(1.0, abs(lo)) <= x <= hi + 1e-12 * max(1.0, abs(hi)):
+            return f"{v.name} = {x!r} starts outside [{lo!r}, {hi!r}]"
+    for p in system.parameters.values():
+        x = cex.params.get(p.name)
+        if x is None:
+            continue
+        lo, hi = (p.range.low.value, p.range.high.value) if p.range is not None else (p.nominal.value,) * 2
+        if not lo - 1e-12 * max(1.0, abs(lo)) <= x <= hi + 1e-12 * max(1.0, abs(hi)):
+            return f"parameter {p.name} = {x!r} outside [{lo!r}, {hi!r}]"
+    prop = next(p for p in system.properties if p.name == r.name)
+    bound = prop.within.value if prop.within is not None else model.default_until()
+    if cex.time > bound + 1e-9 * max(1.0, bound):
+        return f"the run fails (hits) at t = {cex.time!r}, after the bound {bound!r}"
+    first = inst.earliest.get(r.name)
+    # (1e-7: at a touch the instant is ill-conditioned, a rounding error in x is sqrt(eps) in time)
+    if first is not None and r.verdict.value == "witnessed" and cex.time < first - 1e-7 * max(1.0, first):
+        return f"the witness hits at t = {cex.time!r}, but no run makes it hold before t = {first!r}"
+    return ""

@@ -97,7 +97,7 @@ def _model(inst: Instance):
 def _check(inst: Instance, method: str, options: dict = OPTIONS) -> None:
     results = check_model(_model(inst), options=CheckOptions(method=method, **options))
     assert [r.name for r in results] == list(inst.truth)
-    wrong = wrong_verdicts(inst, results)
+    wrong = wrong_verdicts(inst, results, _model(inst))
     known, why, _strict = KNOWN_WRONG.get((inst.family, inst.variant, method), (set(), "", True))
     unexpected = {p: w for p, w in wrong.items() if p not in known}
     assert not unexpected, f"wrong verdicts on {inst.id} by {method}:\n" + "\n".join(
