@@ -2,8 +2,11 @@
 
 tests/soundness_systems.py draws small hybrid systems whose truth is known from closed forms;
 each instance is checked with every method (falsify, bmc, induction, reach, auto). A decided
-verdict that contradicts the truth fails; ``unknown`` is always allowed. The simulator's jump
-instants are compared with the closed forms too (tolerance 1e-9 relative to max(1, t)).
+verdict that contradicts the truth fails; ``unknown`` is always allowed. So does a proof "for all
+time" of a property true only up to its bound, and a counterexample or witness that is not
+evidence (a start outside the initial sets, a failure after the bound, a hit before any run can
+make the property hold). The simulator's jump instants are compared with the closed forms too
+(tolerance 1e-9 relative to max(1, t)).
 
 Wrong verdicts of today's code are listed in KNOWN_WRONG (by family, variant and method: the
 properties that come out wrong) and their tests are strict expected failures that raise
