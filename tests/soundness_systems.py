@@ -1,0 +1,759 @@
+"""Small hybrid systems whose truth is known exactly, for the soundness fuzzer (issue 11).
+
+Each family draws its constants (rates, thresholds, offsets, horizons, margins) from a seeded
+``random.Random`` and returns an ``Instance``: the spec text, the truth of every property, and the
+jumps the nominal run must take. The truth is computed here from closed forms with the math
+module (x = c t, x = v0 t + g t^2 / 2, x = X e^(-k t), x = r sin t, ...), never with hybridlang's
+simulator. Every tightened bound is at least ``MIN_MARGIN`` (relative) away from the true
+extremum, event time or reachability instant, so the truth is unambiguous, and the constants are
+short decimals so that the spec's exact rationals and the float arithmetic here agree far
+below that margin.
+
+Property names are structural: the same name has the same role in every instance of a family
+(``reach_late``: the event is reachable by a bound just past its instant, ``reach_early``: not
+by a bound just short of it, ``max_above`` / ``max_below``: a bound just above / below the true
+maximum, ...), so that known wrong verdicts can be listed by family, method and property.
+
+Truths: ``proved`` / ``violated`` for ``always`` and ``eventually``, ``witnessed`` /
+``unreachable`` for ``reachable``. The runs are deterministic except where two jumps are enabled
+at once (family ``priority``); there only properties whose truth is the same for either jump
+are stated. No property is stated about a mode that a zero-time chain only passes through.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, field
+
+MIN_MARGIN = 1e-6  # relative distance between a tightened bound and the truth, at least
+
+
+@dataclass(frozen=True)
+class Instance:
+    family: str
+    index: int
+    variant: str
+    text: str
+    truth: dict[str, str]  # property -> proved / violated / witnessed / unreachable
+    events: tuple[tuple[float, str, str, str], ...]  # the nominal run's jumps (time, automaton, from, to)
+    horizon: float
+    # properties that hold up to their bound but not for all time: a "proved, all time" claim is wrong
+    not_forever: frozenset[str] = field(default_factory=frozenset)
+    point_events: bool = False  # the jumps happen at an isolated instant, a touch or a narrow window
+    # property -> the earliest instant at which any run makes it hold: a witness must not be earlier
+    earliest: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def id(self) -> str:
+        return f"{self.family}-{self.index}-{self.variant}"
+
+
+def num(value: float) -> str:
+    """A literal for ``value`` that reads back as the same double (and so, exactly, as a rational
+    within 1e-16 relative of the value used for the truth)."""
+    text = repr(float(value))
+    if text.startswith("-"):
+        return f"({text})"
+    return text
+
+
+def _margin(rng: random.Random) -> float:
+    """A relative margin, log-uniform in [1e-5, 1e-2] (always >= MIN_MARGIN)."""
+    return max(MIN_MARGIN, 10 ** rng.uniform(-5, -2))
+
+
+def _short(rng: random.Random, lo: float, hi: float, digits: int = 2) -> float:
+    return round(rng.uniform(lo, hi), digits)
+
+
+def _event_props(t: float, d: float, target: str) -> tuple[list[str], dict[str, str]]:
+    """reach_late / reach_early / ev_late / ev_early around an event at time t into ``target``."""
+    lines = [
+        f"property reach_late: reachable {target} within {num(t * (1 + d))}",
+        f"property reach_early: reachable {target} within {num(t * (1 - d))}",
+        f"property ev_late: eventually {target} within {num(t * (1 + d))}",
+        f"property ev_early: eventually {target} within {num(t * (1 - d))}",
+    ]
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated"}
+    return lines, truth
+
+
+def _spec(name: str, horizon: float, body: list[str]) -> str:
+    return "\n".join([f"system {name}", f"horizon {num(horizon)}", *body]) + "\n"
+
+
+# ---------------------------------------------------------------- families
+
+
+def clock_point(rng: random.Random, index: int) -> Instance:
+    """x' = c from 0; a jump guarded by a condition that holds at one instant only, t* = a / c."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    variant = rng.choice(["and", "eq", "in"])
+    guard = {"and": f"x >= {num(a)} and x <= {num(a)}", "eq": f"x == {num(a)}", "in": f"x in [{num(a)}, {num(a)}]"}[variant]
+    t = a / c
+    horizon = 2 * t
+    lines, truth = _event_props(t, d, "C.B")
+    text = _spec("ClockPoint", horizon, [
+        "var x = 0",
+        "automaton C {",
+        "  initial mode A {",
+        f"    flow {{ x' = {num(c)} }}",
+        f"    jump B when {guard}",
+        "  }",
+        "  mode B { }",
+        "}",
+        *lines,
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        "property stays: always C.A",
+    ])
+    truth |= {"max_above": "proved", "max_below": "violated", "stays": "violated"}
+    return Instance("clock_point", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=True, earliest={"reach_late": t})
+
+
+def clock_set(rng: random.Random, index: int) -> Instance:
+    """x' = c from x0 in [0, w]; jump when x >= a: the first run reaches it at (a - w) / c, the
+    last at a / c."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 1, 3)
+    w = _short(rng, 0.1, 0.9 * a)
+    d = _margin(rng)
+    early, late = (a - w) / c, a / c
+    horizon = 2 * late
+    variant = rng.choice(["set", "inv"])  # inv: the mode's invariant x <= a ends where the guard starts
+    text = _spec("ClockSet", horizon, [
+        f"var x = 0 in [0, {num(w)}]",
+        "automaton C {",
+        "  initial mode A {",
+        f"    flow {{ x' = {num(c)} }}",
+        *([f"    invariant x <= {num(a)}"] if variant == "inv" else []),
+        f"    jump B when x >= {num(a)}",
+        "  }",
+        "  mode B { }",
+        "}",
+        f"property reach_late: reachable C.B within {num(early * (1 + d))}",
+        f"property reach_early: reachable C.B within {num(early * (1 - d))}",
+        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+        f"property ev_early: eventually C.B within {num(late * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        f"property early_x: always x <= {num((w + c * early * (1 - d)) * (1 + d))} within {num(early * (1 - d))}",
+    ])
+    # early_x: before the first jump, x <= w + c t <= w + c * early (1 - d): proved with margin
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated", "early_x": "proved"}
+    return Instance("clock_set", index, variant, text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
+
+
+def chain(rng: random.Random, index: int) -> Instance:
+    """The integrator chain x' = v, v' = g from x = 0, v = v0: x = v0 t + g t^2 / 2; a jump when
+    x reaches a (crossed, or as a point guard), at t* = (sqrt(v0^2 + 2 g a) - v0) / g."""
+    g = _short(rng, 0.2, 2)
+    v0 = _short(rng, 0, 2)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    variant = rng.choice(["cross", "point"])
+    guard = f"x >= {num(a)}" if variant == "cross" else f"x >= {num(a)} and x <= {num(a)}"
+    t = (math.sqrt(v0 * v0 + 2 * g * a) - v0) / g
+    horizon = 2 * t
+    lines, truth = _event_props(t, d, "C.B")
+    vmax = v0 + g * t
+    text = _spec("Chain", horizon, [
+        "var x = 0",
+        f"var v = {num(v0)}",
+        "automaton C {",
+        "  initial mode A {",
+        f"    flow {{ x' = v; v' = {num(g)} }}",
+        f"    jump B when {guard}",
+        "  }",
+        "  mode B { }",
+        "}",
+        *lines,
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        f"property v_above: always v <= {num(vmax * (1 + d))}",
+        f"property v_below: always v <= {num(vmax * (1 - d))}",
+    ])
+    truth |= {"max_above": "proved", "max_below": "violated", "v_above": "proved", "v_below": "violated"}
+    return Instance("chain", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "point", earliest={"reach_late": t})
+
+
+def touch(rng: random.Random, index: int) -> Instance:
+    """x' = v, v' = -g from x = 0, v = w: x = w t - g t^2 / 2 touches its apex w^2 / (2 g) at
+    t = w / g without crossing it. Variants: a guard at the apex (taken at the touch), a guard
+    just above it (never taken), a guard on time alone that holds at t = s only
+    (2 s time - time^2 >= s^2)."""
+    g = rng.choice([0.5, 1.0, 2.0])
+    w = rng.choice([0.5, 1.0, 1.5, 2.0])
+    d = _margin(rng)
+    apex, ta = w * w / (2 * g), w / g
+    variant = rng.choice(["touch", "miss", "time"])
+    body = ["var x = 0", f"var v = {num(w)}", "automaton C {", "  initial mode A {", f"    flow {{ x' = v; v' = {num(-g)} }}"]
+    if variant == "touch":
+        body.append(f"    jump B when x >= {num(apex)}")
+        horizon = 2 * ta
+    elif variant == "miss":
+        e = _margin(rng)
+        body.append(f"    jump B when x >= {num(apex * (1 + e))}")
+        horizon = 2 * ta
+    else:
+        s = round(rng.uniform(0.2, 0.9) * ta, 3)  # before the apex: x still rises at the touch
+        # (the literals are exactly 2 s and s^2: s has 3 decimals, s^2 6; a float product would
+        # round s^2 up or down and the guard would never hold, or hold on an interval)
+        body.append(f"    jump B when {num(round(2 * s, 3))} * time - time^2 >= {num(round(s * s, 6))}")
+        horizon = 2 * s
+    body += ["  }", "  mode B { }", "}"]
+    if variant == "touch":
+        lines, truth = _event_props(ta, d, "C.B")
+        body += lines
+        body += [f"property max_above: always x <= {num(apex * (1 + d))}",
+                 f"property max_below: always x <= {num(apex * (1 - d))}", "property stays: always C.A"]
+        truth |= {"max_above": "proved", "max_below": "violated", "stays": "violated"}
+        events = ((ta, "C", "A", "B"),)
+    elif variant == "miss":
+        body += ["property reach: reachable C.B", "property stays: always C.A",
+                 f"property max_above: always x <= {num(apex * (1 + d))}",
+                 f"property max_below: always x <= {num(apex * (1 - d))}"]
+        truth = {"reach": "unreachable", "stays": "proved", "max_above": "proved", "max_below": "violated"}
+        events = ()
+    else:
+        lines, truth = _event_props(s, d, "C.B")
+        xs = w * s - g * s * s / 2  # frozen from t = s on; x rises before
+        body += lines
+        body += ["property stays: always C.A", f"property max_above: always x <= {num(xs * (1 + d))}",
+                 f"property max_below: always x <= {num(xs * (1 - d))}"]
+        truth |= {"stays": "violated", "max_above": "proved", "max_below": "violated"}
+        events = ((s, "C", "A", "B"),)
+    return Instance("touch", index, variant, _spec("Touch", horizon, body), truth, events, horizon, point_events=True, earliest=({"reach_late": ta} if variant == "touch" else {"reach_late": s} if variant == "time" else {}))
+
+
+def decay(rng: random.Random, index: int) -> Instance:
+    """x' = -k x from X: x = X e^(-k t); a jump when x falls to a = f X, at t* = ln(1 / f) / k
+    (f = 1/2: t* = ln 2 / k). Guards: crossed (x <= a) or an equality (x == a)."""
+    k = _short(rng, 0.2, 2)
+    X = _short(rng, 1, 5)
+    f = rng.choice([0.5, 0.5, 0.25, 0.8])
+    a = X * f  # exact: X has two decimals, f is a power of 2 or 0.8 (checked below)
+    a = round(a, 4)
+    d = _margin(rng)
+    variant = rng.choice(["cross", "eq"])
+    guard = f"x <= {num(a)}" if variant == "cross" else f"x == {num(a)}"
+    t = math.log(X / a) / k
+    horizon = 2 * t
+    lines, truth = _event_props(t, d, "C.B")
+    text = _spec("Decay", horizon, [
+        f"var x = {num(X)}",
+        "automaton C {",
+        "  initial mode A {",
+        f"    flow {{ x' = {num(-k)} * x }}",
+        f"    jump B when {guard}",
+        "  }",
+        "  mode B { }",
+        "}",
+        *lines,
+        f"property min_below: always x >= {num(a * (1 - d))}",
+        f"property min_above: always x >= {num(a * (1 + d))}",
+    ])
+    truth |= {"min_below": "proved", "min_above": "violated"}
+    return Instance("decay", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "eq", earliest={"reach_late": t})
+
+
+def harmonic(rng: random.Random, index: int) -> Instance:
+    """x' = y, y' = -x from (0, r): x = r sin t, y = r cos t. Variants: no jump (the extrema of
+    r sin over [0, H]), and a narrow window: a jump when x >= r (1 - eps), at t1 = asin(1 - eps)
+    (the window is 2 acos(1 - eps) wide)."""
+    r = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    variant = rng.choice(["free", "window"])
+    if variant == "free":
+        horizon = _short(rng, 2, 7)
+        smax = 1.0 if horizon >= math.pi / 2 else math.sin(horizon)
+        smin = -1.0 if horizon >= 3 * math.pi / 2 else min(0.0, math.sin(horizon))
+        body = [
+            "var x = 0", f"var y = {num(r)}",
+            "automaton C {", "  initial mode A {", "    flow { x' = y; y' = -x }", "  }", "}",
+            f"property max_above: always x <= {num(r * smax * (1 + d))}",
+            f"property max_below: always x <= {num(r * smax * (1 - d))}",
+            f"property energy_above: always x^2 + y^2 <= {num(r * r * (1 + d))}",
+            f"property energy_below: always x^2 + y^2 >= {num(r * r * (1 - d))}",
+        ]
+        truth = {"max_above": "proved", "max_below": "violated", "energy_above": "proved", "energy_below": "proved"}
+        if smin < 0:
+            body += [f"property min_below: always x >= {num(r * smin * (1 + d))}",
+                     f"property min_above: always x >= {num(r * smin * (1 - d))}"]
+            truth |= {"min_below": "proved", "min_above": "violated"}
+        return Instance("harmonic", index, variant, _spec("Harmonic", horizon, body), truth, (), horizon)
+    eps = 10 ** rng.uniform(-4, -2)
+    level = round(r * (1 - eps), 6)
+    t1 = math.asin(level / r)
+    horizon = 3.0
+    lines, truth = _event_props(t1, d, "C.B")
+    body = [
+        "var x = 0", f"var y = {num(r)}",
+        "automaton C {", "  initial mode A {", "    flow { x' = y; y' = -x }", f"    jump B when x >= {num(level)}", "  }",
+        "  mode B { }", "}",
+        *lines,
+        f"property max_above: always x <= {num(level * (1 + d))}",
+        f"property max_below: always x <= {num(level * (1 - d))}",
+    ]
+    truth |= {"max_above": "proved", "max_below": "violated"}
+    return Instance("harmonic", index, variant, _spec("Harmonic", horizon, body), truth, ((t1, "C", "A", "B"),), horizon,
+                    point_events=True, earliest={"reach_late": t1})
+
+
+def not_at_rest(rng: random.Random, index: int) -> Instance:
+    """Flows that are 0 at the start but depend on time: the system is NOT at rest.
+    x' = max(0, time - s) (also written with min, through a let), x = (t - s)^2 / 2 after s;
+    x' = if time >= s then q else 0, x = q (t - s) after s."""
+    s = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    variant = rng.choice(["max", "min", "let", "if", "switch", "self", "chain", "after_jump"])
+    extra: list[str] = []
+    if variant in ("if", "switch", "self"):
+        q = _short(rng, 0.5, 2)
+        rate = f"if time >= {num(s)} then {num(q)} else 0"
+        if variant == "switch":  # another automaton switches on at t = s; the flow reads its mode
+            rate = f"if Sw.On then {num(q)} else 0"
+            extra = ["automaton Sw {", f"  initial mode Off {{ jump On when time >= {num(s)} }}", "  mode On { }", "}"]
+
+        def x_at(t):
+            return max(0.0, q * (t - s))
+
+        t_one = s + 1 / q
+    elif variant == "chain":  # y' = max(0, time - s), x' = y: x = (t - s)^3 / 6
+        rate = "y"
+
+        def x_at(t):
+            return max(0.0, t - s) ** 3 / 6
+
+        t_one = s + 6 ** (1 / 3)
+    else:
+        rate = {"max": f"max(0, time - {num(s)})", "min": f"-min(0, {num(s)} - time)", "let": "r",
+                "after_jump": f"max(0, time - {num(s)})"}[variant]
+
+        def x_at(t):
+            return max(0.0, t - s) ** 2 / 2
+
+        t_one = s + math.sqrt(2)
+    horizon = t_one + 1.5
+    xh = x_at(horizon)
+    body = ["var x = 0"]
+    if variant == "let":
+        body.append(f"let r = max(0, time - {num(s)})")
+    if variant == "self":  # no flow until a jump on time alone
+        automaton = ["automaton C {", f"  initial mode A {{ jump B when time >= {num(s)} }}",
+                     f"  mode B {{ flow {{ x' = {num(q)} }} }}", "}"]
+    elif variant == "chain":
+        body.append("var y = 0")
+        automaton = ["automaton C {", "  initial mode A {", f"    flow {{ y' = max(0, time - {num(s)}); x' = y }}", "  }", "}"]
+    elif variant == "after_jump":  # a clock runs out at p < s; in B the flow is 0 at the jump, then grows
+        p = round(s * rng.uniform(0.2, 0.8), 3)
+        body.append(f"var u = {num(p)}")
+        automaton = ["automaton C {", "  initial mode A { flow { u' = -1 }; jump B when u <= 0 }",
+                     f"  mode B {{ flow {{ x' = {rate} }} }}", "}"]
+    else:
+        automaton = ["automaton C {", "  initial mode A {", f"    flow {{ x' = {rate} }}", "  }", "}"]
+    body += extra + automaton + [
+        "property tiny_within: always x <= 0.1 within " + num(horizon),
+        "property tiny: always x <= 0.1",
+        "property reach_one: reachable x >= 1",
+        f"property reach_late: reachable x >= 1 within {num(t_one * (1 + d))}",
+        f"property reach_early: reachable x >= 1 within {num(t_one * (1 - d))}",
+        f"property zero_before: always x <= 0 within {num(s * (1 - d))}",
+        f"property top_above: always x <= {num(xh * (1 + d))}",
+        f"property top_below: always x <= {num(xh * (1 - d))}",
+    ]
+    truth = {"tiny_within": "violated", "tiny": "violated", "reach_one": "witnessed", "reach_late": "witnessed",
+             "reach_early": "unreachable", "zero_before": "proved", "top_above": "proved", "top_below": "violated"}
+    events = {"switch": ((s, "Sw", "Off", "On"),), "self": ((s, "C", "A", "B"),)}.get(variant, ())
+    if variant == "after_jump":
+        events = ((p, "C", "A", "B"),)
+    return Instance("not_at_rest", index, variant, _spec("NotAtRest", horizon, body), truth, events, horizon,
+                    not_forever=frozenset({"zero_before", "top_above"}), earliest={"reach_late": t_one, "reach_one": t_one})
+
+
+def zero_chain(rng: random.Random, index: int) -> Instance:
+    """x' = c; at t* = a / c a zero-time chain A -> B (y := 1) -> E (x := 0) -> D (z := 2)."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    t = a / c
+    horizon = 2 * t
+    text = _spec("ZeroChain", horizon, [
+        "var x = 0", "var y = 0", "var z = 0",
+        "automaton C {",
+        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} do {{ y := 1 }} }}",
+        "  mode B { jump E when y >= 1 do { x := 0 } }",
+        "  mode E { jump D when x <= 0 do { z := 2 } }",
+        "  mode D { }",
+        "}",
+        f"property reach_late: reachable C.D within {num(t * (1 + d))}",
+        f"property reach_early: reachable C.D within {num(t * (1 - d))}",
+        f"property ev_late: eventually C.D within {num(t * (1 + d))}",
+        f"property ev_early: eventually C.D within {num(t * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property z_before: always z <= 1 within {num(t * (1 - d))}",
+        "property z_after: always z <= 1",
+        "property final: always C.D implies (x <= 0 and y >= 1 and z >= 2)",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "z_before": "proved", "z_after": "violated", "final": "proved"}
+    events = ((t, "C", "A", "B"), (t, "C", "B", "E"), (t, "C", "E", "D"))
+    return Instance("zero_chain", index, "chain", text, truth, events, horizon, earliest={"reach_late": t})
+
+
+def priority(rng: random.Random, index: int) -> Instance:
+    """x' = c; two jumps enabled at the same instant t* = a / c (the same guard, or x >= a and
+    time >= a / c). The simulator takes the first declared; the checker considers both; the
+    properties are true or false for either choice."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    t = a / c
+    horizon = 2 * t
+    variant = rng.choice(["same", "time", "time-first"])
+    jb = f"    jump B when x >= {num(a)}"
+    je = f"    jump E when {'x >= ' + num(a) if variant == 'same' else 'time >= ' + num(a) + ' / ' + num(c)}"
+    jumps = [je, jb] if variant == "time-first" else [jb, je]
+    first = "E" if variant == "time-first" else "B"
+    text = _spec("Priority", horizon, [
+        "var x = 0",
+        "automaton C {", "  initial mode A {", f"    flow {{ x' = {num(c)} }}", *jumps, "  }",
+        "  mode B { }", "  mode E { }", "}",
+        f"property reach_late: reachable C.B or C.E within {num(t * (1 + d))}",
+        f"property reach_early: reachable C.B or C.E within {num(t * (1 - d))}",
+        f"property ev_late: eventually C.B or C.E within {num(t * (1 + d))}",
+        f"property ev_early: eventually C.B or C.E within {num(t * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        "property stays: always C.A",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated", "stays": "violated"}
+    return Instance("priority", index, variant, text, truth, ((t, "C", "A", first),), horizon, earliest={"reach_late": t})
+
+
+def reset_onto(rng: random.Random, index: int) -> Instance:
+    """x' = c; at t* = a / c the jump A -> B resets y to b + delta, and B (y' = -1) is left by
+    y <= b (also written y == b): with delta = 0 the reset lands exactly on the guard and the jump
+    B -> D follows at t*; else at t* + delta."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    b = _short(rng, 0.5, 2)
+    d = _margin(rng)
+    variant = rng.choice(["onto", "onto-eq", "near"])
+    delta = _short(rng, 0.05, 0.5) if variant == "near" else 0.0
+    t = a / c
+    te = t + delta
+    guard = f"y == {num(b)}" if variant == "onto-eq" else f"y <= {num(b)}"
+    reset = num(b) if delta == 0 else f"{num(b)} + {num(delta)}"
+    horizon = 2 * te
+    text = _spec("ResetOnto", horizon, [
+        "var x = 0", f"var y = {num(b + 1)}",
+        "automaton C {",
+        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} do {{ y := {reset} }} }}",
+        f"  mode B {{ flow {{ y' = -1 }}; jump D when {guard} }}",
+        "  mode D { }",
+        "}",
+        f"property reach_late: reachable C.D within {num(te * (1 + d))}",
+        f"property reach_early: reachable C.D within {num(te * (1 - d))}",
+        f"property ev_late: eventually C.D within {num(te * (1 + d))}",
+        f"property ev_early: eventually C.D within {num(te * (1 - d))}",
+        f"property y_floor: always y >= {num(b * (1 - d))}",
+        f"property y_floor_tight: always y >= {num(b * (1 + d))}",
+        f"property x_top: always x <= {num(a * (1 + d))}",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "y_floor": "proved", "y_floor_tight": "violated", "x_top": "proved"}
+    events = ((t, "C", "A", "B"), (te, "C", "B", "D"))
+    return Instance("reset_onto", index, variant, text, truth, events, horizon, point_events=variant == "onto-eq", earliest={"reach_late": te})
+
+
+def sawtooth(rng: random.Random, index: int) -> Instance:
+    """x' = c with a self-loop x >= a (or x == a) resetting x := 0 and counting n := n + 1: the
+    k-th jump at T_k = k a / c."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 2)
+    d = _margin(rng)
+    k = rng.randint(2, 5)
+    variant = rng.choice(["cross", "eq"])
+    guard = f"x >= {num(a)}" if variant == "cross" else f"x == {num(a)}"
+    period = a / c
+    tk = k * period
+    horizon = (k + 0.5) * period
+    text = _spec("Sawtooth", horizon, [
+        "var x = 0", "var n = 0",
+        "automaton C {",
+        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump A when {guard} do {{ x := 0; n := n + 1 }} }}",
+        "}",
+        f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
+        f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
+        f"property ev_late: eventually n >= {k} within {num(tk * (1 + d))}",
+        f"property ev_early: eventually n >= {k} within {num(tk * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+        f"property count_max: always n <= {k}",
+        f"property count_below: always n <= {k - 1}",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated", "count_max": "proved", "count_below": "violated"}
+    events = tuple((i * period, "C", "A", "A") for i in range(1, k + 1))
+    return Instance("sawtooth", index, variant, text, truth, events, horizon, not_forever=frozenset({"count_max"}), earliest={"reach_late": tk})
+
+
+def bounce(rng: random.Random, index: int) -> Instance:
+    """A ball h' = v, v' = -g from h = 0, v = w, bouncing (v := -e v, n := n + 1) at h <= 0 and
+    v < 0: the k-th bounce at T_k = (2 w / g)(1 + e + ... + e^(k-1)); the apexes are
+    (w e^j)^2 / (2 g)."""
+    g = rng.choice([1.0, 2.0, 9.81])
+    w = _short(rng, 1, 4, 1)
+    e = rng.choice([0.5, 0.75, 0.8])
+    d = _margin(rng)
+    k = rng.randint(1, 3)
+    variant = rng.choice([f"e{e}", "param"])
+    e2 = e + 0.1 if variant == "param" else e  # param: e in [e, e + 0.1]; the lowest e bounces first
+
+    def bounce_times(r):
+        return [2 * w / g * sum(r ** j for j in range(i)) for i in range(1, k + 2)]
+
+    times, times2 = bounce_times(e), bounce_times(e2)
+    tk, tk2 = times[k - 1], times2[k - 1]
+    horizon = (times2[k - 1] + times[k]) / 2  # after the k-th bounce of every run, before any (k+1)-th
+    if not times2[k - 1] < times[k]:
+        horizon = times[k] * (1 - 1e-3)
+    apex1, apex2 = w * w / (2 * g), (w * e2) ** 2 / (2 * g)
+    restitution = num(-e) if variant != "param" else "(-r)"
+    text = _spec("Bounce", horizon, [
+        *([f"param r = {num(e)} in [{num(e)}, {num(e2)}]"] if variant == "param" else []),
+        "var h = 0", f"var v = {num(w)}", "var n = 0",
+        "automaton B {",
+        f"  initial mode Fly {{ flow {{ h' = v; v' = {num(-g)} }}; jump Fly when h <= 0 and v < 0 do {{ v := {restitution} * v; n := n + 1 }} }}",
+        "}",
+        f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
+        f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
+        f"property ev_late: eventually n >= {k} within {num(tk2 * (1 + d))}",
+        f"property ev_early: eventually n >= {k} within {num(tk2 * (1 - d))}",
+        f"property max_above: always h <= {num(apex1 * (1 + d))}",
+        f"property max_below: always h <= {num(apex1 * (1 - d))}",
+        f"property second_above: always n >= 1 implies h <= {num(apex2 * (1 + d))}",
+        f"property floor: always h >= {num(-apex1 * d)}",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated", "second_above": "proved", "floor": "proved"}
+    if k >= 2:
+        text += f"property second_below: always n >= 1 implies h <= {num(apex2 * (1 - d))}\n"
+        truth["second_below"] = "violated"
+    events = tuple((t, "B", "Fly", "Fly") for t in times[:k])  # the nominal run: r = e
+    return Instance("bounce", index, variant, text, truth, events, horizon, earliest={"reach_late": tk})
+
+
+def param_rate(rng: random.Random, index: int) -> Instance:
+    """x' = k with the parameter k in [k1, k2]; a jump when x >= a: the first run at a / k2, the
+    last at a / k1; before a / k2, x <= k2 t."""
+    k1 = _short(rng, 0.5, 2)
+    k2 = round(k1 + _short(rng, 0.1, 1), 2)
+    a = _short(rng, 1, 3)
+    d = _margin(rng)
+    early, late = a / k2, a / k1
+    tx = early / 2
+    horizon = 2 * late
+    text = _spec("ParamRate", horizon, [
+        f"param k = {num(k1)} in [{num(k1)}, {num(k2)}]",
+        "var x = 0",
+        "automaton C {", f"  initial mode A {{ flow {{ x' = k }}; jump B when x >= {num(a)} }}", "  mode B { }", "}",
+        f"property reach_late: reachable C.B within {num(early * (1 + d))}",
+        f"property reach_early: reachable C.B within {num(early * (1 - d))}",
+        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+        f"property ev_early: eventually C.B within {num(late * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property x_top: always x <= {num(k2 * tx * (1 + d))} within {num(tx)}",
+        f"property x_top_below: always x <= {num(k2 * tx * (1 - d))} within {num(tx)}",
+        f"property x_low: reachable x <= {num(k1 * tx * (1 + d))} and time >= {num(tx)}",
+    ])
+    # x_low: the slowest run has x = k1 tx at t = tx (witnessed)
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "x_top": "proved", "x_top_below": "violated", "x_low": "witnessed"}
+    return Instance("param_rate", index, "param", text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
+
+
+def follower(rng: random.Random, index: int) -> Instance:
+    """A network: Leader x' = c jumps at t* = a / c; Follower reacts in the same instant through a
+    mode test (y := x), then y' = 1: y = a + (t - t*) afterwards."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 0.5, 3)
+    d = _margin(rng)
+    t = a / c
+    horizon = 2 * t
+    ytop = a + (horizon - t)
+    text = _spec("Follower", horizon, [
+        "var x = 0", "var y = 0",
+        "automaton Leader {",
+        f"  initial mode L1 {{ flow {{ x' = {num(c)} }}; jump L2 when x >= {num(a)} }}",
+        "  mode L2 { }",
+        "}",
+        "automaton Follower {",
+        "  initial mode F1 { jump F2 when Leader.L2 do { y := x } }",
+        "  mode F2 { flow { y' = 1 } }",
+        "}",
+        f"property reach_late: reachable Follower.F2 within {num(t * (1 + d))}",
+        f"property reach_early: reachable Follower.F2 within {num(t * (1 - d))}",
+        f"property ev_late: eventually Follower.F2 within {num(t * (1 + d))}",
+        f"property ev_early: eventually Follower.F2 within {num(t * (1 - d))}",
+        f"property y_from: always Follower.F2 implies y >= {num(a * (1 - d))}",
+        f"property y_top: always y <= {num(ytop * (1 + d))}",
+        f"property y_top_below: always y <= {num(ytop * (1 - d))}",
+        "property together: always Leader.L1 or Follower.F2",
+    ])
+    # together: F2 follows L2 in the same instant; a zero-time state (L2, F1) in between is not
+    # a state at a time of its own, but a checker may count it: no truth stated for it
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "y_from": "proved", "y_top": "proved", "y_top_below": "violated"}
+    text = text.replace("property together: always Leader.L1 or Follower.F2\n", "")
+    events = ((t, "Leader", "L1", "L2"), (t, "Follower", "F1", "F2"))
+    return Instance("follower", index, "net", text, truth, events, horizon, earliest={"reach_late": t})
+
+
+def scaled(rng: random.Random, index: int) -> Instance:
+    """clock_set at other scales: x' = c 10^p from x0 in [0, w 10^q], jump when x >= a 10^q
+    (p, q in -3..3): event times from 10^-6 to 10^6 times those of clock_set."""
+    p = rng.randint(-3, 3)
+    q = rng.randint(-3, 3)
+    c = _short(rng, 0.5, 3) * 10 ** p
+    a0 = _short(rng, 1, 3)
+    a, w = a0 * 10 ** q, _short(rng, 0.1, 0.9 * a0) * 10 ** q
+    c, a, w = float(f"{c:.3g}"), float(f"{a:.3g}"), float(f"{w:.3g}")
+    d = _margin(rng)
+    early, late = (a - w) / c, a / c
+    horizon = 2 * late
+    text = _spec("Scaled", horizon, [
+        f"var x = 0 in [0, {num(w)}]",
+        "automaton C {", f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}", "  mode B { }", "}",
+        f"property reach_late: reachable C.B within {num(early * (1 + d))}",
+        f"property reach_early: reachable C.B within {num(early * (1 - d))}",
+        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+        f"property ev_early: eventually C.B within {num(late * (1 - d))}",
+        f"property max_above: always x <= {num(a * (1 + d))}",
+        f"property max_below: always x <= {num(a * (1 - d))}",
+    ])
+    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
+             "max_above": "proved", "max_below": "violated"}
+    return Instance("scaled", index, f"p{p}q{q}", text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
+
+
+def at_zero(rng: random.Random, index: int) -> Instance:
+    """Guards that already hold at t = 0: x' = c from x0 in [a - w, a + w], jump when x >= a. The
+    runs from x0 >= a jump at t = 0 (urgent), the lowest at w / c; x is frozen in B, so
+    max x = a + w. Bounds `within 0` are exercised."""
+    c = _short(rng, 0.5, 3)
+    a = _short(rng, 1, 3)
+    w = _short(rng, 0.1, 0.9)
+    d = _margin(rng)
+    variant = rng.choice(["set", "point"])
+    if variant == "point":  # x0 = a exactly: every run jumps at t = 0
+        init, late, top = f"var x = {num(a)}", 0.0, a
+    else:
+        init, late, top = f"var x = {num(a)} in [{num(a - w)}, {num(a + w)}]", w / c, a + w
+    horizon = 2 * max(late, 0.5)
+    body = [
+        init,
+        "automaton C {", f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}", "  mode B { }", "}",
+        "property reach_zero: reachable C.B within 0",
+        f"property max_above: always x <= {num(top * (1 + d))}",
+        f"property max_below: always x <= {num(top * (1 - d))}",
+        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+    ]
+    truth = {"reach_zero": "witnessed", "max_above": "proved", "max_below": "violated", "ev_late": "proved"}
+    if variant == "set":
+        body.append(f"property ev_early: eventually C.B within {num(late * (1 - d))}")
+        truth["ev_early"] = "violated"
+    else:
+        body.append(f"property x_zero: always x <= {num(a * (1 + d))} within 0")
+        truth["x_zero"] = "proved"
+    events = ((0.0, "C", "A", "B"),) if variant == "point" else ()
+    # (the nominal run of the set starts at the midpoint a: it jumps at t = 0 as well)
+    if variant == "set":
+        events = ((0.0, "C", "A", "B"),)
+    return Instance("at_zero", index, variant, _spec("AtZero", horizon, body), truth, events, horizon, earliest={"reach_zero": 0.0})
+
+
+FAMILIES = {
+    "clock_point": clock_point,
+    "clock_set": clock_set,
+    "chain": chain,
+    "touch": touch,
+    "decay": decay,
+    "harmonic": harmonic,
+    "not_at_rest": not_at_rest,
+    "zero_chain": zero_chain,
+    "priority": priority,
+    "reset_onto": reset_onto,
+    "sawtooth": sawtooth,
+    "bounce": bounce,
+    "param_rate": param_rate,
+    "follower": follower,
+    "scaled": scaled,
+    "at_zero": at_zero,
+}
+
+
+def instance(family: str, index: int, seed: int = 0) -> Instance:
+    rng = random.Random(f"soundness/{family}/{seed}/{index}")
+    return FAMILIES[family](rng, index)
+
+
+def instances(family: str, count: int, seed: int = 0) -> list[Instance]:
+    return [instance(family, i, seed) for i in range(count)]
+
+
+def wrong_verdicts(inst: Instance, results, model=None) -> dict[str, str]:
+    """property -> 'gave X, truth Y' for each result that contradicts the truth (unknown is fine),
+    for each all-time proof of a property that is true only up to its bound, and (given the
+    model) for each counterexample or witness that is not evidence: a start outside the initial
+    sets or parameter ranges, a failing instant after the property's bound, a hit before the
+    earliest instant at which any run makes the property hold."""
+    wrong = {}
+    for r in results:
+        truth = inst.truth.get(r.name)
+        if truth is None:
+            continue
+        verdict = r.verdict.value
+        if verdict != "unknown" and verdict != truth:
+            wrong[r.name] = f"gave {verdict} by {r.method}, truth {truth}: {r.reason[:200]}"
+        elif verdict == truth and r.name in inst.not_forever and r.bound.time is None:
+            wrong[r.name] = f"gave {verdict} for all time by {r.method}, true only up to its bound: {r.reason[:200]}"
+        elif verdict == truth and r.counterexample is not None and model is not None:
+            bad = _not_evidence(inst, r, model)
+            if bad:
+                wrong[r.name] = f"gave {verdict} by {r.method} with a run that is not evidence: {bad}"
+    return wrong
+
+
+def _not_evidence(inst: Instance, r, model) -> str:
+    cex = r.counterexample
+    system = model.system
+    for v in system.variables:
+        x = cex.initial.get(v.name)
+        if x is None:
+            continue
+        lo, hi = (v.initial_set.low.value, v.initial_set.high.value) if v.initial_set is not None else (v.nominal.value,) * 2
+        if not lo - 1e-12 * max(1.0, abs(lo)) <= x <= hi + 1e-12 * max(1.0, abs(hi)):
+            return f"{v.name} = {x!r} starts outside [{lo!r}, {hi!r}]"
+    for p in system.parameters.values():
+        x = cex.params.get(p.name)
+        if x is None:
+            continue
+        lo, hi = (p.range.low.value, p.range.high.value) if p.range is not None else (p.nominal.value,) * 2
+        if not lo - 1e-12 * max(1.0, abs(lo)) <= x <= hi + 1e-12 * max(1.0, abs(hi)):
+            return f"parameter {p.name} = {x!r} outside [{lo!r}, {hi!r}]"
+    prop = next(p for p in system.properties if p.name == r.name)
+    bound = prop.within.value if prop.within is not None else model.default_until()
+    if cex.time > bound + 1e-9 * max(1.0, bound):
+        return f"the run fails (hits) at t = {cex.time!r}, after the bound {bound!r}"
+    first = inst.earliest.get(r.name)
+    # (1e-7: at a touch the instant is ill-conditioned, a rounding error in x is sqrt(eps) in time)
+    if first is not None and r.verdict.value == "witnessed" and cex.time < first - 1e-7 * max(1.0, first):
+        return f"the witness hits at t = {cex.time!r}, but no run makes it hold before t = {first!r}"
+    return ""
