@@ -53,20 +53,10 @@ def _known(family: str, variants: tuple[str, ...], methods: tuple[str, ...], pro
             KNOWN_WRONG[(family, v, m)] = (props, why, strict)
 
 
-# W2: falsify (and auto, which reports falsify's run) builds its counterexample on a simulation
-# that steps over a guard holding at one instant only: the run stays in A past t*, so x exceeds
-# its frozen value and the event never comes; that "violated" run does not follow the semantics
-_known("clock_point", ("and", "in"), ("falsify", "auto"), _EV, POINT)
-_known("chain", ("point",), ("falsify", "auto"), _EV | {"v_above"}, POINT)
-_known("touch", ("time", "touch"), ("falsify", "auto"), _EV, POINT + " (a touch)")
-_known("harmonic", ("window",), ("falsify", "auto"), _EV, POINT + " (a narrow window)", strict=False)
-
-# W1: reach takes a flow that is 0 at t = 0 (or right after a jump) but grows with time (through
-# max, min, a let, or an integrator fed by such a flow) for a run at rest: it proves false properties, and auto proves a bounded truth "for all time"
-_REST = "reach takes a flow that is 0 now but depends on time for a system at rest"
-_RESTING = ("max", "min", "let", "chain", "after_jump")
-_known("not_at_rest", _RESTING, ("reach",), {"tiny", "tiny_within", "reach_one", "reach_late", "top_above", "top_below"}, _REST)
-_known("not_at_rest", _RESTING, ("auto",), {"top_above"}, _REST)
+# W1 (reach took a flow that is 0 now but reads time for a system at rest) and W2 (falsify
+# reported simulated runs that stepped over a guard holding at one instant) are fixed: the rest
+# rule of hybridlang/rest.py and the validated counterexamples of check/validate.py. See
+# tests/SOUNDNESS_FINDINGS.md. No wrong verdict is known today.
 
 # simulator: (family, variant) -> (why the jump instants are off today, strict); not strict where
 # it depends on the draw
@@ -206,7 +196,8 @@ def test_touch_literals_are_exact():
 
 
 # ---------------------------------------------------------------- the minimal specs of the findings
-# (tests/SOUNDNESS_FINDINGS.md): fixed constants, so each is a deterministic strict xfail
+# (tests/SOUNDNESS_FINDINGS.md): fixed constants; the methods that were wrong on each before the
+# fixes are the last field
 
 MINIMAL = {
     "W1-not-at-rest": ("""system NotAtRest
@@ -287,22 +278,12 @@ property ev_late: eventually C.B within 1.5567
 }
 
 
-def _minimal_params():
-    out = []
-    for name, (_text, _truth, _nf, wrong_methods) in MINIMAL.items():
-        for method in METHODS:
-            marks = []
-            if method in wrong_methods:
-                marks = [pytest.mark.xfail(strict=True, raises=KnownWrongVerdict, reason=f"issue 11: wrong verdict: {name}")]
-            out.append(pytest.param(name, method, id=f"{name}-{method}", marks=marks))
-    return out
-
-
-@pytest.mark.parametrize(("name", "method"), _minimal_params())
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("name", list(MINIMAL))
 def test_minimal_findings(name, method):
+    # each gave wrong verdicts with the methods in MINIMAL[name][3] before the fixes of issue 11
     text, truth, not_forever, _ = MINIMAL[name]
     inst = Instance("minimal", 0, name, text, truth, (), 0.0, frozenset(not_forever))
     results = check_model(hybridlang.loads(text, name=f"{name}.ha"), options=CheckOptions(method=method, **OPTIONS))
     wrong = wrong_verdicts(inst, results)
-    if wrong:
-        raise KnownWrongVerdict(f"issue 11: wrong verdicts on {name} by {method}: {wrong}")
+    assert not wrong, f"wrong verdicts on {name} by {method}: {wrong}"
