@@ -145,6 +145,22 @@ def atoms_of(expr: Expr) -> list[Expr]:
     return [node for node in walk(expr) if node.op in COMPARISONS and any(n.op in (Op.VAR, Op.TIME) for n in walk(node))]
 
 
+def _atom_rates(atom_list: Sequence[Expr], derivs: Sequence[Expr], system: System) -> list[Expr | None]:
+    """Per atom g = lhs - rhs, dg/dt along the flows ``derivs`` (indexed like the variables), or
+    None where g has no derivative expressible here (abs, min, max, if-then-else, ...)."""
+    from .symbolic import NotDifferentiable, lie_derivative
+
+    names = [v.name for v in system.variables]
+    flows = dict(zip(names, derivs))
+    out: list[Expr | None] = []
+    for atom in atom_list:
+        try:
+            out.append(lie_derivative(apply(Op.SUB, atom.args[0], atom.args[1]), flows, names))
+        except NotDifferentiable:
+            out.append(None)
+    return out
+
+
 # ---------------------------------------------------------------- Python emitter
 
 
@@ -286,6 +302,11 @@ class ModeCode:
     time_dependent: bool  # a flow, guard or invariant mentions time
     source: str
     atom_reads: tuple[int, ...] = ()  # the variables (indices) the atoms read
+    rates: object = None  # rates(t, y): each atom's d/dt along the flow (its Lie derivative)
+    scales: object = None  # scales(t, y): per atom max(|lhs|, |rhs|)
+    rate_ok: tuple[bool, ...] = ()  # which atoms have a rate (the others: abs, min, max, if, ...)
+    atom_exact: tuple[bool, ...] = ()  # which atoms read no variable (only time and parameters)
+    rate_reads: tuple[int, ...] = ()  # the variables (indices) the rates read
 
 
 def _unpack(n: int) -> str:
@@ -363,6 +384,7 @@ class CodeGenerator:
                     atom_list.append(atom)
         time_dependent = any(any(x.op is Op.TIME for x in walk(c)) for c in guards + invariants + derivs)
         return {
+            "rates": _atom_rates(atom_list, derivs, system),
             "derivs": derivs, "jumps": jumps, "guards": guards, "reset_exprs": reset_exprs, "invariants": invariants,
             "invariant_texts": invariant_texts, "atom_list": atom_list, "atom_keys": atom_keys,
             "time_dependent": time_dependent,
@@ -373,7 +395,7 @@ class CodeGenerator:
         n = len(self.system.variables)
         derivs, atom_list, guards, invariants = p["derivs"], p["atom_list"], p["guards"], p["invariants"]
         jumps, invariant_texts, time_dependent = p["jumps"], p["invariant_texts"], p["time_dependent"]
-        source = self._source(n, derivs, atom_list, p["atom_keys"], guards, invariants, p["reset_exprs"])
+        source = self._source(n, derivs, atom_list, p["atom_keys"], guards, invariants, p["reset_exprs"], p["rates"])
         namespace = dict(_NAMESPACE)
         code = compile(source, "<hybridlang generated>", "exec")
         exec(code, namespace)  # the source is ours alone: see the module docstring
@@ -387,10 +409,13 @@ class CodeGenerator:
             "atom_reads": tuple(sorted({self.var_index[name] for a in atom_list for name in symbols(a, Op.VAR)})),
             "guards": tuple(guards),  # the conditions as compiled: their atoms are the nodes of atom_exprs
             "invariants": tuple(invariants),
+            "rate_ok": tuple(r is not None for r in p["rates"]),
+            "atom_exact": tuple(not symbols(a, Op.VAR) for a in atom_list),
+            "rate_reads": tuple(sorted({self.var_index[name] for r in p["rates"] if r is not None for name in symbols(r, Op.VAR)})),
         }
         return namespace["_factory"], info
 
-    def _source(self, n, derivs, atom_list, atom_keys, guards, invariants, reset_exprs) -> str:
+    def _source(self, n, derivs, atom_list, atom_keys, guards, invariants, reset_exprs, rates=()) -> str:
         params = ", ".join(f"p{i}" for i in range(len(self.param_names)))
         unpack = _unpack(n)
         lines = [f"def _factory({params}):"]
@@ -416,6 +441,20 @@ class CodeGenerator:
             "atoms(t, y)",
             atom_roots,
             lambda em: [f"return ({''.join(g_text(em, a) + ', ' for a in atom_list)})"],
+        )
+
+        # the atoms' time derivatives along the flow (0.0 where an atom has none: see rate_ok), and
+        # the larger magnitude of each atom's two sides (the scale of its rounding and integration error)
+        rate_roots = [r for r in rates if r is not None]
+        function(
+            "rates(t, y)",
+            rate_roots,
+            lambda em: [f"return ({''.join((em.expr(r) if r is not None else '0.0') + ', ' for r in rates)})"],
+        )
+        function(
+            "scales(t, y)",
+            atom_roots,
+            lambda em: [f"return ({''.join(f'max(abs({em.expr(a.args[0])}), abs({em.expr(a.args[1])})), ' for a in atom_list)})"],
         )
 
         def monitor_body(em: _Emitter) -> list[str]:
@@ -460,12 +499,12 @@ class CodeGenerator:
             function(f"reset{j}(t, y)", [e for _, e in rs], reset_body)
             reset_names.append(f"reset{j}")
         resets = "(" + "".join(f"{r}, " for r in reset_names) + ")"
-        lines.append(f"    return rhs, atoms, monitor, enabled, violated, {resets}")
+        lines.append(f"    return rhs, atoms, monitor, enabled, violated, {resets}, rates, scales")
         return "\n".join(lines) + "\n"
 
     def mode_code(self, modes: tuple[int, ...], param_values: Sequence[float]) -> ModeCode:
         factory, info = self.factory(modes)
-        rhs, atoms, monitor, enabled, violated, resets = factory(*param_values)  # type: ignore[operator]
+        rhs, atoms, monitor, enabled, violated, resets, rates, scales = factory(*param_values)  # type: ignore[operator]
         return ModeCode(
             modes=modes,
             rhs=rhs,
@@ -480,4 +519,9 @@ class CodeGenerator:
             time_dependent=info["time_dependent"],
             source=info["source"],
             atom_reads=info["atom_reads"],
+            rates=rates,
+            scales=scales,
+            rate_ok=info["rate_ok"],
+            atom_exact=info["atom_exact"],
+            rate_reads=info["rate_reads"],
         )

@@ -31,6 +31,7 @@ def run_to_dict(run: Run) -> dict:
         "status": run.status.value,
         "message": run.message,
         "warnings": list(run.warnings),
+        "uncertain": [{"time": t, "reason": text} for t, text in run.uncertain],
         "initial": {k: _number(v) for k, v in run.initial.items()},
         "params": {k: _number(v) for k, v in run.params.items()},
         "events": [{"time": e.time, "automaton": e.automaton, "from": e.source, "to": e.target} for e in run.events],
@@ -105,6 +106,9 @@ def format_run(run: Run) -> str:
         lines.append(f"    {name:<12} = {value: .9g}")
     for warning in run.warnings:
         lines.append(f"  warning: {warning}")
+    if run.uncertain:
+        times = ", ".join(f"{t:.9g}" for t, _ in run.uncertain[:5]) + (", ..." if len(run.uncertain) > 5 else "")
+        lines.append(f"  UNCERTAIN at t = {times}: floating point could not decide a guard there (see the warnings)")
     if run.ok:
         if run.message:
             lines.append(f"  ({run.message})")

@@ -4,6 +4,7 @@ events at t = 0 and at the horizon, tangential guards, sliding surfaces) are han
 
 from __future__ import annotations
 
+import json
 import math
 
 import pytest
@@ -233,21 +234,23 @@ def test_a_guard_that_holds_only_inside_one_step_is_found(method):
     assert got[0] == pytest.approx(math.asin(0.999), abs=1e-6)
 
 
-def test_a_tangential_guard_is_warned_about(tmp_path):
-    """x = sin(t) touches 1 at t = pi/2 without crossing: undecidable in floating point, so warned."""
+def test_a_tangential_guard_is_taken_and_marked_uncertain(tmp_path):
+    """x = sin(t) touches 1 at t = pi/2 without crossing: undecidable in floating point (the
+    computed maximum is 1 +- 1e-10). The touch is taken at the extremum, to 1e-9, and the run
+    says it is uncertain there: in Run.uncertain, the warnings, the summary and the JSON."""
     run = load(SINE.format(level=1)).simulate()
     assert run.ok
-    if run.events:  # taken: then at the touch
-        assert run.events[0].time == pytest.approx(math.pi / 2, abs=1e-4)
-    else:
-        (warning,) = run.warnings
-        t = float(warning.split("at t = ")[1].split(" ")[0])
-        assert t == pytest.approx(math.pi / 2, abs=1e-4)
-        assert "x >= 1" in warning and "tangential" in warning
+    assert run.events[0].time == pytest.approx(math.pi / 2, abs=1e-9)
+    ((t, text),) = run.uncertain
+    assert t == pytest.approx(math.pi / 2, abs=1e-9) and "x >= 1" in text and "uncertain" in text
+    assert run.warnings == (text,)
     (tmp_path / "sine.ha").write_text(SINE.format(level=1))
     proc = hl("simulate", "sine.ha", "--out", "run.json", cwd=tmp_path, rc=0)
     assert "hybridlang: warning: at t = 1.5707" in proc.stderr
-    assert "warning: at t = 1.5707" in proc.stdout
+    assert "UNCERTAIN at t = 1.5707" in proc.stdout
+    saved = json.loads((tmp_path / "run.json").read_text())
+    (entry,) = saved["runs"][0]["uncertain"] if "runs" in saved else saved["uncertain"]
+    assert entry["time"] == pytest.approx(math.pi / 2, abs=1e-9) and entry["reason"] in (saved["runs"][0] if "runs" in saved else saved)["warnings"]
 
 
 def test_no_warning_for_a_guard_that_stays_clear():

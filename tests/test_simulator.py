@@ -183,8 +183,10 @@ automaton A {{ initial mode P {{ flow {{ x' = 1 }}; {jumps} }}
         assert [e.time for e in events] == pytest.approx([1.5], abs=1e-9)
 
 
-def test_a_tangential_touch_warning_prints_a_folded_constant():
-    """The code generator folds -1 into a float; the warning about its atom prints it as a number."""
+def test_a_tangential_touch_note_prints_a_folded_constant():
+    """The code generator folds -1 into a float; the note about its atom prints it as a number.
+    x = sin(t) touches -1 at t = 3 pi / 2 (x is not negated: y starts at 0.5 and falls for ever):
+    undecidable in floating point, so the run is marked uncertain there, and the jump taken."""
     run = sim("""system Touch
 horizon 10
 var x = 0
@@ -193,15 +195,30 @@ automaton A {
   initial mode M0 {
     flow { x' = cos(time); y' = -9.81 }
     jump M0 when y >= 0 do { y := -y; x := -x }
-    jump M1 when (x <= -1) and (x > 2) do { y := 1; x := -x }
+    jump M1 when x <= -1 do { y := 1; x := -x }
   }
   mode M1 { }
 }""")
-    assert run.status is Status.COMPLETED
-    touches = [w for w in run.warnings if "tangential touch" in w]
-    assert touches and all("the condition x <= (-1) came within" in w for w in touches), run.warnings
-    # x = sin(t) touches -1 at t = 3 pi / 2 (x is not negated: y starts at 0.5 and falls for ever)
-    assert float(touches[0].split("at t = ")[1].split()[0]) == pytest.approx(1.5 * math.pi, abs=1e-6)
+    assert run.ok
+    ((t, text),) = run.uncertain
+    assert "the condition x <= (-1) (off by" in text and text in run.warnings
+    assert t == pytest.approx(1.5 * math.pi, abs=1e-8)
+    assert [e.time for e in run.events] == pytest.approx([0.0, 1.5 * math.pi], abs=1e-8)  # y >= 0 at t = 0
+
+
+def test_a_touch_that_cannot_matter_is_not_noted():
+    """(x <= -1) and (x > 2) never holds: x touching -1 decides nothing, and nothing is noted."""
+    run = sim("""system Touch
+horizon 10
+var x = 0
+automaton A {
+  initial mode M0 {
+    flow { x' = cos(time) }
+    jump M1 when (x <= -1) and (x > 2)
+  }
+  mode M1 { }
+}""")
+    assert run.status is Status.COMPLETED and not run.events and run.uncertain == () and run.warnings == ()
 
 
 def test_time_guards_are_exact():

@@ -2,10 +2,12 @@
 the dense solution, take the jump (and any zero-time chain that follows), repeat.
 
 Event location: every comparison in a current guard or invariant is an *atom* g = lhs - rhs.
-After each integrator step the signs of all atoms are packed into one integer; when it changes,
-the crossings are located by root finding on the step's dense output, in time order, and the
-guards are evaluated just past each crossing (an ``==`` atom counts as true at its crossing).
-Jump times are therefore exact to the integration tolerance.
+After each integrator step the signs of all atoms are packed into one integer, and the atoms'
+rates (their derivatives along the flow) are evaluated; a cheap first look on the cubic Hermite
+interpolant of the step's ends decides whether anything can happen inside the step (a sign
+change, an atom coming closer to 0, an atom's rate turning towards 0). Where it can, the rules
+of ``instants`` find the first instant on the step's dense output: crossings, extrema, touches,
+the whole guard at each. Jump times are therefore exact to the integration tolerance.
 """
 
 from __future__ import annotations
@@ -19,6 +21,11 @@ from scipy import integrate
 
 from ..codegen import CodeGenerator, ModeCode
 from ..ir import COMPARISONS, Op, System, Type
+from . import instants
+from .instants import AT_ZERO as _AT_ZERO
+from .instants import INTERIOR as _INTERIOR
+from .instants import Values as _Values
+from .instants import safe_rates
 from .options import SimOptions
 from .result import Event, Run, Samples, Status
 
@@ -33,7 +40,6 @@ _SOLVERS = {
 _EPS = float(np.finfo(float).eps)  # a Python float: the event arithmetic stays on floats
 _TOL = 8 * _EPS
 _EXPLICIT = {"DOP853", "RK45", "RK23"}
-_INTERIOR = (0.2, 0.4, 0.6, 0.8)  # where each step's atoms are also looked at (crossings in and out)
 _CHATTER_JUMPS = 100  # this many jump instants within _chatter_span(t): chattering on a switching surface
 _STIFF_CHECK = 50_000  # from this many steps on, an explicit method's pace is checked
 _MAX_WARNINGS = 5
@@ -194,10 +200,30 @@ class Simulator:
                     values[id(other)] = forced if j == k or seen == forced else None
                 else:
                     values[id(other)] = seen
-            if any(_kleene(g, values) is not False for g in info["guards"]):
-                return False
-            if any(_kleene(c, values) is not True for c in info["invariants"]):
-                return False
+            # and at the crossing instant itself, where the crossing atoms are 0 (instants.crossings);
+            # where each changed atom of the group stands at 0 as it stood before its crossing (it
+            # leaves the set where it holds), that is the state the guards were false in before
+            if all(_AT_ZERO[other.op] == instants.off_boundary_truth(other.op, bool(mask >> j & 1))
+                   for j, other in enumerate(exprs) if groups[j] == groups[k] and changed >> j & 1):
+                if any(_kleene(g, values) is not False for g in info["guards"]):
+                    return False
+                if any(_kleene(c, values) is not True for c in info["invariants"]):
+                    return False
+                continue
+            at_values: dict[int, bool | None] = {}
+            for j, other in enumerate(exprs):
+                if groups[j] != groups[k]:
+                    continue
+                seen = _TRUTH[other.op][sign]
+                if changed >> j & 1:
+                    at_values[id(other)] = _AT_ZERO[other.op] if j == k or seen == _AT_ZERO[other.op] else None
+                else:
+                    at_values[id(other)] = seen
+            for vals in (values, at_values):
+                if any(_kleene(g, vals) is not False for g in info["guards"]):
+                    return False
+                if any(_kleene(c, vals) is not True for c in info["invariants"]):
+                    return False
         return True
 
     def run(
@@ -242,6 +268,7 @@ class _Run:
         self.burst_count = 0
         self.warnings: list[str] = []
         self.near_misses: set = set()  # atoms already warned about
+        self.uncertain: list[tuple[float, str]] = []  # instants floating point could not decide
 
     # ------------------------------------------------------------ helpers
 
@@ -316,22 +343,31 @@ class _Run:
         d = code.rhs(self.t, self.y)
         return all(x == 0.0 for x in d)
 
-    def settle(self, crossing: dict | None = None) -> None:
+    def settle(self, decision: instants.Decision | None = None) -> None:
         """Take every jump enabled at the current instant (a zero-time chain), then check invariants.
 
-        At an event instant the atoms that cross (``crossing``: atom -> its value just after the
-        crossing) take that value in the modes being left: a guard is taken at the infimum of
-        the times it holds, so strict and non-strict comparisons behave alike. Once a jump has
-        changed the flow, those quantities stand exactly on their boundary: every atom comparing
-        them is evaluated with lhs - rhs = 0 (until a reset changes a variable they read).
+        At an event instant (``decision``) the guards are evaluated by the rules of ``instants``:
+        with the atoms that cross there at their boundary value and just past it (a guard is
+        taken at the first instant it holds, or at the infimum of the times it holds, so strict
+        and non-strict comparisons behave alike). Once a jump has changed the flow, those
+        quantities stand exactly on their boundary: every atom comparing them is evaluated with
+        lhs - rhs = 0 (until a reset changes a variable they read).
         """
-        crossing = crossing or {}
-        zeros = {_sides(a) for a in crossing}
+        if decision is not None:
+            exprs = self.atom_exprs(self.code())
+            zeros = {_sides(exprs[i]) for i in decision.boundary}
+        else:
+            zeros = set()
         count = 0
         while True:
             code = self.code()
-            flags = self.crossing_flags(code, crossing) if count == 0 else self.boundary_flags(code, zeros)
-            k = code.enabled(self.t, self.y, flags)
+            if count == 0:
+                if decision is not None:
+                    k = instants.first_enabled(code.enabled, self.t, self.y, decision.after, decision.at)
+                else:
+                    k = code.enabled(self.t, self.y, _no_force(len(code.atom_ops)))
+            else:
+                k = code.enabled(self.t, self.y, self.boundary_flags(code, zeros))
             if k < 0:
                 break
             ref = code.jumps[k]
@@ -361,8 +397,13 @@ class _Run:
         if count:
             self.note_jump_instant()
         code = self.code()
-        flags = self.crossing_flags(code, crossing) if count == 0 else self.boundary_flags(code, zeros)
-        bad = code.violated(self.t, self.y, flags)
+        if count == 0:
+            if decision is not None:
+                bad = instants.first_violated(code.violated, self.t, self.y, decision.after, decision.at)
+            else:
+                bad = code.violated(self.t, self.y, _no_force(len(code.atom_ops)))
+        else:
+            bad = code.violated(self.t, self.y, self.boundary_flags(code, zeros))
         if bad >= 0:
             raise _Stop(
                 Status.INVARIANT,
@@ -372,10 +413,14 @@ class _Run:
     def atom_exprs(self, code: ModeCode) -> tuple:
         return self.sim.codegen.factory(code.modes)[1]["atom_exprs"]
 
-    def crossing_flags(self, code: ModeCode, crossing: dict) -> tuple:
-        if not crossing:
-            return _no_force(len(code.atom_ops))
-        return tuple(crossing.get(e) for e in self.atom_exprs(code))
+    def side_groups(self, code: ModeCode) -> tuple:
+        return self.sim.side_groups(code.modes, self.atom_exprs(code))
+
+    def note_uncertain(self, t: float, text: str) -> None:
+        """Floating point cannot decide what happens at instant t (instants.touch): the run
+        goes on with the decision taken, and says so."""
+        if len(self.uncertain) < instants.MAX_UNCERTAIN:
+            self.uncertain.append((float(t), f"{text} in {self.mode_text()}"))
 
     def boundary_flags(self, code: ModeCode, zeros: set) -> tuple:
         if not zeros:
@@ -442,6 +487,8 @@ class _Run:
         solver_cls = _SOLVERS[opts.method]
         solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=opts.rtol, atol=opts.atol)
         mask = code.monitor(self.t, self.y)
+        has_rates = any(code.rate_ok)
+        r_old = safe_rates(code, self.t, self.y) if has_rates else None
         g_old = ends_old = None  # the atoms, state and slope at the step's start, when the step before had them
         while True:
             g_new = ends_new = None
@@ -458,73 +505,111 @@ class _Run:
             new_mask = code.monitor(t_new, y_new)
             if new_mask < 0:
                 self.locate_non_finite(solver, code)
+            r_new = safe_rates(code, t_new, y_new) if has_rates else None
             dense = None
+            look = False
+            scan = True
             if new_mask != mask:
-                # atoms changed: locate their crossings and take the first jump, unless nothing
-                # found there could matter (an atom leaving the boundary a reset put it on, say)
-                if not (opts.method == "DOP853" and t_new > t_old and self.sim.crossings_inert(code.modes, mask, new_mask)
-                        and self.ends_show_new_signs(code, t_new, self.y, y_new, mask, new_mask)):
-                    dense = solver.dense_output()
-                    if self.handle_crossings(code, dense, t_old, t_new, mask, new_mask):
-                        return
+                # atoms changed: look at the step, unless nothing found there could matter (an
+                # atom leaving the boundary a reset put it on, say, and no atom turning towards 0)
+                look = not (opts.method == "DOP853" and t_new > t_old and self.sim.crossings_inert(code.modes, mask, new_mask)
+                            and self.ends_show_new_signs(code, t_new, self.y, y_new, mask, new_mask))
+                if has_rates and (not look or opts.method in _EXPLICIT):
+                    ends_new, g_new = (y_new.tolist(), solver.f.tolist()), code.atoms(t_new, y_new)
+                    if g_old is None:
+                        g_old, ends_old = code.atoms(t_old, self.y), (self.y.tolist(), f_old.tolist())
+                    scan = self.inner_turns(code, t_old, t_new, g_old, g_new, ends_old, ends_new, r_old, r_new)
+                    look = look or scan
+                else:
+                    scan = has_rates  # an implicit method: no first look, the dense output is scanned
             elif code.atom_ops and t_new > t_old:
                 # the ends agree, but a guard may have held in between (in and out within one step),
-                # or been touched tangentially: a first look on the cubic Hermite interpolant of the
-                # step's ends (free for an explicit method), the full dense output where it finds anything
+                # or been touched: a first look on the cubic Hermite interpolant of the step's ends
+                # (free for an explicit method), the full dense output where it finds anything
                 if f_old is not None:
                     ends_new = (y_new.tolist(), solver.f.tolist())
                     g_new = code.atoms(t_new, y_new)
                     if g_old is None:
                         g_old, ends_old = code.atoms(t_old, self.y), (self.y.tolist(), f_old.tolist())
-                    if not self.first_look_quiet(code, t_old, t_new, g_old, g_new, ends_old, ends_new):
-                        probe = _Hermite(t_old, self.y, f_old, t_new, y_new, solver.f)
-                        if self.scan_step(code, probe, t_old, t_new, mask, exact=solver.dense_output):
-                            return
+                    look = not self.first_look_quiet(code, t_old, t_new, g_old, g_new, ends_old, ends_new, r_old, r_new)
                 else:
-                    dense = solver.dense_output()
-                    if self.scan_step(code, dense, t_old, t_new, mask):
-                        return
+                    look = True
+            if look:
+                dense = solver.dense_output()
+                ends = (g_old, r_old, g_new, r_new) if g_old is not None and g_new is not None else None
+                jumped, seen = self.look(code, dense, t_old, t_new, mask, new_mask, scan, ends)
+                if jumped:
+                    return
+                new_mask = seen
             if opts.method in _EXPLICIT and self.steps % 1000 == 0 and self.steps >= _STIFF_CHECK:
                 self.check_pace(float(t_new))
             if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_new:
                 self.record_grid(t_new, dense if dense is not None else solver.dense_output())
             if solver.status == "finished" and self.reaches_at_end(code, dense or solver.dense_output(), t_old, t_new, new_mask):
                 return
-            mask, g_old, ends_old = new_mask, g_new, ends_new
+            mask, g_old, ends_old, r_old = new_mask, g_new, ends_new, r_new
             self.t, self.y = float(t_new), y_new
             if solver.status == "finished":
                 return
 
-    def scan_step(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int, exact=None) -> bool:
-        """Look at the atoms inside a step whose ends show no crossing. A sign change at an inner
-        point is a crossing the ends hid (the guard held only in between): it is located and
-        handled like any other. Otherwise an atom that comes much closer to 0 inside the step than
-        at its ends, and within a small multiple of the tolerances, is a tangential touch that
-        floating point cannot decide: the run goes on, with a warning. Returns True on a jump.
+    def look(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int, new_mask: int, scan: bool = True,
+             ends: tuple | None = None) -> tuple[bool, int]:
+        """The step's first instant by the rules of ``instants`` (inner instants, extrema, crossings,
+        touches); a jump or an invariant failure there is taken. Returns (whether the run moved
+        to an instant, the atoms' tracked booleans at the step's end as the rules see them).
+        ``scan``: whether to look inside the step (else only at the crossings of the atoms that
+        changed: no atom turns towards 0 in it); ``ends``: the atoms and rates at its ends."""
+        state_at = _dense_evaluator(dense)
+        probe_at = _dense_evaluator(dense, tuple(sorted(set(code.atom_reads) | set(code.rate_reads))))
+        decision, seen = instants.first_instant(self, code, state_at, probe_at, t_old, t_new, mask, new_mask,
+                                                self.options.rtol, self.options.atol, scan=scan, ends=ends)
+        if decision is not None:
+            self.move_to(decision, dense)
+            return True, mask
+        if not all(code.rate_ok):
+            self.note_near_misses_of(code, dense, t_old, t_new)
+        return False, seen
 
-        ``exact``: when ``dense`` is only a first look (an interpolant of the ends), the function
-        giving the step's dense output; anything found on the first look is looked at again there."""
-        ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
-        everywhere = [t_old, *ts, t_new]
-        # one evaluation of the step's polynomial for all instants
-        ys = dense.grid() if isinstance(dense, _Hermite) else dense(np.array(everywhere))
-        for i, ti in enumerate(ts, start=1):
-            inner = code.monitor(ti, ys[:, i])
-            if inner >= 0 and inner != mask:
-                if exact is not None:
-                    return self.scan_step(code, exact(), t_old, t_new, mask)
-                return self.handle_crossings(code, dense, t_old, ti, mask, inner)
-        if len(self.warnings) < _MAX_WARNINGS:
-            g = np.array([code.atoms(t, ys[:, i]) for i, t in enumerate(everywhere)], dtype=float)  # rows: instants
-            if not np.all(np.isfinite(g)):
-                return False if exact is None else self.scan_step(code, exact(), t_old, t_new, mask)
-            inner, dips = _dips(g)
-            exprs = self.atom_exprs(code)
-            dips = np.array([k for k in dips.tolist() if exprs[k] not in self.near_misses], dtype=int)
-            if dips.size and exact is not None:
-                return self.scan_step(code, exact(), t_old, t_new, mask)
-            self.note_near_misses(code, dense, everywhere, g, inner, dips)
-        return False
+    def move_to(self, decision: instants.Decision, dense) -> None:
+        if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= decision.t:
+            self.record_grid(decision.t, dense)
+        self.t, self.y = float(decision.t), np.array(decision.y, dtype=float)
+        self.settle(decision)
+
+    def inner_turns(self, code: ModeCode, t_old: float, t_new: float, g_old, g_new, ends_old, ends_new, r_old, r_new) -> bool:
+        """Whether an atom turns towards 0 inside the step (its rate at the ends and the inner
+        instants of the Hermite first look)."""
+        ts, inner = self.hermite_inner(code, t_old, t_new, ends_old, ends_new)
+        g_rows = [g_old, *(code.atoms(t, v) for t, v in zip(ts, inner)), g_new]
+        return instants.turns(code.rate_ok, g_rows, r_old, r_new)
+
+    def hermite_inner(self, code: ModeCode, t_old: float, t_new: float, ends_old, ends_new, extra: tuple = ()):
+        """The Hermite first look's inner instants and the state there (the atoms' variables and
+        ``extra``; the others as at the step's end)."""
+        reads = code.atom_reads if not extra else tuple(sorted(set(code.atom_reads) | set(extra)))
+        if len(reads) <= _FEW_READS:
+            inner = _inner_values(reads, t_new - t_old, *ends_old, *ends_new)
+        else:
+            y0, f0 = (np.array(x, dtype=float) for x in ends_old)
+            y1, f1 = (np.array(x, dtype=float) for x in ends_new)
+            inner = [_Values(v) for v in _Hermite(t_old, y0, f0, t_new, y1, f1).grid()[:, 1:-1].T.tolist()]
+        return [t_old + f * (t_new - t_old) for f in _INTERIOR], inner
+
+    def note_near_misses_of(self, code: ModeCode, dense, t_old: float, t_new: float) -> None:
+        """For atoms without a rate (abs, min, max, if-then-else): one that comes much closer to 0
+        inside the step than at its ends, and within a small multiple of the tolerances, is a
+        tangential touch that the rules cannot locate: the run goes on, with a warning."""
+        if len(self.warnings) >= _MAX_WARNINGS:
+            return
+        everywhere = [t_old, *(t_old + f * (t_new - t_old) for f in _INTERIOR), t_new]
+        ys = dense(np.array(everywhere))
+        g = np.array([code.atoms(t, ys[:, i]) for i, t in enumerate(everywhere)], dtype=float)  # rows: instants
+        if not np.all(np.isfinite(g)):
+            return
+        inner, dips = _dips(g)
+        exprs = self.atom_exprs(code)
+        dips = np.array([k for k in dips.tolist() if not code.rate_ok[k] and exprs[k] not in self.near_misses], dtype=int)
+        self.note_near_misses(code, dense, everywhere, g, inner, dips)
 
     def ends_show_new_signs(self, code: ModeCode, t_new: float, y_old, y_new, mask: int, new_mask: int) -> bool:
         """Whether every atom that changed in the step has its new sign on the step's DOP853 dense
@@ -544,7 +629,8 @@ class _Run:
                 return False
         return True
 
-    def first_look_quiet(self, code: ModeCode, t_old: float, t_new: float, g_old, g_new, ends_old, ends_new) -> bool:
+    def first_look_quiet(self, code: ModeCode, t_old: float, t_new: float, g_old, g_new, ends_old, ends_new,
+                         r_old=None, r_new=None) -> bool:
         """scan_step's usual verdict on the first look (the Hermite interpolant), cheaply: True when
         at every inner instant every atom is finite, on the side of 0 it has at both ends, and no
         closer to 0 than at both ends (an atom 0 at both ends: 0 inside); then scan_step would find
@@ -559,21 +645,22 @@ class _Run:
                 bounds.append((min(abs(a), abs(b)), b))
             else:
                 return False
-        reads = code.atom_reads
-        if len(reads) <= _FEW_READS:
-            inner = _inner_values(reads, t_new - t_old, *ends_old, *ends_new)
-        else:
-            y0, f0 = (np.array(x, dtype=float) for x in ends_old)
-            y1, f1 = (np.array(x, dtype=float) for x in ends_new)
-            inner = [_Values(v) for v in _Hermite(t_old, y0, f0, t_new, y1, f1).grid()[:, 1:-1].T.tolist()]
-        ts = [t_old + f * (t_new - t_old) for f in _INTERIOR]
+        has_rates = any(code.rate_ok)
+        ts, inner = self.hermite_inner(code, t_old, t_new, ends_old, ends_new)
+        g_rows = [g_old]
         for t, values in zip(ts, inner):
-            for x, (lim, b) in zip(code.atoms(t, values), bounds):
+            g = code.atoms(t, values)
+            for x, (lim, b) in zip(g, bounds):
                 if b == 0.0:
                     if x != 0.0:
                         return False
                 elif not (lim <= abs(x) < _INF and x * b > 0.0):
                     return False
+            g_rows.append(g)
+        if has_rates:
+            # an atom whose rate turns towards 0 inside the step may reach 0 between the instants
+            g_rows.append(g_new)
+            return not instants.turns(code.rate_ok, g_rows, r_old, r_new)
         return True
 
     def note_near_misses(self, code: ModeCode, dense, ts: list[float], g, inner, dips) -> None:
@@ -630,109 +717,13 @@ class _Run:
         ext = code.monitor(t_ext, dense(t_ext))
         if ext < 0 or ext == mask:
             return False
-        return self.handle_crossings(code, dense, t_old, t_ext, mask, ext, t_cap=t_end)
-
-    def handle_crossings(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int, new_mask: int,
-                         t_cap: float = math.inf) -> bool:
-        """Locate the atoms that changed in this step, in time order; take the first enabled jump.
-
-        Returns True when a jump was taken (the run continues from the jump instant).
-        """
-        changed = mask ^ new_mask
-        roots = []
-        exprs = self.atom_exprs(code)
-        groups = self.sim.side_groups(code.modes, exprs)
-        fast = _dense_evaluator(dense, code.atom_reads)
-        found: dict[int, float] = {}  # the atoms of the same two sides (a group) -> the crossing located for them
-        values: dict[float, tuple] = {}  # every atom at the instants evaluated in this step
-
-        def atoms_at(t: float) -> tuple:
-            v = values.get(t)
-            if v is None:
-                v = values[t] = code.atoms(t, fast(t))
-            return v
-
-        for k, op in enumerate(code.atom_ops):
-            if changed >> k & 1:
-                group = groups[k]
-                t_k = self.locate(atoms_at, k, op, t_old, t_new, bool(mask >> k & 1), guess=found.get(group))
-                found.setdefault(group, t_k)
-                roots.append((min(t_k, t_cap), k))
-        roots.sort()
-        state_at = _dense_evaluator(dense) if len(self.y) <= 8 else dense  # the same values as dense
-        for t_hit, _k in roots:
-            y_hit = state_at(t_hit)
-            tol = _time_tol(t_hit)
-            crossing = {}
-            for t_i, i in roots:
-                if abs(t_i - t_hit) <= 4 * tol and code.atom_ops[i] is not Op.NE:
-                    before = bool(mask >> i & 1)
-                    crossing[exprs[i]] = True if code.atom_ops[i] is Op.EQ else (not before)
-            flags = self.crossing_flags(code, crossing)
-            if code.enabled(t_hit, y_hit, flags) >= 0 or code.violated(t_hit, y_hit, flags) >= 0:
-                if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_hit:
-                    self.record_grid(t_hit, dense)
-                self.t, self.y = float(t_hit), np.array(y_hit, dtype=float)
-                self.settle(crossing)
-                return True
-        return False
-
-    def locate(self, atoms_at, k: int, op: Op, lo: float, hi: float, before: bool, guess: float | None = None) -> float:
-        """The first instant in (lo, hi] at which atom k's tracked sign differs from ``before``;
-        ``atoms_at(t)`` gives every atom's value at t on the step's dense output.
-
-        Regula falsi with the Anderson-Bjorck modification on g_k over the dense output,
-        keeping a bracket [lo, hi] with the old sign at lo and the new sign at hi; returns hi
-        when it is tight (the time tolerance). A trial point is kept at least half the
-        tolerance inside the bracket, so once the estimate has converged the next trial lands
-        past the root and closes the bracket; three trials that do not halve the bracket are
-        followed by a bisection, so it shrinks at least geometrically.
-        """
-        tracked = _tracker(op)
-
-        def g(t: float) -> float:
-            return atoms_at(t)[k]
-
-        if guess is not None:
-            # another atom with the same two sides crossed at ``guess``: try the tolerance-wide
-            # bracket around it first (two evaluations instead of a search)
-            tol = _time_tol(guess)
-            a, b = max(lo, guess - 0.5 * tol), min(hi, guess + 0.5 * tol)
-            if a < b and (a == lo or tracked(g(a)) == before) and tracked(g(b)) != before:
-                return b
-        g_lo, g_hi = g(lo), g(hi)
-        side = 0  # -1: lo moved last, 1: hi moved last
-        mark, since = hi - lo, 0  # the bracket must halve every 3 trials, else bisect
-        isfinite = math.isfinite
-        for _ in range(200):
-            tol = _TOL * max(1.0, abs(hi))  # _time_tol(hi)
-            if hi - lo <= tol:
-                break
-            if since == 3:
-                stalled = hi - lo > 0.5 * mark
-                mark, since = hi - lo, 0
-            else:
-                stalled = False
-            since += 1
-            mid = 0.5 * (lo + hi)
-            if not stalled and g_hi != g_lo and isfinite(g_lo) and isfinite(g_hi):
-                secant = hi - g_hi * (hi - lo) / (g_hi - g_lo)
-                if isfinite(secant):
-                    mid = min(max(secant, lo + 0.5 * tol), hi - 0.5 * tol)
-            g_mid = atoms_at(mid)[k]
-            if tracked(g_mid) == before:
-                if side == -1:  # Anderson-Bjorck: the end that stays has its value scaled down
-                    m = 1.0 - g_mid / g_lo if g_lo != 0.0 else 0.5
-                    g_hi *= m if 0.0 < m < 1.0 else 0.5
-                lo, g_lo = mid, g_mid
-                side = -1
-            else:
-                if side == 1:
-                    m = 1.0 - g_mid / g_hi if g_hi != 0.0 else 0.5
-                    g_lo *= m if 0.0 < m < 1.0 else 0.5
-                hi, g_hi = mid, g_mid
-                side = 1
-        return hi
+        state_at = _dense_evaluator(dense)
+        decision, _ = instants.first_instant(self, code, state_at, state_at, t_old, t_ext, mask, ext,
+                                             self.options.rtol, self.options.atol, t_cap=t_end, scan=False)
+        if decision is None:
+            return False
+        self.move_to(decision, dense)
+        return True
 
     def result(self, status: Status, message: str) -> Run:
         system = self.system
@@ -751,12 +742,12 @@ class _Run:
             samples=samples,
             initial=self.initial,
             params=self.params,
-            warnings=tuple(self.warnings),
+            warnings=tuple(self.warnings) + tuple(text for _, text in self.uncertain),
+            uncertain=tuple(self.uncertain),
         )
 
 
 _NO_FORCE: dict[int, tuple] = {}
-_AT_ZERO = {Op.LE: True, Op.GE: True, Op.EQ: True, Op.LT: False, Op.GT: False, Op.NE: False}
 
 
 def _no_force(n: int) -> tuple:
@@ -783,13 +774,6 @@ def _reads_pair(pair) -> frozenset[str]:
         if len(_READS) > 100_000:
             _READS.clear()
     return names
-
-
-class _Values(list):
-    """A state as a list of floats, readable by the generated code (which calls ``tolist``)."""
-
-    def tolist(self) -> list:
-        return self
 
 
 def _dense_evaluator(dense, reads: tuple[int, ...] | None = None):
@@ -905,14 +889,7 @@ def _kleene(e, values: dict) -> bool | None:
     return None
 
 
-def _tracker(op: Op):
-    if op is Op.LT:
-        return lambda g: g < 0.0
-    if op is Op.LE:
-        return lambda g: g <= 0.0
-    if op is Op.GE:
-        return lambda g: g >= 0.0
-    return lambda g: g > 0.0  # GT, and the sign of EQ / NE atoms
+_tracker = instants.track
 
 
 def _describe(exc: Exception) -> str:

@@ -70,10 +70,18 @@ class Run:
     initial: dict[str, float] = field(default_factory=dict)  # initial values used
     params: dict[str, float] = field(default_factory=dict)  # parameter values used
     warnings: tuple[str, ...] = ()  # doubts about a run that still ended normally (e.g. a tangential touch)
+    # instants floating point could not decide within the tolerances (a guard atom touching its
+    # boundary): (time, description); the run took the boundary decision there (docs 7.7)
+    uncertain: tuple[tuple[float, str], ...] = ()
 
     @property
     def ok(self) -> bool:
         return self.status.ok
+
+    @property
+    def is_uncertain(self) -> bool:
+        """Whether some instant of the run could not be decided in floating point."""
+        return bool(self.uncertain)
 
     def mode_sequence(self, automaton: str) -> list[str]:
         """The modes ``automaton`` visited, in order (starting with its initial mode)."""
