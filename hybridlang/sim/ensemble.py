@@ -31,8 +31,10 @@ import numpy as np
 from scipy import integrate
 
 from ..ir import Op
-from .engine import _INNER_WEIGHTS, _INTERIOR, Simulator, _integration_failure, _Run
+from . import instants
+from .engine import _INNER_WEIGHTS, Simulator, _integration_failure, _Run
 from .ensemble_jumps import JumpsMixin
+from .instants import INTERIOR as _INTERIOR
 from .options import SimOptions
 from .result import Event, Status
 from .vcode import VectorCodeGenerator
@@ -70,6 +72,15 @@ def _combine(coefficients: np.ndarray, K: np.ndarray) -> np.ndarray:
     return (coefficients @ K.reshape(s, -1)).reshape(coefficients.shape[:-1] + K.shape[1:])
 
 
+def _ends(g_old, r_old, g_new, r_new) -> list:
+    """Per run (column), the atoms and rates at a step's ends as instants.first_instant takes
+    them (rates None where one is not finite, as instants.safe_rates)."""
+    ok_old = np.isfinite(r_old).all(axis=0).tolist()
+    ok_new = np.isfinite(r_new).all(axis=0).tolist()
+    return [(tuple(g_old[:, q].tolist()), tuple(r_old[:, q].tolist()) if ok_old[q] else None,
+             tuple(g_new[:, q].tolist()), tuple(r_new[:, q].tolist()) if ok_new[q] else None) for q in range(g_old.shape[1])]
+
+
 def _tracked(g: np.ndarray, codes: np.ndarray) -> np.ndarray:
     """The tracked boolean of atoms with values ``g`` and operator codes ``codes`` (broadcast)."""
     return np.where(codes == 0, g < 0.0, np.where(codes == 1, g <= 0.0, np.where(codes == 2, g >= 0.0, g > 0.0)))
@@ -91,6 +102,8 @@ class EnsembleResult:
     messages: tuple[str, ...]
     events: tuple[tuple[Event, ...], ...]
     initial_modes: tuple[str, ...]
+    # per trajectory, the instants floating point could not decide (Run.uncertain)
+    uncertain: tuple[tuple[tuple[float, str], ...], ...] = ()
 
     def __len__(self) -> int:
         return len(self.status)
@@ -143,6 +156,7 @@ class _Lockstep(JumpsMixin):
         self.mode_index: dict[tuple[int, ...], int] = {}
         self.mask = np.zeros((1, m), dtype=bool)  # tracked atom signs, the mode's atoms first
         self.G = np.zeros((1, m))  # the atoms' values at each run's current instant, likewise
+        self.R = np.zeros((1, m))  # and their rates (instants: where an atom may turn towards 0)
         self.status: list[Status | None] = [None] * m
         self.messages = [""] * m
         self.var_names = var_names
@@ -188,9 +202,9 @@ class _Lockstep(JumpsMixin):
                 f0 = code.rhs(t, y, p)
                 self.F[:, sel] = f0
                 self.H[sel] = self.initial_step(code, t, y, p, f0)
-                self.set_mask(code, sel, code.atoms(t, y, p))
+                self.set_mask(code, sel, code.atoms(t, y, p), code.rates(t, y, p))
 
-    def set_mask(self, code, sel: np.ndarray, g: np.ndarray) -> None:
+    def set_mask(self, code, sel: np.ndarray, g: np.ndarray, r: np.ndarray) -> None:
         k = len(code.atom_ops)
         if k > self.mask.shape[0]:
             grown = np.zeros((k, self.m), dtype=bool)
@@ -199,10 +213,14 @@ class _Lockstep(JumpsMixin):
             values = np.zeros((k, self.m))
             values[: self.G.shape[0]] = self.G
             self.G = values
+            rates = np.zeros((k, self.m))
+            rates[: self.R.shape[0]] = self.R
+            self.R = rates
         if k:
             codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])[:, None]
             self.mask[:k, sel] = _tracked(g, codes)
             self.G[:k, sel] = g
+            self.R[:k, sel] = r
 
     def initial_step(self, code, t, y0, p, f0) -> np.ndarray:
         """scipy's select_initial_step (common.py), per column."""
@@ -302,13 +320,16 @@ class _Lockstep(JumpsMixin):
         if k:
             with np.errstate(all="ignore"):
                 gv = code.atoms(t_acc, y_acc, p[:, acc])
+                rv = code.rates(t_acc, y_acc, p[:, acc])
             codes = self.scan_setup(code)[0]
             new_mask = _tracked(gv, codes)
             old_mask = self.mask[:k, rows]
             g_old = self.G[:k, rows]
+            r_old = self.R[:k, rows]
             crossed = (new_mask != old_mask).any(axis=0)
             self.mask[:k, rows] = new_mask
             self.G[:k, rows] = gv
+            self.R[:k, rows] = rv
         # advance everyone accepted; those that crossed are handled (and maybe moved back) below
         self.T[rows] = t_acc
         self.Y[:, rows] = y_acc
@@ -316,15 +337,34 @@ class _Lockstep(JumpsMixin):
         finished = t_acc >= until
         if crossed.any():
             c = np.flatnonzero(crossed)
-            handled = self.handle_crossings(code, rows[c], t[acc][c], y[:, acc][:, c], y_acc[:, c], K[:, :, acc][:, :, c],
-                                            h[acc][c], p[:, acc][:, c], old_mask[:, c], new_mask[:, c])
+            if any(code.rate_ok):
+                # as the single run: where an atom may turn towards 0 inside the step, the rules of
+                # instants decide it run by run; elsewhere the crossings are handled all at once
+                cols = acc[c]
+                times = t[cols] + _FRACTIONS * h[cols]
+                inner = self.inner_atoms(code, cols, times, y, y_new, K, h, p)
+                scan = self.turns(code, g_old[:, c], inner, gv[:, c], r_old[:, c], rv[:, c])
+            else:
+                scan = np.zeros(len(c), dtype=bool)
+            handled = np.zeros(len(c), dtype=bool)
+            s_ = np.flatnonzero(scan)
+            v_ = np.flatnonzero(~scan)
+            if len(v_):
+                cv = c[v_]
+                handled[v_] = self.handle_crossings(code, rows[cv], t[acc][cv], y[:, acc][:, cv], y_acc[:, cv], K[:, :, acc][:, :, cv],
+                                                    h[acc][cv], p[:, acc][:, cv], old_mask[:, cv], new_mask[:, cv])
+            if len(s_):
+                cs = c[s_]
+                handled[s_] = self.delegate(code, rows[cs], t[acc][cs], t_acc[cs], y[:, acc][:, cs], y_acc[:, cs], K[:, :, acc][:, :, cs],
+                                            h[acc][cs], p[:, acc][:, cs], old_mask[:, cs], new_mask[:, cs],
+                                            _ends(g_old[:, cs], r_old[:, cs], gv[:, cs], rv[:, cs]))
             finished[c[handled]] = False
         if k:
-            # the ends agree: a guard may still have held in between (engine._Run.scan_step)
+            # the ends agree: a guard may still have held in between, or an atom touched 0
             quiet = np.flatnonzero(~crossed & (h[acc] > 0))
             if len(quiet):
-                handled = self.scan_interior(code, rows[quiet], acc[quiet], t, y, y_new, K, h, p, ymag,
-                                             old_mask[:, quiet], g_old[:, quiet], gv[:, quiet])
+                handled = self.scan_interior(code, rows[quiet], acc[quiet], t, t_acc[quiet], y, y_new, K, h, p, ymag,
+                                             old_mask[:, quiet], g_old[:, quiet], gv[:, quiet], r_old[:, quiet], rv[:, quiet])
                 finished[quiet[handled]] = False
         done = rows[finished & self.live[rows]]
         if len(done):
@@ -345,47 +385,76 @@ class _Lockstep(JumpsMixin):
 
     # ------------------------------------------------------------ events
 
-    def scan_interior(self, code, rows, cols, t, y, y_new, K, h, p, ymag, mask, g_old, g_new) -> np.ndarray:
-        """engine._Run.scan_step for runs whose step ends show no crossing, all at once: a first
-        look at the atoms at the step's inner instants on the cubic Hermite interpolant of its
-        ends; where an atom changes its tracked sign there, is not finite, or comes closer to 0
-        inside than at both ends, the same instants on the step's dense output, and a sign change
-        found there is a crossing (located up to the first such instant and handled like any
-        other). Returns which of ``rows`` stopped at a crossing.
+    def scan_interior(self, code, rows, cols, t, t_new, y, y_new, K, h, p, ymag, mask, g_old, g_new, r_old, r_new) -> np.ndarray:
+        """The single run's look at a step whose ends show no crossing, for many runs: a first look
+        at the atoms at the step's inner instants on the cubic Hermite interpolant of its ends
+        (``first_look``, and ``instants.turns`` with the rates at the ends); the runs where it
+        finds anything are decided by ``instants.first_instant`` on the step's dense output
+        (``delegate``). Returns which of ``rows`` stopped at an instant.
 
         ``cols``: the columns of these runs in the step's arrays (``t``, ``y``, ``y_new``, ``h``,
-        ``p``, the stages ``K``; ``ymag``: max(|y|, |y_new|)); ``mask``, ``g_old``, ``g_new``:
-        per run, the atoms' tracked signs and their values at the step's ends."""
+        ``p``, the stages ``K``; ``ymag``: max(|y|, |y_new|)); ``t_new``: their step's end;
+        ``mask``, ``g_old``, ``g_new``, ``r_old``, ``r_new``: per run, the atoms' tracked signs,
+        values and rates at the step's ends."""
         handled = np.zeros(len(rows), dtype=bool)
-        codes = self.scan_setup(code)[0]
         t_old, hq = t[cols], h[cols]
         times = t_old + _FRACTIONS * hq  # (instants, runs), as t_old + f * h
-        s = np.flatnonzero(self.first_look(code, cols, times, y, y_new, K, h, p, ymag, mask, g_old, g_new))
-        if not len(s):
+        look, inner = self.first_look(code, cols, times, y, y_new, K, h, p, ymag, mask, g_old, g_new)
+        if any(code.rate_ok):
+            rest = np.flatnonzero(~look)
+            if len(rest):
+                look[rest] = self.turns(code, g_old[:, rest], inner[:, :, rest], g_new[:, rest], r_old[:, rest], r_new[:, rest])
+        s_ = np.flatnonzero(look)
+        if not len(s_):
             return handled
-        cs = cols[s]
-        ts, ys, ye, hs, ps = t_old[s], y[:, cs], y_new[:, cs], hq[s], p[:, cs]
-        Ks = K[:, :, cs]
-        first = np.full(len(s), -1)
-        first_mask = np.zeros((len(codes), len(s)), dtype=bool)
-        with np.errstate(all="ignore"):
-            F = self.dense_coefficients(code, ts, ys, ye, Ks, hs, ps)
-            every = np.arange(len(s))
-            for i in range(len(_INTERIOR)):
-                ti = times[i, s]
-                yi = self.dense(F, ts, hs, ys, every, ti)
-                mi = _tracked(code.atoms(ti, yi, ps), codes)
-                new = (first < 0) & np.isfinite(yi).all(axis=0) & (mi != mask[:, s]).any(axis=0)
-                first[new] = i
-                first_mask[:, new] = mi[:, new]
-        c = np.flatnonzero(first >= 0)
-        if not len(c):
-            return handled
-        t_end = times[first[c], s[c]]
-        stopped = self.handle_crossings(code, rows[s[c]], ts[c], ys[:, c], ye[:, c], Ks[:, :, c], hs[c], ps[:, c],
-                                        mask[:, s[c]], first_mask[:, c], t_end=t_end, F=F[:, :, c])
-        handled[s[c[stopped]]] = True
+        cs = cols[s_]
+        handled[s_] = self.delegate(code, rows[s_], t_old[s_], t_new[s_], y[:, cs], y_new[:, cs], K[:, :, cs], hq[s_], p[:, cs],
+                                    mask[:, s_], mask[:, s_], _ends(g_old[:, s_], r_old[:, s_], g_new[:, s_], r_new[:, s_]))
         return handled
+
+    def inner_atoms(self, code, cols, times, y, y_new, K, h, p) -> np.ndarray:
+        """The atoms at the inner instants ``times`` (instants, runs) of the steps ``cols`` on the
+        cubic Hermite interpolant of their ends: (atoms, instants, runs), the single run's first look."""
+        reads = self.scan_setup(code)[1]
+        with np.errstate(all="ignore"):
+            yi = self.hermite(reads, cols, y, y_new, K, h[cols])  # (reads, instants, runs)
+            flat = yi.transpose(1, 0, 2).reshape(len(reads), len(_INTERIOR) * len(cols))
+            Y = [None] * self.n
+            for row, j in enumerate(reads):
+                Y[j] = flat[row]
+            P = np.tile(p[:, cols], len(_INTERIOR)) if p.shape[0] else p
+            return code.atoms(times.reshape(-1), Y, P).reshape(len(code.atom_ops), len(_INTERIOR), len(cols))
+
+    @staticmethod
+    def turns(code, g_old, inner, g_new, r_old, r_new) -> np.ndarray:
+        """instants.turns for many runs: per run, whether some differentiable atom may turn towards
+        0 between the instants (the same tests, on the same values)."""
+        seq = np.concatenate([g_old[:, None, :], inner, g_new[:, None, :]], axis=1)  # (atoms, instants, runs)
+        ok = np.array(code.rate_ok, dtype=bool)
+        if not ok.all():
+            seq, r_old, r_new = seq[ok], r_old[ok], r_new[ok]
+        with np.errstate(all="ignore"):
+            out = ~(np.isfinite(r_old).all(axis=0) & np.isfinite(r_new).all(axis=0))
+            # the common case first, as instants.turns: strictly monotone samples, the end rates agreeing
+            D = np.diff(seq, axis=1)
+            up = (r_old > 0.0) & (r_new > 0.0) & (D > 0.0).all(axis=1)
+            down = (r_old < 0.0) & (r_new < 0.0) & (D < 0.0).all(axis=1)
+            rest = np.flatnonzero(~(up | down).all(axis=0) & ~out)
+            if not len(rest):
+                return out
+            seq, rf, rl = seq[:, :, rest], r_old[:, rest], r_new[:, rest]
+            more = np.isnan(seq).any(axis=(0, 1))
+            s0, s1 = seq[:, 0], seq[:, 1]
+            d = s1 - s0
+            first = ((rf < 0.0) & (d > 0.0) & (s0 >= 0.0) & (s1 >= 0.0)) | ((rf > 0.0) & (d < 0.0) & (s0 <= 0.0) & (s1 <= 0.0))
+            sl, sp = seq[:, -1], seq[:, -2]
+            d = sl - sp
+            last = ((rl <= 0.0) & (d > 0.0) & (sl <= 0.0) & (sp <= 0.0)) | ((rl >= 0.0) & (d < 0.0) & (sl >= 0.0) & (sp >= 0.0))
+            a, g, b = seq[:, :-2], seq[:, 1:-1], seq[:, 2:]
+            flat = (g == a) & (g == b)
+            mid = ~flat & (((g >= a) & (g >= b) & (a <= 0.0) & (b <= 0.0)) | ((g <= a) & (g <= b) & (a >= 0.0) & (b >= 0.0)))
+            out[rest] = more | first.any(axis=0) | last.any(axis=0) | mid.any(axis=(0, 1))
+        return out
 
     def first_look(self, code, cols, times, y, y_new, K, h, p, ymag, mask, g_old, g_new) -> np.ndarray:
         """scan_interior's first look, on the cubic Hermite interpolant: which runs it looks at
@@ -402,7 +471,7 @@ class _Lockstep(JumpsMixin):
         with np.errstate(all="ignore"):
             hq = h[cols]
             yi = self.hermite(reads, cols, y, y_new, K, hq)  # (reads, instants, runs)
-            rows = yi.transpose(1, 0, 2).reshape(len(reads), -1)  # per variable, instant after instant
+            rows = yi.transpose(1, 0, 2).reshape(len(reads), len(_INTERIOR) * len(cols))  # per variable, instant after instant
             Y = [None] * self.n
             for row, j in enumerate(reads):
                 Y[j] = rows[row]
@@ -420,7 +489,7 @@ class _Lockstep(JumpsMixin):
             look |= changed.any(axis=0)
             closest = np.abs(inner).min(axis=1)
             look |= (closest < np.minimum(np.abs(g_old), np.abs(g_new))).any(axis=0)
-        return look
+        return look, inner
 
     @staticmethod
     def hermite(reads, cols, y, y_new, K, h) -> np.ndarray:
@@ -559,6 +628,7 @@ class _Lockstep(JumpsMixin):
             messages=tuple(self.messages),
             events=tuple(tuple(ev) for ev in self.events),
             initial_modes=tuple(sim.mode_names[a][m] for a, m in enumerate(sim.initial_modes)),
+            uncertain=tuple(tuple(run.uncertain) for run in self.runs),
         )
 
 
@@ -575,6 +645,7 @@ def _per_run(sim: Simulator, initial: np.ndarray, params: np.ndarray, options: S
         modes=tuple(tuple(r.modes[a] for a in sim.automata) for r in runs), status=tuple(r.status for r in runs),
         messages=tuple(r.message for r in runs), events=tuple(r.events for r in runs),
         initial_modes=tuple(sim.mode_names[a][m] for a, m in enumerate(sim.initial_modes)),
+        uncertain=tuple(r.uncertain for r in runs),
     )
 
 
@@ -623,7 +694,7 @@ def concatenate(parts: list[EnsembleResult]) -> EnsembleResult:
         time=np.concatenate([r.time for r in parts]), final=np.concatenate([r.final for r in parts]),
         modes=sum((r.modes for r in parts), ()), status=sum((r.status for r in parts), ()),
         messages=sum((r.messages for r in parts), ()), events=sum((r.events for r in parts), ()),
-        initial_modes=first.initial_modes,
+        initial_modes=first.initial_modes, uncertain=sum((r.uncertain for r in parts), ()),
     )
 
 

@@ -1,9 +1,13 @@
-"""The ensemble's jumps: the single-run simulator's event semantics (engine._Run.settle and
-handle_crossings) over arrays of runs.
+"""The ensemble's jumps: the rules of an instant (``instants``) and the single-run simulator's
+zero-time chain (engine._Run.settle) over arrays of runs.
 
-Per run, exactly as in ``engine``: the crossings of a step are taken in time order; at a
-crossing the atoms that cross together take their value just after it (``==`` counts as true);
-the first enabled guard in priority order is taken, its resets read the pre-jump state; once a
+A step in which some atom may turn towards 0 (``instants.turns``, the same first look as the
+single run's) is decided run by run by ``instants.first_instant`` itself, the single run's own
+code, on the step's dense output (``delegate``). A step in which atoms only cross is decided here
+for all runs at once with the same rules (``handle_crossings``): the crossings of a step are
+taken in time order; at a crossing the atoms that cross together are evaluated at their boundary
+and just after it (``instants.first_enabled``); the first enabled guard in priority order is
+taken, its resets read the pre-jump state; once a
 jump has changed the flow, atoms comparing the crossed quantities are evaluated at their
 boundary (until a reset changes a variable they read); the zero-time chain repeats up to the
 Zeno limit; then the jump instants are checked for accumulation (the engine's own code) and the
@@ -16,7 +20,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..ir import Op, symbols
-from .engine import _AT_ZERO, _Stop
+from . import instants
+from .engine import _Stop
+from .instants import AT_ZERO as _AT_ZERO
 from .result import Event, Status
 
 _EPS = np.finfo(float).eps
@@ -81,6 +87,7 @@ class JumpsMixin:
         ops = np.array([_op_code(op) for op in code.atom_ops])
         not_ne = np.array([op is not Op.NE for op in code.atom_ops])[:, None]
         is_eq = np.array([op is Op.EQ for op in code.atom_ops])[:, None]
+        at_zero = np.array([_AT_ZERO[op] for op in code.atom_ops], dtype=bool)[:, None]
         with np.errstate(all="ignore"):
             if F is None:
                 F = self.dense_coefficients(code, t_old, y_old, y_new, K, h, p)
@@ -99,27 +106,83 @@ class JumpsMixin:
                 break
             th = t_hit[act]
             tol = 8 * _EPS * np.maximum(1.0, np.abs(th))
-            HF = changed[:, act] & (np.abs(R[:, act] - th) <= 4 * tol) & not_ne
+            near = changed[:, act] & (np.abs(R[:, act] - th) <= 4 * tol)
+            HF = near & not_ne  # just after the crossing (instants.after_value)
             FV = np.where(is_eq, True, ~old_mask[:, act])
+            FVa = np.broadcast_to(at_zero, near.shape)  # at the crossing: at the boundary (instants.AT_ZERO)
             with np.errstate(all="ignore"):
                 yh = self.dense(F, t_old, h, y_old, act, th)
                 pa = p[:, act]
-                hit = (code.guards(th, yh, pa, HF, FV) >= 0) | (code.violated(th, yh, pa, HF, FV) >= 0)
+                hit = ((_either(code.guards(th, yh, pa, HF, FV), code.guards(th, yh, pa, near, FVa)) >= 0)
+                       | (_either(code.violated(th, yh, pa, HF, FV), code.violated(th, yh, pa, near, FVa)) >= 0))
             if hit.any():
                 handled[act[hit]] = True
-                self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit])
+                self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit], near[:, hit], FVa[:, hit])
+        return handled
+
+    def delegate(self, code, rows, t_old, t_new, y_old, y_new, K, h, p, old_mask, new_mask, ends, F=None) -> np.ndarray:
+        """The step of each run of ``rows`` decided by ``instants.first_instant`` (the single run's
+        code, on the step's dense output as the ensemble computes it); the runs that stopped at
+        an instant are settled together. Returns which of ``rows`` stopped. ``ends``: per run,
+        (atoms, rates) at the step's start and end as lists (rates None where not finite)."""
+        mc = len(rows)
+        g = self.mode_ids[rows[0]]
+        modes = self.mode_list[g]
+        k = len(code.atom_ops)
+        with np.errstate(all="ignore"):
+            if F is None:
+                F = self.dense_coefficients(code, t_old, y_old, y_new, K, h, p)
+        handled = np.zeros(mc, dtype=bool)
+        found = []
+        rtol, atol = self.options.rtol, self.options.atol
+        weights = [1 << a for a in range(k)]
+        for q in range(mc):
+            i = int(rows[q])
+            run = self.runs[i]
+            run.modes = modes
+            scalar = run.code()
+            state_at = _dense_at(float(t_old[q]), float(h[q]), y_old[:, q].tolist(), F[:, :, q])
+            m0 = sum(w for w, b in zip(weights, old_mask[:, q].tolist()) if b)
+            m1 = sum(w for w, b in zip(weights, new_mask[:, q].tolist()) if b)
+            with np.errstate(all="ignore"):
+                decision, seen = instants.first_instant(run, scalar, state_at, state_at, float(t_old[q]), float(t_new[q]), m0, m1,
+                                                        rtol, atol, ends=ends[q])
+            if decision is None:
+                self.mask[:k, i] = [bool(seen >> a & 1) for a in range(k)]
+            else:
+                found.append((q, decision))
+        if found:
+            qs = np.array([q for q, _ in found])
+            handled[qs] = True
+            n = len(found)
+            HF, FV = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
+            HFa, FVa = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
+            zeros = np.zeros((k, n), dtype=bool)
+            for c, (_, d) in enumerate(found):
+                for a in range(k):
+                    if d.after[a] is not None:
+                        HF[a, c], FV[a, c] = True, d.after[a]
+                    if d.at[a] is not None:
+                        HFa[a, c], FVa[a, c] = True, d.at[a]
+                zeros[list(d.boundary), c] = True
+            t = np.array([d.t for _, d in found])
+            Y = np.array([np.asarray(d.y, dtype=float) for _, d in found]).T
+            self.settle(rows[qs], t, Y, g, HF, FV, HFa, FVa, zeros)
         return handled
 
     # ------------------------------------------------------------ jumps
 
-    def settle(self, rows: np.ndarray, t: np.ndarray, Y: np.ndarray, origin: int, HF: np.ndarray, FV: np.ndarray) -> None:
+    def settle(self, rows: np.ndarray, t: np.ndarray, Y: np.ndarray, origin: int, HF: np.ndarray, FV: np.ndarray,
+               HFa: np.ndarray | None = None, FVa: np.ndarray | None = None, zeros: np.ndarray | None = None) -> None:
         """engine._Run.settle for runs ``rows`` standing at times ``t`` in states ``Y`` (columns), all
-        in mode vector ``origin``, with crossing flags HF/FV over its atoms; then the loop head."""
+        in mode vector ``origin``, with flags HF/FV over its atoms just after the instant and
+        HFa/FVa at it (instants.first_enabled; None: the same); then the loop head. ``zeros``:
+        the atoms standing on their boundary (default: those of HF)."""
         m = len(rows)
         Y = np.array(Y, dtype=float)
         cur = np.full(m, origin)
         count = np.zeros(m, dtype=np.int64)
-        zeros = HF.copy()  # which crossed atoms of ``origin`` still stand on their boundary
+        zeros = HF.copy() if zeros is None else zeros.copy()  # which crossed atoms of ``origin`` still stand on their boundary
         alive = np.ones(m, dtype=bool)
         settled = np.zeros(m, dtype=bool)
         pending = np.arange(m)
@@ -132,11 +195,15 @@ class JumpsMixin:
                 pos = pending[ids == g]
                 code = self.vcg.code(self.mode_list[g])
                 hf, fv = self.flags(origin, g, first, HF[:, pos], FV[:, pos], zeros[:, pos])
+                at = (HFa[:, pos], FVa[:, pos]) if first and HFa is not None else None
                 with np.errstate(all="ignore"):
                     k = code.guards(t[pos], Y[:, pos], self.P[:, rows[pos]], hf, fv)
+                    if at is not None:
+                        k = _either(k, code.guards(t[pos], Y[:, pos], self.P[:, rows[pos]], *at))
                 stay = k < 0
                 if stay.any():
-                    self.chain_end(rows, pos[stay], t, Y, cur, count, code, hf[:, stay], fv[:, stay], alive, settled)
+                    at_stay = (at[0][:, stay], at[1][:, stay]) if at is not None else None
+                    self.chain_end(rows, pos[stay], t, Y, cur, count, code, hf[:, stay], fv[:, stay], alive, settled, at_stay)
                 for j in np.unique(k[~stay]).tolist():
                     sel = pos[k == j]
                     with np.errstate(all="ignore"):
@@ -186,8 +253,9 @@ class JumpsMixin:
         hf = (S @ zeros.astype(np.int64)) > 0 if S.size else np.zeros((S.shape[0], zeros.shape[1]), dtype=bool)
         return hf, np.broadcast_to(at_zero, hf.shape)
 
-    def chain_end(self, rows, pos, t, Y, cur, count, code, hf, fv, alive, settled) -> None:
-        """No jump is enabled any more: accumulation of jump instants, then the invariants."""
+    def chain_end(self, rows, pos, t, Y, cur, count, code, hf, fv, alive, settled, at=None) -> None:
+        """No jump is enabled any more: accumulation of jump instants, then the invariants (``at``:
+        the flags at the instant itself, for runs that have not jumped)."""
         keep = np.ones(len(pos), dtype=bool)
         jumped = np.flatnonzero(count[pos] != 0)
         for c, q, i, tq, g in zip(jumped.tolist(), pos[jumped].tolist(), rows[pos[jumped]].tolist(), t[pos[jumped]].tolist(),
@@ -202,10 +270,14 @@ class JumpsMixin:
                 self.finish(i, stop.status, stop.message, t[q], Y[:, q], cur[q])
         if not keep.all():
             pos, hf, fv = pos[keep], hf[:, keep], fv[:, keep]
+            if at is not None:
+                at = (at[0][:, keep], at[1][:, keep])
         if not len(pos):
             return
         with np.errstate(all="ignore"):
             bad = code.violated(t[pos], Y[:, pos], self.P[:, rows[pos]], hf, fv)
+            if at is not None:
+                bad = _either(bad, code.violated(t[pos], Y[:, pos], self.P[:, rows[pos]], *at))
         for c in np.flatnonzero(bad >= 0).tolist():
             q = int(pos[c])
             i = int(rows[q])
@@ -245,3 +317,27 @@ class JumpsMixin:
 def _op_code(op: Op) -> int:
     return {Op.LT: 0, Op.LE: 1, Op.GE: 2}.get(op, 3)
 
+
+
+def _either(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per run the first index of two (-1: none): instants.first_enabled over arrays."""
+    return np.where(a < 0, b, np.where(b < 0, a, np.minimum(a, b)))
+
+
+def _dense_at(t_old: float, h: float, y_old: list, F: np.ndarray):
+    """The dense output of one run's step at one instant, on floats (``_Lockstep.dense``'s
+    operations in the same order, so the same values), for ``instants.first_instant``."""
+    rows = [r.tolist() for r in F[::-1]]
+    n = len(y_old)
+    zero = [0.0] * n
+
+    def at(t: float) -> instants.Values:
+        x = (t - t_old) / h
+        one_minus = 1 - x
+        y = zero
+        for i, f in enumerate(rows):
+            m = x if i % 2 == 0 else one_minus
+            y = [(a + b) * m for a, b in zip(y, f)]
+        return instants.Values([a + b for a, b in zip(y, y_old)])
+
+    return at

@@ -101,6 +101,8 @@ class VectorCode:
     invariant_texts: tuple = ()
     time_dependent: bool = False
     atom_reads: tuple = ()  # the variables (indices) the atoms read; atoms(t, Y, P) reads only these rows of Y
+    rates: object = None  # rates(t, Y, P) -> (k, m): each atom's derivative along the flow (0 where it has none)
+    rate_ok: tuple = ()  # which atoms have a rate
 
 
 class VectorCodeGenerator:
@@ -157,6 +159,17 @@ class VectorCodeGenerator:
 
         atom_roots = [x for atom in atom_list for x in atom.args]
         function("atoms(t, Y, P)", atom_roots, atoms_body)
+        rates = parts["rates"]
+
+        def rates_body(em):
+            out = [f"out = _np.zeros(({len(atom_list)}, t.shape[0]))"]
+            for k, r in enumerate(rates):
+                if r is not None:
+                    out.append(f"out[{k}] = {em.expr(r)}")
+            out.append("return out")
+            return out
+
+        function("rates(t, Y, P)", [r for r in rates if r is not None], rates_body)
 
         def truth_body(em, conditions, hold: bool):
             out = []
@@ -192,4 +205,5 @@ class VectorCodeGenerator:
             reset_vars=tuple(tuple(i for i, _ in rs) for rs in parts["reset_exprs"]), jumps=tuple(parts["jumps"]),
             invariant_texts=tuple(parts["invariant_texts"]), time_dependent=parts["time_dependent"],
             atom_reads=tuple(sorted({cg.var_index[name] for a in atom_list for name in symbols(a, Op.VAR)})),
+            rates=namespace["rates"], rate_ok=tuple(r is not None for r in rates),
         )
