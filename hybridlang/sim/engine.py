@@ -58,16 +58,9 @@ def _time_tol(t: float) -> float:
     return _TOL * max(1.0, abs(t))
 
 
-def _hermite_weights(s):
-    s = np.asarray(s, dtype=float)
-    s2, s3 = s * s, s * s * s
-    return 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, 3 * s2 - 2 * s3, s3 - s2
-
-
-# the cubic Hermite basis at the scanned fractions of a step (0, the inner ones, 1): numpy rows,
-# and per inner instant the four weights as floats
-_GRID_WEIGHTS = _hermite_weights([0.0, *_INTERIOR, 1.0])
-_INNER_WEIGHTS = tuple(zip(*(w[1:-1].tolist() for w in _GRID_WEIGHTS)))
+_hermite_weights = instants.hermite_weights
+_GRID_WEIGHTS = instants.GRID_WEIGHTS
+_INNER_WEIGHTS = instants.INNER_WEIGHTS
 _FEW_READS = 8  # up to this many variables read by the atoms, the first look is computed on floats
 _INF = math.inf
 
@@ -166,13 +159,14 @@ class Simulator:
     def crossings_inert(self, modes: tuple[int, ...], mask: int, new_mask: int) -> bool:
         """Whether the atoms that changed from ``mask`` to ``new_mask`` can take no jump and break no
         invariant wherever their crossings lie: at the crossing of each, the guards are false and
-        the invariants true (three-valued) given only what handle_crossings' evaluation there
+        the invariants true (three-valued) given only what instants.crossings' evaluation there
         is sure to see: that atom's own value at its crossing, and the atoms of the same two sides
         (their lhs - rhs is that atom's, of the sign it has at the located instant) where that
-        decides them; every other atom unknown. Then handle_crossings would return False.
+        decides them; every other atom unknown. Then instants.crossings would find nothing.
 
         Holds for the located instants only if each changed atom already shows its new sign on
-        the dense output at the step's end (``ends_show_new_signs``), where the location starts."""
+        the dense output at the step's end (``ends_show_new_signs``), where the location starts, and
+        no atom turns towards 0 inside the step (checked by the caller)."""
         key = (modes, mask, new_mask)
         verdict = self._inert.get(key)
         if verdict is None:
@@ -614,8 +608,8 @@ class _Run:
     def ends_show_new_signs(self, code: ModeCode, t_new: float, y_old, y_new, mask: int, new_mask: int) -> bool:
         """Whether every atom that changed in the step has its new sign on the step's DOP853 dense
         output at the end, y_old + (y_new - y_old) (what that polynomial gives there, computed
-        without it): then so has it at the instant handle_crossings locates for it. Values of the
-        atoms' variables that are 0 or not finite are left to handle_crossings."""
+        without it): then so has it at the instant instants.crossings locates for it. Values of the
+        atoms' variables that are 0 or not finite are left to instants.crossings."""
         old, new = y_old.tolist(), y_new.tolist()
         end = _Values(new)
         for j in code.atom_reads:
@@ -631,11 +625,12 @@ class _Run:
 
     def first_look_quiet(self, code: ModeCode, t_old: float, t_new: float, g_old, g_new, ends_old, ends_new,
                          r_old=None, r_new=None) -> bool:
-        """scan_step's usual verdict on the first look (the Hermite interpolant), cheaply: True when
+        """The first look (the Hermite interpolant of the step's ends), cheaply: True when
         at every inner instant every atom is finite, on the side of 0 it has at both ends, and no
-        closer to 0 than at both ends (an atom 0 at both ends: 0 inside); then scan_step would find
+        closer to 0 than at both ends (an atom 0 at both ends: 0 inside), and no atom may turn
+        towards 0 (instants.turns, with the rates ``r_old``, ``r_new`` at the ends); then the look would find
         nothing (the same values: the interpolant of the atoms' variables on floats, the atoms' own
-        code). Anything else is left to scan_step. ``g_old``, ``g_new``: the atoms at the ends;
+        code). Anything else is looked at (``look``). ``g_old``, ``g_new``: the atoms at the ends;
         ``ends_old``, ``ends_new``: the state and its derivative at the ends, as lists of floats."""
         bounds = []
         for a, b in zip(g_old, g_new):

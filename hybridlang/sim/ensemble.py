@@ -6,16 +6,18 @@ over arrays: the same tableau, error norm, step-size control and initial step, s
 trajectory follows the steps its single run would take. Trajectories in the same combination
 of modes are evaluated by one vectorized call (``vcode``).
 
-Events are exact per trajectory: after each step the tracked sign of every atom is compared
-with the previous one; where it changed, the step's dense output (DOP853's 7th-order
-interpolant) is built for those trajectories and the crossing is bracketed and refined by the
-single-run simulator's regula falsi (Anderson-Bjorck), vectorized over all (trajectory, atom) pairs.
-A step whose ends show no change is looked at inside, as the single run's scan_step does
-(``_Lockstep.scan_interior``), so a guard that holds only within one step is not missed.
-Then each trajectory's crossings are taken in time order with the single-run semantics
-(``ensemble_jumps``): guards evaluated just past the crossing with the engine's crossing and
-boundary flags, resets, the zero-time chain, invariants, and the engine's own Zeno detection;
-runs in the same mode vector and the same step of their chain share one vectorized call.
+Events follow the rules of an instant written once in ``instants``, as in the single run:
+after each step the tracked sign and the rate of every atom are compared with the previous
+ones, and the single run's first look (the Hermite interpolant of the step's ends at four inner
+points) is computed over arrays. A step in which some atom may turn towards 0 (a window, a
+touch, a point of the guard inside the step), or whose first look finds anything, is decided
+run by run by ``instants.first_instant`` on the step's dense output (DOP853's 7th-order
+interpolant, computed here over arrays): the single run's own code. A step in which atoms only
+cross is decided for all its runs at once: the crossings are bracketed and refined by the
+single run's regula falsi (Anderson-Bjorck), vectorized over all (trajectory, atom) pairs, and
+taken in time order with the same evaluation at the instant and just after it
+(``ensemble_jumps``); then resets, the zero-time chain, invariants, and the engine's own Zeno
+detection; runs in the same mode vector and the same step of their chain share one vectorized call.
 Steps are taken over blocks of at most ``CHUNK`` runs, which keeps the stages in cache.
 
 Only DOP853 is vectorized; other methods run the single-run simulator per trajectory.
@@ -32,8 +34,9 @@ from scipy import integrate
 
 from ..ir import Op
 from . import instants
-from .engine import _INNER_WEIGHTS, Simulator, _integration_failure, _Run
+from .engine import Simulator, _integration_failure, _Run
 from .ensemble_jumps import JumpsMixin
+from .instants import INNER_WEIGHTS as _INNER_WEIGHTS
 from .instants import INTERIOR as _INTERIOR
 from .options import SimOptions
 from .result import Event, Status
@@ -50,7 +53,7 @@ _D = _DOP.D
 _A_EXTRA = _DOP.A_EXTRA
 _C_EXTRA = _DOP.C_EXTRA
 # the inner instants of scan_interior's first look as a column, and the Hermite weights there
-# (engine._INNER_WEIGHTS), one column per basis function
+# (instants.INNER_WEIGHTS), one column per basis function
 _FRACTIONS = np.array(_INTERIOR)[:, None]
 _WEIGHTS = tuple(np.array(w)[:, None, None] for w in zip(*_INNER_WEIGHTS))
 assert all(np.abs(w).max() <= 1.0 for w in _WEIGHTS)  # the bound that makes the interpolant finite (scan_interior)
@@ -495,7 +498,7 @@ class _Lockstep(JumpsMixin):
     def hermite(reads, cols, y, y_new, K, h) -> np.ndarray:
         """The cubic Hermite interpolant of the ends and slopes of the steps ``cols`` at the inner
         instants, for the variables ``reads``: (instants, reads, runs), each value computed as
-        y_old * w0 + h f_old * w1 + y_new * w2 + h f_new * w3 (engine._INNER_WEIGHTS)."""
+        y_old * w0 + h f_old * w1 + y_new * w2 + h f_new * w3 (instants.INNER_WEIGHTS)."""
         m = y.shape[1]
         flat = (np.asarray(reads, dtype=np.intp)[:, None] * m + cols).ravel()
         shape = (len(reads), len(cols))

@@ -77,7 +77,8 @@ class JumpsMixin:
 
     def handle_crossings(self, code, rows, t_old, y_old, y_new, K, h, p, old_mask, new_mask, t_end=None, F=None) -> np.ndarray:
         """Locate the changed atoms of each crossed run; take its first crossing with an enabled
-        jump or a failing invariant, as ``engine._Run.handle_crossings``. Returns which of
+        jump or a failing invariant, as ``instants.crossings`` (for steps in which no atom turns towards 0).
+        Returns which of
         ``rows`` stopped at a crossing (their step's end no longer applies). ``t_end``: where
         ``new_mask`` holds, per run, when not at the step's end (an inner instant of the step);
         ``F``: the step's dense output coefficients, when already computed."""

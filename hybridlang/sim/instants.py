@@ -46,6 +46,20 @@ ROUNDING = 16 * EPS  # relative rounding allowance of an atom's value (times max
 INTEGRATION = 10.0  # an integrated atom's value is trusted to this many times atol + rtol |side|
 MAX_UNCERTAIN = 20  # instants noted per run
 
+
+
+def hermite_weights(s):
+    """The cubic Hermite basis at the fractions ``s`` of a step (the first look's interpolant)."""
+    s = np.asarray(s, dtype=float)
+    s2, s3 = s * s, s * s * s
+    return 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, 3 * s2 - 2 * s3, s3 - s2
+
+
+# at the first look's instants (0, the inner ones, 1): numpy rows, and per inner instant the
+# four weights as floats (the single run computes them on floats, the ensemble on arrays)
+GRID_WEIGHTS = hermite_weights([0.0, *INTERIOR, 1.0])
+INNER_WEIGHTS = tuple(zip(*(w[1:-1].tolist() for w in GRID_WEIGHTS)))
+
 # an atom's truth when lhs - rhs is exactly 0
 AT_ZERO = {Op.LE: True, Op.GE: True, Op.EQ: True, Op.LT: False, Op.GT: False, Op.NE: False}
 
