@@ -89,6 +89,7 @@ class JumpsMixin:
         not_ne = np.array([op is not Op.NE for op in code.atom_ops])[:, None]
         is_eq = np.array([op is Op.EQ for op in code.atom_ops])[:, None]
         at_zero = np.array([_AT_ZERO[op] for op in code.atom_ops], dtype=bool)[:, None]
+        is_ne = np.array([op is Op.NE for op in code.atom_ops])[:, None]
         with np.errstate(all="ignore"):
             if F is None:
                 F = self.dense_coefficients(code, t_old, y_old, y_new, K, h, p)
@@ -111,14 +112,26 @@ class JumpsMixin:
             HF = near & not_ne  # just after the crossing (instants.after_value)
             FV = np.where(is_eq, True, ~old_mask[:, act])
             FVa = np.broadcast_to(at_zero, near.shape)  # at the crossing: at the boundary (instants.AT_ZERO)
+            # the instant itself matters only where a crossing atom stands there otherwise than
+            # before its crossing (instants.crossings)
+            before = np.where(is_eq, False, np.where(is_ne, True, old_mask[:, act]))
+            need = (near & (FVa != before)).any(axis=0)
             with np.errstate(all="ignore"):
                 yh = self.dense(F, t_old, h, y_old, act, th)
                 pa = p[:, act]
-                hit = ((_either(code.guards(th, yh, pa, HF, FV), code.guards(th, yh, pa, near, FVa)) >= 0)
-                       | (_either(code.violated(th, yh, pa, HF, FV), code.violated(th, yh, pa, near, FVa)) >= 0))
+                k_after, v_after = code.guards(th, yh, pa, HF, FV), code.violated(th, yh, pa, HF, FV)
+                if need.any():
+                    HFa = np.where(need, near, HF)
+                    FVa = np.where(need, FVa, FV)
+                    k_after = _either(k_after, code.guards(th, yh, pa, HFa, FVa))
+                    v_after = _either(v_after, code.violated(th, yh, pa, HFa, FVa))
+                hit = (k_after >= 0) | (v_after >= 0)
             if hit.any():
                 handled[act[hit]] = True
-                self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit], near[:, hit], FVa[:, hit])
+                if need.any():
+                    self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit], HFa[:, hit], FVa[:, hit])
+                else:
+                    self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit])
         return handled
 
     def delegate(self, code, rows, t_old, t_new, y_old, y_new, K, h, p, old_mask, new_mask, ends, F=None) -> np.ndarray:

@@ -417,7 +417,11 @@ def crossings(ctx, code, state_at, probe_at, lo: float, hi: float, mask: int, ne
                 after[i] = after_value(ops[i], bool(mask >> i & 1))
                 at[i] = AT_ZERO[ops[i]]
                 hits.append(i)
-        after, at = tuple(after), tuple(at)
+        after = tuple(after)
+        # at the instant the crossing atoms stand at 0; where each stands there as it stood
+        # before its crossing (it leaves the set where it holds), the instant adds nothing to
+        # the state just before it, where no guard held and every invariant did
+        at = tuple(at) if any(AT_ZERO[ops[i]] != off_boundary_truth(ops[i], bool(mask >> i & 1)) for i in hits) else after
         if first_enabled(code.enabled, t_hit, y_hit, after, at) >= 0 or first_violated(code.violated, t_hit, y_hit, after, at) >= 0:
             return Decision(float(t_hit), y_hit, after, at, tuple(i for i in hits if ops[i] is not Op.NE))
     return None
