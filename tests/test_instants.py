@@ -345,3 +345,30 @@ def test_the_ensemble_with_different_initial_states_matches_each_single_run():
             # the first instant x = 1 of x = amplitude sin(t + phase), phase = atan2(x0, 1)
             exact = math.asin(1 / amplitude) - math.atan2(x, 1.0)
             assert single.events[0].time == pytest.approx(exact, abs=1e-6)
+
+
+def test_a_touch_at_the_instant_of_another_automatons_crossing_is_taken():
+    # P crosses a point guard at t = 1 while T's h = t - t^2/2 touches 0.5 at its apex t = 1:
+    # both jumps are urgent at t = 1 (found by the soundness fuzzer: T's touch was lost once
+    # P's crossing had been taken first)
+    model = hybridlang.loads("""
+system Both
+horizon 2
+var x = 0
+var h = 0
+var v = 1
+automaton P {
+  initial mode A { flow { x' = 1 }; jump B when x >= 1 and x <= 1 }
+  mode B { }
+}
+automaton T {
+  initial mode A { flow { h' = v; v' = -1 }; jump B when h >= 0.5 }
+  mode B { }
+}
+""")
+    for until in (1.001 + 1.001e-9, 1.001, 1.5, 2.0):
+        run = model.simulate(until=until, dt=until / 2000)
+        times = {e.automaton: e.time for e in run.events}
+        assert set(times) == {"P", "T"}, (until, run.events)
+        assert abs(times["P"] - 1) <= 1e-9 and abs(times["T"] - 1) <= 1e-9
+        assert run.uncertain  # the touch of an integrated h is within the tolerances only

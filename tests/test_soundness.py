@@ -38,7 +38,6 @@ FUZZ_SEED = int(os.environ.get("HYBRIDLANG_SOUNDNESS_SEED", "1"))
 OPTIONS = {"timeout": 3.0, "falsify_runs": 20, "seed": 0}
 FUZZ_OPTIONS = {"timeout": 5.0, "falsify_runs": 50, "seed": 0}
 
-POINT = "the simulator steps over a guard that holds at one instant only"
 _EV = {"ev_late", "max_above"}
 
 # (family, variant, method) -> the properties whose verdict is wrong today, and why
@@ -60,14 +59,12 @@ def _known(family: str, variants: tuple[str, ...], methods: tuple[str, ...], pro
 
 # simulator: (family, variant) -> (why the jump instants are off today, strict); not strict where
 # it depends on the draw
-_WINDOW = "a narrow window's jump is 3e-9 to 1.4e-8 s early, or missed"
+_WINDOW = "a narrow window's jump is off by the integration error over the atom's slope there (1e-8 s and more), not within 1e-9"
 _LOOSE = "the crossing instant is off by up to 2e-9 (the integration tolerance), not within 1e-9"
 KNOWN_SIM_WRONG: dict[tuple[str, str], tuple[str, bool]] = {
-    ("clock_point", "and"): (POINT, True),
-    ("clock_point", "in"): (POINT, True),
-    ("chain", "point"): (POINT, True),
-    ("touch", "time"): (POINT + " (a touch of time)", True),
-    ("touch", "touch"): (POINT + " (a touch at the apex)", True),
+    # point guards and touches are taken at their instant since the rules of sim/instants.py;
+    # a narrow window's instant is as exact as the state: the integration error over the slope
+    # of the atom there (3e-7 s for a 1e-3 s window at the default rtol of 1e-9)
     ("harmonic", "window"): (_WINDOW, False),
     ("decay", "cross"): (_LOOSE, False),
     ("decay", "eq"): (_LOOSE, False),

@@ -33,7 +33,6 @@ import numpy as np
 from scipy import integrate
 
 from ..ir import Op
-from . import instants
 from .engine import Simulator, _integration_failure, _Run
 from .ensemble_jumps import JumpsMixin
 from .instants import INNER_WEIGHTS as _INNER_WEIGHTS

@@ -338,7 +338,7 @@ def first_instant(ctx, code, state_at, probe_at, t0: float, t1: float, mask0: in
         if m != prev_mask:
             decision = crossings(ctx, code, state_at, probe_at, prev_t, min(t, t1), prev_mask, m, t_cap)
             if decision is not None:
-                return decision, None
+                return _with_touches(ctx, code, decision, points, rtol, atol), None
         if touches:
             decision = touch(ctx, code, t, y, m, touches)
             if decision is not None:
@@ -347,6 +347,34 @@ def first_instant(ctx, code, state_at, probe_at, t0: float, t1: float, mask0: in
         if t >= t1:
             break
     return None, prev_mask
+
+
+def _with_touches(ctx, code, decision: Decision, points: list, rtol: float, atol: float) -> Decision:
+    """A crossing at the instant another atom touches its boundary (an extremum there, within
+    the value tolerance): that atom stands on its boundary too, so that a guard it decides is
+    seen at the same instant (a touch in one automaton and a crossing in another at t = 1)."""
+    tol = 8 * time_tol(decision.t)
+    near = [k for t_e, _y, ext in points for k in ext if abs(t_e - decision.t) <= tol]
+    if not near:
+        return decision
+    g = code.atoms(decision.t, decision.y)
+    scales = code.scales(decision.t, decision.y)
+    touching = [k for k in dict.fromkeys(near)
+                if decision.at[k] is None and _finite(g[k]) and abs(g[k]) <= value_tol(code.atom_exact[k], scales[k], rtol, atol)]
+    if not touching:
+        return decision
+    after, at = list(decision.after), list(decision.at)
+    for k in touching:
+        after[k] = at[k] = AT_ZERO[code.atom_ops[k]]
+    if not all(code.atom_exact[k] for k in touching):
+        from ..printer import to_source
+
+        exprs = ctx.atom_exprs(code)
+        names = ", ".join(f"{to_source(exprs[k])} (off by {abs(g[k]):.2g})" for k in touching)
+        ctx.note_uncertain(decision.t, f"at t = {decision.t:.12g} the condition {names} touches its boundary within the tolerances "
+                                       f"at the instant of another crossing (uncertain: floating point cannot decide whether it is "
+                                       f"reached; taken as reached)")
+    return Decision(decision.t, decision.y, tuple(after), tuple(at), decision.boundary + tuple(touching))
 
 
 def touch(ctx, code, t: float, y, mask: int, touches: tuple):
