@@ -84,6 +84,9 @@ class ReachOptions:
     # ... and whether jumps enabled together are resolved as the simulator does (the first in
     # declaration order: one run of the system) instead of exploring every choice
     first_enabled: bool = False
+    # ... and whether a state whose remainders lie all on one side of 0 (a point's rounding
+    # errors) is recentred before a step, so that the Lohner carry can take it (carry.py)
+    recentre: bool = False
 
 
 @dataclass
@@ -512,6 +515,8 @@ class Reach:
             if self.opt.stop_when_satisfied and all(ps.satisfied for ps in self.props):
                 return False
             self.current_modes = branch.modes
+            if self.opt.recentre and branch.deviation is None:
+                branch.state = [x.recentred() for x in branch.state]
             flows, jumps, invariants, props, _, _ = self.vector(branch.modes)
             field_fn = self.field(flows)
             st = self._validated_step(field_fn, branch, self._toward_target(branch, h))
@@ -770,7 +775,9 @@ class Reach:
         self._window_quiet(branch, ref, [], before_jump, before, t_before, known=[g_before])
         self.check_region(props, before, t_before, instant=False, known=[g_before])
         # the state at the crossing, then the reset
-        state = [compose_time(x, sigma) for x in st.segment]
+        # a variable with no flow keeps its model as it is (composing it would only add rounding:
+        # a counter set by a reset stays exactly the value it was set to)
+        state = [x0 if name not in flows else compose_time(x, sigma) for name, x0, x in zip(self.var_names, branch.state, st.segment)]
         branch.time = branch.time + sigma.scale(H)
         branch.state = state
         self.check_region(props, branch.state, branch.time, instant=True)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 _U = 2.0**-53  # unit roundoff
+_TINY = 5e-324  # the smallest subnormal: the rounding error of a sum near 0
 _INF = math.inf
 
 
@@ -188,6 +189,20 @@ class TM:
         """The constant function set [lo, hi] (midpoint polynomial, symmetric remainder)."""
         mid = 0.5 * lo + 0.5 * hi
         return TM.constant(b, mid, (_down(lo - mid), _up(hi - mid)))
+
+    def recentred(self) -> TM:
+        """The same set of functions with the remainder's midpoint moved into the constant
+        coefficient, so that the remainder contains 0 (a point's rounding errors may all lie on
+        one side). The constant's own rounding is added to the remainder, outward."""
+        lo, hi = self.rem
+        if lo <= 0.0 <= hi or not (math.isfinite(lo) and math.isfinite(hi)):
+            return self
+        shift = 0.5 * lo + 0.5 * hi
+        c = self.coeffs.copy()
+        c[0] = self.coeffs[0] + shift
+        # c[0] is the exact sum up to its rounding e: the old constant + shift = c[0] - e
+        e = abs(float(c[0])) * _U + _TINY
+        return TM(self.basis, c, (_down(_down(lo - shift) - e), _up(_up(hi - shift) + e)))
 
     @staticmethod
     def variable(b: Basis, k: int, center: float = 0.0, radius: float = 1.0) -> TM:

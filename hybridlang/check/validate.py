@@ -79,6 +79,7 @@ def validate(system: System, prop: Property, cex: Counterexample, *, targets: tu
         eventually_slices=4,
         stop_when_satisfied=True,
         first_enabled=True,
+        recentre=True,
         deadline=_time.perf_counter() + seconds,
     )
     try:
