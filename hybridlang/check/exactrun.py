@@ -1,0 +1,485 @@
+"""Counterexamples validated by an exact z3 model of the one run, for flows with closed forms.
+
+The second kind of evidence of issue 11 (the first is ``validate.py``'s Taylor-model enclosure).
+It decides exactly what an enclosure cannot: guards true at one instant only (``x >= 1 and x <= 1``
+while ``x' = 1``), touches at an extremum (``time - time^2 >= 0.25``; ``h >= 0.5`` at the apex of
+``h = t - t^2/2``), several jumps at one instant.
+
+What is checked. The candidate gives a start (``cex.initial``, ``cex.params``) and a sequence of
+jumps (``cex.events``: time, automaton, from, to). Its floating-point times are not used (at most
+as bounds that *restrict* a query, which can only turn a ``sat`` into ``unsat``). The start is fixed
+to exact rationals (``_start``): a value strictly inside its declared set is the exact rational of
+its double, a value within a relative 1e-12 of an end (at it, or just beyond: the double nearest
+1/3) is that end, exactly; any other value outside the set refuses the candidate; a value without
+a declared set is its nominal value, exactly. Segment k of the run (before jump k) starts at state
+s_k, global time t_k, modes M_k, and lasts d_k >= 0, all z3 unknowns but the start. With
+``z3enc.closed_form`` x(tau) is the polynomial solution from s_k under M_k (the flows are nilpotent
+polynomial vector fields: locally Lipschitz, so it is *the* solution) and the query states, with
+``z3enc.exists_in`` / ``holds_at`` / ``holds_right_of`` (all exact: roots of atoms of degree <= 2
+as algebraic numbers, a z3 quantifier beyond; never a relaxation):
+
+1. urgency: no guard of a jump of M_k holds at any tau in [0, d_k);
+2. the taken jump J (the event's automaton, source and target; if several jumps of that mode
+   share the target, any one of them with its own resets) is *enabled* at d_k: its guard holds at
+   d_k or on every instant of some (d_k, d_k + eps). With 1. this makes d_k the infimum of the
+   instants at which some guard holds (strict and non-strict comparisons alike, language.md 7.7
+   "Strict and non-strict", item 5: "a jump is enabled when its guard holds at the instant or just
+   after it");
+3. priority: every jump before J in declaration order (the jumps of the automata declared before
+   J's, then the jumps of J's mode written before J) is *not* enabled at d_k, in the same sense
+   (neither at d_k nor on any right neighbourhood). A zero-time chain is a segment with d_k = 0,
+   whose order starts again from the first automaton (7.4);
+4. invariants of M_k hold at every tau in [0, d_k) (7.6: at d_k the jumps are taken first; a
+   segment of length 0 inside a chain checks none);
+5. s_{k+1} = the resets of J evaluated together on the state (and modes) before the jump, the
+   other variables unchanged; t_{k+1} = t_k + d_k; M_{k+1} = M_k with J's automaton in J's target.
+
+These are the language's deterministic semantics (7.3-7.6; declaration order is the simulator's
+legitimate choice among simultaneous jumps, see ``validate.py``): from a fixed start there is at
+most one solution of 1.-5. for a given mode sequence, and it is the run. The failure, with T the
+property's bound (``within``, else the horizon; taken from the IR's exact expression):
+
+* ``always P`` / ``reachable Q``: for some prefix of n jumps, a tau >= 0 in segment n with
+  no guard on [0, tau) and the invariants on [0, tau) (the run reaches tau), t_n + tau <= T, and
+  not P (resp. Q) at tau. The jumps after the n-th are not needed and not checked;
+* ``eventually P within T``: with the n jumps of the prefix at t_n <= T, not P on the closed
+  [0, d_k] of every segment (the states before and after every jump), and the last segment
+  reaches T: with L = T - t_n, no guard holds on [0, L] nor just after L (no jump at or before T
+  could bring a state where P holds), the invariants hold on [0, L), and not P on [0, L].
+
+A ``sat`` answer is a model over exact reals (rationals and algebraic numbers) of these
+constraints; the state at the failure is read from it and enclosed by doubles. Soundness: every
+constraint is an exact statement of the semantics (no comparison made weak, no ``!=`` dropped, no
+tolerance), the start is a point of the declared sets, and the side conditions of the encoding (a
+divisor not zero, a sqrt argument not negative) are asserted, so a model is the real run and
+it really fails (or hits) the property. Redundant lemmas (a positive dwell ends at a root of an
+atom of a current guard) and the candidate's jump times as bounds only restrict the query: a model
+of the restricted query is a model of the exact one. ``unsat``, ``unknown``, a time-out, a flow
+without a polynomial closed form, an expression z3 cannot state exactly (``pi``, ``sin``, ...), a
+start outside its set or a jump sequence that does not follow the modes: not validated, with the
+reason. More than 1000 jumps at one instant (the simulator's Zeno stop, 7.4) is refused too.
+
+Nothing here runs the simulator; the code shared with ``bmc`` is the exact encoder
+(``z3enc``), not bmc's unrolling (which relaxes the jump rules for its proofs).
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass
+from fractions import Fraction
+
+import z3
+
+from ..ir import Expr, Jump, Op, Property, PropertyKind, System, apply, conjunction
+from .validate import Validation
+from .verdict import Counterexample, Evidence
+from .z3enc import (
+    Cond,
+    Encoder,
+    Node,
+    NotPolynomial,
+    Poly,
+    PolyEncoder,
+    Symbols,
+    Unsupported,
+    atoms_of,
+    closed_form,
+    condition,
+    exists_in,
+    holds_at,
+    holds_right_of,
+    poly_key,
+    rational,
+)
+
+METHOD = "exact"
+DEFAULT_SECONDS = 60.0
+END_TOLERANCE = 1e-12  # relative: a start value this close to an end of its set is that end
+HINT_WIDTH = 1e-6  # relative: the first attempt bounds each jump instant to this near the candidate's
+MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
+
+
+class Refused(Exception):
+    """The candidate cannot be checked exactly; the message says why."""
+
+
+@dataclass
+class _Segment:
+    modes: dict[str, str]
+    state: dict[str, z3.ArithRef]  # at its start
+    start: z3.ArithRef  # global time at its start
+    dwell: z3.ArithRef
+    polys: dict[str, Poly]
+    along: PolyEncoder
+    jumps: list[tuple[str, Jump, Cond]]  # the current jumps in declaration order, guards along the segment
+    guards: Cond  # some current guard holds
+    invariant: Cond | None  # all invariants of the current modes hold (None: there are none)
+
+
+def validate_exact(system: System, prop: Property, cex: Counterexample, *, seconds: float = DEFAULT_SECONDS) -> Validation:
+    """Show with z3 over exact reals that the run from ``cex``'s start, with ``cex``'s jump
+    sequence, fails ``prop`` (hits it, for ``reachable``). See the module docstring."""
+    started = _time.perf_counter()
+    deadline = started + seconds
+
+    def refuse(reason: str, timed_out: bool = False) -> Validation:
+        return Validation(None, reason, _time.perf_counter() - started, timed_out)
+
+    try:
+        run = _ExactRun(system, prop, cex)
+        attempts = run.attempts()
+    except NotPolynomial as exc:
+        return refuse(f"flows, guards or the property have no polynomial closed form along the run: {exc}")
+    except Unsupported as exc:
+        return refuse(f"not expressible exactly in z3: {exc}")
+    except Refused as exc:
+        return refuse(str(exc))
+    reasons: list[str] = []
+    timed_out = False
+    for n, hinted in attempts:
+        left = deadline - _time.perf_counter()
+        if left <= 0:
+            timed_out = True
+            break
+        try:
+            constraints = run.query(n, hinted)
+        except NotPolynomial as exc:
+            return refuse(f"no polynomial closed form along the run: {exc}")
+        except Unsupported as exc:
+            return refuse(f"not expressible exactly in z3: {exc}")
+        except Refused as exc:
+            reasons.append(str(exc))
+            continue
+        solver = z3.SolverFor("QF_NRA") if _quantifier_free(constraints) else z3.Solver()
+        solver.set("timeout", max(1, int(left * 1000)))
+        solver.add(*constraints)
+        answer = solver.check()
+        if answer == z3.sat:
+            try:
+                evidence = run.evidence(solver.model(), n)
+            except Refused as exc:
+                reasons.append(str(exc))
+                continue
+            return Validation(evidence, "", _time.perf_counter() - started)
+        if answer == z3.unknown:
+            why = solver.reason_unknown()
+            reasons.append(f"z3 answered unknown ({why}) with {_jumps(n)}")
+            if "timeout" in why or "canceled" in why:
+                timed_out = True
+                break
+    if not reasons and timed_out:
+        reasons.append("out of time")
+    what = {"always": "fails the property", "reachable": "reaches the condition", "eventually": "never meets the condition"}[prop.kind.value]
+    detail = "; ".join(dict.fromkeys(reasons))
+    return refuse(f"no exact run from its start with its jumps {what}" + (f" ({detail})" if detail else " (z3: unsat)"), timed_out)
+
+
+def _jumps(n: int) -> str:
+    return f"{n} jump" if n == 1 else f"{n} jumps"
+
+
+def _quantifier_free(constraints: list[z3.BoolRef]) -> bool:
+    seen: set[int] = set()
+    todo = list(constraints)
+    while todo:
+        e = todo.pop()
+        if e.get_id() in seen:
+            continue
+        seen.add(e.get_id())
+        if z3.is_quantifier(e):
+            return False
+        todo.extend(e.children())
+    return True
+
+
+class _ExactRun:
+    """The exact constraints of the one run from the candidate's start along its jump sequence."""
+
+    def __init__(self, system: System, prop: Property, cex: Counterexample):
+        if prop.kind.value != cex.kind:
+            raise Refused(f"the counterexample is for a {cex.kind} property, not {prop.kind.value}")
+        self.system, self.prop, self.cex = system, prop, cex
+        self.symbols = Symbols(system, {p: z3.Real(f"param.{p}") for p in system.parameters})
+        self.consts = Encoder(self.symbols)
+        bound = prop.within if prop.within is not None else system.horizon
+        if bound is None and prop.kind is PropertyKind.EVENTUALLY:
+            raise Refused("eventually needs a time bound: give 'within T' or a horizon")
+        self.bound_float = bound.value if bound is not None else None
+        self.bound = self.consts.real(bound.expr) if bound is not None else None
+        self.fixed, self.start_text = self._start()
+        self.condition = system.inline(prop.condition.expr)
+        self.modes = self._mode_sequence()
+        self.segments: list[_Segment] = []
+        self.steps: list[list[z3.BoolRef]] = []  # the constraints of jump k (segment k and its end)
+        self.lemmas: list[list[z3.BoolRef]] = []
+        self.hints: list[list[z3.BoolRef]] = []
+
+    # -------------------------------------------------------- the start, exactly
+
+    def _exact(self, expr: Expr, what: str) -> Fraction:
+        term = self.consts.real(expr)
+        pairs = [(self.symbols.params[p], rational(q)) for p, q in self.param_values.items()]
+        value = z3.simplify(z3.substitute(term, *pairs) if pairs else term)
+        if not z3.is_rational_value(value):
+            raise Refused(f"{what} is not an exact rational ({expr!r}): its start cannot be fixed exactly")
+        return value.as_fraction()
+
+    def _place(self, name: str, value: float | None, declared, nominal: Expr, notes: list[str]) -> Fraction:
+        if declared is None:
+            return self._exact(nominal, f"the nominal value of {name}")
+        if value is None:
+            raise Refused(f"the counterexample gives no value for {name}")
+        if not math.isfinite(value):
+            raise Refused(f"the counterexample's value of {name} is not finite")
+        q = Fraction(value)
+        low = self._exact(declared.low.expr, f"the low end of {name}'s set")
+        high = self._exact(declared.high.expr, f"the high end of {name}'s set")
+        if low < q < high:
+            return q
+        for end, word in ((low, "low"), (high, "high")):
+            if q == end:
+                return end
+            if abs(q - end) <= Fraction(END_TOLERANCE) * max(1, abs(end)):
+                notes.append(f"{name} at the {word} end")
+                return end
+        raise Refused(f"its start is outside the declared set: {name} = {value!r} not in [{float(low):g}, {float(high):g}]")
+
+    def _start(self) -> tuple[list[z3.BoolRef], str]:
+        notes: list[str] = []
+        self.param_values: dict[str, Fraction] = {}
+        for p in self.system.parameters.values():  # ranges and nominal values read constants only
+            q = self._place(p.name, self.cex.params.get(p.name), p.range, p.nominal.expr, notes)
+            self.param_values[p.name] = q
+        self.initial: dict[str, Fraction] = {}
+        for v in self.system.variables:
+            self.initial[v.name] = self._place(v.name, self.cex.initial.get(v.name), v.initial_set, v.nominal.expr, notes)
+        fixed = [self.symbols.params[p] == rational(q) for p, q in self.param_values.items()]
+        text = "its start" + (f" ({', '.join(notes)} of its set)" if notes else "")
+        return fixed, text
+
+    # -------------------------------------------------------- the modes
+
+    def _mode_sequence(self) -> list[dict[str, str]]:
+        modes = {a.name: a.initial for a in self.system.automata}
+        out = [dict(modes)]
+        for i, event in enumerate(self.cex.events):
+            _, automaton, source, target = event
+            if automaton not in modes:
+                raise Refused(f"jump {i + 1} of the counterexample names no automaton of the system: {automaton!r}")
+            if modes[automaton] != source:
+                raise Refused(f"jump {i + 1} of the counterexample leaves {automaton}.{source}, but {automaton} is in {modes[automaton]}")
+            if not any(j.target == target for j in self.system.automaton(automaton).mode(source).jumps):
+                raise Refused(f"jump {i + 1} of the counterexample, {automaton}.{source} -> {target}, is no jump of the system")
+            modes[automaton] = target
+            out.append(dict(modes))
+        return out
+
+    def attempts(self) -> list[tuple[int, bool]]:
+        """(number of jumps of the prefix, with the candidate's jump times as bounds), best first."""
+        events = self.cex.events
+        if self.prop.kind is PropertyKind.EVENTUALLY:
+            at = self.bound_float
+        else:
+            at = self.cex.time
+        slack = 1e-9 * max(1.0, abs(at))
+        hint = sum(1 for e in events if e[0] <= at + slack)
+        order = sorted(range(len(events) + 1), key=lambda n: (abs(n - hint), -n))
+        return [(order[0], True)] + [(n, False) for n in order]
+
+    # -------------------------------------------------------- segments
+
+    def segment(self, k: int) -> _Segment:
+        while len(self.segments) <= k:
+            self._add_segment()
+        return self.segments[k]
+
+    def _add_segment(self) -> None:
+        k = len(self.segments)
+        names = self.system.variable_names
+        if k == 0:
+            state = {v: rational(self.initial[v]) for v in names}
+            start: z3.ArithRef = rational(0)
+        else:
+            state = {v: z3.Real(f"{v}@{k}") for v in names}
+            start = z3.Real(f"time@{k}")
+        modes = self.modes[k]
+        polys = closed_form(self.symbols, modes, state, start)
+        encoder = Encoder(self.symbols, variables=state, time=start, modes=modes)
+        along = PolyEncoder(encoder, polys, Poly((start, rational(1))))
+        jumps = [
+            (a.name, j, condition(j.guard.expr, along))
+            for a in self.system.automata
+            for j in a.mode(modes[a.name]).jumps
+        ]
+        guards = Node(Op.OR, tuple(g for *_, g in jumps)) if jumps else z3.BoolVal(False)
+        invariants = [c.expr for a in self.system.automata for c in a.mode(modes[a.name]).invariants]
+        invariant = condition(conjunction(invariants), along) if invariants else None
+        self.segments.append(_Segment(modes, state, start, z3.Real(f"dwell@{k}"), polys, along, jumps, guards, invariant))
+        if k < len(self.cex.events):
+            self._jump(k)
+
+    def _end_encoder(self, seg: _Segment, at) -> tuple[Encoder, dict[str, z3.ArithRef]]:
+        end = {v: p.at(at) for v, p in seg.polys.items()}
+        return Encoder(self.symbols, variables=end, time=seg.start + at, modes=seg.modes), end
+
+    def _flows_to(self, seg: _Segment, length, *, closed_guards: bool = False) -> list[z3.BoolRef]:
+        """The run flows in ``seg`` from tau = 0 to ``length``: no guard before it, the invariants
+        before it (``closed_guards``: no guard at ``length`` either)."""
+        out = [length >= 0]
+        if seg.jumps:
+            out.append(z3.Not(exists_in(seg.guards, length, self.symbols, closed=closed_guards)))
+        if seg.invariant is not None:
+            out.append(z3.Not(exists_in(Node(Op.NOT, (seg.invariant,)), length, self.symbols, closed=False)))
+        return out
+
+    def _jump(self, k: int) -> None:
+        """Segment k flows for d_k and ends with the candidate's jump k, taken by the rules."""
+        seg = self.segments[k]
+        _, automaton, source, target = self.cex.events[k]
+        d = seg.dwell
+        out = self._flows_to(seg, d)
+
+        def enabled(guard: Cond) -> z3.BoolRef:
+            return z3.Or(holds_at(guard, d), holds_right_of(guard, d))
+
+        end_encoder, end = self._end_encoder(seg, d)
+        nxt_state = {v: z3.Real(f"{v}@{k + 1}") for v in self.system.variable_names}
+        choices = []
+        for index, (name, jump, guard) in enumerate(seg.jumps):
+            if name != automaton or jump.source != source or jump.target != target:
+                continue
+            before = [z3.Not(enabled(g)) for _, _, g in seg.jumps[:index]]
+            new = dict(jump.resets)
+            values = [
+                nxt_state[v] == (end_encoder.real(self.system.inline(new[v])) if v in new else end[v])
+                for v in self.system.variable_names
+            ]
+            choices.append(z3.And(enabled(guard), *before, *values))
+        out.append(z3.Or(*choices) if choices else z3.BoolVal(False))
+        out.append(z3.Real(f"time@{k + 1}") == seg.start + d)
+        self.steps.append(out)
+        self.lemmas.append(self._root_lemma(seg))
+        t_hint = float(self.cex.events[k][0])
+        width = HINT_WIDTH * max(1.0, abs(t_hint))
+        lo, hi = Fraction(t_hint - width), Fraction(t_hint + width)
+        self.hints.append([seg.start + d >= rational(lo), seg.start + d <= rational(hi)])
+
+    def _root_lemma(self, seg: _Segment) -> list[z3.BoolRef]:
+        """A positive dwell ends at a root of an atom of a current guard (true of the run: between
+        roots every atom keeps its truth value, and the guard false on [0, d) holds at d or just
+        after it). Redundant; it pins the dwell for nlsat."""
+        at = []
+        for atom in atoms_of(seg.guards):
+            found = self.symbols.roots(atom.poly, poly_key(atom.poly))
+            if found is None:
+                return []
+            at += [z3.And(r.exists, seg.dwell == r.value) for r in found]
+        return [z3.Implies(seg.dwell > 0, z3.Or(*at) if at else z3.BoolVal(False))]
+
+    # -------------------------------------------------------- the query
+
+    def query(self, n: int, hinted: bool) -> list[z3.BoolRef]:
+        """The run's first n jumps, then the failure in segment n."""
+        last = self.segment(n)  # builds segments 0..n and the jumps 0..n-1
+        out = list(self.fixed)
+        for k in range(n):
+            out += self.steps[k] + self.lemmas[k]
+            if hinted:
+                out += self.hints[k]
+            if self.bound is not None and self.prop.kind is PropertyKind.EVENTUALLY:
+                out.append(self.segments[k].start + self.segments[k].dwell <= self.bound)
+        tau = z3.Real(f"tau@{n}")
+        self.tau = tau
+        if self.prop.kind is PropertyKind.EVENTUALLY:
+            never = condition(self.condition, last.along)
+            for k in range(n):
+                seg = self.segments[k]
+                out.append(z3.Not(exists_in(condition(self.condition, seg.along), seg.dwell, self.symbols, closed=True)))
+            length = self.bound - last.start
+            out += [tau == length]
+            out += self._flows_to(last, length, closed_guards=True)
+            if last.jumps:
+                out.append(z3.Not(holds_right_of(last.guards, length)))
+            out.append(z3.Not(exists_in(never, length, self.symbols, closed=True)))
+        else:
+            target = self.condition if self.prop.kind is PropertyKind.REACHABLE else apply(Op.NOT, self.condition)
+            out += self._flows_to(last, tau)
+            out.append(holds_at(condition(target, last.along), tau))
+            if self.bound is not None:
+                out.append(last.start + tau <= self.bound)
+        out += self.symbols.side
+        out += [c for c, _ in self.symbols.obligations]
+        return out
+
+    # -------------------------------------------------------- the evidence
+
+    def evidence(self, model: z3.ModelRef, n: int) -> Evidence:
+        chain = 0
+        for k in range(n):
+            zero = _fraction(model, self.segments[k].dwell) == 0
+            chain = chain + 1 if zero else 0
+            if chain >= MAX_JUMPS_PER_INSTANT:
+                raise Refused(f"more than {MAX_JUMPS_PER_INSTANT} jumps at one instant: the run stops there (Zeno)")
+        last = self.segments[n]
+        modes = ", ".join(f"{a}.{m}" for a, m in last.modes.items())
+        names = self.system.variable_names
+        if self.prop.kind is PropertyKind.EVENTUALLY:
+            high = _enclose(model, self.bound)[1]
+            return Evidence(
+                method=METHOD,
+                time=(0.0, high),
+                state={},
+                modes=modes,
+                summary=(f"validated: an exact z3 model of the run from {self.start_text} with {_jumps(n)} shows the "
+                         f"condition never holds for t in [0, {self.bound_float:g}] (exact rationals, no relaxation)"),
+            )
+        at = last.start + self.tau
+        time = _enclose(model, at)
+        state = {v: _enclose(model, last.polys[v].at(self.tau)) for v in names}
+        what = "fails" if self.prop.kind is PropertyKind.ALWAYS else "holds"
+        jumps = ", ".join(f"{_enclose(model, self.segments[k].start + self.segments[k].dwell)[0]:.12g}" for k in range(n))
+        return Evidence(
+            method=METHOD,
+            time=time,
+            state=state,
+            modes=modes,
+            summary=(f"validated: an exact z3 model of the run from {self.start_text} with {_jumps(n)}"
+                     + (f" (at t = {jumps})" if n else "")
+                     + f" shows the condition {what} at t = {time[0]:.12g} in {modes} (exact rationals, no relaxation)"),
+        )
+
+
+def _value(model: z3.ModelRef, term) -> z3.ExprRef:
+    return model.eval(term, model_completion=True)
+
+
+def _fraction(model: z3.ModelRef, term) -> Fraction:
+    """The exact value when rational, else a rational within 1e-30 of it."""
+    v = _value(model, term)
+    if z3.is_rational_value(v):
+        return v.as_fraction()
+    if z3.is_algebraic_value(v):
+        return v.approx(30).as_fraction()
+    raise Refused(f"z3's model gives no numeric value for {term}")
+
+
+def _enclose(model: z3.ModelRef, term) -> tuple[float, float]:
+    """Doubles low <= value <= high around the exact (rational or algebraic) value of ``term``."""
+    v = _value(model, term)
+    if z3.is_rational_value(v):
+        q = v.as_fraction()
+        low = high = q
+    elif z3.is_algebraic_value(v):
+        q = v.approx(30).as_fraction()
+        eps = Fraction(1, 10**30)
+        low, high = q - eps, q + eps
+    else:
+        raise Refused(f"z3's model gives no numeric value for {term}")
+    lo, hi = float(low), float(high)
+    if Fraction(lo) > low:
+        lo = math.nextafter(lo, -math.inf)
+    if Fraction(hi) < high:
+        hi = math.nextafter(hi, math.inf)
+    return lo, hi
