@@ -9,8 +9,9 @@ What is checked. The candidate gives a start (``cex.initial``, ``cex.params``) a
 jumps (``cex.events``: time, automaton, from, to). Its floating-point times are not used (at most
 as bounds that *restrict* a query, which can only turn a ``sat`` into ``unsat``). The start is fixed
 to exact rationals (``_start``): a value strictly inside its declared set is the exact rational of
-its double, a value within a relative 1e-12 of an end (at it, or just beyond: the double nearest
-1/3) is that end, exactly; any other value outside the set refuses the candidate; a value without
+its double, a value within 8 units in the last place of an end (the double nearest an end such as
+1/3, on either side of it: the falsifier's corners) is that end, exactly, so the run starts inside
+the set; any other value outside the set refuses the candidate; a value without
 a declared set is its nominal value, exactly. Segment k of the run (before jump k) starts at state
 s_k, global time t_k, modes M_k, and lasts d_k >= 0, all z3 unknowns but the start. With
 ``z3enc.closed_form`` x(tau) is the polynomial solution from s_k under M_k (the flows are nilpotent
@@ -96,7 +97,7 @@ from .z3enc import (
 
 METHOD = "exact"
 DEFAULT_SECONDS = 60.0
-END_TOLERANCE = 1e-12  # relative: a start value this close to an end of its set is that end
+END_ULPS = 8  # a start value within this many units in the last place of an end of its set is that end
 HINT_WIDTH = 1e-6  # relative: the first attempt bounds each jump instant to this near the candidate's
 MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
 
@@ -236,14 +237,14 @@ class _ExactRun:
         q = Fraction(value)
         low = self._exact(declared.low.expr, f"the low end of {name}'s set")
         high = self._exact(declared.high.expr, f"the high end of {name}'s set")
-        if low < q < high:
-            return q
         for end, word in ((low, "low"), (high, "high")):
             if q == end:
                 return end
-            if abs(q - end) <= Fraction(END_TOLERANCE) * max(1, abs(end)):
+            if abs(q - end) <= END_ULPS * Fraction(math.ulp(abs(float(end)))):
                 notes.append(f"{name} at the {word} end")
                 return end
+        if low < q < high:
+            return q
         raise Refused(f"its start is outside the declared set: {name} = {value!r} not in [{float(low):g}, {float(high):g}]")
 
     def _start(self) -> tuple[list[z3.BoolRef], str]:
