@@ -417,3 +417,57 @@ property tight: always x <= 0.125 within 2
     else:
         _inside(result, (0.1249) ** (1 / 3), 2.0)
     _refused(_validate(model, "tight", [(0.5, "A", "P", "Q")], time=0.5))
+
+
+# ---------------------------------------------------------------- eventually: the whole of [0, T]
+
+@pytest.mark.parametrize("guard", [
+    "x > 1",              # holds just after t = 1 (not at it): taken at its infimum 1
+    "x >= 1 and x <= 1",  # holds at t = 1 only
+])
+def test_eventually_counts_a_jump_at_the_bound_itself(guard):
+    # the jump is taken at t = 1, so A.Q holds at t = 1 <= 1
+    text = """
+system AtBound
+horizon 2
+var x = 0
+automaton A {
+  initial mode P { flow { x' = 1 }; jump Q when GUARD }
+  mode Q { }
+}
+property on_time: eventually A.Q within 1
+property too_soon: eventually A.Q within 0.9999
+"""
+    model = _model(text.replace("GUARD", guard))
+    _refused(_validate(model, "on_time", (), time=1.0))
+    _refused(_validate(model, "on_time", [(1.0, "A", "P", "Q")], time=1.0))
+    _inside(_validate(model, "too_soon", (), time=0.9999), 0.0, 0.9999 + 1e-12)
+
+
+def test_eventually_sees_the_modes_passed_on_the_way():
+    # A.Q on [0.5, 0.7] (clock guards), and B.Q at the one instant 0.5 inside a zero-time chain
+    text = """
+system OnTheWay
+horizon 2
+automaton A {
+  initial mode P { jump Q when time >= 0.5 }
+  mode Q { jump R when time >= 0.7 }
+  mode R { }
+}
+automaton B {
+  initial mode P { jump Q when A.Q }
+  mode Q { jump R when true }
+  mode R { }
+}
+property a_passes: eventually A.Q within 1
+property b_passes: eventually B.Q within 1
+property a_never: eventually A.Q within 0.4
+"""
+    run = [(0.5, "A", "P", "Q"), (0.5, "B", "P", "Q"), (0.5, "B", "Q", "R"), (0.7, "A", "Q", "R")]
+    model = _model(text)
+    _refused(_validate(model, "a_passes", run, time=1.0))
+    _refused(_validate(model, "b_passes", run, time=1.0))
+    _inside(_validate(model, "a_never", run, time=0.4), 0.0, 0.4 + 1e-12)
+    # the real run reaches R in both automata by 0.7
+    result = _validate(model, "b_passes", run[:1], time=1.0)
+    _refused(result)
