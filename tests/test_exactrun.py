@@ -411,11 +411,7 @@ property small: always x <= 0.1249 within 2
 property tight: always x <= 0.125 within 2
 """
     model = _model(text)
-    result = _validate(model, "small", [(0.5, "A", "P", "Q")], time=0.5)
-    if result.evidence is None:
-        assert "unknown" in result.reason  # z3's quantifier engine may give up; never a wrong answer
-    else:
-        _inside(result, (0.1249) ** (1 / 3), 2.0)
+    _inside(_validate(model, "small", [(0.5, "A", "P", "Q")], time=0.5), 0.1249 ** (1 / 3), 2.0)
     _refused(_validate(model, "tight", [(0.5, "A", "P", "Q")], time=0.5))
 
 

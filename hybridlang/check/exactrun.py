@@ -48,6 +48,12 @@ property's bound (``within``, else the horizon; taken from the IR's exact expres
   reaches T: with L = T - t_n, no guard holds on [0, L] nor just after L (no jump at or before T
   could bring a state where P holds), the invariants hold on [0, L), and not P on [0, L].
 
+Which prefix n is tried first comes from the floats: the candidate's jumps up to its failure time
+(up to T for ``eventually``), first with each jump instant bounded to a relative 1e-6 of the
+candidate's (a quarter of the time at most), then without bounds, then the other prefixes nearest
+it; prefixes whose last jump lies well past T are not tried. These choices only decide which exact
+queries are asked: they can make a real counterexample go unvalidated, never validate a false one.
+
 A ``sat`` answer is a model over exact reals (rationals and algebraic numbers) of these
 constraints; the state at the failure is read from it and enclosed by doubles. Soundness: every
 constraint is an exact statement of the semantics (no comparison made weak, no ``!=`` dropped, no
@@ -99,6 +105,7 @@ METHOD = "exact"
 DEFAULT_SECONDS = 60.0
 END_ULPS = 8  # a start value within this many units in the last place of an end of its set is that end
 HINT_WIDTH = 1e-6  # relative: the first attempt bounds each jump instant to this near the candidate's
+HINTED_SHARE = 0.25  # of the time: at most this for the query with the candidate's jump times as bounds
 MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
 
 
@@ -144,6 +151,8 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         if left <= 0:
             timed_out = True
             break
+        if hinted:  # the restricted query is a shortcut: it gets a quarter of the time at most
+            left = min(left, HINTED_SHARE * seconds)
         try:
             constraints = run.query(n, hinted)
         except NotPolynomial as exc:
@@ -167,7 +176,7 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         if answer == z3.unknown:
             why = solver.reason_unknown()
             reasons.append(f"z3 answered unknown ({why}) with {_jumps(n)}")
-            if "timeout" in why or "canceled" in why:
+            if not hinted and ("timeout" in why or "canceled" in why):
                 timed_out = True
                 break
     if not reasons and timed_out:
@@ -286,7 +295,11 @@ class _ExactRun:
             at = self.cex.time
         slack = 1e-9 * max(1.0, abs(at))
         hint = sum(1 for e in events if e[0] <= at + slack)
-        order = sorted(range(len(events) + 1), key=lambda n: (abs(n - hint), -n))
+        last = len(events)
+        if self.bound_float is not None:  # a prefix whose last jump is well past the bound cannot fail before it
+            last = sum(1 for e in events if e[0] <= self.bound_float + 1e-6 * max(1.0, abs(self.bound_float)))
+        hint = min(hint, last)
+        order = sorted(range(last + 1), key=lambda n: (abs(n - hint), -n))
         return [(order[0], True)] + [(n, False) for n in order]
 
     # -------------------------------------------------------- segments
