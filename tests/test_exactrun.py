@@ -467,3 +467,36 @@ property a_never: eventually A.Q within 0.4
     # the real run reaches R in both automata by 0.7
     result = _validate(model, "b_passes", run[:1], time=1.0)
     _refused(result)
+
+
+# ---------------------------------------------------------------- runs the language stops
+
+HALVING = """
+system Halving
+horizon 3
+var x = 0
+var w = 1
+automaton A {
+  initial mode M {
+    flow { x' = 1 }
+    jump M when x >= w do { x := 0; w := w / 2 }
+  }
+}
+property small: reachable w <= SMALL within 3
+"""
+# dwell k = 2^-k, so jump k + 1 is at 2 - 2^-k and w = 2^-(k + 1) after it; the dwells shrink
+# from the first on, and after 30 of them in a row the run stops as Zeno (language.md 7.8)
+
+
+def _halvings(k: int):
+    return [(2 - 2.0 ** -j, "A", "M", "M") for j in range(k)]
+
+
+def test_accumulating_jump_times_stop_the_run():
+    # w <= 2^-20 after 20 jumps (19 shrinking dwells): a real witness, at t = 2 - 2^-19
+    few = _validate(_model(HALVING.replace("SMALL", "0.5^20")), "small", _halvings(20), time=2.0)
+    _inside(few, 2 - 2.0 ** -19, 2 - 2.0 ** -19)
+    # w <= 2^-40 needs 40 jumps: the language's run stops (Zeno) before, so it is refused
+    many = _validate(_model(HALVING.replace("SMALL", "0.5^40")), "small", _halvings(40), time=2.0)
+    _refused(many)
+    assert "Zeno" in many.reason

@@ -64,7 +64,9 @@ atom of a current guard) and the candidate's jump times as bounds only restrict 
 of the restricted query is a model of the exact one. ``unsat``, ``unknown``, a time-out, a flow
 without a polynomial closed form, an expression z3 cannot state exactly (``pi``, ``sin``, ...), a
 start outside its set or a jump sequence that does not follow the modes: not validated, with the
-reason. More than 1000 jumps at one instant (the simulator's Zeno stop, 7.4) is refused too.
+reason. A run the language stops before the failure is refused too: more than 1000 jumps at one
+instant (7.4), or 30 dwell times in a row each shorter than the one before (the accumulating jump
+times of 7.8, refused whatever their limit).
 
 Nothing here runs the simulator; the code shared with ``bmc`` is the exact encoder
 (``z3enc``), not bmc's unrolling (which relaxes the jump rules for its proofs).
@@ -107,6 +109,7 @@ END_ULPS = 8  # a start value within this many units in the last place of an end
 HINT_WIDTH = 1e-6  # relative: the first attempt bounds each jump instant to this near the candidate's
 HINTED_SHARE = 0.25  # of the time: at most this for the query with the candidate's jump times as bounds
 MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
+ZENO_DWELLS = 30  # dwell times in a row, each shorter than the one before: accumulating jump times (7.8)
 
 
 class Refused(Exception):
@@ -239,11 +242,12 @@ class _ExactRun:
     def _place(self, name: str, value: float | None, declared, nominal: Expr, notes: list[str]) -> Fraction:
         if declared is None:
             return self._exact(nominal, f"the nominal value of {name}")
-        if value is None:
-            raise Refused(f"the counterexample gives no value for {name}")
-        if not math.isfinite(value):
+        if value is None:  # not given: its nominal value, which must lie in the set too
+            q = self._exact(nominal, f"the nominal value of {name}")
+        elif not math.isfinite(value):
             raise Refused(f"the counterexample's value of {name} is not finite")
-        q = Fraction(value)
+        else:
+            q = Fraction(value)
         low = self._exact(declared.low.expr, f"the low end of {name}'s set")
         high = self._exact(declared.high.expr, f"the high end of {name}'s set")
         for end, word in ((low, "low"), (high, "high")):
@@ -254,7 +258,7 @@ class _ExactRun:
                 return end
         if low < q < high:
             return q
-        raise Refused(f"its start is outside the declared set: {name} = {value!r} not in [{float(low):g}, {float(high):g}]")
+        raise Refused(f"its start is outside the declared set: {name} = {float(q)!r} not in [{float(low):g}, {float(high):g}]")
 
     def _start(self) -> tuple[list[z3.BoolRef], str]:
         notes: list[str] = []
@@ -429,13 +433,31 @@ class _ExactRun:
 
     # -------------------------------------------------------- the evidence
 
-    def evidence(self, model: z3.ModelRef, n: int) -> Evidence:
-        chain = 0
-        for k in range(n):
-            zero = _fraction(model, self.segments[k].dwell) == 0
-            chain = chain + 1 if zero else 0
-            if chain >= MAX_JUMPS_PER_INSTANT:
+    def _check_no_stop(self, model: z3.ModelRef, n: int) -> None:
+        """Refuse a run that the language stops before its failure (Zeno, 7.4 and 7.8): more than
+        MAX_JUMPS_PER_INSTANT jumps at one instant, or ZENO_DWELLS dwell times in a row each
+        (possibly, to 1e-30) shorter than the one before, the last ratio below 0.999 (whatever the
+        extrapolated limit: refusing more runs than the simulator stops is safe)."""
+        dwells = [self.segments[k].dwell for k in range(n)]
+        same = 0
+        for k, d in enumerate(dwells):
+            same = same + 1 if k > 0 and _is_zero(model, d) else 1
+            if same > MAX_JUMPS_PER_INSTANT:
                 raise Refused(f"more than {MAX_JUMPS_PER_INSTANT} jumps at one instant: the run stops there (Zeno)")
+        values = [_fraction(model, d) for d in dwells]
+        slack = Fraction(2, 10**30)
+        shrinking = 0
+        for k in range(1, len(values)):
+            if values[k] > 0 and values[k] < values[k - 1] + slack:
+                shrinking += 1
+                if shrinking >= ZENO_DWELLS and values[k] < Fraction(999, 1000) * values[k - 1] + slack:
+                    raise Refused(f"{ZENO_DWELLS} dwell times in a row each shorter than the one before: the run may "
+                                  "stop there as Zeno (language.md 7.8)")
+            else:
+                shrinking = 0
+
+    def evidence(self, model: z3.ModelRef, n: int) -> Evidence:
+        self._check_no_stop(model, n)
         last = self.segments[n]
         modes = ", ".join(f"{a}.{m}" for a, m in last.modes.items())
         names = self.system.variable_names
@@ -463,6 +485,11 @@ class _ExactRun:
                      + (f" (at t = {jumps})" if n else "")
                      + f" shows the condition {what} at t = {time[0]:.12g} in {modes} (exact rationals, no relaxation)"),
         )
+
+
+def _is_zero(model: z3.ModelRef, term) -> bool:
+    v = _value(model, term)
+    return z3.is_rational_value(v) and v.as_fraction() == 0
 
 
 def _value(model: z3.ModelRef, term) -> z3.ExprRef:
