@@ -500,3 +500,25 @@ def test_accumulating_jump_times_stop_the_run():
     many = _validate(_model(HALVING.replace("SMALL", "0.5^40")), "small", _halvings(40), time=2.0)
     _refused(many)
     assert "Zeno" in many.reason
+
+
+def test_out_of_time_is_not_validated():
+    result = _validate(_model(POINT), "p_max_below", POINT_RUN, time=1.0, seconds=1e-9)
+    _refused(result)
+    assert result.timed_out and "out of time" in result.reason
+
+
+def test_a_transcendental_guard_is_refused_with_the_reason():
+    model = _model("""
+system Wave
+horizon 4
+var x = 0
+automaton A {
+  initial mode P { flow { x' = 1 }; jump Q when sin(x) >= 0.5 }
+  mode Q { }
+}
+property stays: always A.P within 4
+""")
+    result = _validate(model, "stays", [(math.pi / 6, "A", "P", "Q")], time=0.6)
+    _refused(result)
+    assert "sin" in result.reason

@@ -168,7 +168,11 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         solver = z3.SolverFor("QF_NRA") if _quantifier_free(constraints) else z3.Solver()
         solver.set("timeout", max(1, int(left * 1000)))
         solver.add(*constraints)
-        answer = solver.check()
+        try:
+            answer = solver.check()
+        except z3.Z3Exception as exc:
+            reasons.append(f"z3 failed with {_jumps(n)}: {exc}")
+            continue
         if answer == z3.sat:
             try:
                 evidence = run.evidence(solver.model(), n)
@@ -182,11 +186,14 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
             if not hinted and ("timeout" in why or "canceled" in why):
                 timed_out = True
                 break
-    if not reasons and timed_out:
-        reasons.append("out of time")
-    what = {"always": "fails the property", "reachable": "reaches the condition", "eventually": "never meets the condition"}[prop.kind.value]
-    detail = "; ".join(dict.fromkeys(reasons))
-    return refuse(f"no exact run from its start with its jumps {what}" + (f" ({detail})" if detail else " (z3: unsat)"), timed_out)
+    if timed_out:
+        reasons.append(f"out of time after {seconds:g} s")
+    what = {"always": "fail the property", "reachable": "reach the condition", "eventually": "miss the condition up to its bound"}[prop.kind.value]
+    if not reasons:  # every query unsat: the run from this start, along these jumps, does not fail
+        return refuse(f"the exact run from {run.start_text} does not {what} along the candidate's jumps "
+                      f"(z3: unsat for every prefix of its {_jumps(len(cex.events))})")
+    return refuse(f"not shown exactly that the run from {run.start_text} does {what}: "
+                  + "; ".join(dict.fromkeys(reasons)), timed_out)
 
 
 def _jumps(n: int) -> str:
@@ -380,6 +387,9 @@ class _ExactRun:
         self.steps.append(out)
         self.lemmas.append(self._root_lemma(seg))
         t_hint = float(self.cex.events[k][0])
+        if not math.isfinite(t_hint):
+            self.hints.append([])
+            return
         width = HINT_WIDTH * max(1.0, abs(t_hint))
         lo, hi = Fraction(t_hint - width), Fraction(t_hint + width)
         self.hints.append([seg.start + d >= rational(lo), seg.start + d <= rational(hi)])
