@@ -55,11 +55,23 @@ it; prefixes whose last jump lies well past T are not tried. These choices only 
 queries are asked: they can make a real counterexample go unvalidated, never validate a false one.
 
 A ``sat`` answer is a model over exact reals (rationals and algebraic numbers) of these
-constraints; the state at the failure is read from it and enclosed by doubles. Soundness: every
-constraint is an exact statement of the semantics (no comparison made weak, no ``!=`` dropped, no
-tolerance), the start is a point of the declared sets, and the side conditions of the encoding (a
-divisor not zero, a sqrt argument not negative) are asserted, so a model is the real run and
-it really fails (or hits) the property. Redundant lemmas (a positive dwell ends at a root of an
+constraints; the state at the failure is read from it and enclosed by doubles.
+
+Soundness. The start is a point of the declared sets, and the side conditions of the encoding (a
+divisor not zero, a sqrt argument not negative) are asserted. Take a model and show by induction
+on k that its s_k, t_k are the real run's state and time when it enters segment k in modes M_k.
+For k = 0 this is the start (every automaton in its initial mode at t = 0). Given it for k, the
+real run follows the unique solution of the flows, which is the closed form, while no jump is
+enabled and the invariants hold. By 1. and 2. d_k is the first instant at which a jump is enabled
+(the infimum of the instants at which some guard holds), and by 4. the invariants hold before it,
+so the real run reaches d_k and jumps there; the jumps enabled at d_k are those whose guard holds
+at d_k or just after it, and by 3. J is the first of them in declaration order, the one the
+semantics takes; by 5. s_{k+1} is the state after it. Hence the model's values are the real run's
+(which also shows there is at most one model of a prefix), the failure condition of the model
+holds at a state the real run visits at a time <= T (for ``eventually``: P fails at every state the
+real run visits up to T, and no jump at T brings another), and the property really fails (or the
+condition is really reached). Every constraint is exact: no comparison made weak, no ``!=``
+dropped, no tolerance, no floating point. Redundant lemmas (a positive dwell ends at a root of an
 atom of a current guard) and the candidate's jump times as bounds only restrict the query: a model
 of the restricted query is a model of the exact one. ``unsat``, ``unknown``, a time-out, a flow
 without a polynomial closed form, an expression z3 cannot state exactly (``pi``, ``sin``, ...), a
@@ -67,6 +79,14 @@ start outside its set or a jump sequence that does not follow the modes: not val
 reason. A run the language stops before the failure is refused too: more than 1000 jumps at one
 instant (7.4), or 30 dwell times in a row each shorter than the one before (the accumulating jump
 times of 7.8, refused whatever their limit).
+
+A difference with the simulator, on purpose: inside a zero-time chain after a crossing, the
+simulator evaluates the crossed atoms at their boundary only (7.7, "Strict and non-strict": ``x > 1``
+does not hold in the chain) and takes a guard that holds just after the instant once the chain has
+ended, while here every guard that holds at the instant or just after it is enabled within the
+chain, in declaration order (the infimum rule, applied at every instant alike). Where the two orders
+differ, a simulated run can be refused here (its jump sequence breaks 3.), or a run validated here
+have jumps in another order than the simulator's replay.
 
 Nothing here runs the simulator; the code shared with ``bmc`` is the exact encoder
 (``z3enc``), not bmc's unrolling (which relaxes the jump rules for its proofs).
