@@ -522,3 +522,28 @@ property stays: always A.P within 4
     result = _validate(model, "stays", [(math.pi / 6, "A", "P", "Q")], time=0.6)
     _refused(result)
     assert "sin" in result.reason
+
+
+ENTRY = """
+system Entry
+horizon 2
+var x = 0
+automaton A {
+  initial mode P { flow { x' = 1 }; jump Q when x >= 1 }
+  mode Q { flow { x' = 1 }; jump R when x > 1 }
+  mode R { flow { x' = 1 } }
+}
+property r_on_time: reachable A.R within 1
+property q_later: reachable A.Q and x >= 1.5 within 2
+"""
+
+
+def test_a_mode_entered_on_the_boundary_of_a_strict_guard_leaves_at_once():
+    # Q is entered at t = 1 with x = 1; x > 1 holds on (1, ...), so Q -> R is taken at t = 1 (its
+    # infimum) in the same instant. (The simulator, as of this writing, stays in Q: its run, with
+    # the one jump P -> Q, claims Q at x = 1.5, which is no run of the system.)
+    model = _model(ENTRY)
+    run = [(1.0, "A", "P", "Q"), (1.0, "A", "Q", "R")]
+    _inside(_validate(model, "r_on_time", run, time=1.0), 1.0, 1.0)
+    _refused(_validate(model, "q_later", run[:1], time=1.5))
+    _refused(_validate(model, "q_later", run, time=1.5))
