@@ -547,3 +547,33 @@ def test_a_mode_entered_on_the_boundary_of_a_strict_guard_leaves_at_once():
     _inside(_validate(model, "r_on_time", run, time=1.0), 1.0, 1.0)
     _refused(_validate(model, "q_later", run[:1], time=1.5))
     _refused(_validate(model, "q_later", run, time=1.5))
+
+
+TWIN = """
+system Twin
+horizon 2
+var x = 0
+var y = 0
+automaton A {
+  initial mode P {
+    flow { x' = 1 }
+    jump Q when x >= FIRST do { y := 1 }
+    jump Q when x >= 0.5 do { y := 2 }
+  }
+  mode Q { }
+}
+property not_two: always y != 2 within 2
+property not_one: always y != 1 within 2
+"""
+
+
+@pytest.mark.parametrize(("first", "y"), [
+    ("1", 2),    # only the second jump is enabled at t = 0.5: y := 2
+    ("0.5", 1),  # both are enabled at t = 0.5: the first written wins, y := 1
+])
+def test_two_jumps_to_the_same_mode_by_the_order_written(first, y):
+    model = _model(TWIN.replace("FIRST", first))
+    event = [(0.5, "A", "P", "Q")]
+    hit, miss = ("not_two", "not_one") if y == 2 else ("not_one", "not_two")
+    _inside(_validate(model, hit, event, time=0.5), 0.5, 0.5)
+    _refused(_validate(model, miss, event, time=0.5))
