@@ -94,6 +94,7 @@ Nothing here runs the simulator; the code shared with ``bmc`` is the exact encod
 
 from __future__ import annotations
 
+import itertools
 import math
 import time as _time
 from dataclasses import dataclass
@@ -129,6 +130,7 @@ END_ULPS = 8  # a start value within this many units in the last place of an end
 HINT_WIDTH = 1e-6  # relative: the first attempt bounds each jump instant to this near the candidate's
 HINTED_SHARE = 0.25  # of the time: at most this for the query with the candidate's jump times as bounds
 MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
+FIRST_SLICE = 0.5  # seconds: the first time slice of a query (see _solve)
 ZENO_DWELLS = 30  # dwell times in a row, each shorter than the one before: accumulating jump times (7.8)
 
 
@@ -185,25 +187,21 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         except Refused as exc:
             reasons.append(str(exc))
             continue
-        solver = z3.SolverFor("QF_NRA") if _quantifier_free(constraints) else z3.Solver()
-        solver.set("timeout", max(1, int(left * 1000)))
-        solver.add(*constraints)
         try:
-            answer = solver.check()
+            answer, model, why = _solve(constraints, run.lemmas_for(n), min(deadline, _time.perf_counter() + left))
         except z3.Z3Exception as exc:
             reasons.append(f"z3 failed with {_jumps(n)}: {exc}")
             continue
         if answer == z3.sat:
             try:
-                evidence = run.evidence(solver.model(), n)
+                evidence = run.evidence(model, n)
             except Refused as exc:
                 reasons.append(str(exc))
                 continue
             return Validation(evidence, "", _time.perf_counter() - started)
         if answer == z3.unknown:
-            why = solver.reason_unknown()
             reasons.append(f"z3 answered unknown ({why}) with {_jumps(n)}")
-            if not hinted and ("timeout" in why or "canceled" in why):
+            if not hinted and why in ("timeout", "canceled", "out of time"):
                 timed_out = True
                 break
     if timed_out:
@@ -214,6 +212,32 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
                       f"(z3: unsat for every prefix of its {_jumps(len(cex.events))})")
     return refuse(f"not shown exactly that the run from {run.start_text} does {what}: "
                   + "; ".join(dict.fromkeys(reasons)), timed_out)
+
+
+def _solve(constraints: list[z3.BoolRef], lemmas: list[z3.BoolRef], deadline: float):
+    """(answer, model, z3's reason for unknown) of one query, on fresh solvers with new random
+    seeds on doubling time slices (FIRST_SLICE, twice that, ...) until an answer or the deadline,
+    with and without the redundant lemmas in turn: nlsat's time varies wildly with both (as in
+    bmc). The lemmas are true of the run, and only restrict the query anyway."""
+    quantifier_free = _quantifier_free(constraints)
+    why = "out of time"
+    for seed in itertools.count():
+        left = deadline - _time.perf_counter()
+        if left <= 0:
+            return z3.unknown, None, why
+        solver = z3.SolverFor("QF_NRA") if quantifier_free else z3.Solver()
+        solver.set("random_seed", seed)
+        solver.set("timeout", max(1, int(min(left, FIRST_SLICE * 2**seed) * 1000)))
+        solver.add(*constraints)
+        if seed % 2 == 0:
+            solver.add(*lemmas)
+        answer = solver.check()
+        if answer != z3.unknown:
+            return answer, solver.model() if answer == z3.sat else None, ""
+        why = solver.reason_unknown()
+        if why not in ("timeout", "canceled"):
+            return answer, None, why  # incomplete for this query: another seed will not help
+    raise AssertionError("unreachable")
 
 
 def _jumps(n: int) -> str:
@@ -428,12 +452,17 @@ class _ExactRun:
 
     # -------------------------------------------------------- the query
 
+    def lemmas_for(self, n: int) -> list[z3.BoolRef]:
+        """The redundant lemmas of the first n jumps (see ``_root_lemma``)."""
+        self.segment(n)
+        return [lemma for k in range(n) for lemma in self.lemmas[k]]
+
     def query(self, n: int, hinted: bool) -> list[z3.BoolRef]:
         """The run's first n jumps, then the failure in segment n."""
         last = self.segment(n)  # builds segments 0..n and the jumps 0..n-1
         out = list(self.fixed)
         for k in range(n):
-            out += self.steps[k] + self.lemmas[k]
+            out += self.steps[k]
             if hinted:
                 out += self.hints[k]
             if self.bound is not None and self.prop.kind is PropertyKind.EVENTUALLY:
