@@ -6,8 +6,8 @@ while ``x' = 1``), touches at an extremum (``time - time^2 >= 0.25``; ``h >= 0.5
 ``h = t - t^2/2``), several jumps at one instant.
 
 What is checked. The candidate gives a start (``cex.initial``, ``cex.params``) and a sequence of
-jumps (``cex.events``: time, automaton, from, to). Its floating-point times are not used (at most
-as bounds that *restrict* a query, which can only turn a ``sat`` into ``unsat``). The start is fixed
+jumps (``cex.events``: time, automaton, from, to). Its floating-point times are not used (except
+to choose which prefix to try first). The start is fixed
 to exact rationals (``_start``): a value strictly inside its declared set is the exact rational of
 its double, a value within 8 units in the last place of an end (the double nearest an end such as
 1/3, on either side of it: the falsifier's corners) is that end, exactly, so the run starts inside
@@ -48,11 +48,17 @@ property's bound (``within``, else the horizon; taken from the IR's exact expres
   reaches T: with L = T - t_n, no guard holds on [0, L] nor just after L (no jump at or before T
   could bring a state where P holds), the invariants hold on [0, L), and not P on [0, L].
 
-Which prefix n is tried first comes from the floats: the candidate's jumps up to its failure time
-(up to T for ``eventually``), first with each jump instant bounded to a relative 1e-6 of the
-candidate's (a quarter of the time at most), then without bounds, then the other prefixes nearest
-it; prefixes whose last jump lies well past T are not tried. These choices only decide which exact
-queries are asked: they can make a real counterexample go unvalidated, never validate a false one.
+How it is solved. The jumps are solved one at a time: jump k alone (1.-5.) from the exact values
+found for jump k - 1 (rationals or algebraic numbers, asserted as equalities), so each query is
+small; a jump that is unsat there is not the run's next jump, and longer prefixes are not tried.
+Then the failure in segment n from the pinned values, and finally the *whole* query of the prefix
+(all of 1.-5. for every jump, and the failure) with every unknown pinned to the values found: only
+its ``sat`` is evidence. Which n is tried first comes from the floats (the candidate's jumps up to
+its failure time, up to T for ``eventually``; then the prefixes nearest it; none whose last jump
+lies well past T). These choices decide which exact queries are asked and make some of them
+smaller (pinning only restricts a query): they can make a real counterexample go unvalidated,
+never validate a false one. Each query is retried with new random seeds on doubling time slices,
+with and without the redundant lemmas, as in bmc.
 
 A ``sat`` answer is a model over exact reals (rationals and algebraic numbers) of these
 constraints; the state at the failure is read from it and enclosed by doubles.
@@ -72,8 +78,8 @@ holds at a state the real run visits at a time <= T (for ``eventually``: P fails
 real run visits up to T, and no jump at T brings another), and the property really fails (or the
 condition is really reached). Every constraint is exact: no comparison made weak, no ``!=``
 dropped, no tolerance, no floating point. Redundant lemmas (a positive dwell ends at a root of an
-atom of a current guard) and the candidate's jump times as bounds only restrict the query: a model
-of the restricted query is a model of the exact one. ``unsat``, ``unknown``, a time-out, a flow
+atom of a current guard) and the pinned values only restrict the query: a model of the restricted
+query is a model of the exact one. ``unsat``, ``unknown``, a time-out, a flow
 without a polynomial closed form, an expression z3 cannot state exactly (``pi``, ``sin``, ...), a
 start outside its set or a jump sequence that does not follow the modes: not validated, with the
 reason. A run the language stops before the failure is refused too: more than 1000 jumps at one
@@ -127,11 +133,13 @@ from .z3enc import (
 METHOD = "exact"
 DEFAULT_SECONDS = 60.0
 END_ULPS = 8  # a start value within this many units in the last place of an end of its set is that end
-HINT_WIDTH = 1e-6  # relative: the first attempt bounds each jump instant to this near the candidate's
-HINTED_SHARE = 0.25  # of the time: at most this for the query with the candidate's jump times as bounds
 MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
 FIRST_SLICE = 0.5  # seconds: the first time slice of a query (see _solve)
 ZENO_DWELLS = 30  # dwell times in a row, each shorter than the one before: accumulating jump times (7.8)
+
+
+class _OutOfTime(Exception):
+    pass
 
 
 class Refused(Exception):
@@ -171,45 +179,63 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         return refuse(str(exc))
     reasons: list[str] = []
     timed_out = False
-    for n, hinted in attempts:
-        left = deadline - _time.perf_counter()
-        if left <= 0:
+    pins: list[z3.BoolRef] = []  # the exact values of the prefix's unknowns, jump by jump
+    pinned = 0  # the number of jumps whose values are pinned
+    longest = len(cex.events)  # the longest prefix that may follow the rules
+    for n in attempts:
+        try:
+            while pinned < min(n, longest):  # stage by stage: each jump from the exact state before it
+                if _time.perf_counter() >= deadline:
+                    raise _OutOfTime
+                answer, model, why = _solve(run.stage(pinned, pins), run.lemmas[pinned], deadline)
+                if answer == z3.sat:
+                    pins += run.pins(model, pinned)
+                    pinned += 1
+                    continue
+                longest = pinned
+                if answer == z3.unknown:
+                    reasons.append(f"z3 answered unknown ({why}) on jump {pinned + 1} of the candidate")
+                    if why in ("timeout", "canceled", "out of time"):
+                        raise _OutOfTime
+            if n > longest:
+                continue
+            prefix = pins[: run.pin_count(n)]
+            answer, model, why = _solve(run.failure(n) + prefix, [], deadline)
+            if answer == z3.sat:  # the whole exact query of the run, its unknowns pinned to the model's values
+                final = run.query(n) + prefix + run.failure_pins(model, n)
+                answer, model, why = _solve(final, [], deadline)
+                if answer == z3.unsat:  # the stages' values do not satisfy the whole: refused, never trusted
+                    reasons.append(f"the exact values found jump by jump do not satisfy the whole run with {_jumps(n)}")
+                    continue
+            if answer == z3.sat:
+                try:
+                    evidence = run.evidence(model, n)
+                except Refused as exc:
+                    reasons.append(str(exc))
+                    continue
+                return Validation(evidence, "", _time.perf_counter() - started)
+            if answer == z3.unknown:
+                reasons.append(f"z3 answered unknown ({why}) with {_jumps(n)}")
+                if why in ("timeout", "canceled", "out of time"):
+                    raise _OutOfTime
+        except _OutOfTime:
             timed_out = True
             break
-        if hinted:  # the restricted query is a shortcut: it gets a quarter of the time at most
-            left = min(left, HINTED_SHARE * seconds)
-        try:
-            constraints = run.query(n, hinted)
         except NotPolynomial as exc:
             return refuse(f"no polynomial closed form along the run: {exc}")
         except Unsupported as exc:
             return refuse(f"not expressible exactly in z3: {exc}")
         except Refused as exc:
             reasons.append(str(exc))
-            continue
-        try:
-            answer, model, why = _solve(constraints, run.lemmas_for(n), min(deadline, _time.perf_counter() + left))
         except z3.Z3Exception as exc:
             reasons.append(f"z3 failed with {_jumps(n)}: {exc}")
-            continue
-        if answer == z3.sat:
-            try:
-                evidence = run.evidence(model, n)
-            except Refused as exc:
-                reasons.append(str(exc))
-                continue
-            return Validation(evidence, "", _time.perf_counter() - started)
-        if answer == z3.unknown:
-            reasons.append(f"z3 answered unknown ({why}) with {_jumps(n)}")
-            if not hinted and why in ("timeout", "canceled", "out of time"):
-                timed_out = True
-                break
     if timed_out:
         reasons.append(f"out of time after {seconds:g} s")
     what = {"always": "fail the property", "reachable": "reach the condition", "eventually": "miss the condition up to its bound"}[prop.kind.value]
     if not reasons:  # every query unsat: the run from this start, along these jumps, does not fail
+        stops = (f"; its jump {longest + 1} is not the run's next jump" if longest < len(cex.events) else "")
         return refuse(f"the exact run from {run.start_text} does not {what} along the candidate's jumps "
-                      f"(z3: unsat for every prefix of its {_jumps(len(cex.events))})")
+                      f"(z3: unsat for every prefix of its {_jumps(len(cex.events))}{stops})")
     return refuse(f"not shown exactly that the run from {run.start_text} does {what}: "
                   + "; ".join(dict.fromkeys(reasons)), timed_out)
 
@@ -278,7 +304,6 @@ class _ExactRun:
         self.segments: list[_Segment] = []
         self.steps: list[list[z3.BoolRef]] = []  # the constraints of jump k (segment k and its end)
         self.lemmas: list[list[z3.BoolRef]] = []
-        self.hints: list[list[z3.BoolRef]] = []
 
     # -------------------------------------------------------- the start, exactly
 
@@ -341,21 +366,19 @@ class _ExactRun:
             out.append(dict(modes))
         return out
 
-    def attempts(self) -> list[tuple[int, bool]]:
-        """(number of jumps of the prefix, with the candidate's jump times as bounds), best first."""
+    def attempts(self) -> list[int]:
+        """The numbers of jumps of the prefixes to try, best first: the candidate's jumps up to its
+        failure time (up to T for ``eventually``), then the prefixes nearest it."""
         events = self.cex.events
-        if self.prop.kind is PropertyKind.EVENTUALLY:
-            at = self.bound_float
-        else:
-            at = self.cex.time
-        slack = 1e-9 * max(1.0, abs(at))
+        at = self.bound_float if self.prop.kind is PropertyKind.EVENTUALLY else self.cex.time
+        at = at if at is not None and math.isfinite(at) else math.inf
+        slack = 1e-9 * max(1.0, abs(at)) if math.isfinite(at) else 0.0
         hint = sum(1 for e in events if e[0] <= at + slack)
         last = len(events)
         if self.bound_float is not None:  # a prefix whose last jump is well past the bound cannot fail before it
             last = sum(1 for e in events if e[0] <= self.bound_float + 1e-6 * max(1.0, abs(self.bound_float)))
         hint = min(hint, last)
-        order = sorted(range(last + 1), key=lambda n: (abs(n - hint), -n))
-        return [(order[0], True)] + [(n, False) for n in order]
+        return sorted(range(last + 1), key=lambda n: (abs(n - hint), -n))
 
     # -------------------------------------------------------- segments
 
@@ -430,13 +453,6 @@ class _ExactRun:
         out.append(z3.Real(f"time@{k + 1}") == seg.start + d)
         self.steps.append(out)
         self.lemmas.append(self._root_lemma(seg))
-        t_hint = float(self.cex.events[k][0])
-        if not math.isfinite(t_hint):
-            self.hints.append([])
-            return
-        width = HINT_WIDTH * max(1.0, abs(t_hint))
-        lo, hi = Fraction(t_hint - width), Fraction(t_hint + width)
-        self.hints.append([seg.start + d >= rational(lo), seg.start + d <= rational(hi)])
 
     def _root_lemma(self, seg: _Segment) -> list[z3.BoolRef]:
         """A positive dwell ends at a root of an atom of a current guard (true of the run: between
@@ -452,43 +468,61 @@ class _ExactRun:
 
     # -------------------------------------------------------- the query
 
-    def lemmas_for(self, n: int) -> list[z3.BoolRef]:
-        """The redundant lemmas of the first n jumps (see ``_root_lemma``)."""
-        self.segment(n)
-        return [lemma for k in range(n) for lemma in self.lemmas[k]]
+    def stage(self, k: int, pins: list[z3.BoolRef]) -> list[z3.BoolRef]:
+        """Jump k from the exact values of the jumps before it (``pins``)."""
+        self.segment(k)
+        seg = self.segments[k]
+        out = list(self.fixed) + pins + self.steps[k]
+        if self.bound is not None:  # a jump past the bound is not needed (and for eventually not allowed)
+            out.append(seg.start + seg.dwell <= self.bound)
+        return out + self._sides()
 
-    def query(self, n: int, hinted: bool) -> list[z3.BoolRef]:
-        """The run's first n jumps, then the failure in segment n."""
+    def pins(self, model: z3.ModelRef, k: int) -> list[z3.BoolRef]:
+        """The exact values of jump k's unknowns in ``model``: its dwell, the time and state after it."""
+        nxt = self.segment(k + 1)
+        terms = [self.segments[k].dwell, nxt.start, *(nxt.state[v] for v in self.system.variable_names)]
+        return [t == _value(model, t) for t in terms]
+
+    def pin_count(self, n: int) -> int:
+        return n * (2 + len(self.system.variable_names))
+
+    def failure_pins(self, model: z3.ModelRef, n: int) -> list[z3.BoolRef]:
+        return [self.tau == _value(model, self.tau)] if self.prop.kind is not PropertyKind.EVENTUALLY else []
+
+    def failure(self, n: int) -> list[z3.BoolRef]:
+        """The failure in segment n after the first n jumps (their values pinned by the caller)."""
         last = self.segment(n)  # builds segments 0..n and the jumps 0..n-1
         out = list(self.fixed)
-        for k in range(n):
-            out += self.steps[k]
-            if hinted:
-                out += self.hints[k]
-            if self.bound is not None and self.prop.kind is PropertyKind.EVENTUALLY:
-                out.append(self.segments[k].start + self.segments[k].dwell <= self.bound)
-        tau = z3.Real(f"tau@{n}")
-        self.tau = tau
+        self.tau = z3.Real(f"tau@{n}")
+        tau = self.tau
         if self.prop.kind is PropertyKind.EVENTUALLY:
-            never = condition(self.condition, last.along)
             for k in range(n):
                 seg = self.segments[k]
+                out.append(seg.start + seg.dwell <= self.bound)
                 out.append(z3.Not(exists_in(condition(self.condition, seg.along), seg.dwell, self.symbols, closed=True)))
             length = self.bound - last.start
             out += [tau == length]
             out += self._flows_to(last, length, closed_guards=True)
             if last.jumps:
                 out.append(z3.Not(holds_right_of(last.guards, length)))
-            out.append(z3.Not(exists_in(never, length, self.symbols, closed=True)))
+            out.append(z3.Not(exists_in(condition(self.condition, last.along), length, self.symbols, closed=True)))
         else:
             target = self.condition if self.prop.kind is PropertyKind.REACHABLE else apply(Op.NOT, self.condition)
             out += self._flows_to(last, tau)
             out.append(holds_at(condition(target, last.along), tau))
             if self.bound is not None:
                 out.append(last.start + tau <= self.bound)
-        out += self.symbols.side
-        out += [c for c, _ in self.symbols.obligations]
-        return out
+        return out + self._sides()
+
+    def query(self, n: int) -> list[z3.BoolRef]:
+        """The whole exact query: the run's first n jumps, then the failure in segment n."""
+        failure = self.failure(n)
+        steps = [c for k in range(n) for c in self.steps[k]]
+        return failure + steps
+
+    def _sides(self) -> list[z3.BoolRef]:
+        """The defining constraints of fresh terms, and the obligations (asserted: they must hold)."""
+        return list(self.symbols.side) + [c for c, _ in self.symbols.obligations]
 
     # -------------------------------------------------------- the evidence
 
