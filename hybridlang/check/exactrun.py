@@ -231,12 +231,16 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
             reasons.append(f"z3 failed with {_jumps(n)}: {exc}")
     if timed_out:
         reasons.append(f"out of time after {seconds:g} s")
-    what = {"always": "fail the property", "reachable": "reach the condition", "eventually": "miss the condition up to its bound"}[prop.kind.value]
+    what, does = {
+        "always": ("fail the property", "fails the property"),
+        "reachable": ("reach the condition", "reaches the condition"),
+        "eventually": ("miss the condition up to its bound", "misses the condition up to its bound"),
+    }[prop.kind.value]
     if not reasons:  # every query unsat: the run from this start, along these jumps, does not fail
         stops = (f"; its jump {longest + 1} is not the run's next jump" if longest < len(cex.events) else "")
         return refuse(f"the exact run from {run.start_text} does not {what} along the candidate's jumps "
                       f"(z3: unsat for every prefix of its {_jumps(len(cex.events))}{stops})")
-    return refuse(f"not shown exactly that the run from {run.start_text} does {what}: "
+    return refuse(f"not shown exactly that the run from {run.start_text} {does}: "
                   + "; ".join(dict.fromkeys(reasons)), timed_out)
 
 
