@@ -577,3 +577,37 @@ def test_two_jumps_to_the_same_mode_by_the_order_written(first, y):
     hit, miss = ("not_two", "not_one") if y == 2 else ("not_one", "not_two")
     _inside(_validate(model, hit, event, time=0.5), 0.5, 0.5)
     _refused(_validate(model, miss, event, time=0.5))
+
+
+# ---------------------------------------------------------------- the falsifier's candidates
+
+@pytest.mark.parametrize(("path", "name", "real"), [
+    (POINT, "p_max_below", True),
+    (POINT, "q_late", True),
+    (POINT, "p_max", False),
+    (POINT, "t_max", False),
+    (POINT, "t_late", False),
+    (FISCHER, "mutex", True),
+    (FISCHER, "progress", False),
+    (BALL, "second_arc_tightened", True),
+    (BALL, "second_arc", False),
+])
+def test_the_simulators_candidates_are_validated_exactly_when_real(path, name, real):
+    # the falsifier's runs (floating-point starts and jump times) as candidates: the truths are the
+    # tasks' hand-derived ones (see their comments)
+    from dataclasses import replace
+
+    from hybridlang.check.falsify import falsify_search
+
+    model = _model(path)
+    prop = next(p for p in model.system.properties if p.name == name)
+
+    def accept(cex, run):
+        result = validate_exact(model.system, prop, cex, seconds=20)
+        return replace(cex, evidence=result.evidence) if result.evidence is not None else result.reason
+
+    found = falsify_search(model, prop, budget_runs=60, seed=1, deadline_s=60, accept=accept)
+    if real:
+        assert found.counterexample is not None and found.counterexample.evidence.method == "exact", found.rejected
+    else:
+        assert found.counterexample is None
