@@ -17,7 +17,8 @@ from hybridlang.check.cexfile import read_counterexample, write_counterexample
 from hybridlang.check.engine import check_model
 from hybridlang.check.falsify import falsify_search
 from hybridlang.check.options import CheckOptions
-from hybridlang.check.validate import Validator, validate
+from hybridlang.check.exactrun import validate_exact
+from hybridlang.check.validate import Validator, validate, validate_enclosure
 from hybridlang.check.verdict import Counterexample, Verdict
 
 METHODS = ("falsify", "bmc", "induction", "reach", "auto")
@@ -94,6 +95,7 @@ def _claim(model, name: str, time: float) -> Counterexample:
     return Counterexample(name, prop.kind.value, {"x": 0.0}, {}, prop.within.value if prop.within else 2.0, time, (), -1.0, "claimed")
 
 
+@pytest.mark.parametrize("check", [validate, validate_enclosure, validate_exact], ids=["both", "enclosure", "exact"])
 @pytest.mark.parametrize(("name", "real"), [
     ("below_one", False),    # x = t <= 1 on [0, 1]: no run fails it
     ("below_tight", True),   # x > 0.999 on (0.999, 1]
@@ -101,10 +103,11 @@ def _claim(model, name: str, time: float) -> Counterexample:
     ("never", False),        # x <= 2 up to the horizon
     ("late", True),          # x < 1.5 on [0, 1]: eventually fails
 ])
-def test_only_real_failures_are_validated(name, real):
+def test_only_real_failures_are_validated(name, real, check):
     model = hybridlang.loads(CLOCK)
     prop = next(p for p in model.system.properties if p.name == name)
-    result = validate(model.system, prop, _claim(model, name, 1.0), targets=(1.0,))
+    kwargs = {} if check is validate_exact else {"targets": (1.0,)}
+    result = check(model.system, prop, _claim(model, name, 1.0), **kwargs)
     assert (result.evidence is not None) is real, result.reason
     if real and prop.kind.value != "eventually":
         t0, t1 = result.evidence.time
@@ -124,7 +127,7 @@ property small: always x <= 0.33
     model = hybridlang.loads(text)
     prop = model.system.properties[0]
     cex = Counterexample("small", "always", {"x": 1 / 3}, {}, 1.0, 0.0, (), -1e-3, "claimed")
-    result = validate(model.system, prop, cex)
+    result = validate_enclosure(model.system, prop, cex)
     assert result.evidence is not None, result.reason
     assert "x at the high end" in result.evidence.summary
 
@@ -143,6 +146,7 @@ property small: always x <= 0.1
     assert Fraction(0.1) > Fraction(1, 10)  # the double
     cex = Counterexample("small", "always", {"x": 0.1}, {}, 1.0, 0.0, (), -1e-18, "claimed")
     assert validate(model.system, prop, cex).evidence is None
+    assert validate_enclosure(model.system, prop, cex).evidence is None
 
 
 # ---------------------------------------------------------------- guards the simulator may miss
@@ -191,6 +195,7 @@ def test_a_run_that_misses_the_guard_is_not_validated():
     prop = next(p for p in model.system.properties if p.name == "switched")
     cex = Counterexample("switched", "always", {"x": 0.0}, {}, 2.0, 1.5, (), -1.0, "claimed")
     assert validate(model.system, prop, cex, targets=(1.5, 1.75)).evidence is None
+    assert validate_enclosure(model.system, prop, cex, targets=(1.5, 1.75)).evidence is None
 
 
 # ---------------------------------------------------------------- the evidence is written and read back
@@ -204,9 +209,32 @@ def test_the_counterexample_file_carries_the_evidence(tmp_path):
     path = tmp_path / "below_tight.json"
     write_counterexample(path, cex, "clock.ha")
     data = json.loads(path.read_text())
-    assert data["evidence"]["method"] == "enclosure"
+    assert data["evidence"]["method"] in ("exact", "enclosure")  # a clock has a closed form: exact first
     lo, hi = data["evidence"]["time"]
     assert 0.999 <= lo <= hi <= 1.0
     assert data["evidence"]["state"]["x"][0] > 0.999
     back = read_counterexample(path).counterexample
     assert back.evidence == cex.evidence
+
+
+def test_a_point_run_too_coarse_at_the_default_order_is_validated_at_the_precise_one():
+    # Van der Pol from (1.55, 2.45): the peak of y exceeds 2.678 by about 1.6e-5 near t = 6.45;
+    # at the default order the point's enclosure there is 1e-4 wide, at order 12 a few 1e-9
+    text = """
+system VdP
+horizon 7
+var x = 1.55
+var y = 2.45
+automaton O { initial mode Run { flow { x' = y; y' = (1 - x^2) * y - x } } }
+property safe: always y < 2.67866 within 7
+"""
+    model = hybridlang.loads(text)
+    prop = model.system.properties[0]
+    cex = Counterexample("safe", "always", {"x": 1.55, "y": 2.45}, {}, 7.0, 6.45, (), -1e-5, "claimed")
+    coarse = validate_enclosure(model.system, prop, cex, targets=(6.45,))
+    assert coarse.evidence is None
+    result = validate(model.system, prop, cex, targets=(6.45,))
+    assert result.evidence is not None, result.reason
+    t0, t1 = result.evidence.time
+    assert 6.3 < t0 <= t1 < 6.6
+    assert result.evidence.state["y"][0] >= 2.67866

@@ -15,7 +15,8 @@ numerically, and written next to the property in its spec. For every task the ca
    the row is REPLAY FAILED; the product's own replay check (``simulate --replay``: the same
    jumps, the failure at the recorded instant) is run too, and where only it disagrees the
    report lists the counterexample under "replay disagreements"; a counterexample must also
-   carry its independent evidence (check/validate.py: an enclosure of that run), shown in the
+   carry its independent evidence (an exact z3 model of that run, check/exactrun.py, or an
+   enclosure of it, check/validate.py), shown in the
    verdict table, else the row is NO EVIDENCE;
 3. samples every ``proved`` / ``unreachable`` verdict of ``auto``: the falsifier (nominal
    point, corners, random points, then a robustness-guided search; ``--samples`` runs, seed 1)
@@ -389,8 +390,9 @@ def render(rows: list[Row], walls: dict[str, float], tasks: list[Task], *, fast_
     out.append("")
     out.append("Sampled: for a `proved` / `unreachable` verdict, the falsifier's runs (nominal point, corners, random "
                "points, robustness-guided search) that confirmed it. Evidence: for a `violated` / `witnessed` verdict, "
-               "how the run was shown real independently of the code that found it (`enclosure`: validated Taylor-model "
-               "enclosures of that one run, check/validate.py) and the time interval on which the failure or hit was shown.")
+               "how the run was shown real independently of the code that found it (`exact`: a z3 model of that one run over "
+               "rationals, check/exactrun.py; `enclosure`: validated Taylor-model enclosures of it, check/validate.py) and the "
+               "time interval on which the failure or hit was shown.")
     out.append("")
     out.append("| task | property | expected | verdict | bound | method | seconds | sampled | evidence | status |")
     out.append("|---|---|---|---|---|---|---:|---:|---|---|")

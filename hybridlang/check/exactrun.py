@@ -109,8 +109,7 @@ from fractions import Fraction
 import z3
 
 from ..ir import Expr, Jump, Op, Property, PropertyKind, System, apply, conjunction
-from .validate import Validation
-from .verdict import Counterexample, Evidence
+from .verdict import Counterexample, Evidence, Validation
 from .z3enc import (
     Cond,
     Encoder,

@@ -32,31 +32,58 @@ shown, the state's enclosure there and the modes.
 from __future__ import annotations
 
 import time as _time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
 from ..ir import Expr, Op, Property, PropertyKind, System, apply
 from ..sim.result import Run
+from .exactrun import validate_exact
 from .monitor import Trace, robustness
 from .reach import PropertyState, Reach, ReachOptions, Witness, constant_enclosures
 from .taylor import TM, basis
 from .tmeval import TMEvaluator, Unsupported
-from .verdict import Counterexample, Evidence
+from .verdict import Counterexample, Evidence, Validation
 
 DEFAULT_SECONDS = 60.0  # time for one validation
-
-
-@dataclass(frozen=True)
-class Validation:
-    evidence: Evidence | None  # None: not validated
-    reason: str  # why not (empty when validated)
-    seconds: float
-    timed_out: bool = False  # the reason is the time limit
+PRECISE_ORDER = 12  # the second try of an enclosure: Taylor models in time only, of this order
+PRECISE_ATOL = 1e-8  # ... with the local error relative to this much of each state's size
+# reasons an enclosure fails that no higher order removes (a touch, simultaneous crossings, ...)
+_NOT_PRECISION = ("transversal", "several conditions", "two guards", "another guard", "not supported", "Zeno",
+                  "jumps on one path", "at one instant")
 
 
 def validate(system: System, prop: Property, cex: Counterexample, *, targets: tuple[float, ...] = (),
-             seconds: float = DEFAULT_SECONDS, options: ReachOptions | None = None) -> Validation:
+             seconds: float = DEFAULT_SECONDS) -> Validation:
+    """Show that the counterexample's run really fails ``prop`` (for ``reachable``: hits it), by
+    an exact z3 model of the run where every flow along it has a polynomial closed form
+    (exactrun.py), else by validated enclosures (``validate_enclosure``): first at the default
+    Taylor model order, then, if that is too coarse and time is left, at order 12 with a finer
+    local error (a point's enclosure, in time only, gets the higher order almost for free)."""
+    deadline = _time.perf_counter() + seconds
+    reasons = []
+    exact = validate_exact(system, prop, cex, seconds=seconds)
+    if exact.evidence is not None:
+        return exact
+    reasons.append(f"exact: {exact.reason}")
+    for options in (ReachOptions(), ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
+        left = deadline - _time.perf_counter()
+        if left <= 0:
+            break
+        result = validate_enclosure(system, prop, cex, targets=targets, seconds=left, options=options)
+        if result.evidence is not None:
+            return replace(result, seconds=seconds - (deadline - _time.perf_counter()))
+        reasons.append(f"enclosure{'' if options.order is None else f' at order {options.order}'}: {result.reason}")
+        if result.timed_out:
+            return Validation(None, "; ".join(reasons), seconds, True)
+        if any(why in result.reason for why in _NOT_PRECISION):
+            break  # a finer enclosure would meet the same obstacle
+    return Validation(None, "; ".join(reasons), seconds - max(0.0, deadline - _time.perf_counter()),
+                      _time.perf_counter() > deadline)
+
+
+def validate_enclosure(system: System, prop: Property, cex: Counterexample, *, targets: tuple[float, ...] = (),
+                       seconds: float = DEFAULT_SECONDS, options: ReachOptions | None = None) -> Validation:
     """Follow the counterexample's run with validated enclosures and show that it fails ``prop``
     (or hits it, for ``reachable``)."""
     started = _time.perf_counter()

@@ -2,8 +2,8 @@
 
 ``proved`` / ``unreachable`` hold for every initial state and parameter value in the declared
 sets, within the stated bound. ``violated`` / ``witnessed`` carry a concrete run and the
-evidence that it is real: an enclosure of that run computed independently of the simulator that
-found it (validate.py). Anything else is ``unknown``, with the reason.
+evidence that it is real: an exact z3 model of that run (exactrun.py) or an enclosure of it
+(validate.py), computed independently of the simulator that found it. Anything else is ``unknown``, with the reason.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ class Evidence:
     it (validate.py): the time interval on which the failure (or hit) was shown, and the state's
     enclosure and the modes there."""
 
-    method: str  # "enclosure": Taylor-model reachability from the run's start
+    method: str  # "exact": a z3 model of the run over rationals (exactrun.py); "enclosure": Taylor-model reachability from its start (validate.py)
     time: tuple[float, float]
     state: dict[str, tuple[float, float]]  # per variable (empty when the evidence covers [0, T] as a whole)
     modes: str
@@ -85,3 +85,13 @@ class PropertyResult:
     reason: str = ""  # for unknown: why; for decided verdicts: a one-line summary
     counterexample: Counterexample | None = None
     details: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Validation:
+    """The outcome of validating one counterexample (validate.py, exactrun.py)."""
+
+    evidence: Evidence | None  # None: not validated
+    reason: str  # why not (empty when validated)
+    seconds: float
+    timed_out: bool = False  # the reason is the time limit
