@@ -15,9 +15,9 @@ import pytest
 import hybridlang
 from hybridlang.check.cexfile import read_counterexample, write_counterexample
 from hybridlang.check.engine import check_model
+from hybridlang.check.exactrun import validate_exact
 from hybridlang.check.falsify import falsify_search
 from hybridlang.check.options import CheckOptions
-from hybridlang.check.exactrun import validate_exact
 from hybridlang.check.validate import Validator, validate, validate_enclosure
 from hybridlang.check.verdict import Counterexample, Verdict
 
