@@ -47,6 +47,18 @@ def implies3(a: Truth, b: Truth) -> Truth:
     return or3(not3(a), b)
 
 
+# the truth of ``a op b`` given the sign of a - b ("lt": < 0, "le": <= 0, "gt": > 0, "ge": >= 0);
+# None where that sign does not decide it
+TRUTH_BY_SIGN: dict[Op, dict[str, Truth]] = {
+    Op.LT: {"lt": True, "le": None, "gt": False, "ge": False},
+    Op.LE: {"lt": True, "le": True, "gt": False, "ge": None},
+    Op.GT: {"lt": False, "le": False, "gt": True, "ge": None},
+    Op.GE: {"lt": False, "le": None, "gt": True, "ge": True},
+    Op.EQ: {"lt": False, "le": None, "gt": False, "ge": None},
+    Op.NE: {"lt": True, "le": None, "gt": True, "ge": None},
+}
+
+
 def kleene(expr: Expr, atom: Callable[[Expr], Truth], *, mode: Callable[[Expr], Truth] | None = None) -> Truth:
     """The truth of the condition ``expr``, each comparison decided by ``atom`` (each node once)
     and each mode test by ``mode`` (by default: not decided). Every operator of a condition is

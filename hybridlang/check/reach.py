@@ -23,7 +23,7 @@ import numpy as np
 
 from ..codegen import specialize
 from ..ir import COMPARISONS, Expr, Op, PropertyKind, System, boolean, transform
-from ..logic3 import kleene
+from ..logic3 import TRUTH_BY_SIGN, kleene
 from ..printer import to_source
 from ..rest import may_rest
 from ..symbolic import NotDifferentiable, derivative, lie_derivative
@@ -1186,17 +1186,6 @@ def _sub(a: Expr, b: Expr) -> Expr:
     return apply(Op.SUB, a, b)
 
 
-# the truth of a op b given the sign of a - b ("lt": < 0, "le": <= 0, "gt": > 0, "ge": >= 0; None: open)
-_TRUTH_BY_SIGN = {
-    Op.LT: {"lt": True, "le": None, "gt": False, "ge": False},
-    Op.LE: {"lt": True, "le": True, "gt": False, "ge": None},
-    Op.GT: {"lt": False, "le": False, "gt": True, "ge": None},
-    Op.GE: {"lt": False, "le": None, "gt": True, "ge": True},
-    Op.EQ: {"lt": False, "le": None, "gt": False, "ge": None},
-    Op.NE: {"lt": True, "le": None, "gt": True, "ge": None},
-}
-
-
 def _floats(pair) -> tuple[float, float]:
     return float(pair[0]), float(pair[1])
 
@@ -1212,9 +1201,9 @@ def _while_below(expr: Expr, a: Expr, b: Expr, strict: bool) -> Expr:
         if n.op not in COMPARISONS:
             return None
         if n.args == (a, b):
-            value = _TRUTH_BY_SIGN[n.op][below]
+            value = TRUTH_BY_SIGN[n.op][below]
         elif n.args == (b, a):
-            value = _TRUTH_BY_SIGN[n.op][above]
+            value = TRUTH_BY_SIGN[n.op][above]
         else:
             return None
         return None if value is None else boolean(value)
