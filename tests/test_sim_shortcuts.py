@@ -14,6 +14,7 @@ import hybridlang
 from hybridlang import Status
 from hybridlang.ir import Op, Type, apply, boolean, num, var
 from hybridlang.sim import engine
+from hybridlang.logic3 import kleene
 
 
 def sim(text: str, **kw) -> hybridlang.Run:
@@ -70,19 +71,19 @@ def test_three_valued_conditions():
     x, zero = var("x"), num(0)
     a, b = apply(Op.LE, x, zero), apply(Op.GT, x, zero)
     both, either, implies = apply(Op.AND, a, b), apply(Op.OR, a, b), apply(Op.IMPLIES, a, b)
-    assert engine._kleene(both, {id(a): False}) is False
-    assert engine._kleene(both, {id(a): True}) is None
-    assert engine._kleene(both, {id(a): True, id(b): True}) is True
-    assert engine._kleene(either, {id(b): True}) is True
-    assert engine._kleene(either, {id(a): False}) is None
-    assert engine._kleene(implies, {id(a): False}) is True
-    assert engine._kleene(implies, {id(a): True, id(b): False}) is False
-    assert engine._kleene(apply(Op.NOT, a), {id(a): True}) is False
-    assert engine._kleene(boolean(True), {}) is True
+    assert kleene(both, engine._by_node({id(a): False})) is False
+    assert kleene(both, engine._by_node({id(a): True})) is None
+    assert kleene(both, engine._by_node({id(a): True, id(b): True})) is True
+    assert kleene(either, engine._by_node({id(b): True})) is True
+    assert kleene(either, engine._by_node({id(a): False})) is None
+    assert kleene(implies, engine._by_node({id(a): False})) is True
+    assert kleene(implies, engine._by_node({id(a): True, id(b): False})) is False
+    assert kleene(apply(Op.NOT, a), engine._by_node({id(a): True})) is False
+    assert kleene(boolean(True), engine._by_node({})) is True
     # an equal comparison that is another node is not the compiled atom: unknown
-    assert engine._kleene(apply(Op.LE, x, zero), {id(a): True}) is None
+    assert kleene(apply(Op.LE, x, zero), engine._by_node({id(a): True})) is None
     assert apply(Op.ITE, a, boolean(True), boolean(True)).type is Type.BOOL
-    assert engine._kleene(apply(Op.ITE, a, boolean(True), boolean(True)), {}) is True
+    assert kleene(apply(Op.ITE, a, boolean(True), boolean(True)), engine._by_node({})) is True
 
 
 BALL = """system Ball

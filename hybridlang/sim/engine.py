@@ -20,7 +20,8 @@ import numpy as np
 from scipy import integrate
 
 from ..codegen import CodeGenerator, ModeCode
-from ..ir import COMPARISONS, Op, System, Type
+from ..ir import Op, System
+from ..logic3 import kleene
 from . import instants
 from .instants import AT_ZERO as _AT_ZERO
 from .instants import INTERIOR as _INTERIOR
@@ -52,6 +53,15 @@ class _Stop(Exception):
         super().__init__(message)
         self.status = status
         self.message = message
+
+
+class _Refine(Exception):
+    """A crossing was located less accurately than the rules want: integrate the segment again
+    at ``rtol``, ``atol`` up to ``t_stop`` (the end of the step where it was found)."""
+
+    def __init__(self, rtol: float, atol: float, t_stop: float):
+        super().__init__()
+        self.rtol, self.atol, self.t_stop = rtol, atol, t_stop
 
 
 def _time_tol(t: float) -> float:
@@ -199,9 +209,9 @@ class Simulator:
             # leaves the set where it holds), that is the state the guards were false in before
             if all(_AT_ZERO[other.op] == instants.off_boundary_truth(other.op, bool(mask >> j & 1))
                    for j, other in enumerate(exprs) if groups[j] == groups[k] and changed >> j & 1):
-                if any(_kleene(g, values) is not False for g in info["guards"]):
+                if any(kleene(g, _by_node(values)) is not False for g in info["guards"]):
                     return False
-                if any(_kleene(c, values) is not True for c in info["invariants"]):
+                if any(kleene(c, _by_node(values)) is not True for c in info["invariants"]):
                     return False
                 continue
             at_values: dict[int, bool | None] = {}
@@ -214,9 +224,9 @@ class Simulator:
                 else:
                     at_values[id(other)] = seen
             for vals in (values, at_values):
-                if any(_kleene(g, vals) is not False for g in info["guards"]):
+                if any(kleene(g, _by_node(vals)) is not False for g in info["guards"]):
                     return False
-                if any(_kleene(c, vals) is not True for c in info["invariants"]):
+                if any(kleene(c, _by_node(vals)) is not True for c in info["invariants"]):
                     return False
         return True
 
@@ -263,6 +273,7 @@ class _Run:
         self.warnings: list[str] = []
         self.near_misses: set = set()  # atoms already warned about
         self.uncertain: list[tuple[float, str]] = []  # instants floating point could not decide
+        self.rtol, self.atol, self.refine = options.rtol, options.atol, False  # of the integration under way
 
     # ------------------------------------------------------------ helpers
 
@@ -475,11 +486,93 @@ class _Run:
             del inst[:-8]
 
     def integrate_segment(self) -> None:
-        """Integrate the current modes until a jump is taken or the end time is reached."""
+        """Integrate the current modes until a jump is taken or the end time is reached.
+
+        A crossing located less accurately than ``instants.INSTANT_TOL`` (an integrated atom
+        crossing with a small slope, as at the start of a narrow window: ``instants.refinement``)
+        is not taken from this integration: the segment is integrated again from its start at the
+        tighter tolerances, up to the end of the step where the crossing was found; the run takes
+        what that finds, or goes on from its more accurate state there."""
+        mark = self.mark()
+        try:
+            self.integrate(self.options.rtol, self.options.atol, self.until, refine=True)
+            return
+        except _Refine as again:
+            self.rollback(mark)
+            tighter = again
+        code = self.code()
+        found = self.search_again(code, self.t, self.y, tighter.t_stop, tighter.rtol, tighter.atol, record=True)
+        if found is None:  # the tighter integration failed: the run's own tolerances decide
+            self.integrate(self.options.rtol, self.options.atol, self.until, refine=False)
+            return
+        decision, dense, t_old, t_new, y_new, mask = found
+        if decision is not None:
+            self.move_to(decision, dense)
+            return
+        self.t, self.y = t_new, y_new
+        if t_new >= self.until and code.atom_ops:
+            decision = instants.at_end(self, code, _dense_evaluator(dense), t_old, t_new, mask, tighter.rtol, tighter.atol)
+            if decision is not None:
+                self.move_to(decision, dense)
+
+    def search_again(self, code: ModeCode, t0: float, y0, t_stop: float, rtol: float, atol: float, record: bool = False):
+        """Integrate the modes of ``code`` again from (t0, y0) to ``t_stop`` at the tolerances
+        ``rtol``, ``atol`` (a crossing was located too coarsely: instants.refinement), each step
+        decided by ``instants.first_instant`` on its dense output, inner instants and extrema
+        included (no first look: this path is rare). Returns (decision, the step's dense output,
+        its start, its end, the state at its end, the atoms' tracked booleans there) of the first
+        step with an instant (decision None: none up to ``t_stop``), or None where the integration
+        fails (the caller keeps its own tolerances). The ensemble calls it on its runs' ``_Run``
+        objects: the same code.
+
+        ``record``: sample the grid instants on the way (the single run; the ensemble samples none)."""
+        y0 = np.array(y0, dtype=float)
+        solver = _SOLVERS[self.options.method](code.rhs, t0, y0, t_stop, rtol=rtol, atol=atol)
+        mask = code.monitor(t0, y0)
+        if mask < 0:
+            return None
+        while solver.status == "running":
+            self.steps += 1
+            if self.steps > self.options.max_steps:
+                return None
+            solver.step()
+            if solver.status == "failed":
+                return None
+            t_old, t_new = float(solver.t_old), float(solver.t)
+            y_new = solver.y
+            new_mask = code.monitor(t_new, y_new)
+            if new_mask < 0:
+                return None
+            dense = solver.dense_output()
+            decision = None
+            if code.atom_ops and t_new > t_old:
+                state_at = _dense_evaluator(dense)
+                decision, seen = instants.first_instant(self, code, state_at, state_at, t_old, t_new, mask, new_mask, rtol, atol)
+                if decision is not None:
+                    return decision, dense, t_old, t_new, y_new, mask
+                new_mask = seen
+            if record and self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_new:
+                self.record_grid(t_new, dense)
+            mask = new_mask
+        return None, dense, t_old, t_new, np.array(y_new, dtype=float), mask
+
+    def mark(self) -> tuple:
+        return (self.t, self.y, len(self.sample_t), self.grid_next, len(self.uncertain), len(self.warnings))
+
+    def rollback(self, mark: tuple) -> None:
+        """Back to the start of the segment (no jump was taken in it)."""
+        self.t, self.y, n_samples, self.grid_next, n_uncertain, n_warnings = mark
+        del self.sample_t[n_samples:], self.sample_y[n_samples:], self.sample_modes[n_samples:]
+        del self.uncertain[n_uncertain:], self.warnings[n_warnings:]
+
+    def integrate(self, rtol: float, atol: float, t_bound: float, refine: bool) -> None:
+        """Integrate the current modes at the tolerances ``rtol``, ``atol`` until a jump is taken
+        or ``t_bound`` is reached; ``refine``: a crossing located too coarsely raises _Refine."""
         code = self.code()
         opts = self.options
+        self.rtol, self.atol, self.refine = rtol, atol, refine
         solver_cls = _SOLVERS[opts.method]
-        solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=opts.rtol, atol=opts.atol)
+        solver = solver_cls(code.rhs, self.t, self.y, t_bound, rtol=rtol, atol=atol)
         mask = code.monitor(self.t, self.y)
         has_rates = any(code.rate_ok)
         r_old = safe_rates(code, self.t, self.y) if has_rates else None
@@ -539,7 +632,7 @@ class _Run:
                 self.check_pace(float(t_new))
             if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_new:
                 self.record_grid(t_new, dense if dense is not None else solver.dense_output())
-            if solver.status == "finished" and self.reaches_at_end(code, dense or solver.dense_output(), t_old, t_new, new_mask):
+            if solver.status == "finished" and t_new >= self.until and self.reaches_at_end(code, dense or solver.dense_output(), t_old, t_new, new_mask):
                 return
             mask, g_old, ends_old, r_old = new_mask, g_new, ends_new, r_new
             self.t, self.y = float(t_new), y_new
@@ -556,8 +649,12 @@ class _Run:
         state_at = _dense_evaluator(dense)
         probe_at = _dense_evaluator(dense, tuple(sorted(set(code.atom_reads) | set(code.rate_reads))))
         decision, seen = instants.first_instant(self, code, state_at, probe_at, t_old, t_new, mask, new_mask,
-                                                self.options.rtol, self.options.atol, scan=scan, ends=ends)
+                                                self.rtol, self.atol, scan=scan, ends=ends)
         if decision is not None:
+            if self.refine:
+                tighter = instants.refinement(code, decision, state_at, self.rtol, self.atol)
+                if tighter is not None:
+                    raise _Refine(*tighter, t_new)
             self.move_to(decision, dense)
             return True, mask
         if not all(code.rate_ok):
@@ -668,7 +765,7 @@ class _Run:
             i = int(inner[k])
             t_min, g_min = _closest_approach(lambda t, k=k: abs(code.atoms(t, dense(t))[k]), ts[i - 1], ts[i + 1])
             scale = max(1.0, float(np.max(np.abs(dense(t_min)))))
-            if g_min <= 1e3 * (self.options.atol + self.options.rtol * scale) and g_min < 1e-3 * min(a[0], a[-1]):
+            if g_min <= 1e3 * (self.atol + self.rtol * scale) and g_min < 1e-3 * min(a[0], a[-1]):
                 from ..printer import to_source
 
                 self.near_misses.add(exprs[k])
@@ -702,19 +799,10 @@ class _Run:
         )
 
     def reaches_at_end(self, code: ModeCode, dense, t_old: float, t_end: float, mask: int) -> bool:
-        """A guard that becomes true exactly at the end time is taken there, whatever the method:
-        rounding in the integrated state (x = 2.1999999999999997 for a clock meant to reach 2.2)
-        must not decide it. The last step's polynomial is looked at a hair past the end (1000
-        rounding units of the time), and a crossing there counts as one at the end time."""
+        """A guard that becomes true exactly at the end time is taken there (``instants.at_end``)."""
         if not code.atom_ops:
             return False
-        t_ext = t_end + 1e3 * _EPS * max(1.0, abs(t_end))
-        ext = code.monitor(t_ext, dense(t_ext))
-        if ext < 0 or ext == mask:
-            return False
-        state_at = _dense_evaluator(dense)
-        decision, _ = instants.first_instant(self, code, state_at, state_at, t_old, t_ext, mask, ext,
-                                             self.options.rtol, self.options.atol, t_cap=t_end, scan=False)
+        decision = instants.at_end(self, code, _dense_evaluator(dense), t_old, t_end, mask, self.rtol, self.atol)
         if decision is None:
             return False
         self.move_to(decision, dense)
@@ -855,33 +943,10 @@ _TRUTH = {
 }
 
 
-def _kleene(e, values: dict) -> bool | None:
-    """A condition's truth in three-valued logic (None: unknown), the atoms' values given by node
-    in ``values`` (the nodes the compiled condition reads as atoms); every other comparison, and
-    anything else, unknown."""
-    op = e.op
-    if op is Op.BOOL:
-        return bool(e.payload)
-    if op in COMPARISONS:
-        return values.get(id(e))
-    if op is Op.NOT:
-        a = _kleene(e.args[0], values)
-        return None if a is None else not a
-    if op in (Op.AND, Op.OR, Op.IMPLIES):
-        a = _kleene(e.args[0], values)
-        if op is Op.IMPLIES:
-            a = None if a is None else not a
-        b = _kleene(e.args[1], values)
-        if op is Op.AND:
-            return False if a is False or b is False else (True if a is True and b is True else None)
-        return True if a is True or b is True else (False if a is False and b is False else None)
-    if op is Op.ITE and e.type is Type.BOOL:
-        c = _kleene(e.args[0], values)
-        if c is not None:
-            return _kleene(e.args[1] if c else e.args[2], values)
-        a, b = _kleene(e.args[1], values), _kleene(e.args[2], values)
-        return a if a is not None and a == b else None
-    return None
+def _by_node(values: dict):
+    """logic3.kleene's atom callback: an atom's truth given by node (its id) in ``values``, the
+    nodes the compiled conditions read as atoms; every other comparison unknown."""
+    return lambda atom: values.get(id(atom))
 
 
 _tracker = instants.track

@@ -127,6 +127,29 @@ class JumpsMixin:
                     v_after = _either(v_after, code.violated(th, yh, pa, HFa, FVa))
                 hit = (k_after >= 0) | (v_after >= 0)
             if hit.any():
+                # the single run's accuracy rule (instants.refinement), run by run: a crossing
+                # located too coarsely is searched again from the segment's start
+                hit = hit.copy()
+                for c in np.flatnonzero(hit).tolist():
+                    q = int(act[c])
+                    i = int(rows[q])
+                    run = self.runs[i]
+                    run.modes = self.mode_list[g]
+                    scalar = run.code()
+                    t_q = float(th[c])
+                    crossed = tuple(np.flatnonzero(near[:, c]).tolist())
+                    if all(scalar.atom_exact[a] for a in crossed):
+                        continue
+                    state_at = _dense_at(float(t_old[q]), float(h[q]), y_old[:, q].tolist(), F[:, :, q])
+                    decision = instants.Decision(t_q, instants.Values(yh[:, c].tolist()), (), (), (), crossed)
+                    again = self.refined(i, run, scalar, decision, state_at, float(t_old[q] + h[q]))
+                    if again is None:
+                        continue
+                    hit[c] = False
+                    handled[q] = True
+                    if again[0] == "decision":
+                        self.settle_decisions(rows, g, k, [(q, again[1])])
+            if hit.any():
                 handled[act[hit]] = True
                 if need.any():
                     self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit], HFa[:, hit], FVa[:, hit])
@@ -163,26 +186,62 @@ class JumpsMixin:
                                                         rtol, atol, ends=ends[q])
             if decision is None:
                 self.mask[:k, i] = [bool(seen >> a & 1) for a in range(k)]
-            else:
+                continue
+            again = self.refined(i, run, scalar, decision, state_at, float(t_new[q]))
+            if again is None:
                 found.append((q, decision))
+            elif again[0] == "decision":
+                found.append((q, again[1]))
+            else:
+                handled[q] = True
         if found:
-            qs = np.array([q for q, _ in found])
-            handled[qs] = True
-            n = len(found)
-            HF, FV = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
-            HFa, FVa = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
-            zeros = np.zeros((k, n), dtype=bool)
-            for c, (_, d) in enumerate(found):
-                for a in range(k):
-                    if d.after[a] is not None:
-                        HF[a, c], FV[a, c] = True, d.after[a]
-                    if d.at[a] is not None:
-                        HFa[a, c], FVa[a, c] = True, d.at[a]
-                zeros[list(d.boundary), c] = True
-            t = np.array([d.t for _, d in found])
-            Y = np.array([np.asarray(d.y, dtype=float) for _, d in found]).T
-            self.settle(rows[qs], t, Y, g, HF, FV, HFa, FVa, zeros)
+            handled[[q for q, _ in found]] = True
+            self.settle_decisions(rows, g, k, found)
         return handled
+
+    def settle_decisions(self, rows: np.ndarray, g: int, k: int, found: list) -> None:
+        """Settle the runs ``rows[q]`` at their instants.Decision ``d`` for (q, d) in ``found``,
+        all in mode vector ``g`` with ``k`` atoms."""
+        qs = np.array([q for q, _ in found])
+        n = len(found)
+        HF, FV = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
+        HFa, FVa = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
+        zeros = np.zeros((k, n), dtype=bool)
+        for c, (_, d) in enumerate(found):
+            for a in range(k):
+                if d.after[a] is not None:
+                    HF[a, c], FV[a, c] = True, d.after[a]
+                if d.at[a] is not None:
+                    HFa[a, c], FVa[a, c] = True, d.at[a]
+            zeros[list(d.boundary), c] = True
+        t = np.array([d.t for _, d in found])
+        Y = np.array([np.asarray(d.y, dtype=float) for _, d in found]).T
+        self.settle(rows[qs], t, Y, g, HF, FV, HFa, FVa, zeros)
+
+    def refined(self, i: int, run, scalar, decision, state_at, t_stop: float):
+        """The single run's accuracy rule for a located crossing (instants.refinement, then
+        _Run.search_again from the segment's start, the single run's own code): None where the
+        crossing stands (accurate enough, or the tighter integration failed); else
+        ("decision", Decision) where the tighter integration finds an instant, or ("moved", t, y)
+        where the run went on to ``t_stop`` without one (and has been restarted there)."""
+        tighter = instants.refinement(scalar, decision, state_at, self.options.rtol, self.options.atol)
+        if tighter is None:
+            return None
+        with np.errstate(all="ignore"):
+            found = run.search_again(scalar, float(self.seg_T[i]), self.seg_Y[:, i].copy(), t_stop, *tighter)
+        if found is None:
+            return None
+        d, dense, t_old, t_new, y_new, mask = found
+        if d is None and t_new >= self.until and scalar.atom_ops:
+            from .engine import _dense_evaluator
+
+            d = instants.at_end(run, scalar, _dense_evaluator(dense), t_old, t_new, mask, *tighter)
+        if d is not None:
+            return ("decision", d)
+        g = int(self.mode_ids[i])
+        self.live[i] = False
+        self.loop_head(np.array([i]), np.array([t_new]), np.asarray(y_new, dtype=float)[:, None], np.array([g]))
+        return ("moved", t_new, y_new)
 
     # ------------------------------------------------------------ jumps
 

@@ -143,6 +143,7 @@ class Decision:
     after: tuple
     at: tuple
     boundary: tuple  # atom indices
+    crossed: tuple = ()  # the atoms located by their crossing there (not touches): their slope decides the accuracy
 
 
 class Context:
@@ -151,6 +152,57 @@ class Context:
     def atom_exprs(self, code) -> tuple: ...
     def side_groups(self, code) -> tuple: ...
     def note_uncertain(self, t: float, text: str) -> None: ...
+
+
+# ---------------------------------------------------------------- accuracy of a located instant
+
+INSTANT_TOL = 1e-9  # relative: a located crossing's instant is wanted to 1e-9 max(1, |t|)
+ESTIMATE_MARGIN = 4.0  # u over-estimates the error: on sin t windows (both flow forms) the error measured is at most u / 5
+REFINE_SAFETY = 10.0  # the tolerances of a refinement are this many times tighter than the estimate asks
+FINEST_RTOL = 1e-13  # the tightest relative tolerance a refinement integrates at (DOP853's useful limit)
+
+
+def refinement(code, decision: Decision, state_at, rtol: float, atol: float) -> tuple[float, float] | None:
+    """Whether a located crossing is accurate enough, and if not the tolerances to integrate its
+    segment again at: (rtol, atol), or None.
+
+    An integrated atom's value is trusted to about atol + rtol |scale|; at its crossing, with
+    slope s (its rate along the flow, else a central difference on the dense output), the
+    instant is then uncertain by u = (atol + rtol max(1, |scale|)) / |s|, a pessimistic bound:
+    the errors measured at the starts of windows of sin t (x' = cos(time) and x' = v, v' = -x)
+    are at most u / 5. Where u exceeds ``ESTIMATE_MARGIN`` ``INSTANT_TOL`` max(1, |t|) (a window of 1e-3 s around a maximum of sin t has slope 5e-4
+    at its start: u = 2e-6 at the default tolerances), both tolerances are scaled down by the
+    same factor, to bring u to a tenth of the target (``REFINE_SAFETY``: the global error is
+    not the tolerance), but not below ``FINEST_RTOL``. Atoms that read no
+    variable are exact to rounding; touches (slope 0) are decided by their own rule."""
+    t, y = decision.t, decision.y
+    need = INSTANT_TOL * max(1.0, abs(t))
+    worst = 0.0
+    rates = None
+    for k in decision.crossed:
+        if code.atom_exact[k]:
+            continue
+        if rates is None:
+            rates = safe_rates(code, t, y) if any(code.rate_ok) else ()
+        if code.rate_ok[k] and rates:
+            slope = rates[k]
+        else:
+            d = 1e-7 * max(1.0, abs(t))
+            try:
+                slope = (code.atoms(t + d, state_at(t + d))[k] - code.atoms(t - d, state_at(t - d))[k]) / (2 * d)
+            except (ArithmeticError, ValueError):
+                continue
+        scale = code.scales(t, y)[k]
+        if not (math.isfinite(slope) and math.isfinite(scale)):
+            continue
+        u = (atol + rtol * max(1.0, abs(scale))) / abs(slope) if slope != 0.0 else math.inf
+        worst = max(worst, u)
+    if worst <= ESTIMATE_MARGIN * need:
+        return None
+    new_rtol = max(rtol * need / (REFINE_SAFETY * worst), FINEST_RTOL)
+    if new_rtol >= rtol:
+        return None  # already integrated at the finest tolerances
+    return new_rtol, atol * (new_rtol / rtol)
 
 
 # ---------------------------------------------------------------- the step
@@ -342,11 +394,26 @@ def first_instant(ctx, code, state_at, probe_at, t0: float, t1: float, mask0: in
         if touches:
             decision = touch(ctx, code, t, y, m, touches)
             if decision is not None:
-                return Decision(decision.t, state_at(t), decision.after, decision.at, decision.boundary), None
+                return Decision(decision.t, state_at(t), decision.after, decision.at, decision.boundary, decision.crossed), None
         prev_t, prev_mask = t, m
         if t >= t1:
             break
     return None, prev_mask
+
+
+def at_end(ctx, code, state_at, t_old: float, t_end: float, mask: int, rtol: float, atol: float):
+    """The look a hair past the end time: a guard that becomes true exactly at the end time is
+    taken there, whatever the method: rounding in the integrated state (x = 2.1999999999999997
+    for a clock meant to reach 2.2) must not decide it. The last step's polynomial (``state_at``)
+    is looked at 1000 rounding units of the time past the end, and a crossing there counts as
+    one at the end time. Returns the Decision, or None. The single run and the ensemble both
+    end their runs by it."""
+    t_ext = t_end + 1e3 * EPS * max(1.0, abs(t_end))
+    ext = code.monitor(t_ext, state_at(t_ext))
+    if ext < 0 or ext == mask:
+        return None
+    decision, _ = first_instant(ctx, code, state_at, state_at, t_old, t_ext, mask, ext, rtol, atol, t_cap=t_end, scan=False)
+    return decision
 
 
 def _with_touches(ctx, code, decision: Decision, points: list, rtol: float, atol: float) -> Decision:
@@ -374,7 +441,7 @@ def _with_touches(ctx, code, decision: Decision, points: list, rtol: float, atol
         ctx.note_uncertain(decision.t, f"at t = {decision.t:.12g} the condition {names} touches its boundary within the tolerances "
                                        f"at the instant of another crossing (uncertain: floating point cannot decide whether it is "
                                        f"reached; taken as reached)")
-    return Decision(decision.t, decision.y, tuple(after), tuple(at), decision.boundary + tuple(touching))
+    return Decision(decision.t, decision.y, tuple(after), tuple(at), decision.boundary + tuple(touching), decision.crossed)
 
 
 def touch(ctx, code, t: float, y, mask: int, touches: tuple):
@@ -451,7 +518,7 @@ def crossings(ctx, code, state_at, probe_at, lo: float, hi: float, mask: int, ne
         # the state just before it, where no guard held and every invariant did
         at = tuple(at) if any(AT_ZERO[ops[i]] != off_boundary_truth(ops[i], bool(mask >> i & 1)) for i in hits) else after
         if first_enabled(code.enabled, t_hit, y_hit, after, at) >= 0 or first_violated(code.violated, t_hit, y_hit, after, at) >= 0:
-            return Decision(float(t_hit), y_hit, after, at, tuple(i for i in hits if ops[i] is not Op.NE))
+            return Decision(float(t_hit), y_hit, after, at, tuple(i for i in hits if ops[i] is not Op.NE), tuple(hits))
     return None
 
 
