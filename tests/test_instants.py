@@ -97,14 +97,83 @@ def test_a_window_narrower_than_a_step_is_found_at_its_start(width, flows):
     assert run.uncertain == ()
 
 
+def _steps(flows: str, until: float = 4.0) -> np.ndarray:
+    """The step ends scipy's DOP853 takes for x = sin t at the default tolerances (the steps of
+    the simulator's first integration, before the run is simulated again at tighter ones)."""
+    from scipy.integrate import DOP853
+
+    if flows == SINE:
+        solver = DOP853(lambda t, y: [math.cos(t)], 0.0, [0.0], until, rtol=1e-9, atol=1e-12)
+    else:
+        solver = DOP853(lambda t, y: [y[1], -y[0]], 0.0, [0.0, 1.0], until, rtol=1e-9, atol=1e-12)
+    ends = [0.0]
+    while solver.status == "running":
+        solver.step()
+        ends.append(solver.t)
+    return np.array(ends)
+
+
 @pytest.mark.parametrize("width", [1e-1, 1e-2, 1e-3])
-def test_a_window_at_the_default_tolerances(width):
-    """At the default tolerances (rtol 1e-9): the error is the integration error of x over the
-    slope there (about 2e-10 / sin(w / 2)); a window found, not taken as a touch, not uncertain."""
+@pytest.mark.parametrize("flows", [SINE, OSC])
+def test_a_window_at_the_default_tolerances_is_found_to_1e_9(width, flows):
+    """At the default tolerances (rtol 1e-9) the integration error of x (about 1e-10) over the
+    slope at the window's start (sin(w / 2): 5e-4 for w = 1e-3) would put the instant 2e-7 off;
+    the rule (instants.refinement) simulates such a run again from its start at tighter
+    tolerances: the start asin(cos(w / 2)) to 1e-9, for windows that lie inside one step."""
     c = math.cos(width / 2)
-    run, t = first_jump(spec(SINE, f"x >= {c!r}"))
-    assert t == pytest.approx(math.asin(c), abs=1e-9 / math.sin(width / 2))
-    assert run.uncertain == ()
+    exact = math.asin(c)
+    ends = _steps(flows)
+    if width <= 1e-2:  # the window lies inside one step of the integration at the run's tolerances
+        i = int(np.searchsorted(ends, exact))
+        assert ends[i - 1] < exact and exact + width < ends[i]
+    run, t = first_jump(spec(flows, f"x >= {c!r}"))
+    assert t == pytest.approx(exact, abs=1e-9)
+    assert run.uncertain == () and run.status is Status.AT_REST  # in N nothing moves (x' = 0; v is read by no flow)
+
+
+@pytest.mark.parametrize("width", [1e-1, 1e-2, 1e-3])
+@pytest.mark.parametrize("flows", [SINE, OSC])
+def test_a_window_is_found_to_1e_9_after_an_earlier_jump(width, flows):
+    """The same windows in a second segment: a jump at t = 0.5 resets nothing, so the state there
+    carries the first segment's integration error (1e-10 in x: 2e-7 s at a slope of 5e-4);
+    the run is simulated again from time 0, not from the segment's start."""
+    c = math.cos(width / 2)
+    text = f"""system Later
+horizon 4
+var x = 0
+var v = 1
+automaton A {{
+  initial mode L {{ flow {{ {flows} }}; jump M when time >= 0.5 }}
+  mode M {{ flow {{ {flows} }}; jump N when x >= {c!r} }}
+  mode N {{ flow {{ x' = 0 }} }}
+}}
+"""
+    run = hybridlang.loads(text, name="later.ha").simulate(dt=0)
+    assert [e.target for e in run.events] == ["M", "N"]
+    assert run.events[1].time == pytest.approx(math.asin(c), abs=1e-9)
+
+
+def test_a_crossing_with_a_steep_slope_is_not_simulated_again():
+    """Only crossings with small slopes pay: a clock's crossing (slope 1) is taken from the
+    run's own integration; a window's start (slope 5e-4) once more from the start."""
+    from hybridlang.sim import engine
+
+    tolerances = []
+    original = engine._Run.__init__
+
+    def counted(self, sim, initial, params, options, until, scenario):
+        tolerances.append(options.rtol)
+        original(self, sim, initial, params, options, until, scenario)
+
+    engine._Run.__init__ = counted
+    try:
+        run, t = first_jump(spec("x' = 1", "x >= 1.5"))
+        assert tolerances == [1e-9]
+        run2, t2 = first_jump(spec(SINE, f"x >= {math.cos(5e-4)!r}"))
+    finally:
+        engine._Run.__init__ = original
+    assert t == pytest.approx(1.5, abs=1e-12) and t2 == pytest.approx(math.asin(math.cos(5e-4)), abs=1e-9)
+    assert len(tolerances) == 3 and tolerances[2] < 1e-11
 
 
 def test_a_window_of_the_time_inside_one_very_long_step():
@@ -273,7 +342,8 @@ ENSEMBLE_CASES = [
     ("point", spec("x' = 1", "x >= 1 and x <= 1"), {}, 1.0, 1e-9, 0),
     ("point of two", spec("x' = 1; y' = 2", "x >= 1 and y <= 1", extra="var y = -1"), {}, 1.0, 1e-9, 0),
     ("window 1e-3", spec(OSC, f"x >= {math.cos(5e-4)!r}"), TIGHT, W3, 1e-9 + 1e-12 / math.sin(5e-4), 0),
-    ("window 1e-2", spec(SINE, f"x >= {math.cos(5e-3)!r}"), {}, W2, 1e-9 / math.sin(5e-3), 0),
+    ("window 1e-2", spec(SINE, f"x >= {math.cos(5e-3)!r}"), {}, W2, 1e-9, 0),
+    ("window 1e-3, default tolerances", spec(OSC, f"x >= {math.cos(5e-4)!r}"), {}, W3, 1e-9, 0),
     ("window of the time", spec("x' = 0", f"sin(time) >= {math.cos(5e-4)!r}"), {}, W3, 1e-12, 0),
     ("touch of the time", spec("x' = 1", "2*time - time^2 >= 1"), {}, 1.0, 1e-9, 0),
     ("touch", spec(SINE, "x >= 1"), {}, math.pi / 2, 1e-9, 1),
@@ -372,3 +442,130 @@ automaton T {
         assert set(times) == {"P", "T"}, (until, run.events)
         assert abs(times["P"] - 1) <= 1e-9 and abs(times["T"] - 1) <= 1e-9
         assert run.uncertain  # the touch of an integrated h is within the tolerances only
+
+
+# ---------------------------------------------------------------- the single run and the ensemble: one rule
+
+ZENO_BALL = """system Ball
+horizon 5
+var h = 1
+var v = 0
+automaton B {
+  initial mode Fall {
+    flow { h' = v; v' = -9.81 }
+    jump Fall when h <= 0 and v < 0 do { h := 0; v := -0.5 * v }
+  }
+}
+"""
+ZERO_TIME_LOOP = """system Loop
+horizon 3
+var x = 0
+automaton A {
+  initial mode M { flow { x' = 1 }; jump N when x >= 1 }
+  mode N { flow { x' = 1 }; jump M when x >= 1 }
+}
+"""
+CHATTER = """system Chatter
+horizon 3
+var x = 1
+automaton A {
+  initial mode Down { flow { x' = -1 }; jump Up when x <= 0 }
+  mode Up { flow { x' = 1 }; jump Down when x >= 0 }
+}
+"""
+AT_END = """system AtEnd
+horizon 2.2
+var x = 0
+automaton A {
+  initial mode M { flow { x' = 1 }; jump N when x >= 2.2 }
+  mode N { flow { x' = 0 } }
+}
+"""
+CHAIN = """system Chain
+horizon 3
+var x = 0
+var c = 0
+automaton A {
+  initial mode M { flow { x' = 1 }; jump N when x >= 1 and x <= 1 do { c := c + 1 } }
+  mode N { flow { x' = 1 }; jump O when x >= 1 do { c := c + 1 }; jump Wrong when x > 1 }
+  mode O { flow { x' = 1 } }
+  mode Wrong { }
+}
+automaton B {
+  initial mode Idle { jump Seen when A.O }
+  mode Seen { }
+}
+"""
+PRIORITY = """system Priority
+horizon 3
+var x = 0
+automaton A {
+  initial mode M { flow { x' = 1 }; jump P when x >= 1 and x <= 1; jump Q when x >= 1 }
+  mode P { flow { x' = 0 } }
+  mode Q { flow { x' = 0 } }
+}
+automaton B {
+  initial mode M { jump Q when x > 1; jump P when x >= 1 }
+  mode P { }
+  mode Q { }
+}
+"""
+TOUCH_AND_CROSS = """system Both
+horizon 2
+var x = 0
+var h = 0
+var v = 1
+automaton P {
+  initial mode A { flow { x' = 1 }; jump B when x >= 1 and x <= 1 }
+  mode B { }
+}
+automaton T {
+  initial mode A { flow { h' = v; v' = -1 }; jump B when h >= 0.5 }
+  mode B { }
+}
+"""
+# name, spec, Status.ZENO where the run ends Zeno (else whatever ends it), the first event's time (None: none)
+SHARED_CASES = [
+    ("point guard", spec("x' = 1", "x >= 1 and x <= 1"), Status.COMPLETED, 1.0),
+    ("strict point guard", spec("x' = 1", "x > 1 and x < 1"), Status.COMPLETED, None),
+    ("touch of the time", spec("x' = 1", "2*time - time^2 >= 1"), Status.COMPLETED, 1.0),
+    ("touch", spec(OSC, "x >= 1"), Status.COMPLETED, math.pi / 2),
+    ("window 1e-1", spec(SINE, f"x >= {math.cos(5e-2)!r}"), Status.COMPLETED, math.asin(math.cos(5e-2))),
+    ("window 1e-2", spec(OSC, f"x >= {math.cos(5e-3)!r}"), Status.COMPLETED, W2),
+    ("window 1e-3", spec(SINE, f"x >= {math.cos(5e-4)!r}"), Status.COMPLETED, W3),
+    ("window 1e-3, oscillator", spec(OSC, f"x >= {math.cos(5e-4)!r}"), Status.COMPLETED, W3),
+    ("zero-time chain", CHAIN, Status.COMPLETED, 1.0),
+    ("priority", PRIORITY, Status.COMPLETED, 1.0),
+    ("touch at a crossing", TOUCH_AND_CROSS, Status.COMPLETED, 1.0),
+    ("jump at the end time", AT_END, Status.COMPLETED, 2.2),
+    ("zeno, accumulating", ZENO_BALL, Status.ZENO, math.sqrt(2 / 9.81)),
+    ("zeno, at one instant", ZERO_TIME_LOOP, Status.ZENO, 1.0),
+    ("zeno, chattering", CHATTER, Status.ZENO, 1.0),
+]
+
+
+@pytest.mark.parametrize("name, text, status, first", SHARED_CASES, ids=[c[0] for c in SHARED_CASES])
+def test_the_single_run_and_the_ensemble_take_the_same_instants(name, text, status, first):
+    """The same cases through the single run and the lockstep ensemble (both entry points): the
+    same status and message, the same jumps in the same order (automaton, target, time to 1e-9),
+    the same final modes, the same uncertain instants; the first jump at its closed form."""
+    model = hybridlang.loads(text, name="shared.ha")
+    single = model.simulate(dt=0)
+    assert (single.status is Status.ZENO) == (status is Status.ZENO), (name, single.message)
+    if first is None:
+        assert single.events == ()
+    else:
+        assert single.events[0].time == pytest.approx(first, abs=1e-9), name
+    expected = [(e.automaton, e.target) for e in single.events]
+    for result in ensemble_runs(text):
+        for i in range(len(result)):
+            assert result.status[i] is single.status, (name, result.messages[i])
+            if status is Status.ZENO:
+                assert result.messages[i].split(":")[0] == single.message.split(":")[0], name
+            else:
+                assert result.messages[i] == single.message, name
+            events = result.events[i]
+            assert [(e.automaton, e.target) for e in events] == expected, name
+            assert [e.time for e in events] == pytest.approx([e.time for e in single.events], abs=1e-9), name
+            assert dict(zip(result.automata, result.modes[i])) == single.modes, name
+            assert [u[0] for u in result.uncertain[i]] == pytest.approx([u[0] for u in single.uncertain], abs=1e-9), name

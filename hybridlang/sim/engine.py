@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping
+from dataclasses import replace
 
 import numpy as np
 from scipy import integrate
@@ -56,12 +57,12 @@ class _Stop(Exception):
 
 
 class _Refine(Exception):
-    """A crossing was located less accurately than the rules want: integrate the segment again
-    at ``rtol``, ``atol`` up to ``t_stop`` (the end of the step where it was found)."""
+    """A crossing was located less accurately than the rules want (instants.refinement): the
+    run is simulated again from its start at ``rtol``, ``atol`` (Simulator.run)."""
 
-    def __init__(self, rtol: float, atol: float, t_stop: float):
+    def __init__(self, rtol: float, atol: float, t: float):
         super().__init__()
-        self.rtol, self.atol, self.t_stop = rtol, atol, t_stop
+        self.rtol, self.atol, self.t = rtol, atol, t
 
 
 def _time_tol(t: float) -> float:
@@ -239,7 +240,17 @@ class Simulator:
         until: float,
         scenario: str | None = None,
     ) -> Run:
-        return _Run(self, initial, params, options, until, scenario).execute()
+        """One run. A crossing located less accurately than ``instants.INSTANT_TOL`` (an
+        integrated atom crossing with a small slope, as at the start of a narrow window:
+        ``instants.refinement``) is not taken: the run is simulated again from its start at the
+        tighter tolerances that rule gives (the error that matters is the state's global error,
+        carried from every earlier segment, not only the step's), and what that run finds is
+        the result. Only runs with such crossings pay; the rule ends at ``instants.FINEST_RTOL``."""
+        while True:
+            try:
+                return _Run(self, initial, params, options, until, scenario).execute()
+            except _Refine as again:
+                options = replace(options, rtol=again.rtol, atol=again.atol)
 
 
 class _Run:
@@ -273,7 +284,9 @@ class _Run:
         self.warnings: list[str] = []
         self.near_misses: set = set()  # atoms already warned about
         self.uncertain: list[tuple[float, str]] = []  # instants floating point could not decide
-        self.rtol, self.atol, self.refine = options.rtol, options.atol, False  # of the integration under way
+        self.rtol, self.atol = options.rtol, options.atol
+        # a crossing located less accurately than instants.INSTANT_TOL ends the run with _Refine (explicit methods)
+        self.refine = options.method in _EXPLICIT
 
     # ------------------------------------------------------------ helpers
 
@@ -486,93 +499,12 @@ class _Run:
             del inst[:-8]
 
     def integrate_segment(self) -> None:
-        """Integrate the current modes until a jump is taken or the end time is reached.
-
-        A crossing located less accurately than ``instants.INSTANT_TOL`` (an integrated atom
-        crossing with a small slope, as at the start of a narrow window: ``instants.refinement``)
-        is not taken from this integration: the segment is integrated again from its start at the
-        tighter tolerances, up to the end of the step where the crossing was found; the run takes
-        what that finds, or goes on from its more accurate state there."""
-        mark = self.mark()
-        try:
-            self.integrate(self.options.rtol, self.options.atol, self.until, refine=True)
-            return
-        except _Refine as again:
-            self.rollback(mark)
-            tighter = again
-        code = self.code()
-        found = self.search_again(code, self.t, self.y, tighter.t_stop, tighter.rtol, tighter.atol, record=True)
-        if found is None:  # the tighter integration failed: the run's own tolerances decide
-            self.integrate(self.options.rtol, self.options.atol, self.until, refine=False)
-            return
-        decision, dense, t_old, t_new, y_new, mask = found
-        if decision is not None:
-            self.move_to(decision, dense)
-            return
-        self.t, self.y = t_new, y_new
-        if t_new >= self.until and code.atom_ops:
-            decision = instants.at_end(self, code, _dense_evaluator(dense), t_old, t_new, mask, tighter.rtol, tighter.atol)
-            if decision is not None:
-                self.move_to(decision, dense)
-
-    def search_again(self, code: ModeCode, t0: float, y0, t_stop: float, rtol: float, atol: float, record: bool = False):
-        """Integrate the modes of ``code`` again from (t0, y0) to ``t_stop`` at the tolerances
-        ``rtol``, ``atol`` (a crossing was located too coarsely: instants.refinement), each step
-        decided by ``instants.first_instant`` on its dense output, inner instants and extrema
-        included (no first look: this path is rare). Returns (decision, the step's dense output,
-        its start, its end, the state at its end, the atoms' tracked booleans there) of the first
-        step with an instant (decision None: none up to ``t_stop``), or None where the integration
-        fails (the caller keeps its own tolerances). The ensemble calls it on its runs' ``_Run``
-        objects: the same code.
-
-        ``record``: sample the grid instants on the way (the single run; the ensemble samples none)."""
-        y0 = np.array(y0, dtype=float)
-        solver = _SOLVERS[self.options.method](code.rhs, t0, y0, t_stop, rtol=rtol, atol=atol)
-        mask = code.monitor(t0, y0)
-        if mask < 0:
-            return None
-        while solver.status == "running":
-            self.steps += 1
-            if self.steps > self.options.max_steps:
-                return None
-            solver.step()
-            if solver.status == "failed":
-                return None
-            t_old, t_new = float(solver.t_old), float(solver.t)
-            y_new = solver.y
-            new_mask = code.monitor(t_new, y_new)
-            if new_mask < 0:
-                return None
-            dense = solver.dense_output()
-            decision = None
-            if code.atom_ops and t_new > t_old:
-                state_at = _dense_evaluator(dense)
-                decision, seen = instants.first_instant(self, code, state_at, state_at, t_old, t_new, mask, new_mask, rtol, atol)
-                if decision is not None:
-                    return decision, dense, t_old, t_new, y_new, mask
-                new_mask = seen
-            if record and self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_new:
-                self.record_grid(t_new, dense)
-            mask = new_mask
-        return None, dense, t_old, t_new, np.array(y_new, dtype=float), mask
-
-    def mark(self) -> tuple:
-        return (self.t, self.y, len(self.sample_t), self.grid_next, len(self.uncertain), len(self.warnings))
-
-    def rollback(self, mark: tuple) -> None:
-        """Back to the start of the segment (no jump was taken in it)."""
-        self.t, self.y, n_samples, self.grid_next, n_uncertain, n_warnings = mark
-        del self.sample_t[n_samples:], self.sample_y[n_samples:], self.sample_modes[n_samples:]
-        del self.uncertain[n_uncertain:], self.warnings[n_warnings:]
-
-    def integrate(self, rtol: float, atol: float, t_bound: float, refine: bool) -> None:
-        """Integrate the current modes at the tolerances ``rtol``, ``atol`` until a jump is taken
-        or ``t_bound`` is reached; ``refine``: a crossing located too coarsely raises _Refine."""
+        """Integrate the current modes until a jump is taken or the end time is reached."""
         code = self.code()
         opts = self.options
-        self.rtol, self.atol, self.refine = rtol, atol, refine
+        rtol, atol = self.rtol, self.atol
         solver_cls = _SOLVERS[opts.method]
-        solver = solver_cls(code.rhs, self.t, self.y, t_bound, rtol=rtol, atol=atol)
+        solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=rtol, atol=atol)
         mask = code.monitor(self.t, self.y)
         has_rates = any(code.rate_ok)
         r_old = safe_rates(code, self.t, self.y) if has_rates else None
@@ -632,7 +564,7 @@ class _Run:
                 self.check_pace(float(t_new))
             if self.grid_next < len(self.grid) and self.grid[self.grid_next] <= t_new:
                 self.record_grid(t_new, dense if dense is not None else solver.dense_output())
-            if solver.status == "finished" and t_new >= self.until and self.reaches_at_end(code, dense or solver.dense_output(), t_old, t_new, new_mask):
+            if solver.status == "finished" and self.reaches_at_end(code, dense or solver.dense_output(), t_old, t_new, new_mask):
                 return
             mask, g_old, ends_old, r_old = new_mask, g_new, ends_new, r_new
             self.t, self.y = float(t_new), y_new
@@ -654,7 +586,7 @@ class _Run:
             if self.refine:
                 tighter = instants.refinement(code, decision, state_at, self.rtol, self.atol)
                 if tighter is not None:
-                    raise _Refine(*tighter, t_new)
+                    raise _Refine(*tighter, decision.t)
             self.move_to(decision, dense)
             return True, mask
         if not all(code.rate_ok):

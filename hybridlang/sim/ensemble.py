@@ -148,8 +148,6 @@ class _Lockstep(JumpsMixin):
             self.runs.append(run)
         self.T = np.zeros(m)
         self.Y = np.array(initial.T, dtype=float, order="C")  # (n, m), a copy: it is integrated in place
-        self.seg_T = np.zeros(m)  # where each run's current integration segment started (a refinement starts there again)
-        self.seg_Y = self.Y.copy()
         self.F = np.zeros((n, m))
         self.H = np.zeros(m)
         self.rejected = np.zeros(m, dtype=bool)
@@ -194,8 +192,6 @@ class _Lockstep(JumpsMixin):
         """A new integration segment for each run in ``idx``: scipy's initial step, the atoms' signs."""
         self.T[idx] = t
         self.Y[:, idx] = Y
-        self.seg_T[idx] = t
-        self.seg_Y[:, idx] = Y
         self.mode_ids[idx] = modes
         self.live[idx] = True
         self.rejected[idx] = False

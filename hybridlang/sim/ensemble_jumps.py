@@ -17,11 +17,13 @@ mode vector and the same step of the chain are evaluated by one vectorized call.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..ir import Op, symbols
 from . import instants
-from .engine import _Stop
+from .engine import _EXPLICIT, _Stop
 from .instants import AT_ZERO as _AT_ZERO
 from .result import Event, Status
 
@@ -127,10 +129,14 @@ class JumpsMixin:
                     v_after = _either(v_after, code.violated(th, yh, pa, HFa, FVa))
                 hit = (k_after >= 0) | (v_after >= 0)
             if hit.any():
-                # the single run's accuracy rule (instants.refinement), run by run: a crossing
-                # located too coarsely is searched again from the segment's start
+                # the single run's accuracy rule (instants.refinement), run by run: a run whose
+                # crossing is located too coarsely is simulated again by the single run (screened
+                # over arrays first: instants.may_need_refinement lets through every run it may apply to)
                 hit = hit.copy()
-                for c in np.flatnonzero(hit).tolist():
+                with np.errstate(all="ignore"):
+                    doubt = hit & instants.may_need_refinement(code.rates(th, yh, pa), code.scales(th, yh, pa), th, near,
+                                                               code.atom_exact, code.rate_ok, self.options.rtol, self.options.atol)
+                for c in np.flatnonzero(doubt).tolist():
                     q = int(act[c])
                     i = int(rows[q])
                     run = self.runs[i]
@@ -142,13 +148,9 @@ class JumpsMixin:
                         continue
                     state_at = _dense_at(float(t_old[q]), float(h[q]), y_old[:, q].tolist(), F[:, :, q])
                     decision = instants.Decision(t_q, instants.Values(yh[:, c].tolist()), (), (), (), crossed)
-                    again = self.refined(i, run, scalar, decision, state_at, float(t_old[q] + h[q]))
-                    if again is None:
-                        continue
-                    hit[c] = False
-                    handled[q] = True
-                    if again[0] == "decision":
-                        self.settle_decisions(rows, g, k, [(q, again[1])])
+                    if self.refined(i, scalar, decision, state_at):
+                        hit[c] = False
+                        handled[q] = True
             if hit.any():
                 handled[act[hit]] = True
                 if need.any():
@@ -187,13 +189,10 @@ class JumpsMixin:
             if decision is None:
                 self.mask[:k, i] = [bool(seen >> a & 1) for a in range(k)]
                 continue
-            again = self.refined(i, run, scalar, decision, state_at, float(t_new[q]))
-            if again is None:
-                found.append((q, decision))
-            elif again[0] == "decision":
-                found.append((q, again[1]))
-            else:
+            if self.refined(i, scalar, decision, state_at):
                 handled[q] = True
+            else:
+                found.append((q, decision))
         if found:
             handled[[q for q, _ in found]] = True
             self.settle_decisions(rows, g, k, found)
@@ -218,30 +217,25 @@ class JumpsMixin:
         Y = np.array([np.asarray(d.y, dtype=float) for _, d in found]).T
         self.settle(rows[qs], t, Y, g, HF, FV, HFa, FVa, zeros)
 
-    def refined(self, i: int, run, scalar, decision, state_at, t_stop: float):
-        """The single run's accuracy rule for a located crossing (instants.refinement, then
-        _Run.search_again from the segment's start, the single run's own code): None where the
-        crossing stands (accurate enough, or the tighter integration failed); else
-        ("decision", Decision) where the tighter integration finds an instant, or ("moved", t, y)
-        where the run went on to ``t_stop`` without one (and has been restarted there)."""
+    def refined(self, i: int, scalar, decision, state_at) -> bool:
+        """The single run's accuracy rule for a located crossing (instants.refinement): where it
+        asks for tighter tolerances, run ``i`` is simulated again from its start by the single
+        run (Simulator.run, which applies the rule the same way) and ends with that run's result.
+        Returns whether it did."""
+        if self.options.method not in _EXPLICIT:
+            return False
         tighter = instants.refinement(scalar, decision, state_at, self.options.rtol, self.options.atol)
         if tighter is None:
-            return None
-        with np.errstate(all="ignore"):
-            found = run.search_again(scalar, float(self.seg_T[i]), self.seg_Y[:, i].copy(), t_stop, *tighter)
-        if found is None:
-            return None
-        d, dense, t_old, t_new, y_new, mask = found
-        if d is None and t_new >= self.until and scalar.atom_ops:
-            from .engine import _dense_evaluator
-
-            d = instants.at_end(run, scalar, _dense_evaluator(dense), t_old, t_new, mask, *tighter)
-        if d is not None:
-            return ("decision", d)
-        g = int(self.mode_ids[i])
-        self.live[i] = False
-        self.loop_head(np.array([i]), np.array([t_new]), np.asarray(y_new, dtype=float)[:, None], np.array([g]))
-        return ("moved", t_new, y_new)
+            return False
+        run = self.runs[i]
+        options = replace(self.options, rtol=tighter[0], atol=tighter[1])
+        result = self.sim.run(run.initial, run.params, options, until=self.until)
+        self.events[i] = list(result.events)
+        run.uncertain = list(result.uncertain)
+        modes = tuple(self.sim.mode_names[a].index(result.modes[name]) for a, name in enumerate(self.sim.automata))
+        y = np.array([result.values[v] for v in self.var_names], dtype=float)
+        self.finish(i, result.status, result.message, result.time, y, self.mode_id(modes))
+        return True
 
     # ------------------------------------------------------------ jumps
 

@@ -163,8 +163,8 @@ FINEST_RTOL = 1e-13  # the tightest relative tolerance a refinement integrates a
 
 
 def refinement(code, decision: Decision, state_at, rtol: float, atol: float) -> tuple[float, float] | None:
-    """Whether a located crossing is accurate enough, and if not the tolerances to integrate its
-    segment again at: (rtol, atol), or None.
+    """Whether a located crossing is accurate enough, and if not the tolerances to simulate the
+    run again at (from its start: the error of the state is global): (rtol, atol), or None.
 
     An integrated atom's value is trusted to about atol + rtol |scale|; at its crossing, with
     slope s (its rate along the flow, else a central difference on the dense output), the
@@ -199,10 +199,22 @@ def refinement(code, decision: Decision, state_at, rtol: float, atol: float) -> 
         worst = max(worst, u)
     if worst <= ESTIMATE_MARGIN * need:
         return None
-    new_rtol = max(rtol * need / (REFINE_SAFETY * worst), FINEST_RTOL)
+    new_rtol = max(min(rtol * need / (REFINE_SAFETY * worst), 0.1 * rtol), FINEST_RTOL)  # at least 10 times tighter
     if new_rtol >= rtol:
         return None  # already integrated at the finest tolerances
     return new_rtol, atol * (new_rtol / rtol)
+
+
+def may_need_refinement(rates, scales, t, crossed, exact, rate_ok, rtol: float, atol: float):
+    """A screen of ``refinement`` over arrays (the ensemble's crossings: rows atoms, columns
+    runs): False only where ``refinement`` surely returns None, with a factor 2 to spare for the
+    last bits in which the vectorized rates and scales may differ from the scalar ones; the
+    columns it lets through are decided by ``refinement`` itself."""
+    with np.errstate(all="ignore"):
+        u = (atol + rtol * np.maximum(1.0, np.abs(scales))) / np.abs(rates)
+        limit = 0.5 * ESTIMATE_MARGIN * INSTANT_TOL * np.maximum(1.0, np.abs(t))
+        doubt = ~(u <= limit) | ~np.asarray(rate_ok, dtype=bool)[:, None]
+    return (crossed & ~np.asarray(exact, dtype=bool)[:, None] & doubt).any(axis=0)
 
 
 # ---------------------------------------------------------------- the step
@@ -392,6 +404,18 @@ def first_instant(ctx, code, state_at, probe_at, t0: float, t1: float, mask0: in
             if decision is not None:
                 return _with_touches(ctx, code, decision, points, rtol, atol), None
         if touches:
+            # another atom crossing within the time tolerance after the touch crosses at its
+            # instant (as _with_touches for a touch at the instant of a crossing): both are seen
+            # there, whichever rounding puts first
+            t_near = min(t + 8 * time_tol(t), t1)
+            if t_near > t:
+                m_near = code.monitor(t_near, probe_at(t_near))
+                bits = sum(1 << k for k in touches)
+                if m_near >= 0 and (m_near ^ m) & ~bits:
+                    m_near = (m_near & ~bits) | (m & bits)
+                    decision = crossings(ctx, code, state_at, probe_at, t, t_near, m, m_near, t_cap)
+                    if decision is not None:
+                        return _with_touches(ctx, code, decision, points, rtol, atol), None
             decision = touch(ctx, code, t, y, m, touches)
             if decision is not None:
                 return Decision(decision.t, state_at(t), decision.after, decision.at, decision.boundary, decision.crossed), None

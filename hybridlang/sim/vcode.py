@@ -103,6 +103,8 @@ class VectorCode:
     atom_reads: tuple = ()  # the variables (indices) the atoms read; atoms(t, Y, P) reads only these rows of Y
     rates: object = None  # rates(t, Y, P) -> (k, m): each atom's derivative along the flow (0 where it has none)
     rate_ok: tuple = ()  # which atoms have a rate
+    scales: object = None  # scales(t, Y, P) -> (k, m): each atom's max(|lhs|, |rhs|) (codegen's scales)
+    atom_exact: tuple = ()  # which atoms read no variable
 
 
 class VectorCodeGenerator:
@@ -171,6 +173,15 @@ class VectorCodeGenerator:
 
         function("rates(t, Y, P)", [r for r in rates if r is not None], rates_body)
 
+        def scales_body(em):
+            out = [f"out = _np.empty(({len(atom_list)}, t.shape[0]))"]
+            for k, atom in enumerate(atom_list):
+                out.append(f"out[{k}] = _np.maximum(_np.abs({em.expr(atom.args[0])}), _np.abs({em.expr(atom.args[1])}))")
+            out.append("return out")
+            return out
+
+        function("scales(t, Y, P)", atom_roots, scales_body)
+
         def truth_body(em, conditions, hold: bool):
             out = []
             for k, atom in enumerate(atom_list):
@@ -206,4 +217,5 @@ class VectorCodeGenerator:
             invariant_texts=tuple(parts["invariant_texts"]), time_dependent=parts["time_dependent"],
             atom_reads=tuple(sorted({cg.var_index[name] for a in atom_list for name in symbols(a, Op.VAR)})),
             rates=namespace["rates"], rate_ok=tuple(r is not None for r in rates),
+            scales=namespace["scales"], atom_exact=tuple(not symbols(a, Op.VAR) for a in atom_list),
         )
