@@ -481,6 +481,16 @@ automaton A {
   mode N { flow { x' = 0 } }
 }
 """
+# x' = 0.3 integrated to the horizon 0.7 ends at 0.20999999999999996, below 0.3 * 0.7 = 0.21:
+# only the look a hair past the end time takes the jump there
+AT_END_ROUNDED = """system AtEndRounded
+horizon 0.7
+var x = 0
+automaton A {
+  initial mode M { flow { x' = 0.3 }; jump N when x >= 0.21 }
+  mode N { flow { x' = 0 } }
+}
+"""
 CHAIN = """system Chain
 horizon 3
 var x = 0
@@ -538,6 +548,7 @@ SHARED_CASES = [
     ("priority", PRIORITY, Status.COMPLETED, 1.0),
     ("touch at a crossing", TOUCH_AND_CROSS, Status.COMPLETED, 1.0),
     ("jump at the end time", AT_END, Status.COMPLETED, 2.2),
+    ("jump at the end time, rounded below", AT_END_ROUNDED, Status.COMPLETED, 0.7),
     ("zeno, accumulating", ZENO_BALL, Status.ZENO, math.sqrt(2 / 9.81)),
     ("zeno, at one instant", ZERO_TIME_LOOP, Status.ZENO, 1.0),
     ("zeno, chattering", CHATTER, Status.ZENO, 1.0),
@@ -560,10 +571,7 @@ def test_the_single_run_and_the_ensemble_take_the_same_instants(name, text, stat
     for result in ensemble_runs(text):
         for i in range(len(result)):
             assert result.status[i] is single.status, (name, result.messages[i])
-            if status is Status.ZENO:
-                assert result.messages[i].split(":")[0] == single.message.split(":")[0], name
-            else:
-                assert result.messages[i] == single.message, name
+            assert result.messages[i] == single.message, name
             events = result.events[i]
             assert [(e.automaton, e.target) for e in events] == expected, name
             assert [e.time for e in events] == pytest.approx([e.time for e in single.events], abs=1e-9), name

@@ -23,13 +23,14 @@ from scipy import integrate
 from ..codegen import CodeGenerator, ModeCode
 from ..ir import Op, System
 from ..logic3 import kleene
-from . import instants
+from . import instants, zeno
 from .instants import AT_ZERO as _AT_ZERO
 from .instants import INTERIOR as _INTERIOR
 from .instants import Values as _Values
 from .instants import safe_rates
 from .options import SimOptions
 from .result import Event, Run, Samples, Status
+from .zeno import Stop as _Stop
 
 _SOLVERS = {
     "DOP853": integrate.DOP853,
@@ -42,18 +43,8 @@ _SOLVERS = {
 _EPS = float(np.finfo(float).eps)  # a Python float: the event arithmetic stays on floats
 _TOL = 8 * _EPS
 _EXPLICIT = {"DOP853", "RK45", "RK23"}
-_CHATTER_JUMPS = 100  # this many jump instants within _chatter_span(t): chattering on a switching surface
 _STIFF_CHECK = 50_000  # from this many steps on, an explicit method's pace is checked
 _MAX_WARNINGS = 5
-
-
-class _Stop(Exception):
-    """Ends a run early with a status and a one-line message."""
-
-    def __init__(self, status: Status, message: str):
-        super().__init__(message)
-        self.status = status
-        self.message = message
 
 
 class _Refine(Exception):
@@ -141,10 +132,6 @@ def _closest_approach(f, lo: float, hi: float) -> tuple[float, float]:
             d = a + ratio * (b - a)
             fd = f(d)
     return (c, fc) if fc < fd else (d, fd)
-
-
-def _chatter_span(t: float) -> float:
-    return 1e-9 * max(1.0, abs(t))
 
 
 class Simulator:
@@ -276,11 +263,8 @@ class _Run:
         self.sample_t: list[float] = []
         self.sample_y: list[np.ndarray] = []
         self.sample_modes: list[tuple[int, ...]] = []
-        self.jump_instants: list[float] = []
-        self.shrinking = 0  # consecutive jumps whose dwell time shrank
+        self.jump_times = zeno.JumpTimes()  # chattering and accumulating jump times
         self.steps = 0
-        self.burst_start = -math.inf  # chattering: the first of the recent jump instants that lie close together
-        self.burst_count = 0
         self.warnings: list[str] = []
         self.near_misses: set = set()  # atoms already warned about
         self.uncertain: list[tuple[float, str]] = []  # instants floating point could not decide
@@ -406,12 +390,7 @@ class _Run:
                 zeros = {z for z in zeros if not (_reads_pair(z) & changed)}
             count += 1
             if count > self.options.max_jumps_per_instant:
-                raise _Stop(
-                    Status.ZENO,
-                    f"Zeno behaviour at t = {self.t:.6g}: more than {self.options.max_jumps_per_instant} jumps at one instant "
-                    f"(now in {self.mode_text()}); a guard stays true after its jump: strengthen the guard or change the reset"
-                    f"{self.cycle_text()}",
-                )
+                raise zeno.too_many_at_one_instant(self.t, self.options.max_jumps_per_instant, self.mode_text(), self.events)
         if count:
             self.note_jump_instant()
         code = self.code()
@@ -445,58 +424,9 @@ class _Run:
             return _no_force(len(code.atom_ops))
         return tuple(_AT_ZERO[e.op] if _sides(e) in zeros or _sides(e)[::-1] in zeros else None for e in self.atom_exprs(code))
 
-    def cycle_text(self) -> str:
-        """The distinct jumps among the recent events, for Zeno messages: which jumps keep firing."""
-        recent = self.events[-2 * _CHATTER_JUMPS:]
-        jumps = list(dict.fromkeys(f"{e.automaton}.{e.source} -> {e.target}" for e in recent))
-        if not jumps:
-            return ""
-        shown = ", ".join(jumps[:6]) + (", ..." if len(jumps) > 6 else "")
-        return f" (the jumps {shown} keep enabling each other)" if len(jumps) > 1 else f" (the jump {shown} keeps firing)"
-
-    def note_chattering(self) -> None:
-        """Many jump instants packed into a span of time the integrator cannot resolve: the flows on
-        both sides of a switching surface push the state into it (a sliding mode), and each jump is
-        followed by another a few rounding errors later. Without this the run would crawl for ever."""
-        if self.t - self.burst_start > _chatter_span(self.t):
-            self.burst_start, self.burst_count = self.t, 0
-        self.burst_count += 1
-        if self.burst_count >= _CHATTER_JUMPS:
-            raise _Stop(
-                Status.ZENO,
-                f"Zeno behaviour (chattering) at t = {self.t:.9g}: {self.burst_count} jump instants within "
-                f"{self.t - self.burst_start:.2g} s in {self.mode_text()}{self.cycle_text()}; the flows on both sides of the switching "
-                f"surface push the state into it (a sliding mode, which the simulator does not follow): add hysteresis "
-                f"(switch at x <= -eps and x >= eps, not both at 0) or a minimum dwell time",
-            )
-
     def note_jump_instant(self) -> None:
-        """Detect jump times that accumulate (a Zeno run) before the end time."""
-        self.note_chattering()
-        inst = self.jump_instants
-        if inst and self.t - inst[-1] <= _time_tol(self.t):
-            return
-        inst.append(self.t)
-        if len(inst) < 3:
-            return
-        d_prev, d_last = inst[-2] - inst[-3], inst[-1] - inst[-2]
-        if 0 < d_last < d_prev:
-            self.shrinking += 1
-        else:
-            self.shrinking = 0
-        if self.shrinking >= self.options.zeno_window:
-            ratio = d_last / d_prev
-            if ratio < 0.999:
-                limit = self.t + d_last * ratio / (1 - ratio)
-                if limit < self.until:
-                    raise _Stop(
-                        Status.ZENO,
-                        f"Zeno behaviour: jump times accumulate near t = {limit:.6g} ({len(inst)} jump instants, the last "
-                        f"{self.shrinking} each closer than the one before; last dwell {d_last:.3g} s) in {self.mode_text()}; "
-                        f"add a minimum dwell time or a stop condition",
-                    )
-        if len(inst) > 64:
-            del inst[:-8]
+        """Chattering and accumulating jump times end the run (``zeno.JumpTimes``)."""
+        self.jump_times.note(self.t, self.until, self.options.zeno_window, self.mode_text, self.events)
 
     def integrate_segment(self) -> None:
         """Integrate the current modes until a jump is taken or the end time is reached."""

@@ -33,8 +33,9 @@ import numpy as np
 from scipy import integrate
 
 from ..ir import Op
+from . import instants
 from .engine import Simulator, _integration_failure, _Run
-from .ensemble_jumps import JumpsMixin
+from .ensemble_jumps import JumpsMixin, _dense_at
 from .instants import INNER_WEIGHTS as _INNER_WEIGHTS
 from .instants import INTERIOR as _INTERIOR
 from .options import SimOptions
@@ -65,6 +66,7 @@ _COMPARES = (np.less, np.less_equal, np.greater_equal, np.greater)  # the tracke
 # runs per vectorized step: the stages of a step over more runs than this leave the processor's
 # caches and the step gets slower per run, not faster
 CHUNK = 1024
+_EPS = float(np.finfo(float).eps)
 
 
 def _combine(coefficients: np.ndarray, K: np.ndarray) -> np.ndarray:
@@ -368,10 +370,52 @@ class _Lockstep(JumpsMixin):
                 handled = self.scan_interior(code, rows[quiet], acc[quiet], t, t_acc[quiet], y, y_new, K, h, p, ymag,
                                              old_mask[:, quiet], g_old[:, quiet], gv[:, quiet], r_old[:, quiet], rv[:, quiet])
                 finished[quiet[handled]] = False
-        done = rows[finished & self.live[rows]]
+        done_at = finished & self.live[rows]
+        if k and done_at.any():
+            # the single run's look a hair past the end time (instants.at_end)
+            done_at[np.flatnonzero(done_at)[self.reaches_at_end(code, g, rows[done_at], acc[done_at], t, t_new, y, y_new, K, h, p)]] = False
+        done = rows[done_at]
         if len(done):
             self.live[done] = False
             self.loop_head(done, self.T[done], self.Y[:, done], self.mode_ids[done])
+
+    def reaches_at_end(self, code, g: int, rows, cols, t, t_new, y, y_new, K, h, p) -> np.ndarray:
+        """instants.at_end for runs ``rows`` (columns ``cols`` of the step's arrays) whose step
+        ends at the end time: a guard that becomes true exactly there is taken there. Screened
+        over arrays first: a run whose atoms, 1000 rounding units past the end, all keep their
+        tracked signs and stand clear of 0 by far more than the last bits in which the
+        vectorized atoms may differ from the scalar ones, is left; the others are decided by
+        instants.at_end itself. Returns which of ``rows`` stopped at an instant."""
+        k = len(code.atom_ops)
+        with np.errstate(all="ignore"):
+            F = self.dense_coefficients(code, t[cols], y[:, cols], y_new[:, cols], K[:, :, cols], h[cols], p[:, cols])
+            t_end = t_new[cols]
+            t_ext = t_end + 1e3 * _EPS * np.maximum(1.0, np.abs(t_end))
+            local = np.arange(len(cols))
+            y_ext = self.dense(F, t[cols], h[cols], y[:, cols], local, t_ext)
+            g_ext = code.atoms(t_ext, y_ext, p[:, cols])
+            clear = np.abs(g_ext) > 1e-12 * np.maximum(1.0, code.scales(t_ext, y_ext, p[:, cols]))
+            same = _tracked(g_ext, self.scan_setup(code)[0]) == self.mask[:k, rows]
+            doubt = np.flatnonzero(~(clear & same).all(axis=0))
+        stopped = np.zeros(len(rows), dtype=bool)
+        found = []
+        weights = [1 << a for a in range(k)]
+        for q in doubt.tolist():
+            i = int(rows[q])
+            run = self.runs[i]
+            run.modes = self.mode_list[g]
+            scalar = run.code()
+            state_at = _dense_at(float(t[cols[q]]), float(h[cols[q]]), y[:, cols[q]].tolist(), F[:, :, q])
+            mask = sum(w for w, b in zip(weights, self.mask[:k, i].tolist()) if b)
+            with np.errstate(all="ignore"):
+                decision = instants.at_end(run, scalar, state_at, float(t[cols[q]]), float(t_end[q]), mask,
+                                           self.options.rtol, self.options.atol)
+            if decision is not None:
+                found.append((q, decision))
+        if found:
+            stopped[[q for q, _ in found]] = True
+            self.settle_decisions(rows, g, k, found)
+        return stopped
 
     def integration_failure(self, i: int, too_small: bool, t: float, t_new: float) -> None:
         run = self.runs[i]

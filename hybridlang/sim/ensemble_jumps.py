@@ -22,8 +22,8 @@ from dataclasses import replace
 import numpy as np
 
 from ..ir import Op, symbols
-from . import instants
-from .engine import _EXPLICIT, _Stop
+from . import instants, zeno
+from .engine import _EXPLICIT
 from .instants import AT_ZERO as _AT_ZERO
 from .result import Event, Status
 
@@ -302,10 +302,8 @@ class JumpsMixin:
                         i = int(rows[q])
                         run = self.runs[i]
                         run.modes = self.mode_list[target]
-                        self.finish(i, Status.ZENO,
-                                    f"Zeno behaviour at t = {t[q]:.6g}: more than {limit} jumps at one instant "
-                                    f"(now in {run.mode_text()}); a guard stays true after its jump: strengthen the guard or change the reset",
-                                    t[q], Y[:, q], target)
+                        stop = zeno.too_many_at_one_instant(float(t[q]), limit, run.mode_text(), self.events[i])
+                        self.finish(i, stop.status, stop.message, t[q], Y[:, q], target)
                     nxt.append(ok[count[ok] <= limit])
             pending = np.concatenate(nxt) if nxt else np.zeros(0, dtype=np.int64)
             first = False
@@ -328,10 +326,10 @@ class JumpsMixin:
         for c, q, i, tq, g in zip(jumped.tolist(), pos[jumped].tolist(), rows[pos[jumped]].tolist(), t[pos[jumped]].tolist(),
                                   cur[pos[jumped]].tolist()):
             run = self.runs[i]
-            run.t, run.modes = tq, self.mode_list[g]
+            run.modes = self.mode_list[g]
             try:
-                run.note_jump_instant()
-            except _Stop as stop:
+                run.jump_times.note(tq, self.until, self.options.zeno_window, run.mode_text, self.events[i])
+            except zeno.Stop as stop:
                 keep[c] = False
                 alive[q] = False
                 self.finish(i, stop.status, stop.message, t[q], Y[:, q], cur[q])
