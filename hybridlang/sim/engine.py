@@ -268,7 +268,6 @@ class _Run:
         self.warnings: list[str] = []
         self.near_misses: set = set()  # atoms already warned about
         self.uncertain: list[tuple[float, str]] = []  # instants floating point could not decide
-        self.rtol, self.atol = options.rtol, options.atol
         # a crossing located less accurately than instants.INSTANT_TOL ends the run with _Refine (explicit methods)
         self.refine = options.method in _EXPLICIT
 
@@ -422,7 +421,7 @@ class _Run:
     def boundary_flags(self, code: ModeCode, zeros: set) -> tuple:
         if not zeros:
             return _no_force(len(code.atom_ops))
-        return tuple(_AT_ZERO[e.op] if _sides(e) in zeros or _sides(e)[::-1] in zeros else None for e in self.atom_exprs(code))
+        return instants.boundary_truths(self.atom_exprs(code), zeros)
 
     def note_jump_instant(self) -> None:
         """Chattering and accumulating jump times end the run (``zeno.JumpTimes``)."""
@@ -432,9 +431,8 @@ class _Run:
         """Integrate the current modes until a jump is taken or the end time is reached."""
         code = self.code()
         opts = self.options
-        rtol, atol = self.rtol, self.atol
         solver_cls = _SOLVERS[opts.method]
-        solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=rtol, atol=atol)
+        solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=opts.rtol, atol=opts.atol)
         mask = code.monitor(self.t, self.y)
         has_rates = any(code.rate_ok)
         r_old = safe_rates(code, self.t, self.y) if has_rates else None
@@ -511,10 +509,10 @@ class _Run:
         state_at = _dense_evaluator(dense)
         probe_at = _dense_evaluator(dense, tuple(sorted(set(code.atom_reads) | set(code.rate_reads))))
         decision, seen = instants.first_instant(self, code, state_at, probe_at, t_old, t_new, mask, new_mask,
-                                                self.rtol, self.atol, scan=scan, ends=ends)
+                                                self.options.rtol, self.options.atol, scan=scan, ends=ends)
         if decision is not None:
             if self.refine:
-                tighter = instants.refinement(code, decision, state_at, self.rtol, self.atol)
+                tighter = instants.refinement(code, decision, state_at, self.options.rtol, self.options.atol)
                 if tighter is not None:
                     raise _Refine(*tighter, decision.t)
             self.move_to(decision, dense)
@@ -627,7 +625,7 @@ class _Run:
             i = int(inner[k])
             t_min, g_min = _closest_approach(lambda t, k=k: abs(code.atoms(t, dense(t))[k]), ts[i - 1], ts[i + 1])
             scale = max(1.0, float(np.max(np.abs(dense(t_min)))))
-            if g_min <= 1e3 * (self.atol + self.rtol * scale) and g_min < 1e-3 * min(a[0], a[-1]):
+            if g_min <= 1e3 * (self.options.atol + self.options.rtol * scale) and g_min < 1e-3 * min(a[0], a[-1]):
                 from ..printer import to_source
 
                 self.near_misses.add(exprs[k])
@@ -664,7 +662,7 @@ class _Run:
         """A guard that becomes true exactly at the end time is taken there (``instants.at_end``)."""
         if not code.atom_ops:
             return False
-        decision = instants.at_end(self, code, _dense_evaluator(dense), t_old, t_end, mask, self.rtol, self.atol)
+        decision = instants.at_end(self, code, _dense_evaluator(dense), t_old, t_end, mask, self.options.rtol, self.options.atol)
         if decision is None:
             return False
         self.move_to(decision, dense)
@@ -702,23 +700,8 @@ def _no_force(n: int) -> tuple:
     return flags
 
 
-def _sides(atom) -> tuple:
-    return (atom.args[0], atom.args[1])
-
-
-_READS: dict[tuple, frozenset[str]] = {}
-
-
-def _reads_pair(pair) -> frozenset[str]:
-    """The variables read by an atom's two sides (memoized: called at every jump)."""
-    names = _READS.get(pair)
-    if names is None:
-        from ..ir import symbols
-
-        names = _READS[pair] = frozenset(symbols(pair[0], Op.VAR) | symbols(pair[1], Op.VAR))
-        if len(_READS) > 100_000:
-            _READS.clear()
-    return names
+_sides = instants.sides
+_reads_pair = instants.reads_of_sides
 
 
 def _dense_evaluator(dense, reads: tuple[int, ...] | None = None):

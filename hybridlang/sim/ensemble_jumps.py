@@ -1,5 +1,8 @@
 """The ensemble's jumps: the rules of an instant (``instants``) and the single-run simulator's
-zero-time chain (engine._Run.settle) over arrays of runs.
+zero-time chain (engine._Run.settle) over arrays of runs. Zeno and chattering are decided and
+worded by ``zeno`` (the single run's own code), the boundary after a jump by the predicates
+of ``instants`` (same_quantities, reads_of_sides), a crossing's accuracy by
+``instants.refinement`` (a run it asks to refine is simulated again by the single run).
 
 A step in which some atom may turn towards 0 (``instants.turns``, the same first look as the
 single run's) is decided run by run by ``instants.first_instant`` itself, the single run's own
@@ -21,7 +24,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..ir import Op, symbols
+from ..ir import Op
 from . import instants, zeno
 from .engine import _EXPLICIT
 from .instants import AT_ZERO as _AT_ZERO
@@ -47,7 +50,7 @@ class JumpsMixin:
             S = np.zeros((len(b.atom_sides), len(a.atom_sides)), dtype=np.int64)
             for i, sb in enumerate(b.atom_sides):
                 for k, sa in enumerate(a.atom_sides):
-                    if sb == sa or sb == sa[::-1]:
+                    if instants.same_quantities(sb, sa):
                         S[i, k] = 1
             at_zero = np.array([_AT_ZERO[op] for op in b.atom_ops], dtype=bool)[:, None]
             table = self._boundary[key] = (S, at_zero)
@@ -61,7 +64,7 @@ class JumpsMixin:
             a = self.vcg.code(self.mode_list[origin])
             b = self.vcg.code(self.mode_list[current])
             changed = {self.var_names[i] for i in b.reset_vars[jump]}
-            table = np.array([bool((symbols(lhs, Op.VAR) | symbols(rhs, Op.VAR)) & changed) for lhs, rhs in a.atom_sides], dtype=bool)
+            table = np.array([bool(instants.reads_of_sides(pair) & changed) for pair in a.atom_sides], dtype=bool)
             self._resets[key] = table
         return table
 
@@ -80,6 +83,19 @@ class JumpsMixin:
     def handle_crossings(self, code, rows, t_old, y_old, y_new, K, h, p, old_mask, new_mask, t_end=None, F=None) -> np.ndarray:
         """Locate the changed atoms of each crossed run; take its first crossing with an enabled
         jump or a failing invariant, as ``instants.crossings`` (for steps in which no atom turns towards 0).
+
+        This is ``instants.crossings`` over arrays, kept for speed (the plain crossings of all
+        runs of a step in a few vectorized calls); step by step it is the same rule: the changed atoms are
+        located by the same Anderson-Bjorck iteration (``_Lockstep.locate``) on the same dense
+        output; the located instants are visited in time order; the atoms located within
+        4 * 8 eps max(1, |t|) of the instant cross there (``near``: instants.crossings' ``hits``);
+        just after it each is on its new side, ``==`` true, ``!=`` left to the state
+        (``HF``/``FV``: instants.after_value); at the instant each stands at 0 (instants.AT_ZERO),
+        evaluated only where that differs from its side before the crossing (``need``: the
+        condition on ``at`` in instants.crossings); a jump is enabled, or an invariant fails,
+        if so at either (``_either``: instants.first_enabled / first_violated); the guards are
+        the same generated conditions, vectorized (vcode). The tests in tests/test_instants.py
+        run the same cases through both. Then the accuracy rule (instants.refinement) run by run.
         Returns which of
         ``rows`` stopped at a crossing (their step's end no longer applies). ``t_end``: where
         ``new_mask`` holds, per run, when not at the step's end (an inner instant of the step);

@@ -146,6 +146,51 @@ class Decision:
     crossed: tuple = ()  # the atoms located by their crossing there (not touches): their slope decides the accuracy
 
 
+# ---------------------------------------------------------------- the zero-time chain
+#
+# After a jump taken at a crossing (or a touch) the flow has changed, but the quantities that
+# met there still stand exactly on their boundary: every atom of the next modes comparing the
+# same two quantities (either way round) is evaluated with lhs - rhs = 0, until a reset changes
+# a variable they read. The single run keeps the set of those pairs of sides; the ensemble
+# keeps the same rule as tables over its mode vectors (ensemble_jumps.boundary_table and
+# reset_table), built from these predicates.
+
+
+def sides(atom) -> tuple:
+    """An atom's two sides (lhs, rhs): the quantities it compares."""
+    return (atom.args[0], atom.args[1])
+
+
+def same_quantities(a: tuple, b: tuple) -> bool:
+    """Whether two pairs of sides compare the same two quantities (either way round)."""
+    return a == b or a == b[::-1]
+
+
+_READS: dict[tuple, frozenset] = {}
+
+
+def reads_of_sides(pair: tuple) -> frozenset:
+    """The variables read by a pair of sides (memoized: called at every jump)."""
+    names = _READS.get(pair)
+    if names is None:
+        from ..ir import symbols
+
+        names = _READS[pair] = frozenset(symbols(pair[0], Op.VAR) | symbols(pair[1], Op.VAR))
+        if len(_READS) > 100_000:
+            _READS.clear()
+    return names
+
+
+def boundary_truths(exprs, zeros: set) -> tuple:
+    """Per atom of ``exprs``: its truth at its boundary where it compares a pair of ``zeros``
+    (the quantities standing on their boundary), else None (evaluated on the state)."""
+    out = []
+    for e in exprs:
+        pair = sides(e)
+        out.append(AT_ZERO[e.op] if pair in zeros or pair[::-1] in zeros else None)  # same_quantities, by set lookup
+    return tuple(out)
+
+
 class Context:
     """What the rules need from a run (``engine._Run`` provides it)."""
 
