@@ -28,6 +28,17 @@ boolean (``track``). Inside a step, on the step's dense output:
    differs from the one with the atom off its boundary, floating point cannot decide it: the
    boundary decision is taken and the run is marked *uncertain* at that instant
    (``Context.note_uncertain``), never silently.
+5. **Accuracy.** A located crossing of an integrated atom is uncertain in time by about
+   (atol + rtol |scale|) / |slope| (``refinement``); where that is too coarse for
+   ``INSTANT_TOL`` (a small slope, as at the start of a narrow window), the run is simulated
+   again from its start at tighter tolerances (engine.Simulator.run; the ensemble hands such a
+   run to it).
+6. **The end time.** A guard that becomes true exactly at the end time is taken there
+   (``at_end``: the last step looked at a hair past the end).
+
+The zero-time chain after an instant keeps the quantities that met there on their boundary
+(``sides``, ``same_quantities``, ``reads_of_sides``, ``boundary_truths``); Zeno runs and
+chattering are decided in ``zeno``.
 """
 
 from __future__ import annotations
