@@ -15,19 +15,22 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Mapping
+from dataclasses import replace
 
 import numpy as np
 from scipy import integrate
 
 from ..codegen import CodeGenerator, ModeCode
-from ..ir import COMPARISONS, Op, System, Type
-from . import instants
+from ..ir import Op, System
+from ..logic3 import kleene
+from . import instants, zeno
 from .instants import AT_ZERO as _AT_ZERO
 from .instants import INTERIOR as _INTERIOR
 from .instants import Values as _Values
 from .instants import safe_rates
 from .options import SimOptions
 from .result import Event, Run, Samples, Status
+from .zeno import Stop as _Stop
 
 _SOLVERS = {
     "DOP853": integrate.DOP853,
@@ -40,18 +43,17 @@ _SOLVERS = {
 _EPS = float(np.finfo(float).eps)  # a Python float: the event arithmetic stays on floats
 _TOL = 8 * _EPS
 _EXPLICIT = {"DOP853", "RK45", "RK23"}
-_CHATTER_JUMPS = 100  # this many jump instants within _chatter_span(t): chattering on a switching surface
 _STIFF_CHECK = 50_000  # from this many steps on, an explicit method's pace is checked
 _MAX_WARNINGS = 5
 
 
-class _Stop(Exception):
-    """Ends a run early with a status and a one-line message."""
+class _Refine(Exception):
+    """A crossing was located less accurately than the rules want (instants.refinement): the
+    run is simulated again from its start at ``rtol``, ``atol`` (Simulator.run)."""
 
-    def __init__(self, status: Status, message: str):
-        super().__init__(message)
-        self.status = status
-        self.message = message
+    def __init__(self, rtol: float, atol: float, t: float):
+        super().__init__()
+        self.rtol, self.atol, self.t = rtol, atol, t
 
 
 def _time_tol(t: float) -> float:
@@ -132,10 +134,6 @@ def _closest_approach(f, lo: float, hi: float) -> tuple[float, float]:
     return (c, fc) if fc < fd else (d, fd)
 
 
-def _chatter_span(t: float) -> float:
-    return 1e-9 * max(1.0, abs(t))
-
-
 class Simulator:
     """Runs one system; the generated code of each visited combination of modes is cached."""
 
@@ -199,9 +197,9 @@ class Simulator:
             # leaves the set where it holds), that is the state the guards were false in before
             if all(_AT_ZERO[other.op] == instants.off_boundary_truth(other.op, bool(mask >> j & 1))
                    for j, other in enumerate(exprs) if groups[j] == groups[k] and changed >> j & 1):
-                if any(_kleene(g, values) is not False for g in info["guards"]):
+                if any(kleene(g, _by_node(values)) is not False for g in info["guards"]):
                     return False
-                if any(_kleene(c, values) is not True for c in info["invariants"]):
+                if any(kleene(c, _by_node(values)) is not True for c in info["invariants"]):
                     return False
                 continue
             at_values: dict[int, bool | None] = {}
@@ -214,9 +212,9 @@ class Simulator:
                 else:
                     at_values[id(other)] = seen
             for vals in (values, at_values):
-                if any(_kleene(g, vals) is not False for g in info["guards"]):
+                if any(kleene(g, _by_node(vals)) is not False for g in info["guards"]):
                     return False
-                if any(_kleene(c, vals) is not True for c in info["invariants"]):
+                if any(kleene(c, _by_node(vals)) is not True for c in info["invariants"]):
                     return False
         return True
 
@@ -229,7 +227,17 @@ class Simulator:
         until: float,
         scenario: str | None = None,
     ) -> Run:
-        return _Run(self, initial, params, options, until, scenario).execute()
+        """One run. A crossing located less accurately than ``instants.INSTANT_TOL`` (an
+        integrated atom crossing with a small slope, as at the start of a narrow window:
+        ``instants.refinement``) is not taken: the run is simulated again from its start at the
+        tighter tolerances that rule gives (the error that matters is the state's global error,
+        carried from every earlier segment, not only the step's), and what that run finds is
+        the result. Only runs with such crossings pay; the rule ends at ``instants.FINEST_RTOL``."""
+        while True:
+            try:
+                return _Run(self, initial, params, options, until, scenario).execute()
+            except _Refine as again:
+                options = replace(options, rtol=again.rtol, atol=again.atol)
 
 
 class _Run:
@@ -255,14 +263,13 @@ class _Run:
         self.sample_t: list[float] = []
         self.sample_y: list[np.ndarray] = []
         self.sample_modes: list[tuple[int, ...]] = []
-        self.jump_instants: list[float] = []
-        self.shrinking = 0  # consecutive jumps whose dwell time shrank
+        self.jump_times = zeno.JumpTimes()  # chattering and accumulating jump times
         self.steps = 0
-        self.burst_start = -math.inf  # chattering: the first of the recent jump instants that lie close together
-        self.burst_count = 0
         self.warnings: list[str] = []
         self.near_misses: set = set()  # atoms already warned about
         self.uncertain: list[tuple[float, str]] = []  # instants floating point could not decide
+        # a crossing located less accurately than instants.INSTANT_TOL ends the run with _Refine (explicit methods)
+        self.refine = options.method in _EXPLICIT
 
     # ------------------------------------------------------------ helpers
 
@@ -382,12 +389,7 @@ class _Run:
                 zeros = {z for z in zeros if not (_reads_pair(z) & changed)}
             count += 1
             if count > self.options.max_jumps_per_instant:
-                raise _Stop(
-                    Status.ZENO,
-                    f"Zeno behaviour at t = {self.t:.6g}: more than {self.options.max_jumps_per_instant} jumps at one instant "
-                    f"(now in {self.mode_text()}); a guard stays true after its jump: strengthen the guard or change the reset"
-                    f"{self.cycle_text()}",
-                )
+                raise zeno.too_many_at_one_instant(self.t, self.options.max_jumps_per_instant, self.mode_text(), self.events)
         if count:
             self.note_jump_instant()
         code = self.code()
@@ -419,60 +421,11 @@ class _Run:
     def boundary_flags(self, code: ModeCode, zeros: set) -> tuple:
         if not zeros:
             return _no_force(len(code.atom_ops))
-        return tuple(_AT_ZERO[e.op] if _sides(e) in zeros or _sides(e)[::-1] in zeros else None for e in self.atom_exprs(code))
-
-    def cycle_text(self) -> str:
-        """The distinct jumps among the recent events, for Zeno messages: which jumps keep firing."""
-        recent = self.events[-2 * _CHATTER_JUMPS:]
-        jumps = list(dict.fromkeys(f"{e.automaton}.{e.source} -> {e.target}" for e in recent))
-        if not jumps:
-            return ""
-        shown = ", ".join(jumps[:6]) + (", ..." if len(jumps) > 6 else "")
-        return f" (the jumps {shown} keep enabling each other)" if len(jumps) > 1 else f" (the jump {shown} keeps firing)"
-
-    def note_chattering(self) -> None:
-        """Many jump instants packed into a span of time the integrator cannot resolve: the flows on
-        both sides of a switching surface push the state into it (a sliding mode), and each jump is
-        followed by another a few rounding errors later. Without this the run would crawl for ever."""
-        if self.t - self.burst_start > _chatter_span(self.t):
-            self.burst_start, self.burst_count = self.t, 0
-        self.burst_count += 1
-        if self.burst_count >= _CHATTER_JUMPS:
-            raise _Stop(
-                Status.ZENO,
-                f"Zeno behaviour (chattering) at t = {self.t:.9g}: {self.burst_count} jump instants within "
-                f"{self.t - self.burst_start:.2g} s in {self.mode_text()}{self.cycle_text()}; the flows on both sides of the switching "
-                f"surface push the state into it (a sliding mode, which the simulator does not follow): add hysteresis "
-                f"(switch at x <= -eps and x >= eps, not both at 0) or a minimum dwell time",
-            )
+        return instants.boundary_truths(self.atom_exprs(code), zeros)
 
     def note_jump_instant(self) -> None:
-        """Detect jump times that accumulate (a Zeno run) before the end time."""
-        self.note_chattering()
-        inst = self.jump_instants
-        if inst and self.t - inst[-1] <= _time_tol(self.t):
-            return
-        inst.append(self.t)
-        if len(inst) < 3:
-            return
-        d_prev, d_last = inst[-2] - inst[-3], inst[-1] - inst[-2]
-        if 0 < d_last < d_prev:
-            self.shrinking += 1
-        else:
-            self.shrinking = 0
-        if self.shrinking >= self.options.zeno_window:
-            ratio = d_last / d_prev
-            if ratio < 0.999:
-                limit = self.t + d_last * ratio / (1 - ratio)
-                if limit < self.until:
-                    raise _Stop(
-                        Status.ZENO,
-                        f"Zeno behaviour: jump times accumulate near t = {limit:.6g} ({len(inst)} jump instants, the last "
-                        f"{self.shrinking} each closer than the one before; last dwell {d_last:.3g} s) in {self.mode_text()}; "
-                        f"add a minimum dwell time or a stop condition",
-                    )
-        if len(inst) > 64:
-            del inst[:-8]
+        """Chattering and accumulating jump times end the run (``zeno.JumpTimes``)."""
+        self.jump_times.note(self.t, self.until, self.options.zeno_window, self.mode_text, self.events)
 
     def integrate_segment(self) -> None:
         """Integrate the current modes until a jump is taken or the end time is reached."""
@@ -558,6 +511,10 @@ class _Run:
         decision, seen = instants.first_instant(self, code, state_at, probe_at, t_old, t_new, mask, new_mask,
                                                 self.options.rtol, self.options.atol, scan=scan, ends=ends)
         if decision is not None:
+            if self.refine:
+                tighter = instants.refinement(code, decision, state_at, self.options.rtol, self.options.atol)
+                if tighter is not None:
+                    raise _Refine(*tighter, decision.t)
             self.move_to(decision, dense)
             return True, mask
         if not all(code.rate_ok):
@@ -702,19 +659,10 @@ class _Run:
         )
 
     def reaches_at_end(self, code: ModeCode, dense, t_old: float, t_end: float, mask: int) -> bool:
-        """A guard that becomes true exactly at the end time is taken there, whatever the method:
-        rounding in the integrated state (x = 2.1999999999999997 for a clock meant to reach 2.2)
-        must not decide it. The last step's polynomial is looked at a hair past the end (1000
-        rounding units of the time), and a crossing there counts as one at the end time."""
+        """A guard that becomes true exactly at the end time is taken there (``instants.at_end``)."""
         if not code.atom_ops:
             return False
-        t_ext = t_end + 1e3 * _EPS * max(1.0, abs(t_end))
-        ext = code.monitor(t_ext, dense(t_ext))
-        if ext < 0 or ext == mask:
-            return False
-        state_at = _dense_evaluator(dense)
-        decision, _ = instants.first_instant(self, code, state_at, state_at, t_old, t_ext, mask, ext,
-                                             self.options.rtol, self.options.atol, t_cap=t_end, scan=False)
+        decision = instants.at_end(self, code, _dense_evaluator(dense), t_old, t_end, mask, self.options.rtol, self.options.atol)
         if decision is None:
             return False
         self.move_to(decision, dense)
@@ -752,23 +700,8 @@ def _no_force(n: int) -> tuple:
     return flags
 
 
-def _sides(atom) -> tuple:
-    return (atom.args[0], atom.args[1])
-
-
-_READS: dict[tuple, frozenset[str]] = {}
-
-
-def _reads_pair(pair) -> frozenset[str]:
-    """The variables read by an atom's two sides (memoized: called at every jump)."""
-    names = _READS.get(pair)
-    if names is None:
-        from ..ir import symbols
-
-        names = _READS[pair] = frozenset(symbols(pair[0], Op.VAR) | symbols(pair[1], Op.VAR))
-        if len(_READS) > 100_000:
-            _READS.clear()
-    return names
+_sides = instants.sides
+_reads_pair = instants.reads_of_sides
 
 
 def _dense_evaluator(dense, reads: tuple[int, ...] | None = None):
@@ -855,33 +788,10 @@ _TRUTH = {
 }
 
 
-def _kleene(e, values: dict) -> bool | None:
-    """A condition's truth in three-valued logic (None: unknown), the atoms' values given by node
-    in ``values`` (the nodes the compiled condition reads as atoms); every other comparison, and
-    anything else, unknown."""
-    op = e.op
-    if op is Op.BOOL:
-        return bool(e.payload)
-    if op in COMPARISONS:
-        return values.get(id(e))
-    if op is Op.NOT:
-        a = _kleene(e.args[0], values)
-        return None if a is None else not a
-    if op in (Op.AND, Op.OR, Op.IMPLIES):
-        a = _kleene(e.args[0], values)
-        if op is Op.IMPLIES:
-            a = None if a is None else not a
-        b = _kleene(e.args[1], values)
-        if op is Op.AND:
-            return False if a is False or b is False else (True if a is True and b is True else None)
-        return True if a is True or b is True else (False if a is False and b is False else None)
-    if op is Op.ITE and e.type is Type.BOOL:
-        c = _kleene(e.args[0], values)
-        if c is not None:
-            return _kleene(e.args[1] if c else e.args[2], values)
-        a, b = _kleene(e.args[1], values), _kleene(e.args[2], values)
-        return a if a is not None and a == b else None
-    return None
+def _by_node(values: dict):
+    """logic3.kleene's atom callback: an atom's truth given by node (its id) in ``values``, the
+    nodes the compiled conditions read as atoms; every other comparison unknown."""
+    return lambda atom: values.get(id(atom))
 
 
 _tracker = instants.track

@@ -1,5 +1,8 @@
 """The ensemble's jumps: the rules of an instant (``instants``) and the single-run simulator's
-zero-time chain (engine._Run.settle) over arrays of runs.
+zero-time chain (engine._Run.settle) over arrays of runs. Zeno and chattering are decided and
+worded by ``zeno`` (the single run's own code), the boundary after a jump by the predicates
+of ``instants`` (same_quantities, reads_of_sides), a crossing's accuracy by
+``instants.refinement`` (a run it asks to refine is simulated again by the single run).
 
 A step in which some atom may turn towards 0 (``instants.turns``, the same first look as the
 single run's) is decided run by run by ``instants.first_instant`` itself, the single run's own
@@ -17,11 +20,13 @@ mode vector and the same step of the chain are evaluated by one vectorized call.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from ..ir import Op, symbols
-from . import instants
-from .engine import _Stop
+from ..ir import Op
+from . import instants, zeno
+from .engine import _EXPLICIT
 from .instants import AT_ZERO as _AT_ZERO
 from .result import Event, Status
 
@@ -45,7 +50,7 @@ class JumpsMixin:
             S = np.zeros((len(b.atom_sides), len(a.atom_sides)), dtype=np.int64)
             for i, sb in enumerate(b.atom_sides):
                 for k, sa in enumerate(a.atom_sides):
-                    if sb == sa or sb == sa[::-1]:
+                    if instants.same_quantities(sb, sa):
                         S[i, k] = 1
             at_zero = np.array([_AT_ZERO[op] for op in b.atom_ops], dtype=bool)[:, None]
             table = self._boundary[key] = (S, at_zero)
@@ -59,7 +64,7 @@ class JumpsMixin:
             a = self.vcg.code(self.mode_list[origin])
             b = self.vcg.code(self.mode_list[current])
             changed = {self.var_names[i] for i in b.reset_vars[jump]}
-            table = np.array([bool((symbols(lhs, Op.VAR) | symbols(rhs, Op.VAR)) & changed) for lhs, rhs in a.atom_sides], dtype=bool)
+            table = np.array([bool(instants.reads_of_sides(pair) & changed) for pair in a.atom_sides], dtype=bool)
             self._resets[key] = table
         return table
 
@@ -78,6 +83,19 @@ class JumpsMixin:
     def handle_crossings(self, code, rows, t_old, y_old, y_new, K, h, p, old_mask, new_mask, t_end=None, F=None) -> np.ndarray:
         """Locate the changed atoms of each crossed run; take its first crossing with an enabled
         jump or a failing invariant, as ``instants.crossings`` (for steps in which no atom turns towards 0).
+
+        This is ``instants.crossings`` over arrays, kept for speed (the plain crossings of all
+        runs of a step in a few vectorized calls); step by step it is the same rule: the changed atoms are
+        located by the same Anderson-Bjorck iteration (``_Lockstep.locate``) on the same dense
+        output; the located instants are visited in time order; the atoms located within
+        4 * 8 eps max(1, |t|) of the instant cross there (``near``: instants.crossings' ``hits``);
+        just after it each is on its new side, ``==`` true, ``!=`` left to the state
+        (``HF``/``FV``: instants.after_value); at the instant each stands at 0 (instants.AT_ZERO),
+        evaluated only where that differs from its side before the crossing (``need``: the
+        condition on ``at`` in instants.crossings); a jump is enabled, or an invariant fails,
+        if so at either (``_either``: instants.first_enabled / first_violated); the guards are
+        the same generated conditions, vectorized (vcode). The tests in tests/test_instants.py
+        run the same cases through both. Then the accuracy rule (instants.refinement) run by run.
         Returns which of
         ``rows`` stopped at a crossing (their step's end no longer applies). ``t_end``: where
         ``new_mask`` holds, per run, when not at the step's end (an inner instant of the step);
@@ -127,6 +145,29 @@ class JumpsMixin:
                     v_after = _either(v_after, code.violated(th, yh, pa, HFa, FVa))
                 hit = (k_after >= 0) | (v_after >= 0)
             if hit.any():
+                # the single run's accuracy rule (instants.refinement), run by run: a run whose
+                # crossing is located too coarsely is simulated again by the single run (screened
+                # over arrays first: instants.may_need_refinement lets through every run it may apply to)
+                hit = hit.copy()
+                with np.errstate(all="ignore"):
+                    doubt = hit & instants.may_need_refinement(code.rates(th, yh, pa), code.scales(th, yh, pa), th, near,
+                                                               code.atom_exact, code.rate_ok, self.options.rtol, self.options.atol)
+                for c in np.flatnonzero(doubt).tolist():
+                    q = int(act[c])
+                    i = int(rows[q])
+                    run = self.runs[i]
+                    run.modes = self.mode_list[g]
+                    scalar = run.code()
+                    t_q = float(th[c])
+                    crossed = tuple(np.flatnonzero(near[:, c]).tolist())
+                    if all(scalar.atom_exact[a] for a in crossed):
+                        continue
+                    state_at = _dense_at(float(t_old[q]), float(h[q]), y_old[:, q].tolist(), F[:, :, q])
+                    decision = instants.Decision(t_q, instants.Values(yh[:, c].tolist()), (), (), (), crossed)
+                    if self.refined(i, scalar, decision, state_at):
+                        hit[c] = False
+                        handled[q] = True
+            if hit.any():
                 handled[act[hit]] = True
                 if need.any():
                     self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit], HFa[:, hit], FVa[:, hit])
@@ -163,26 +204,54 @@ class JumpsMixin:
                                                         rtol, atol, ends=ends[q])
             if decision is None:
                 self.mask[:k, i] = [bool(seen >> a & 1) for a in range(k)]
+                continue
+            if self.refined(i, scalar, decision, state_at):
+                handled[q] = True
             else:
                 found.append((q, decision))
         if found:
-            qs = np.array([q for q, _ in found])
-            handled[qs] = True
-            n = len(found)
-            HF, FV = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
-            HFa, FVa = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
-            zeros = np.zeros((k, n), dtype=bool)
-            for c, (_, d) in enumerate(found):
-                for a in range(k):
-                    if d.after[a] is not None:
-                        HF[a, c], FV[a, c] = True, d.after[a]
-                    if d.at[a] is not None:
-                        HFa[a, c], FVa[a, c] = True, d.at[a]
-                zeros[list(d.boundary), c] = True
-            t = np.array([d.t for _, d in found])
-            Y = np.array([np.asarray(d.y, dtype=float) for _, d in found]).T
-            self.settle(rows[qs], t, Y, g, HF, FV, HFa, FVa, zeros)
+            handled[[q for q, _ in found]] = True
+            self.settle_decisions(rows, g, k, found)
         return handled
+
+    def settle_decisions(self, rows: np.ndarray, g: int, k: int, found: list) -> None:
+        """Settle the runs ``rows[q]`` at their instants.Decision ``d`` for (q, d) in ``found``,
+        all in mode vector ``g`` with ``k`` atoms."""
+        qs = np.array([q for q, _ in found])
+        n = len(found)
+        HF, FV = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
+        HFa, FVa = np.zeros((k, n), dtype=bool), np.zeros((k, n), dtype=bool)
+        zeros = np.zeros((k, n), dtype=bool)
+        for c, (_, d) in enumerate(found):
+            for a in range(k):
+                if d.after[a] is not None:
+                    HF[a, c], FV[a, c] = True, d.after[a]
+                if d.at[a] is not None:
+                    HFa[a, c], FVa[a, c] = True, d.at[a]
+            zeros[list(d.boundary), c] = True
+        t = np.array([d.t for _, d in found])
+        Y = np.array([np.asarray(d.y, dtype=float) for _, d in found]).T
+        self.settle(rows[qs], t, Y, g, HF, FV, HFa, FVa, zeros)
+
+    def refined(self, i: int, scalar, decision, state_at) -> bool:
+        """The single run's accuracy rule for a located crossing (instants.refinement): where it
+        asks for tighter tolerances, run ``i`` is simulated again from its start by the single
+        run (Simulator.run, which applies the rule the same way) and ends with that run's result.
+        Returns whether it did."""
+        if self.options.method not in _EXPLICIT:
+            return False
+        tighter = instants.refinement(scalar, decision, state_at, self.options.rtol, self.options.atol)
+        if tighter is None:
+            return False
+        run = self.runs[i]
+        options = replace(self.options, rtol=tighter[0], atol=tighter[1])
+        result = self.sim.run(run.initial, run.params, options, until=self.until)
+        self.events[i] = list(result.events)
+        run.uncertain = list(result.uncertain)
+        modes = tuple(self.sim.mode_names[a].index(result.modes[name]) for a, name in enumerate(self.sim.automata))
+        y = np.array([result.values[v] for v in self.var_names], dtype=float)
+        self.finish(i, result.status, result.message, result.time, y, self.mode_id(modes))
+        return True
 
     # ------------------------------------------------------------ jumps
 
@@ -249,10 +318,8 @@ class JumpsMixin:
                         i = int(rows[q])
                         run = self.runs[i]
                         run.modes = self.mode_list[target]
-                        self.finish(i, Status.ZENO,
-                                    f"Zeno behaviour at t = {t[q]:.6g}: more than {limit} jumps at one instant "
-                                    f"(now in {run.mode_text()}); a guard stays true after its jump: strengthen the guard or change the reset",
-                                    t[q], Y[:, q], target)
+                        stop = zeno.too_many_at_one_instant(float(t[q]), limit, run.mode_text(), self.events[i])
+                        self.finish(i, stop.status, stop.message, t[q], Y[:, q], target)
                     nxt.append(ok[count[ok] <= limit])
             pending = np.concatenate(nxt) if nxt else np.zeros(0, dtype=np.int64)
             first = False
@@ -275,10 +342,10 @@ class JumpsMixin:
         for c, q, i, tq, g in zip(jumped.tolist(), pos[jumped].tolist(), rows[pos[jumped]].tolist(), t[pos[jumped]].tolist(),
                                   cur[pos[jumped]].tolist()):
             run = self.runs[i]
-            run.t, run.modes = tq, self.mode_list[g]
+            run.modes = self.mode_list[g]
             try:
-                run.note_jump_instant()
-            except _Stop as stop:
+                run.jump_times.note(tq, self.until, self.options.zeno_window, run.mode_text, self.events[i])
+            except zeno.Stop as stop:
                 keep[c] = False
                 alive[q] = False
                 self.finish(i, stop.status, stop.message, t[q], Y[:, q], cur[q])
