@@ -22,7 +22,7 @@ from scipy import integrate
 
 from ..codegen import CodeGenerator, ModeCode
 from ..ir import Op, System
-from ..logic3 import kleene
+from ..logic3 import TRUTH_BY_SIGN, kleene
 from . import instants, zeno
 from .instants import AT_ZERO as _AT_ZERO
 from .instants import INTERIOR as _INTERIOR
@@ -186,7 +186,7 @@ class Simulator:
             for j, other in enumerate(exprs):
                 if groups[j] != groups[k]:
                     continue
-                seen = _TRUTH[other.op][sign]  # evaluated on the state there: g_j is g_k
+                seen = TRUTH_BY_SIGN[other.op][sign]  # evaluated on the state there: g_j is g_k
                 if changed >> j & 1 and other.op is not Op.NE:  # a crossing value when its crossing coincides
                     forced = True if other.op is Op.EQ else not (mask >> j & 1)
                     values[id(other)] = forced if j == k or seen == forced else None
@@ -206,7 +206,7 @@ class Simulator:
             for j, other in enumerate(exprs):
                 if groups[j] != groups[k]:
                     continue
-                seen = _TRUTH[other.op][sign]
+                seen = TRUTH_BY_SIGN[other.op][sign]
                 if changed >> j & 1:
                     at_values[id(other)] = _AT_ZERO[other.op] if j == k or seen == _AT_ZERO[other.op] else None
                 else:
@@ -776,15 +776,6 @@ _NEW_SIGN = {
     (Op.GT, True): "le", (Op.GT, False): "gt",
     (Op.EQ, True): "le", (Op.EQ, False): "gt",
     (Op.NE, True): "le", (Op.NE, False): "gt",
-}
-# the truth of g op 0 given such a sign (None: not decided by it)
-_TRUTH = {
-    Op.LT: {"lt": True, "le": None, "gt": False, "ge": False},
-    Op.LE: {"lt": True, "le": True, "gt": False, "ge": None},
-    Op.GT: {"lt": False, "le": False, "gt": True, "ge": None},
-    Op.GE: {"lt": False, "le": None, "gt": True, "ge": True},
-    Op.EQ: {"lt": False, "le": None, "gt": False, "ge": None},
-    Op.NE: {"lt": True, "le": None, "gt": True, "ge": None},
 }
 
 
