@@ -577,3 +577,27 @@ def test_the_single_run_and_the_ensemble_take_the_same_instants(name, text, stat
             assert [e.time for e in events] == pytest.approx([e.time for e in single.events], abs=1e-9), name
             assert dict(zip(result.automata, result.modes[i])) == single.modes, name
             assert [u[0] for u in result.uncertain[i]] == pytest.approx([u[0] for u in single.uncertain], abs=1e-9), name
+
+
+def test_a_mode_entered_on_the_boundary_of_a_strict_guard_leaves_at_once():
+    # P -> Q at x = 1; in Q, x > 1 holds at every instant after 1 (x' = 1): by the infimum rule
+    # Q -> R is due at t = 1 too (found by the exact validator's tests); x < 1 never holds
+    text = """
+system Strict
+horizon 2
+var x = 0
+automaton A {
+  initial mode P { flow { x' = 1 }; jump Q when x >= 1 }
+  mode Q { flow { x' = 1 }; jump R when GUARD }
+  mode R { }
+}
+"""
+    for guard, leaves in (("x > 1", True), ("x >= 1", True), ("x < 1", False), ("x > 1.5", True)):
+        run = hybridlang.loads(text.replace("GUARD", guard)).simulate()
+        jumps = [(e.source, e.target, e.time) for e in run.events]
+        assert [j[:2] for j in jumps] == ([("P", "Q"), ("Q", "R")] if leaves else [("P", "Q")]), (guard, jumps)
+        if leaves:
+            want = 1.5 if guard == "x > 1.5" else 1.0
+            assert abs(jumps[1][2] - want) <= 1e-9, (guard, jumps)
+        for result in ensemble_runs(text.replace("GUARD", guard)):  # the ensemble agrees
+            assert {result.mode_sequence(i, "A") for i in range(len(result))} == {("P", "Q", "R") if leaves else ("P", "Q")}

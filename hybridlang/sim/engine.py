@@ -268,6 +268,7 @@ class _Run:
         self.warnings: list[str] = []
         self.near_misses: set = set()  # atoms already warned about
         self.uncertain: list[tuple[float, str]] = []  # instants floating point could not decide
+        self.boundary: set = set()  # the sides the last zero-time chain left on their boundary (start_mask)
         # a crossing located less accurately than instants.INSTANT_TOL ends the run with _Refine (explicit methods)
         self.refine = options.method in _EXPLICIT
 
@@ -392,6 +393,11 @@ class _Run:
                 raise zeno.too_many_at_one_instant(self.t, self.options.max_jumps_per_instant, self.mode_text(), self.events)
         if count:
             self.note_jump_instant()
+        # the quantities left on their boundary by the chain: the next segment starts with their
+        # atoms as the chain saw them, so that one that holds just after the instant (x > 1 from
+        # x = 1, rising) is a crossing at the instant (a guard is taken at the infimum of the
+        # times it holds), not a value it had all along
+        self.boundary = zeros if count else set()
         code = self.code()
         if count == 0:
             if decision is not None:
@@ -418,6 +424,19 @@ class _Run:
         if len(self.uncertain) < instants.MAX_UNCERTAIN:
             self.uncertain.append((float(t), f"{text} in {self.mode_text()}"))
 
+    def start_mask(self, code: ModeCode) -> int:
+        """The atoms' tracked booleans at the start of a segment: from the state, except the atoms
+        of quantities the last zero-time chain left on their boundary, which keep their truth
+        there (``boundary``)."""
+        mask = code.monitor(self.t, self.y)
+        if mask < 0 or not self.boundary:
+            return mask
+        for k, at in enumerate(self.boundary_flags(code, self.boundary)):
+            if at is not None:
+                bit = instants.track(code.atom_ops[k])(0.0)
+                mask = (mask & ~(1 << k)) | (int(bit) << k)
+        return mask
+
     def boundary_flags(self, code: ModeCode, zeros: set) -> tuple:
         if not zeros:
             return _no_force(len(code.atom_ops))
@@ -433,7 +452,7 @@ class _Run:
         opts = self.options
         solver_cls = _SOLVERS[opts.method]
         solver = solver_cls(code.rhs, self.t, self.y, self.until, rtol=opts.rtol, atol=opts.atol)
-        mask = code.monitor(self.t, self.y)
+        mask = self.start_mask(code)
         has_rates = any(code.rate_ok)
         r_old = safe_rates(code, self.t, self.y) if has_rates else None
         g_old = ends_old = None  # the atoms, state and slope at the step's start, when the step before had them
