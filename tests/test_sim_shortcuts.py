@@ -13,8 +13,8 @@ from scipy.integrate import DOP853
 import hybridlang
 from hybridlang import Status
 from hybridlang.ir import Op, Type, apply, boolean, num, var
-from hybridlang.sim import engine
 from hybridlang.logic3 import kleene
+from hybridlang.sim import engine
 
 
 def sim(text: str, **kw) -> hybridlang.Run:
