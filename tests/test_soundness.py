@@ -23,12 +23,14 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
 import pytest
 from soundness_systems import FAMILIES, Instance, instances, wrong_verdicts
 
 import hybridlang
 from hybridlang.check.engine import check_model
 from hybridlang.check.options import CheckOptions
+from hybridlang.sim.ensemble import sample_initial
 
 METHODS = ("falsify", "bmc", "induction", "reach", "auto")
 DEFAULT_COUNT = 2
@@ -96,17 +98,51 @@ def _check(inst: Instance, method: str, options: dict = OPTIONS) -> None:
         raise KnownWrongVerdict(f"issue 11: known wrong verdicts on {inst.id} by {method} ({why}): {sorted(wrong)}")
 
 
-def _sim(inst: Instance) -> None:
-    run = _model(inst).simulate(until=inst.horizon, dt=0)
-    got = [(e.time, e.automaton, e.source, e.target) for e in run.events]
-    want = list(inst.events)
-    ok = len(got) == len(want) and all(
+def _jumps(events) -> list[tuple[float, str, str, str]]:
+    return [(e.time, e.automaton, e.source, e.target) for e in events]
+
+
+def _same_jumps(got: list, want: list) -> bool:
+    return len(got) == len(want) and all(
         g[1:] == w[1:] and abs(g[0] - w[0]) <= 1e-9 * max(1.0, abs(w[0])) for g, w in zip(got, want))
-    if not ok:
+
+
+def _sim(inst: Instance) -> None:
+    model = _model(inst)
+    run = model.simulate(until=inst.horizon, dt=0)
+    got = _jumps(run.events)
+    want = list(inst.events)
+    if not _same_jumps(got, want):
         message = f"jumps of {inst.id}: got {got}, closed form {want}"
         if (inst.family, inst.variant) in KNOWN_SIM_WRONG:
             raise KnownWrongVerdict(message)
         raise AssertionError(message + "\n" + inst.text)
+    _ensemble_agrees(inst, model)
+
+
+ENSEMBLE_SAMPLES = 6  # sampled starts per instance, besides two copies of the nominal one
+
+
+def _ensemble_agrees(inst: Instance, model) -> None:
+    """The lockstep ensemble takes every row's jumps where that row's single run takes them (and
+    the nominal rows where the closed form says): the ensemble's vectorized plain crossings and
+    zero-time chains against the single run's rules, on every family."""
+    initial, params = sample_initial(model.system, ENSEMBLE_SAMPLES, seed=inst.index)
+    nominal = np.array([[v.nominal.value for v in model.system.variables]] * 2)
+    nominal_params = np.array([[p.nominal.value for p in model.system.parameters.values()]] * 2)
+    initial = np.vstack([nominal, initial])
+    params = np.vstack([nominal_params, params]).reshape(len(initial), len(model.system.parameters))
+    result = model.simulate_many(initial, params, until=inst.horizon)
+    for i in range(len(initial)):
+        single = model.simulate(set=dict(zip(model.variables, initial[i].tolist())),
+                                params=dict(zip(model.parameters, params[i].tolist())), until=inst.horizon, dt=0)
+        row = _jumps(result.events[i])
+        assert _same_jumps(row, _jumps(single.events)), (
+            f"{inst.id}: ensemble row {i} (start {initial[i].tolist()}, parameters {params[i].tolist()}) jumps {row}, "
+            f"its single run {_jumps(single.events)}\n{inst.text}")
+        assert result.status[i] == single.status, f"{inst.id}: row {i} ends {result.status[i]}, its single run {single.status}"
+        if i < 2:
+            assert _same_jumps(row, list(inst.events)), f"{inst.id}: nominal ensemble row {i} jumps {row}, closed form {inst.events}"
 
 
 def _count(family: str, count: int | None) -> int:
