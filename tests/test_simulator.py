@@ -360,3 +360,28 @@ def test_unknown_overrides_are_refused():
         model.simulate(set={"z": 1})
     with pytest.raises(ValueError, match="unknown scenario"):
         model.simulate(scenario="nope")
+
+
+def test_the_fast_dense_output_is_scipys_own(monkeypatch):
+    """The simulator's cheap call of DOP853's dense output reads scipy's private coefficients; it
+    must give scipy's values exactly (checked once per process), and a run through scipy's public
+    call (what is used where they disagree) takes the same instants."""
+    from hybridlang.sim import engine
+
+    assert engine.fast_dense_agrees()
+    text = """system Dense
+horizon 6
+var x = 0
+automaton A {
+  initial mode Up { flow { x' = 1 + 0.5 * cos(3 * time) }; invariant x <= 0.9; jump Down when x >= 0.9 do { x := x - 0.5 } }
+  mode Down { flow { x' = -1 }; jump Up when x <= 0.1 }
+}
+"""
+    model = hybridlang.loads(text, name="dense.ha")
+    fast = model.simulate(until=6.0, dt=0)
+    monkeypatch.setattr(engine, "_FAST_DENSE", [False])
+    public = hybridlang.loads(text, name="dense.ha").simulate(until=6.0, dt=0)
+    assert [(e.source, e.target) for e in fast.events] == [(e.source, e.target) for e in public.events]
+    assert len(fast.events) >= 3
+    for a, b in zip(fast.events, public.events):
+        assert abs(a.time - b.time) <= 1e-12

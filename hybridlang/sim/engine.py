@@ -723,6 +723,51 @@ _sides = instants.sides
 _reads_pair = instants.reads_of_sides
 
 
+_FAST_DENSE: list[bool] = []  # whether _dense_evaluator agrees with this scipy (decided once per process)
+
+
+def fast_dense_agrees() -> bool:
+    """Whether ``_dense_evaluator``'s arithmetic gives exactly the values of this scipy's
+    Dop853DenseOutput (it reads the interpolant's private coefficients ``F``; a scipy release
+    that changes them must not change a run silently). Decided once per process on a few steps
+    of two small systems; where it disagrees, every dense output is called as scipy provides it."""
+    if not _FAST_DENSE:
+        _FAST_DENSE.append(_dense_self_test())
+    return _FAST_DENSE[0]
+
+
+def _dense_self_test() -> bool:
+    from scipy.integrate import DOP853
+
+    def small(t, y):
+        return np.array([y[1], -np.sin(y[0]) + 0.1 * np.cos(t), y[0] * y[1] - y[2]])
+
+    def large(t, y):
+        return -np.arange(1, 11) * y + np.sin(t + y[::-1])
+
+    try:
+        for rhs, y0 in ((small, np.array([1.0, 0.0, 0.5])), (large, np.linspace(-1.0, 2.0, 10))):
+            solver = DOP853(rhs, 0.0, y0, 5.0, rtol=1e-9, atol=1e-12)
+            for _ in range(3):
+                solver.step()
+                dense = solver.dense_output()
+                if type(dense).__name__ != "Dop853DenseOutput" or getattr(dense, "F", None) is None:
+                    return False
+                ts = [dense.t_old + f * (dense.t - dense.t_old) for f in (0.0, 0.13, 0.5, 0.77, 1.0)]
+                full = _fast_dense(dense)
+                partial = _fast_dense(dense, (0, 2))
+                for t in ts:
+                    want = np.asarray(dense(t), dtype=float)
+                    if not np.array_equal(np.asarray(full(t), dtype=float), want):
+                        return False
+                    got = np.asarray(partial(t), dtype=float)
+                    if not (got[0] == want[0] and got[2] == want[2]):
+                        return False
+    except Exception:  # noqa: BLE001 - any surprise in scipy's internals: use its public call
+        return False
+    return True
+
+
 def _dense_evaluator(dense, reads: tuple[int, ...] | None = None):
     """A cheaper call of a DOP853 dense output at one instant: the same arithmetic as scipy's
     Dop853DenseOutput (the same operations in the same order, so the same values), without
@@ -731,8 +776,14 @@ def _dense_evaluator(dense, reads: tuple[int, ...] | None = None):
     ``reads``: when given (and few), only these variables are computed, the others are 0 (for
     the atoms, which read only their own variables)."""
     F = getattr(dense, "F", None)
-    if F is None or type(dense).__name__ != "Dop853DenseOutput":
+    if F is None or type(dense).__name__ != "Dop853DenseOutput" or not fast_dense_agrees():
         return dense
+    return _fast_dense(dense, reads)
+
+
+def _fast_dense(dense, reads: tuple[int, ...] | None = None):
+    """``_dense_evaluator``'s arithmetic on a Dop853DenseOutput (see fast_dense_agrees)."""
+    F = dense.F
     t_old, h, y_old = dense.t_old, dense.h, dense.y_old
     rows = F[::-1].copy()
     x_factors = [i % 2 == 0 for i in range(len(rows))]
