@@ -171,6 +171,7 @@ class _Lockstep(JumpsMixin):
         self._resets: dict = {}
         self._targets: dict = {}
         self._scan: dict = {}  # per mode vector: scan_setup
+        self._flags: dict = {}  # per mode vector: instants.crossing_flags per pattern of hits (crossing_flags)
 
     # ------------------------------------------------------------ bookkeeping
 

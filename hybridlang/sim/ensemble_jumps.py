@@ -80,6 +80,42 @@ class JumpsMixin:
 
     # ------------------------------------------------------------ crossings
 
+    def crossing_flags(self, code, hits: np.ndarray, befores: np.ndarray):
+        """instants.crossing_flags for many runs: per run, the crossing atoms (bits of ``hits``)
+        and their tracked booleans before the crossing (bits of ``befores``); each distinct
+        pattern is asked of instants.crossing_flags once (memoized per mode vector). Returns
+        HF, FV (just after the instant: whether an atom's truth is forced, and to what), HFa,
+        FVa (at the instant; the same where it adds nothing) and ``need`` (where it adds)."""
+        ops = code.atom_ops
+        k, m = len(ops), len(hits)
+        table = self._flags.setdefault(code.modes, {})
+        HF, FV = np.zeros((k, m), dtype=bool), np.zeros((k, m), dtype=bool)
+        HFa, FVa = np.zeros((k, m), dtype=bool), np.zeros((k, m), dtype=bool)
+        need = np.zeros(m, dtype=bool)
+        groups: dict[tuple[int, int], list[int]] = {}
+        if k <= 62:
+            keys = np.stack([np.asarray(hits, dtype=np.int64), np.asarray(befores, dtype=np.int64)])
+            patterns, inverse = np.unique(keys, axis=1, return_inverse=True)
+            inverse = inverse.reshape(-1)
+            for j, key in enumerate(patterns.T.tolist()):
+                groups[tuple(key)] = np.flatnonzero(inverse == j)
+        else:  # more atoms than an int64 has bits: Python integers
+            for c, key in enumerate(zip(np.asarray(hits).tolist(), np.asarray(befores).tolist())):
+                groups.setdefault((int(key[0]), int(key[1])), []).append(c)
+        for (hit_bits, before_bits), cols in groups.items():
+            flags = table.get((hit_bits, before_bits))
+            if flags is None:
+                hit_atoms = tuple(a for a in range(k) if hit_bits >> a & 1)
+                after, at = instants.crossing_flags(ops, before_bits, hit_atoms)
+                flags = table[(hit_bits, before_bits)] = (
+                    np.array([x is not None for x in after]), np.array([bool(x) for x in after]),
+                    np.array([x is not None for x in at]), np.array([bool(x) for x in at]), at is not after)
+            hf, fv, hfa, fva, adds = flags
+            HF[:, cols], FV[:, cols] = hf[:, None], fv[:, None]
+            HFa[:, cols], FVa[:, cols] = hfa[:, None], fva[:, None]
+            need[cols] = adds
+        return HF, FV, HFa, FVa, need
+
     def handle_crossings(self, code, rows, t_old, y_old, y_new, K, h, p, old_mask, new_mask, t_end=None, F=None) -> np.ndarray:
         """Locate the changed atoms of each crossed run; take its first crossing with an enabled
         jump or a failing invariant, as ``instants.crossings`` (for steps in which no atom turns towards 0).
@@ -104,10 +140,7 @@ class JumpsMixin:
         k = len(code.atom_ops)
         g = self.mode_ids[rows[0]]
         ops = np.array([_op_code(op) for op in code.atom_ops])
-        not_ne = np.array([op is not Op.NE for op in code.atom_ops])[:, None]
-        is_eq = np.array([op is Op.EQ for op in code.atom_ops])[:, None]
-        at_zero = np.array([_AT_ZERO[op] for op in code.atom_ops], dtype=bool)[:, None]
-        is_ne = np.array([op is Op.NE for op in code.atom_ops])[:, None]
+        weights = np.array([1 << a for a in range(k)], dtype=object if k > 62 else np.int64)
         with np.errstate(all="ignore"):
             if F is None:
                 F = self.dense_coefficients(code, t_old, y_old, y_new, K, h, p)
@@ -125,22 +158,14 @@ class JumpsMixin:
             if not len(act):
                 break
             th = t_hit[act]
-            tol = 8 * _EPS * np.maximum(1.0, np.abs(th))
-            near = changed[:, act] & (np.abs(R[:, act] - th) <= 4 * tol)
-            HF = near & not_ne  # just after the crossing (instants.after_value)
-            FV = np.where(is_eq, True, ~old_mask[:, act])
-            FVa = np.broadcast_to(at_zero, near.shape)  # at the crossing: at the boundary (instants.AT_ZERO)
-            # the instant itself matters only where a crossing atom stands there otherwise than
-            # before its crossing (instants.crossings)
-            before = np.where(is_eq, False, np.where(is_ne, True, old_mask[:, act]))
-            need = (near & (FVa != before)).any(axis=0)
+            window = instants.HIT_WINDOW * instants.TIME_TOL * np.maximum(1.0, np.abs(th))  # instants.time_tol
+            near = changed[:, act] & (np.abs(R[:, act] - th) <= window)
+            HF, FV, HFa, FVa, need = self.crossing_flags(code, weights @ near, weights @ (near & old_mask[:, act]))
             with np.errstate(all="ignore"):
                 yh = self.dense(F, t_old, h, y_old, act, th)
                 pa = p[:, act]
                 k_after, v_after = code.guards(th, yh, pa, HF, FV), code.violated(th, yh, pa, HF, FV)
                 if need.any():
-                    HFa = np.where(need, near, HF)
-                    FVa = np.where(need, FVa, FV)
                     k_after = _either(k_after, code.guards(th, yh, pa, HFa, FVa))
                     v_after = _either(v_after, code.violated(th, yh, pa, HFa, FVa))
                 hit = (k_after >= 0) | (v_after >= 0)

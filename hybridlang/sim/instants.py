@@ -56,6 +56,7 @@ INTERIOR = (0.2, 0.4, 0.6, 0.8)  # the fractions of a step where its atoms are a
 ROUNDING = 16 * EPS  # relative rounding allowance of an atom's value (times max(1, |lhs|, |rhs|))
 INTEGRATION = 10.0  # an integrated atom's value is trusted to this many times atol + rtol |side|
 MAX_UNCERTAIN = 20  # instants noted per run
+HIT_WINDOW = 4  # crossings located within this many time tolerances of each other happen at one instant
 
 
 
@@ -560,7 +561,6 @@ def crossings(ctx, code, state_at, probe_at, lo: float, hi: float, mask: int, ne
     in time order; the first crossing where a guard holds or an invariant fails: a Decision."""
     changed = mask ^ new_mask
     roots = []
-    exprs = ctx.atom_exprs(code)
     groups = ctx.side_groups(code)
     found: dict[int, float] = {}  # the atoms of the same two sides (a group) -> the crossing located for them
     values: dict[float, tuple] = {}
@@ -579,27 +579,33 @@ def crossings(ctx, code, state_at, probe_at, lo: float, hi: float, mask: int, ne
             found.setdefault(group, t_k)
             roots.append((min(t_k, t_cap), k))
     roots.sort()
-    n = len(ops)
-    del exprs
     for t_hit, _k in roots:
         y_hit = state_at(t_hit)
-        tol = time_tol(t_hit)
-        after = [None] * n
-        at = [None] * n
-        hits = []
-        for t_i, i in roots:
-            if abs(t_i - t_hit) <= 4 * tol:
-                after[i] = after_value(ops[i], bool(mask >> i & 1))
-                at[i] = AT_ZERO[ops[i]]
-                hits.append(i)
-        after = tuple(after)
-        # at the instant the crossing atoms stand at 0; where each stands there as it stood
-        # before its crossing (it leaves the set where it holds), the instant adds nothing to
-        # the state just before it, where no guard held and every invariant did
-        at = tuple(at) if any(AT_ZERO[ops[i]] != off_boundary_truth(ops[i], bool(mask >> i & 1)) for i in hits) else after
+        window = HIT_WINDOW * time_tol(t_hit)
+        hits = tuple(i for t_i, i in roots if abs(t_i - t_hit) <= window)
+        after, at = crossing_flags(ops, mask, hits)
         if first_enabled(code.enabled, t_hit, y_hit, after, at) >= 0 or first_violated(code.violated, t_hit, y_hit, after, at) >= 0:
             return Decision(float(t_hit), y_hit, after, at, tuple(i for i in hits if ops[i] is not Op.NE), tuple(hits))
     return None
+
+
+def crossing_flags(ops: tuple, mask: int, hits: tuple) -> tuple[tuple, tuple]:
+    """The forced truths of the atoms at a crossing of the atoms ``hits`` (their tracked booleans
+    before it in ``mask``): (after, at), per atom None (evaluated on the state) or its truth just
+    after the instant (its new side; ``==`` true, ``!=`` left to the state) and at the instant
+    (0: ``AT_ZERO``). ``at is after`` when the instant adds nothing: each crossing atom stands at
+    0 as it stood before its crossing (it leaves the set where it holds), and just before the
+    instant no guard held and every invariant did. The single run's ``crossings`` and the
+    ensemble's (tabulated per pattern of hits, ``ensemble_jumps``) both take their flags here."""
+    after = [None] * len(ops)
+    at = [None] * len(ops)
+    for i in hits:
+        after[i] = after_value(ops[i], bool(mask >> i & 1))
+        at[i] = AT_ZERO[ops[i]]
+    after = tuple(after)
+    if any(AT_ZERO[ops[i]] != off_boundary_truth(ops[i], bool(mask >> i & 1)) for i in hits):
+        return after, tuple(at)
+    return after, after
 
 
 def locate(atoms_at, k: int, op: Op, lo: float, hi: float, before: bool, guess: float | None = None) -> float:
