@@ -273,17 +273,28 @@ def _jumps(n: int) -> str:
     return f"{n} jump" if n == 1 else f"{n} jumps"
 
 
+# the terms already found free of quantifiers, by z3 id, with the terms themselves (kept alive,
+# so that an id is never reused for another term while it is listed): the queries of one
+# validation share most of their constraints, and walking them through z3's Python API is slow
+_FREE: dict[int, z3.ExprRef] = {}
+_FREE_LIMIT = 200_000
+
+
 def _quantifier_free(constraints: list[z3.BoolRef]) -> bool:
-    seen: set[int] = set()
+    if len(_FREE) > _FREE_LIMIT:
+        _FREE.clear()
+    seen: dict[int, z3.ExprRef] = {}
     todo = list(constraints)
     while todo:
         e = todo.pop()
-        if e.get_id() in seen:
+        i = e.get_id()
+        if i in seen or (i in _FREE and _FREE[i].eq(e)):
             continue
-        seen.add(e.get_id())
+        seen[i] = e
         if z3.is_quantifier(e):
             return False
         todo.extend(e.children())
+    _FREE.update(seen)
     return True
 
 
