@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 import hybridlang
-from hybridlang.sim.ensemble import sample_initial
+from hybridlang.sim.ensemble.lockstep import sample_initial
 
 from .baselines import parking
 from .timing import interleaved, median

@@ -17,7 +17,7 @@ __version__ = "0.1.0"
 _PUBLIC = {
     "Event": "sim.result",
     "InternalError": "errors",
-    "Model": "model",
+    "Model": "api",
     "Run": "sim.result",
     "Samples": "sim.result",
     "SimOptions": "sim.options",
@@ -26,8 +26,8 @@ _PUBLIC = {
     "Status": "sim.result",
     "Verdict": "check.verdict",
     "PropertyResult": "check.verdict",
-    "load": "model",
-    "loads": "model",
+    "load": "api",
+    "loads": "api",
 }
 
 __all__ = sorted(_PUBLIC)

@@ -22,7 +22,7 @@ from . import __version__
 from .atomic import OutputError, atomic_write_text
 from .check.options import METHODS as CHECK_METHODS
 from .errors import InternalError, SpecError
-from .output import check_output_path, format_run, write_runs
+from .output.runs import check_output_path, format_run, write_runs
 from .sim.options import METHODS, OptionError, SimOptions
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 70, 130
@@ -120,16 +120,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
-    from .check.cexfile import write_counterexample
-    from .check.engine import check_model, select
+    from .check.falsify.cexfile import write_counterexample
     from .check.options import CheckOptions
+    from .check.orchestrate import check_model, select
     from .check.report import exit_status, format_table, results_to_json
 
     if args.json:
         check_output_path(args.json, [args.file], suffixes=(".json",), option="--json")
     if args.cex_dir and not os.path.isdir(args.cex_dir):
         raise UsageError(f"--cex-dir {args.cex_dir}: no such folder")
-    from .model import load
+    from .api import load
 
     model = load(args.file, allow_imports_outside=args.allow_imports_outside)
     options = CheckOptions(
@@ -209,7 +209,7 @@ def _time_limit(seconds: float | None):
 
 def so_far(model, names: list[str] | None, decided: dict, method: str, reason: str) -> list:
     """One result per selected property: its verdict if reached, else unknown with ``reason``."""
-    from .check.engine import property_bound, select
+    from .check.orchestrate import property_bound, select
     from .check.verdict import Bound, PropertyResult, Verdict
 
     return [decided.get(p.name) or PropertyResult(p.name, p.kind.value, Verdict.UNKNOWN, Bound(property_bound(model, p)), method, 0.0, reason)
@@ -229,7 +229,7 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     if args.jobs != 1:
         raise UsageError("--jobs works with --sample N (a single run uses one process)")
     replay = _prepare_replay(args) if args.replay else None
-    from .model import load
+    from .api import load
 
     model = load(args.file, allow_imports_outside=args.allow_imports_outside)
     if replay is not None:
@@ -257,7 +257,7 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
         write_runs(args.out, runs)
         written.append(args.out)
     if args.plot:
-        from .plot import plot_runs
+        from .output.plot import plot_runs
 
         plot_runs(runs, args.plot, automata=model.automata, title=f"{model.name} ({os.path.basename(args.file)})")
         written.append(args.plot)
@@ -276,7 +276,7 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
         label = f"scenario {run.scenario}" if run.scenario else "run"
         print(f"hybridlang: {label} failed: {run.message}", file=stderr)
     if replay is not None:
-        from .check.cexfile import check_replay
+        from .check.falsify.cexfile import check_replay
 
         reproduced, line = check_replay(model, replay, runs[0], options)
         print(line, file=stdout)
@@ -292,14 +292,14 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
     import dataclasses
     import time
 
-    from .sample_output import format_summary, write_ensemble
-    from .sim.ensemble import sample_initial
+    from .output.ensembles import format_summary, write_ensemble
+    from .sim.ensemble.lockstep import sample_initial
 
     clashing = [flag for flag, given in (("--scenario", args.scenario), ("--all-scenarios", args.all_scenarios),
                                          ("--replay", args.replay)) if given]
     if clashing:
         raise UsageError(f"--sample draws its own initial states; it cannot be combined with {', '.join(clashing)}")
-    from .model import load
+    from .api import load
 
     model = load(args.file, allow_imports_outside=args.allow_imports_outside)
     options = SimOptions(until=args.until, rtol=args.rtol, atol=args.atol, method=args.method, dt=args.dt,
@@ -321,7 +321,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
         write_ensemble(args.out, result)
         written.append(args.out)
     if args.plot:
-        from .plot import plot_runs
+        from .output.plot import plot_runs
 
         shown = range(min(PLOTTED_SAMPLES, len(result)))
         runs = [dataclasses.replace(model.simulate(set=dict(zip(result.variables, result.initial[i].tolist())),
@@ -343,7 +343,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
 
 def _prepare_replay(args: argparse.Namespace):
     """--replay: read the counterexample; its initial values, parameters and end time become the run's."""
-    from .check.cexfile import CounterexampleFileError, read_counterexample, replay_options
+    from .check.falsify.cexfile import CounterexampleFileError, read_counterexample, replay_options
 
     clashing = [flag for flag, given in (("--scenario", args.scenario), ("--all-scenarios", args.all_scenarios), ("--set", args.set),
                                          ("--param", args.param), ("--until", args.until is not None)) if given]
@@ -359,7 +359,7 @@ def _prepare_replay(args: argparse.Namespace):
 
 
 def _replay_property(model, cex) -> None:
-    from .check.cexfile import CounterexampleFileError, replay_property
+    from .check.falsify.cexfile import CounterexampleFileError, replay_property
 
     try:
         replay_property(model, cex)

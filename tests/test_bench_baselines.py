@@ -19,7 +19,7 @@ sys.path.insert(0, str(ROOT))
 from bench import frontend, single  # noqa: E402
 from bench.baselines import ball, parking  # noqa: E402
 from bench.checker import scaled_parking  # noqa: E402
-from hybridlang.sim.ensemble import sample_initial  # noqa: E402
+from hybridlang.sim.ensemble.lockstep import sample_initial  # noqa: E402
 
 
 @pytest.mark.parametrize("case", single.CASES, ids=lambda c: c.name)

@@ -18,11 +18,9 @@ import z3
 from sampling import corners_and_random
 
 import hybridlang
-from hybridlang import ir
-from hybridlang.check.bmc import NO_CLOSED_FORM, check_bmc, closed_form_obstacle
-from hybridlang.check.monitor import monitor
-from hybridlang.check.verdict import Verdict
-from hybridlang.check.z3enc import (
+from hybridlang.check.falsify.monitor import monitor
+from hybridlang.check.smt.bmc import NO_CLOSED_FORM, check_bmc, closed_form_obstacle
+from hybridlang.check.smt.z3enc import (
     Encoder,
     NotPolynomial,
     Poly,
@@ -34,6 +32,8 @@ from hybridlang.check.z3enc import (
     exists_in,
     rational,
 )
+from hybridlang.check.verdict import Verdict
+from hybridlang.ir import nodes as ir
 
 SPECS = Path(__file__).parent / "specs_bmc"
 DECIDED_FOR_ALL = (Verdict.PROVED, Verdict.UNREACHABLE)

@@ -17,9 +17,9 @@ import z3
 from cli_run import ROOT, assert_clean
 
 import hybridlang
-from hybridlang.check import engine
-from hybridlang.check.engine import check_model
+from hybridlang.check import orchestrate as engine
 from hybridlang.check.options import CheckOptions
+from hybridlang.check.orchestrate import check_model
 from hybridlang.cli import run as cli_run
 
 TWO = """system Two
@@ -129,7 +129,7 @@ def test_z3_answering_unknown_gives_unknown_with_its_reason(monkeypatch):
 
 
 def test_z3_failing_gives_unknown_not_a_crash(two, monkeypatch):
-    monkeypatch.setattr(engine, "_bmc_module", lambda: __import__("hybridlang.check.bmc", fromlist=["x"]))
+    monkeypatch.setattr(engine, "_bmc_module", lambda: __import__("hybridlang.check.smt.bmc", fromlist=["x"]))
 
     def broken(self, *a):
         raise z3.Z3Exception("out of memory")

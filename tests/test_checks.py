@@ -12,7 +12,7 @@ import keyword
 import pytest
 
 import hybridlang
-from hybridlang.parser import KEYWORDS
+from hybridlang.frontend.parser import KEYWORDS
 
 H = "system S\n"
 

@@ -17,7 +17,7 @@ import pytest
 
 import hybridlang
 from hybridlang.cli import run as cli_run
-from hybridlang.sim.ensemble import sample_initial
+from hybridlang.sim.ensemble.lockstep import sample_initial
 from hybridlang.sim.result import Status
 
 ROOT = Path(__file__).resolve().parent.parent

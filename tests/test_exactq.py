@@ -1,4 +1,4 @@
-"""z3's exact word on a comparison over a region (check/exactq.py), against closed-form extremes.
+"""z3's exact word on a comparison over a region (check/reach/exactq.py), against closed-form extremes.
 
 Each region is a set of Taylor models whose true extreme of the comparison is known by
 calculus; a bound at the extreme must be proved, one just inside it must not, and no bound
@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 import hybridlang
-from hybridlang.check import exactq, sharpen
-from hybridlang.check.taylor import TM, basis
+from hybridlang.check.numeric import sharpen
+from hybridlang.check.numeric.taylor import TM, basis
+from hybridlang.check.reach import exactq
 
 B = basis(3, 6)  # d0, d1 in [-1, 1], s in [0, 1]
 ZERO = TM.constant(B, 0.0)

@@ -1,4 +1,4 @@
-"""Counterexamples validated by an exact z3 model of the one run (check/exactrun.py).
+"""Counterexamples validated by an exact z3 model of the one run (check/evidence/exactrun.py).
 
 Every case has a truth derived by hand from closed forms (written next to it). A real
 counterexample must be validated, with the evidence's failure instant inside the analytic window;
@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import hybridlang
-from hybridlang.check.exactrun import validate_exact
+from hybridlang.check.evidence.exactrun import validate_exact
 from hybridlang.check.verdict import Counterexample
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -597,7 +597,7 @@ def test_the_simulators_candidates_are_validated_exactly_when_real(path, name, r
     # tasks' hand-derived ones (see their comments)
     from dataclasses import replace
 
-    from hybridlang.check.falsify import falsify_search
+    from hybridlang.check.falsify.search import falsify_search
 
     model = _model(path)
     prop = next(p for p in model.system.properties if p.name == name)

@@ -1,7 +1,7 @@
 """The property monitor and falsification by simulation, against closed forms.
 
 Independent truths: switching and crossing times of exponentials in closed form, the reference
-evaluator (``hybridlang.evaluate``) at every sample, and corners of boxes computed by hand.
+evaluator (``hybridlang.ir.evaluate``) at every sample, and corners of boxes computed by hand.
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 import hybridlang
-from hybridlang.check.falsify import falsify, falsify_search, sample_interval
-from hybridlang.check.monitor import Trace, monitor, robustness, values
-from hybridlang.evaluate import EvaluationError, evaluate
+from hybridlang.check.falsify.monitor import Trace, monitor, robustness, values
+from hybridlang.check.falsify.search import falsify, falsify_search, sample_interval
+from hybridlang.ir.evaluate import EvaluationError, evaluate
 
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import hybridlang
-from hybridlang import loader
+from hybridlang.frontend import loader
 
 
 def write(root: Path, files: dict[str, str]) -> None:

@@ -16,10 +16,10 @@ import pytest
 from sampling import corners_and_random
 
 import hybridlang
-from hybridlang.check.induction import atoms, check_induction, split_conjuncts
-from hybridlang.check.monitor import monitor
+from hybridlang.check.falsify.monitor import monitor
+from hybridlang.check.smt.induction import atoms, check_induction, split_conjuncts
 from hybridlang.check.verdict import Verdict
-from hybridlang.ir import Op
+from hybridlang.ir.nodes import Op
 
 TASKS = Path(__file__).parent.parent / "verification" / "tasks"
 DECIDED = (Verdict.PROVED, Verdict.UNREACHABLE)
@@ -246,12 +246,12 @@ def test_every_proof_survives_sampled_simulations_over_a_long_horizon(text, prop
 
 
 def test_exact_polynomial_division():
-    from hybridlang.check import polynomial as P
+    from hybridlang.ir import polynomial as P
 
     m = hybridlang.loads("system S\nparam k = 1 in [0, 2]\nvar x = 0\nvar y = 0\n"
                          "automaton A { initial mode M { } }\n")
     exact = P.exact_constants(m.system)
-    from hybridlang.ir import apply, num, param, var
+    from hybridlang.ir.nodes import apply, num, param, var
 
     x, y, k = var("x"), var("y"), param("k")
     b = P.from_expr(apply(Op.SUB, apply(Op.MUL, k, x), y), exact)  # k x - y

@@ -15,7 +15,7 @@ import pytest
 
 import hybridlang
 from hybridlang.sim.engine import Simulator
-from hybridlang.sim.ensemble import simulate_ensemble
+from hybridlang.sim.ensemble.lockstep import simulate_ensemble
 from hybridlang.sim.options import SimOptions
 from hybridlang.sim.result import Status
 

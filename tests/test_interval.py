@@ -18,9 +18,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import hybridlang
-from hybridlang import ir
-from hybridlang.check import interval as iv
-from hybridlang.check.interval import (
+from hybridlang.check.numeric import interval as iv
+from hybridlang.check.numeric.interval import (
     ENTIRE,
     HALF_PI,
     LIBM_ULPS,
@@ -36,8 +35,9 @@ from hybridlang.check.interval import (
     hull,
 )
 from hybridlang.errors import InternalError
-from hybridlang.evaluate import EvaluationError, evaluate
-from hybridlang.ir import Op
+from hybridlang.ir import nodes as ir
+from hybridlang.ir.evaluate import EvaluationError, evaluate
+from hybridlang.ir.nodes import Op
 
 mpmath.mp.prec = 300
 MAX = sys.float_info.max

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import hybridlang
-from hybridlang.codegen import CodeGenerator
-from hybridlang.evaluate import evaluate
-from hybridlang.ir import Op, Type, symbols
-from hybridlang.printer import number_text, to_source
+from hybridlang.ir.evaluate import evaluate
+from hybridlang.ir.nodes import Op, Type, symbols
+from hybridlang.ir.printer import number_text, to_source
+from hybridlang.sim.pycode import CodeGenerator
 
 SPEC = """system S
 const c1 = 2.5
@@ -91,7 +91,7 @@ def test_interval_initial_set_gives_the_midpoint():
 
 
 def test_specialization_folds_mode_tests_and_constants():
-    from hybridlang.codegen import specialize
+    from hybridlang.sim.pycode import specialize
 
     system = hybridlang.loads(
         "system S\nconst q = 2\nvar x = 1\nlet r = if A.P then q * 3 else x\n"

@@ -14,8 +14,8 @@ from cli_run import ROOT, hl, located
 
 import hybridlang
 from hybridlang import SpecError
-from hybridlang.limits import MAX_NESTING, MAX_TOKENS
-from hybridlang.loader import MAX_FILE_BYTES
+from hybridlang.frontend.limits import MAX_NESTING, MAX_TOKENS
+from hybridlang.frontend.loader import MAX_FILE_BYTES
 
 DECAY = "system S\nhorizon 1\nvar x = 1\nautomaton A {\n  initial mode M { flow { x' = -x } }\n}\n"
 
@@ -303,7 +303,7 @@ def test_no_name_from_the_spec_reaches_the_generated_code():
     """The generated Python is built from the code generator's own names only (v0, p0, _t0)."""
     import re as _re
 
-    from hybridlang.codegen import CodeGenerator
+    from hybridlang.sim.pycode import CodeGenerator
 
     model = hybridlang.loads(PYTHONIC, name="t.ha")
     generator = CodeGenerator(model.system)

@@ -1,4 +1,4 @@
-"""Lohner remainders (check/lohner.py): every enclosure contains the exact result.
+"""Lohner remainders (check/numeric/lohner.py): every enclosure contains the exact result.
 
 The truths are exact: rational arithmetic (fractions) for products and inverses, closed forms
 for flow Jacobians (nilpotent and scalar systems, mpmath at 50 digits), and a critically damped
@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import hybridlang
-from hybridlang.check.lohner import Deviation, IMat, flow_jacobian, verified_inverse
+from hybridlang.check.numeric.lohner import Deviation, IMat, flow_jacobian, verified_inverse
 from hybridlang.check.verdict import Verdict
 
 
@@ -198,7 +198,7 @@ property b_tightened: always (A.B implies x <= 0.45)
 
 
 def test_a_crossing_spread_over_many_steps_is_gathered_soundly(monkeypatch):
-    from hybridlang.check import reach
+    from hybridlang.check.reach import analysis as reach
 
     calls = []
     original = reach.Reach._cross_gathered

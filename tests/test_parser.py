@@ -13,8 +13,8 @@ import math
 import pytest
 
 import hybridlang
-from hybridlang import ir
-from hybridlang.evaluate import evaluate
+from hybridlang.ir import nodes as ir
+from hybridlang.ir.evaluate import evaluate
 
 H = "system S\n"
 

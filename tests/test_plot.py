@@ -1,4 +1,4 @@
-"""Tests for hybridlang.plot: synthetic runs are rendered and the files checked."""
+"""Tests for hybridlang.output.plot: synthetic runs are rendered and the files checked."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hybridlang.atomic import OutputError
-from hybridlang.plot import _stretches, plot_runs
+from hybridlang.output.plot import _stretches, plot_runs
 from hybridlang.sim.result import Event, Run, Samples, Status
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import hybridlang
-from hybridlang.check.flowpipe import step
-from hybridlang.check.taylor import TM, basis, compose_time, tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
+from hybridlang.check.numeric.taylor import TM, basis, compose_time, tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
+from hybridlang.check.reach.flowpipe import step
 from hybridlang.check.verdict import Verdict
 
 SPECS = Path(__file__).resolve().parents[1] / "specs"
@@ -354,8 +354,8 @@ def test_van_der_pol_is_proved_safe_and_no_run_sampled_outside_the_initial_set_r
 
 @pytest.mark.parametrize("count", [1, 2, 3, 5])
 def test_the_initial_set_starts_as_one_box_per_worker_and_they_tile_it(count):
-    from hybridlang.check.boxes import _first_boxes
-    from hybridlang.check.reach import Dimension
+    from hybridlang.check.reach.analysis import Dimension
+    from hybridlang.check.reach.boxes import _first_boxes
 
     dims = [Dimension("var", "x", 5.0, 9.0), Dimension("var", "y", -0.5, 0.5)]
     boxes = _first_boxes(dims, count)

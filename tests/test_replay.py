@@ -20,8 +20,8 @@ import pytest
 import hybridlang
 from hybridlang import cli
 from hybridlang.atomic import OutputError
-from hybridlang.check.cexfile import CounterexampleFileError, read_counterexample, write_counterexample
-from hybridlang.check.falsify import falsify, falsify_search
+from hybridlang.check.falsify.cexfile import CounterexampleFileError, read_counterexample, write_counterexample
+from hybridlang.check.falsify.search import falsify, falsify_search
 from hybridlang.check.verdict import Counterexample
 
 SPECS = Path(__file__).resolve().parent.parent / "specs"

@@ -1,4 +1,4 @@
-"""Crossings spread over many steps, integrated in the guard's own coordinate (check/rescale.py),
+"""Crossings spread over many steps, integrated in the guard's own coordinate (check/reach/rescale.py),
 and the pieces it rests on: Lohner flow Jacobians with a scalar speed factor, the tighter
 reciprocal of a Taylor model, and exact constants through a validated step.
 
@@ -15,10 +15,10 @@ import pytest
 from scipy.linalg import expm
 
 import hybridlang
-from hybridlang.check import reach
-from hybridlang.check.flowpipe import step as flow_step
-from hybridlang.check.lohner import IMat, Scaled, flow_jacobian
-from hybridlang.check.taylor import TM, basis, tm_reciprocal
+from hybridlang.check.numeric.lohner import IMat, Scaled, flow_jacobian
+from hybridlang.check.numeric.taylor import TM, basis, tm_reciprocal
+from hybridlang.check.reach import analysis as reach
+from hybridlang.check.reach.flowpipe import step as flow_step
 from hybridlang.check.verdict import Verdict
 
 # x runs at speed 1 from x0 in [0, 0.1] to the guard x >= 1, reached at t = 1 - x0 in [0.9, 1]
@@ -201,7 +201,7 @@ def test_a_box_whose_crossing_spreads_too_far_is_split_where_it_stands(monkeypat
 
 
 def test_restricting_a_model_to_half_its_domain_encloses_it_there():
-    from hybridlang.check.taylor import restrict
+    from hybridlang.check.numeric.taylor import restrict
 
     b = basis(3, 5)
     x = TM.variable(b, 0, 1.0, 0.5) * TM.variable(b, 1, 2.0, 0.3) + TM.variable(b, 0, 0.0, 1.0).power(3)

@@ -1,4 +1,4 @@
-"""Sharpened range bounds (check/sharpen.py) and the averaged Jacobian of a step (lohner.Averaged).
+"""Sharpened range bounds (check/numeric/sharpen.py) and the averaged Jacobian of a step (lohner.Averaged).
 
 The truths are closed forms: the maxima of polynomials found by calculus, sampled values on
 dense grids, and the flow Jacobian of x' = x^2, d x(h) / d x0 = 1 / (1 - x0 h)^2.
@@ -13,9 +13,9 @@ import mpmath
 import numpy as np
 import pytest
 
-from hybridlang.check import sharpen
-from hybridlang.check.lohner import Averaged, IMat, flow_jacobian
-from hybridlang.check.taylor import TM, basis
+from hybridlang.check.numeric import sharpen
+from hybridlang.check.numeric.lohner import Averaged, IMat, flow_jacobian
+from hybridlang.check.numeric.taylor import TM, basis
 
 
 def _poly(b, terms, rem=(0.0, 0.0)) -> TM:

@@ -12,8 +12,8 @@ from scipy.integrate import DOP853
 
 import hybridlang
 from hybridlang import Status
-from hybridlang.ir import Op, Type, apply, boolean, num, var
-from hybridlang.logic3 import kleene
+from hybridlang.ir.kleene import kleene
+from hybridlang.ir.nodes import Op, Type, apply, boolean, num, var
 from hybridlang.sim import engine
 
 

@@ -28,9 +28,9 @@ import pytest
 from soundness_systems import FAMILIES, Instance, instances, wrong_verdicts
 
 import hybridlang
-from hybridlang.check.engine import check_model
 from hybridlang.check.options import CheckOptions
-from hybridlang.sim.ensemble import sample_initial
+from hybridlang.check.orchestrate import check_model
+from hybridlang.sim.ensemble.lockstep import sample_initial
 
 METHODS = ("falsify", "bmc", "induction", "reach", "auto")
 DEFAULT_COUNT = 2
@@ -56,7 +56,7 @@ def _known(family: str, variants: tuple[str, ...], methods: tuple[str, ...], pro
 
 # W1 (reach took a flow that is 0 now but reads time for a system at rest) and W2 (falsify
 # reported simulated runs that stepped over a guard holding at one instant) are fixed: the rest
-# rule of hybridlang/rest.py and the validated counterexamples of check/validate.py. See
+# rule of hybridlang/ir/rest.py and the validated counterexamples of check/evidence/validate.py. See
 # tests/SOUNDNESS_FINDINGS.md. No wrong verdict is known today.
 
 # simulator: (family, variant) -> (why the jump instants are off today, strict); not strict where

@@ -1,4 +1,4 @@
-"""Counterexamples are reported only with independent evidence (check/validate.py).
+"""Counterexamples are reported only with independent evidence (check/evidence/validate.py).
 
 Each case has a truth derived by hand (closed forms): a run that really fails must be validated,
 with the failure's time interval inside the analytic one; a run that does not fail must never
@@ -13,12 +13,12 @@ from fractions import Fraction
 import pytest
 
 import hybridlang
-from hybridlang.check.cexfile import read_counterexample, write_counterexample
-from hybridlang.check.engine import check_model
-from hybridlang.check.exactrun import validate_exact
-from hybridlang.check.falsify import falsify_search
+from hybridlang.check.evidence.exactrun import validate_exact
+from hybridlang.check.evidence.validate import Validator, validate, validate_enclosure
+from hybridlang.check.falsify.cexfile import read_counterexample, write_counterexample
+from hybridlang.check.falsify.search import falsify_search
 from hybridlang.check.options import CheckOptions
-from hybridlang.check.validate import Validator, validate, validate_enclosure
+from hybridlang.check.orchestrate import check_model
 from hybridlang.check.verdict import Counterexample, Verdict
 
 METHODS = ("falsify", "bmc", "induction", "reach", "auto")

@@ -11,12 +11,12 @@ numerically, and written next to the property in its spec. For every task the ca
    and compares each verdict with its expectation;
 2. replays every counterexample and witness in the simulator
    (``Model.simulate(set=cex.initial, params=cex.params, until=cex.until)``): the reference
-   evaluator (``hybridlang.evaluate``) must find the violation (the hit) on the samples, or
+   evaluator (``hybridlang.ir.evaluate``) must find the violation (the hit) on the samples, or
    the row is REPLAY FAILED; the product's own replay check (``simulate --replay``: the same
    jumps, the failure at the recorded instant) is run too, and where only it disagrees the
    report lists the counterexample under "replay disagreements"; a counterexample must also
-   carry its independent evidence (an exact z3 model of that run, check/exactrun.py, or an
-   enclosure of it, check/validate.py), shown in the
+   carry its independent evidence (an exact z3 model of that run, check/evidence/exactrun.py, or an
+   enclosure of it, check/evidence/validate.py), shown in the
    verdict table, else the row is NO EVIDENCE;
 3. samples every ``proved`` / ``unreachable`` verdict of ``auto``: the falsifier (nominal
    point, corners, random points, then a robustness-guided search; ``--samples`` runs, seed 1)
@@ -56,9 +56,9 @@ if str(REPO) not in sys.path:  # run from a checkout without installing
     sys.path.insert(0, str(REPO))
 
 import hybridlang  # noqa: E402
-from hybridlang.check.cexfile import check_replay  # noqa: E402
-from hybridlang.check.falsify import falsify_search, sample_interval  # noqa: E402
-from hybridlang.evaluate import EvaluationError, evaluate  # noqa: E402
+from hybridlang.check.falsify.cexfile import check_replay  # noqa: E402
+from hybridlang.check.falsify.search import falsify_search, sample_interval  # noqa: E402
+from hybridlang.ir.evaluate import EvaluationError, evaluate  # noqa: E402
 from hybridlang.sim.options import SimOptions  # noqa: E402
 
 HOLDS = {"always": "proved", "eventually": "proved", "reachable": "unreachable"}
@@ -234,7 +234,7 @@ def replay(model, prop, cex) -> tuple[bool, bool, str]:
     product's check (``hybridlang simulate --replay``) also demands the recorded jumps and the
     recorded failure instant; where only that disagrees, the row stays ok and the report lists
     it under "replay disagreements"."""
-    from hybridlang.ir import Op, walk
+    from hybridlang.ir.nodes import Op, walk
 
     dt = sample_interval(cex.until)
     run = model.simulate(set=cex.initial, params=cex.params, until=cex.until, dt=dt)
@@ -391,7 +391,7 @@ def render(rows: list[Row], walls: dict[str, float], tasks: list[Task], *, fast_
     out.append("Sampled: for a `proved` / `unreachable` verdict, the falsifier's runs (nominal point, corners, random "
                "points, robustness-guided search) that confirmed it. Evidence: for a `violated` / `witnessed` verdict, "
                "how the run was shown real independently of the code that found it (`exact`: a z3 model of that one run over "
-               "rationals, check/exactrun.py; `enclosure`: validated Taylor-model enclosures of it, check/validate.py) and the "
+               "rationals, check/evidence/exactrun.py; `enclosure`: validated Taylor-model enclosures of it, check/evidence/validate.py) and the "
                "time interval on which the failure or hit was shown.")
     out.append("")
     out.append("| task | property | expected | verdict | bound | method | seconds | sampled | evidence | status |")

@@ -44,7 +44,7 @@ def results_to_json(results: Sequence[PropertyResult], cex_paths: dict[str, str]
 
 
 def _evidence(r: PropertyResult) -> dict | None:
-    from .cexfile import evidence_to_dict
+    from .falsify.cexfile import evidence_to_dict
 
     cex = r.counterexample
     return evidence_to_dict(cex.evidence) if cex is not None and cex.evidence is not None else None

@@ -20,15 +20,15 @@ from dataclasses import replace
 import numpy as np
 from scipy import integrate
 
-from ..codegen import CodeGenerator, ModeCode
-from ..ir import Op, System
-from ..logic3 import TRUTH_BY_SIGN, kleene
+from ..ir.kleene import TRUTH_BY_SIGN, kleene
+from ..ir.nodes import Op, System
 from . import instants, zeno
 from .instants import AT_ZERO as _AT_ZERO
 from .instants import INTERIOR as _INTERIOR
 from .instants import Values as _Values
 from .instants import safe_rates
 from .options import SimOptions
+from .pycode import CodeGenerator, ModeCode
 from .result import Event, Run, Samples, Status
 from .zeno import Stop as _Stop
 
@@ -645,7 +645,7 @@ class _Run:
             t_min, g_min = _closest_approach(lambda t, k=k: abs(code.atoms(t, dense(t))[k]), ts[i - 1], ts[i + 1])
             scale = max(1.0, float(np.max(np.abs(dense(t_min)))))
             if g_min <= 1e3 * (self.options.atol + self.options.rtol * scale) and g_min < 1e-3 * min(a[0], a[-1]):
-                from ..printer import to_source
+                from ..ir.printer import to_source
 
                 self.near_misses.add(exprs[k])
                 self.warnings.append(

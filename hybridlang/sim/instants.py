@@ -48,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..ir import Op
+from ..ir.nodes import Op
 
 EPS = float(np.finfo(float).eps)
 TIME_TOL = 8 * EPS  # relative: crossings and extrema are located to 8 eps max(1, |t|)
@@ -185,7 +185,7 @@ def reads_of_sides(pair: tuple) -> frozenset:
     """The variables read by a pair of sides (memoized: called at every jump)."""
     names = _READS.get(pair)
     if names is None:
-        from ..ir import symbols
+        from ..ir.nodes import symbols
 
         names = _READS[pair] = frozenset(symbols(pair[0], Op.VAR) | symbols(pair[1], Op.VAR))
         if len(_READS) > 100_000:
@@ -515,7 +515,7 @@ def _with_touches(ctx, code, decision: Decision, points: list, rtol: float, atol
     for k in touching:
         after[k] = at[k] = AT_ZERO[code.atom_ops[k]]
     if not all(code.atom_exact[k] for k in touching):
-        from ..printer import to_source
+        from ..ir.printer import to_source
 
         exprs = ctx.atom_exprs(code)
         names = ", ".join(f"{to_source(exprs[k])} (off by {abs(g[k]):.2g})" for k in touching)
@@ -544,7 +544,7 @@ def touch(ctx, code, t: float, y, mask: int, touches: tuple):
         return None
     if (j_at, v_at) != (j_off, v_off) and not all(code.atom_exact[k] for k in touches):
         # (an atom that reads only time and parameters is exact to rounding: its touch is decided)
-        from ..printer import to_source
+        from ..ir.printer import to_source
 
         exprs = ctx.atom_exprs(code)
         g = code.atoms(t, y)

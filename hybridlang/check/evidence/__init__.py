@@ -1,0 +1,1 @@
+"""Evidence for a counterexample, independent of the simulator that found it."""

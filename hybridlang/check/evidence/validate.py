@@ -1,0 +1,221 @@
+"""Counterexamples validated independently of the floating-point simulator.
+
+A ``violated`` or ``witnessed`` verdict is reported only with evidence that does not come from
+the code that found the run. The falsifier finds runs with the simulator (scipy's integrator,
+floating-point event location) and bmc finds them with z3 on a relaxation of the jump rules;
+neither is trusted to confirm its own answer. Here the run from the counterexample's start is
+followed again by Taylor-model reachability (``reach.py``): validated flowpipe steps with
+outward-rounded interval remainders, each guard crossing decided rigorously (the guard provably
+false before the crossing window, crossed transversally inside it, no other guard possibly true
+there), resets applied to the enclosures.
+
+The argument, per property kind, with x0 the start (a point, or a tiny box that surely contains
+a point of the initial set, see ``_start``) and T the property's bound:
+
+* ``always P`` is violated if ``eventually not P within T`` is *proved* from x0: every run from
+  x0, in particular the real one, reaches a state where P fails, at an instant <= T;
+* ``reachable Q`` is witnessed if ``eventually Q within T`` is proved from x0;
+* ``eventually P within T`` is violated if ``always not P within T`` is proved from x0.
+
+Proving these duals is exactly what reach does for any initial set, so its soundness is the
+soundness of a ``proved`` verdict; it shares the IR and the interval arithmetic with the
+checker's proofs but nothing with the simulator. Where the enclosure cannot decide something
+(a guard touched tangentially, a guard true at an isolated instant, two guards that may hold
+at once, an unsupported function, lost precision), the run is not validated and the verdict is
+``unknown`` with the reason. The simulator's run only suggests where to look: the instant of its
+worst violation becomes a step end of the enclosure (``ReachOptions.targets``).
+
+The evidence kept with the counterexample: the time interval on which the failure (or hit) was
+shown, the state's enclosure there and the modes.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import replace
+
+import numpy as np
+
+from ...ir.nodes import Expr, Op, Property, PropertyKind, System, apply
+from ...sim.result import Run
+from ..falsify.monitor import Trace, robustness
+from ..numeric.taylor import TM, basis
+from ..numeric.tmeval import TMEvaluator, Unsupported
+from ..reach.analysis import PropertyState, Reach, ReachOptions, Witness, constant_enclosures
+from ..verdict import Counterexample, Evidence, Validation
+from .exactrun import validate_exact
+
+DEFAULT_SECONDS = 60.0  # time for one validation
+PRECISE_ORDER = 12  # the second try of an enclosure: Taylor models in time only, of this order
+PRECISE_ATOL = 1e-8  # ... with the local error relative to this much of each state's size
+# reasons an enclosure fails that no higher order removes (a touch, simultaneous crossings, ...)
+_NOT_PRECISION = ("transversal", "several conditions", "two guards", "another guard", "not supported", "Zeno",
+                  "jumps on one path", "at one instant")
+
+
+def validate(system: System, prop: Property, cex: Counterexample, *, targets: tuple[float, ...] = (),
+             seconds: float = DEFAULT_SECONDS) -> Validation:
+    """Show that the counterexample's run really fails ``prop`` (for ``reachable``: hits it), by
+    an exact z3 model of the run where every flow along it has a polynomial closed form
+    (exactrun.py), else by validated enclosures (``validate_enclosure``): first at the default
+    Taylor model order, then, if that is too coarse and time is left, at order 12 with a finer
+    local error (a point's enclosure, in time only, gets the higher order almost for free)."""
+    deadline = _time.perf_counter() + seconds
+    reasons = []
+    exact = validate_exact(system, prop, cex, seconds=seconds)
+    if exact.evidence is not None:
+        return exact
+    reasons.append(f"exact: {exact.reason}")
+    for options in (ReachOptions(), ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
+        left = deadline - _time.perf_counter()
+        if left <= 0:
+            break
+        result = validate_enclosure(system, prop, cex, targets=targets, seconds=left, options=options)
+        if result.evidence is not None:
+            return replace(result, seconds=seconds - (deadline - _time.perf_counter()))
+        reasons.append(f"enclosure{'' if options.order is None else f' at order {options.order}'}: {result.reason}")
+        if result.timed_out:
+            return Validation(None, "; ".join(reasons), seconds, True)
+        if any(why in result.reason for why in _NOT_PRECISION):
+            break  # a finer enclosure would meet the same obstacle
+    return Validation(None, "; ".join(reasons), seconds - max(0.0, deadline - _time.perf_counter()),
+                      _time.perf_counter() > deadline)
+
+
+def validate_enclosure(system: System, prop: Property, cex: Counterexample, *, targets: tuple[float, ...] = (),
+                       seconds: float = DEFAULT_SECONDS, options: ReachOptions | None = None) -> Validation:
+    """Follow the counterexample's run with validated enclosures and show that it fails ``prop``
+    (or hits it, for ``reachable``)."""
+    started = _time.perf_counter()
+    try:
+        fixed, start_text = _start(system, cex)
+    except Unsupported as exc:
+        return Validation(None, f"its start cannot be enclosed: {exc}", _time.perf_counter() - started)
+    bound = float(cex.until)
+    condition = system.inline(prop.condition.expr)
+    if prop.kind is PropertyKind.ALWAYS:
+        dual = PropertyState(prop.name, PropertyKind.EVENTUALLY, apply(Op.NOT, condition), bound)
+    elif prop.kind is PropertyKind.REACHABLE:
+        dual = PropertyState(prop.name, PropertyKind.EVENTUALLY, condition, bound)
+    else:
+        dual = PropertyState(prop.name, PropertyKind.ALWAYS, apply(Op.NOT, condition), bound)
+    options = replace(
+        options or ReachOptions(),
+        # an instant at the bound itself would be enclosed partly past it: aim just before
+        targets=tuple(sorted({min(t, bound - 1e-9 * max(1.0, bound)) for t in targets if 0.0 < t <= bound})),
+        eventually_slices=4,
+        stop_when_satisfied=True,
+        first_enabled=True,
+        recentre=True,
+        deadline=_time.perf_counter() + seconds,
+    )
+    try:
+        outcome = Reach(system, [dual], [], fixed, constant_enclosures(system), bound, options).run()
+    except Unsupported as exc:
+        return Validation(None, f"not supported by the enclosure: {exc}", _time.perf_counter() - started)
+    except (ArithmeticError, ValueError) as exc:  # an enclosure that overflows or leaves a function's domain
+        return Validation(None, f"the enclosure failed: {exc}", _time.perf_counter() - started)
+    elapsed = _time.perf_counter() - started
+    if not outcome.decided[prop.name]:
+        timed_out = _time.perf_counter() > options.deadline
+        return Validation(None, outcome.reasons[prop.name] or "the enclosure did not decide it", elapsed, timed_out)
+    return Validation(_evidence(system, prop, dual, bound, start_text), "", elapsed)
+
+
+def _evidence(system: System, prop: Property, dual: PropertyState, bound: float, start_text: str) -> Evidence:
+    names = tuple(v.name for v in system.variables)
+    if dual.kind is PropertyKind.EVENTUALLY:
+        w: Witness = dual.witness  # type: ignore[assignment]  # set whenever the dual is decided
+        what = "fails" if prop.kind is PropertyKind.ALWAYS else "holds"
+        return Evidence(
+            method="enclosure",
+            time=w.time,
+            state=dict(zip(names, w.state)),
+            modes=w.modes,
+            summary=(f"validated: a Taylor-model enclosure of the run from {start_text} shows the condition {what} "
+                     f"for t in [{w.time[0]:.9g}, {w.time[1]:.9g}] in {w.modes}"),
+        )
+    return Evidence(
+        method="enclosure",
+        time=(0.0, bound),
+        state={},
+        modes="",
+        summary=f"validated: a Taylor-model enclosure of the run from {start_text} shows the condition never holds for t in [0, {bound:g}]",
+    )
+
+
+def _start(system: System, cex: Counterexample) -> tuple[dict[str, tuple[float, float]], str]:
+    """The enclosure to start from, per variable and parameter, and a description of it.
+
+    A value strictly inside its declared set is taken as the point it is (a double is an exact
+    real). A value at or beyond an end of the set (the falsifier's corners are the doubles
+    nearest the ends, which may lie just outside an end such as 1/3) is replaced by the
+    enclosure of that end: every state in it then fails, the exact end among them. A value
+    with no set is its nominal value's enclosure, whatever double the run used."""
+    consts = constant_enclosures(system)
+    ev = TMEvaluator(basis(1, 0), consts)
+    fixed: dict[str, tuple[float, float]] = {}
+    at_ends: list[str] = []
+
+    def enclose(expr: Expr) -> tuple[float, float]:
+        return ev.evaluate(expr, {}, TM.constant(ev.basis, 0.0)).range()
+
+    def place(name: str, value: float | None, declared, nominal) -> None:
+        if declared is None or value is None:
+            fixed[name] = enclose(nominal.expr)
+            return
+        low, high = enclose(declared.low.expr), enclose(declared.high.expr)
+        if low[1] < value < high[0]:
+            fixed[name] = (value, value)
+        elif value <= low[1]:
+            fixed[name] = low
+            at_ends.append(f"{name} at the low end")
+        else:
+            fixed[name] = high
+            at_ends.append(f"{name} at the high end")
+
+    for v in system.variables:
+        place(v.name, cex.initial.get(v.name), v.initial_set, v.nominal)
+    for p in system.parameters.values():
+        place(p.name, cex.params.get(p.name), p.range, p.nominal)
+    text = "its start" + (f" ({', '.join(at_ends)} of its set)" if at_ends else "")
+    return fixed, text
+
+
+def worst_instants(system: System, prop: Property, run: Run, until: float) -> tuple[float, ...]:
+    """Where the simulated run breaks ``prop`` most clearly: for ``always``, the sample where P is
+    most violated; for ``reachable``, the sample where Q holds with the most margin; nothing for
+    ``eventually`` (its dual must hold everywhere). Only a hint for the enclosure's step ends."""
+    if prop.kind is PropertyKind.EVENTUALLY:
+        return ()
+    trace = Trace.from_run(run, system).upto(until)
+    if len(trace) == 0:
+        return ()
+    margins = robustness(system.inline(prop.condition.expr), trace)
+    if not np.any(np.isfinite(margins)):
+        return ()
+    k = int(np.nanargmin(margins) if prop.kind is PropertyKind.ALWAYS else np.nanargmax(margins))
+    return (float(trace.time[k]),)
+
+
+class Validator:
+    """The ``accept`` callback of the falsifier: a simulated run becomes a counterexample only with
+    evidence from ``validate``; otherwise the reason it was not validated. Results are kept per
+    start point, so a second search that meets the same run does not validate it again."""
+
+    def __init__(self, system: System, prop: Property, *, seconds: float = DEFAULT_SECONDS):
+        self.system, self.prop, self.seconds = system, prop, seconds
+        self.seen: dict[tuple, Counterexample | str] = {}
+        self.out_of_time = ""  # set when a validation ran out of time: the next ones would too
+
+    def __call__(self, cex: Counterexample, run: Run) -> Counterexample | str:
+        key = (tuple(sorted(cex.initial.items())), tuple(sorted(cex.params.items())))
+        if key not in self.seen and self.out_of_time:
+            return self.out_of_time
+        if key not in self.seen:
+            targets = worst_instants(self.system, self.prop, run, cex.until) + (cex.time,)
+            result = validate(self.system, self.prop, cex, targets=targets, seconds=self.seconds)
+            self.seen[key] = result.reason if result.evidence is None else replace(cex, evidence=result.evidence)
+            if result.timed_out:
+                self.out_of_time = f"{result.reason} (validation stopped after {self.seconds:g} s)"
+        return self.seen[key]

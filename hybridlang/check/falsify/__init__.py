@@ -1,0 +1,1 @@
+"""Method falsify: properties monitored on simulated runs, the search, counterexample files."""

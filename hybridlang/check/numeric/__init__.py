@@ -1,0 +1,1 @@
+"""Sound numerics: outward-rounded intervals, Taylor models, their IR walker, Lohner's carry."""

@@ -1,0 +1,1 @@
+"""Method reach: set-based reachability with Taylor-model flowpipes."""

@@ -1,0 +1,97 @@
+"""Reachability over the whole initial box, splitting it where precision is short.
+
+Boxes are independent, so they are analysed in parallel worker processes (``jobs``; the
+initial set starts as that many boxes); memory is bounded by the number of boxes kept
+(``max_boxes``).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as futures
+import time as _time
+from dataclasses import dataclass, replace
+
+from ...ir.nodes import System
+from .analysis import BoxOutcome, Dimension, PropertyState, Reach, ReachOptions, constant_enclosures, uncertain_dimensions
+
+
+@dataclass
+class ReachSummary:
+    decided: dict[str, bool]  # property -> holds (always/eventually) / unreachable (reachable) on every box
+    reasons: dict[str, str]
+    boxes: int
+    all_rest: bool
+    seconds: float
+
+
+def _analyse(args) -> BoxOutcome:
+    system, props, dims, fixed, consts, horizon, options = args
+    states = [PropertyState(*p) for p in props]
+    return Reach(system, states, dims, fixed, consts, horizon, options).run()
+
+
+def _split(dims: list[Dimension]) -> tuple[list[Dimension], list[Dimension]]:
+    k = max(range(len(dims)), key=lambda i: (dims[i].hi - dims[i].lo) / max(abs(dims[i].hi) + abs(dims[i].lo), 1e-300))
+    d = dims[k]
+    mid = 0.5 * d.lo + 0.5 * d.hi
+    left, right = list(dims), list(dims)
+    left[k] = replace(d, hi=mid)
+    right[k] = replace(d, lo=mid)
+    return left, right
+
+
+def _first_boxes(dims: list[Dimension], count: int) -> list[list[Dimension]]:
+    """The initial set as ``count`` boxes (the widest halved first), one per worker: a smaller
+    box is cheaper to follow, so the workers share the work from the start instead of one of
+    them analysing the whole set while the others wait (PD following: one box in 58 s, two
+    halves side by side in about 36 s)."""
+    boxes = [dims]
+    if not dims:
+        return boxes
+    while len(boxes) < count:
+        widest = max(range(len(boxes)), key=lambda i: max(d.hi - d.lo for d in boxes[i]))
+        boxes[widest : widest + 1] = list(_split(boxes[widest]))
+    return boxes
+
+
+def reach_properties(system: System, props: list, horizon: float, *, options: ReachOptions, max_boxes: int, jobs: int,
+                     deadline: float | None) -> ReachSummary:
+    """Decide ``props`` (tuples of PropertyState fields) on every box of the initial set."""
+    start = _time.perf_counter()
+    if deadline is not None and options.deadline is None:
+        options = replace(options, deadline=deadline)  # each box stops there too (perf_counter is system-wide)
+    consts = constant_enclosures(system)
+    dims, fixed = uncertain_dimensions(system, consts)
+    names = [p[0] for p in props]
+    pending = _first_boxes(dims, jobs if jobs <= max_boxes else 1)
+    holds = {n: True for n in names}
+    reasons = {n: "" for n in names}
+    boxes = 0
+    all_rest = True
+    pool = futures.ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
+    try:
+        while pending:
+            batch, pending = pending[: max(1, jobs)], pending[max(1, jobs) :]
+            tasks = [(system, props, b, fixed, consts, horizon, options) for b in batch]
+            outcomes = list(pool.map(_analyse, tasks)) if pool else [_analyse(t) for t in tasks]
+            for box, outcome in zip(batch, outcomes):
+                boxes += 1
+                undecided = [n for n in names if not outcome.decided[n] and holds[n]]
+                can_split = box and (outcome.aborted is None or outcome.aborted.split_may_help)
+                over_time = deadline is not None and _time.perf_counter() > deadline
+                if undecided and can_split and boxes + len(pending) + 2 <= max_boxes and not over_time:
+                    pending.extend(_split(box))
+                    continue
+                all_rest = all_rest and outcome.all_rest
+                for n in undecided:
+                    holds[n] = False
+                    where = _box_text(box)
+                    reasons[n] = outcome.reasons[n] + (f" (box {where})" if where else "")
+    finally:
+        if pool:
+            pool.shutdown(cancel_futures=True)
+    return ReachSummary(holds, reasons, boxes, all_rest, _time.perf_counter() - start)
+
+
+def _box_text(dims: list[Dimension]) -> str:
+    return ", ".join(f"{d.name} in [{d.lo:.4g}, {d.hi:.4g}]" for d in dims)

@@ -1,0 +1,1 @@
+"""Methods bmc and induction: the IR encoded exactly in z3."""

@@ -1,0 +1,234 @@
+"""The abstract syntax tree: frozen dataclasses, each with the source span it came from.
+
+Nothing here knows about lark; the parser builds these nodes and every later stage reads them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import Span
+
+# ---------------------------------------------------------------- expressions
+
+
+@dataclass(frozen=True)
+class Number:
+    text: str  # the literal as written, so that 0.1 stays exactly one tenth
+    span: Span
+
+
+@dataclass(frozen=True)
+class Boolean:
+    value: bool
+    span: Span
+
+
+@dataclass(frozen=True)
+class Name:
+    name: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class ModeRef:
+    """``Automaton.Mode``: true while that automaton is in that mode."""
+
+    automaton: Name
+    mode: Name
+    span: Span
+
+
+@dataclass(frozen=True)
+class Call:
+    function: Name
+    args: tuple[Expr, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Unary:
+    op: str  # "-" or "not"
+    operand: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Binary:
+    op: str  # + - * / ^ and or implies < <= > >= == !=
+    left: Expr
+    right: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class InRange:
+    """``e in [lo, hi]``."""
+
+    operand: Expr
+    low: Expr
+    high: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class IfThenElse:
+    condition: Expr
+    then: Expr
+    otherwise: Expr
+    span: Span
+
+
+Expr = Number | Boolean | Name | ModeRef | Call | Unary | Binary | InRange | IfThenElse
+
+# ---------------------------------------------------------------- declarations
+
+
+@dataclass(frozen=True)
+class Range:
+    low: Expr
+    high: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class SystemDecl:
+    name: Name
+    span: Span
+
+
+@dataclass(frozen=True)
+class Import:
+    path: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Horizon:
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Const:
+    name: Name
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Param:
+    name: Name
+    value: Expr | None
+    range: Range | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Var:
+    name: Name
+    value: Expr | None
+    range: Range | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Let:
+    name: Name
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Flow:
+    """``x' = e`` inside a ``flow { }`` block."""
+
+    variable: Name
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Invariant:
+    condition: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Reset:
+    variable: Name
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Jump:
+    target: Name
+    guard: Expr | None  # None: always enabled
+    resets: tuple[Reset, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Mode:
+    name: Name
+    initial: bool
+    flows: tuple[Flow, ...]
+    invariants: tuple[Invariant, ...]
+    jumps: tuple[Jump, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Automaton:
+    name: Name
+    variables: tuple[Var, ...]
+    lets: tuple[Let, ...]
+    modes: tuple[Mode, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Assignment:
+    name: Name
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: Name
+    assignments: tuple[Assignment, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Property:
+    name: Name
+    kind: str  # "always", "eventually", "reachable"
+    condition: Expr
+    within: Expr | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class InvariantDecl:
+    """``invariant NAME: EXPR`` at top level: a strengthening for inductive proofs."""
+
+    name: Name
+    condition: Expr
+    span: Span
+
+
+Declaration = (
+    SystemDecl | Import | Horizon | Const | Param | Var | Let | Automaton | Scenario | Property | InvariantDecl
+)
+
+
+@dataclass(frozen=True)
+class Module:
+    """The declarations of one file, in source order."""
+
+    declarations: tuple[Declaration, ...]
+    span: Span
+    problems: tuple = ()  # errors that did not stop parsing (keywords as names, bad numbers): the compiler reports them

@@ -1,0 +1,519 @@
+"""Source text -> AST. The only module that imports lark.
+
+The grammar lives in ``grammar.lark``; it is loaded once (LALR, positions on). A small post-lexer
+lets a statement continue on the next line inside brackets or after an operator, so long
+expressions can be broken naturally.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import re
+from collections.abc import Iterator
+from importlib import resources
+
+import lark
+from lark import Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+from lark.lexer import PatternStr
+
+from ..errors import Diagnostic, SourceFile, Span, SpecError
+from . import ast
+from .limits import MAX_NESTING, MAX_TOKENS, nesting_message, too_many_tokens_message
+
+KEYWORDS = frozenset(
+    "system import horizon const param var let automaton initial mode flow invariant jump when do "
+    "scenario property always eventually reachable within if then else and or not implies in "
+    "true false".split()
+)
+BUILTIN_NAMES = frozenset({"pi", "time"})
+
+# After these tokens a newline does not end the statement.
+_CONTINUE_AFTER = {"+", "-", "*", "/", "^", ",", "=", ":=", ":", "and", "or", "not", "implies",
+                   "if", "then", "else", "when", "in", "(", "["}
+_OPEN, _CLOSE = {"(", "["}, {")", "]"}
+
+_FRIENDLY = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "STRING": 'a quoted file name ("...")',
+    "_NL": "end of line",
+    "$END": "end of file",
+    "CMP": "a comparison",
+    "ADD_OP": "'+' or '-'",
+    "MUL_OP": "'*' or '/'",
+    "KIND": "'always', 'eventually' or 'reachable'",
+    "PRIME": '"\'"',
+    "INITIAL": "'initial'",
+}
+
+
+class Continuation:
+    """Post-lexer: drops newlines inside ( ) and [ ] and after an operator or comma; ends an item
+    after a closing brace (so ``flow { ... } invariant ...`` needs no ';'); and gives keywords
+    their keyword type even where the contextual lexer would have taken them for names."""
+
+    always_accept = ("_NL",)
+
+    def __init__(self) -> None:
+        self.continue_types: set[str] = set()
+        self.open_types: set[str] = set()
+        self.close_types: set[str] = set()
+        self.keyword_types: dict[str, str] = {}
+        self.rbrace = "RBRACE"
+
+    def bind(self, parser: lark.Lark) -> None:
+        for term in parser.terminals:
+            if isinstance(term.pattern, PatternStr):
+                value = term.pattern.value
+                if value in _CONTINUE_AFTER:
+                    self.continue_types.add(term.name)
+                if value in _OPEN:
+                    self.open_types.add(term.name)
+                if value in _CLOSE:
+                    self.close_types.add(term.name)
+                if value in KEYWORDS:
+                    self.keyword_types[value] = term.name
+                if value == "}":
+                    self.rbrace = term.name
+        for word in ("always", "eventually", "reachable"):
+            self.keyword_types[word] = "KIND"
+        self.keyword_types["initial"] = "INITIAL"
+        for name in ("ADD_OP", "MUL_OP", "CMP"):
+            self.continue_types.add(name)
+
+    def process(self, stream: Iterator[Token]) -> Iterator[Token]:
+        depth = 0
+        previous = None
+        for tok in stream:
+            if tok.type == "NAME" and str(tok) in self.keyword_types:
+                tok = Token.new_borrow_pos(self.keyword_types[str(tok)], str(tok), tok)
+            if tok.type == "_NL":
+                if depth > 0 or previous in self.continue_types:
+                    continue
+            elif tok.type in self.open_types:
+                depth += 1
+            elif tok.type in self.close_types and depth > 0:
+                depth -= 1
+            previous = tok.type
+            yield tok
+            if tok.type == self.rbrace and depth == 0:
+                yield Token.new_borrow_pos("_NL", "", tok)
+                previous = "_NL"
+
+
+@functools.cache
+def _parser() -> tuple[lark.Lark, dict[str, str]]:
+    grammar = resources.files("hybridlang.frontend").joinpath("grammar.lark").read_text(encoding="utf-8")
+    post = Continuation()
+    parser = lark.Lark(grammar, parser="lalr", propagate_positions=True, postlex=post, maybe_placeholders=False)
+    post.bind(parser)
+    names = dict(_FRIENDLY)
+    for term in parser.terminals:
+        if isinstance(term.pattern, PatternStr):
+            names.setdefault(term.name, repr(term.pattern.value))
+    return parser, names
+
+
+def parse(text: str, name: str = "<string>") -> ast.Module:
+    """Parse the text of one .ha file; raises ``SpecError`` with a located message."""
+    text = text.removeprefix("\ufeff")  # a byte-order mark is not part of the text
+    source = SourceFile(name, text)
+    parser, friendly = _parser()
+    bad = _first_bad_character(text)
+    if bad is not None:
+        what = "NUL byte" if text[bad] == "\0" else f"character U+{ord(text[bad]):04X}"
+        raise SpecError.at(Span(source, bad, bad + 1), f"unexpected {what}")
+    _check_size(text, source)
+    try:
+        tree = parser.parse(text, on_error=_keyword_as_name)
+    except UnexpectedInput as exc:
+        raise SpecError([_syntax_error(exc, source, friendly)]) from None
+    _balance_chains(tree)
+    _check_nesting(tree, source)
+    builder = _Builder(source)
+    try:
+        module = builder.transform(tree)
+    except VisitError as exc:
+        if isinstance(exc.orig_exc, SpecError):
+            raise SpecError(builder.errors + exc.orig_exc.diagnostics) from None
+        raise
+    if builder.errors:
+        module = ast.Module(module.declarations, module.span, tuple(builder.errors))
+    return module
+
+
+# Parse-tree nodes that are one level of an expression (the rules of grammar.lark's expressions).
+_EXPRESSION_RULES = frozenset({"if_then_else", "implies_op", "or_op", "and_op", "not_op", "compare", "in_range",
+                               "binary", "neg", "power", "number", "true", "false", "name", "mode_ref", "call"})
+
+
+BALANCE_FROM = 32  # chains of + / - (or of *) with more terms than this are regrouped
+
+
+def _balance_chains(tree: lark.Tree) -> None:
+    """Regroup long chains of one associative operator into balanced trees, in place.
+
+    ``a - b + c - ... `` (or ``a * b * c ...``) is parsed as a left-leaning tree as deep as it has
+    terms; generated specs hold sums of hundreds of terms, which would exceed the nesting limit
+    (and Python's recursion) although nothing in them nests. A chain of more than BALANCE_FROM
+    terms becomes a tree of depth log2(n) with the same exact value: ``x - (y - z)`` stands for
+    ``x - y + z``. Shorter chains keep their left-to-right grouping (and its float rounding).
+    Division is not regrouped (``a / (b / c)`` could divide by zero where ``a / b * c`` does not).
+    """
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        for i, child in enumerate(node.children):
+            if not isinstance(child, lark.Tree):
+                continue
+            chain = _chain(child)
+            if chain is not None:
+                node.children[i] = _balanced(chain, child.meta)
+            stack.append(node.children[i])  # its terms may hold chains too (its own spine is short)
+
+
+def _chain_kind(node) -> str | None:
+    if not (isinstance(node, lark.Tree) and node.data == "binary"):
+        return None
+    op = node.children[1]
+    if op.type == "ADD_OP":
+        return "add"
+    return "mul" if str(op) == "*" else None
+
+
+def _chain(node: lark.Tree) -> list[tuple[Token | None, lark.Tree]] | None:
+    """The (operator, term) list of a long chain rooted at ``node``, or None."""
+    kind = _chain_kind(node)
+    if kind is None:
+        return None
+    items: list[tuple[Token | None, lark.Tree]] = []
+    cur = node
+    while _chain_kind(cur) == kind:
+        items.append((cur.children[1], cur.children[2]))
+        cur = cur.children[0]
+    items.append((None, cur))
+    if len(items) <= BALANCE_FROM or not all(isinstance(t, lark.Tree) for _, t in items):
+        return None
+    items.reverse()
+    return items
+
+
+def _balanced(items: list[tuple[Token | None, lark.Tree]], meta) -> lark.Tree:
+    """A balanced tree of ``items`` (the first has no operator; the others are applied in turn)."""
+    if len(items) == 1:
+        return items[0][1]
+    half = len(items) // 2
+    left = _balanced(items[:half], meta)
+    (op, first), rest = items[half], items[half + 1:]
+    if str(op) == "-":  # x - (y op' z ...): the operators after y flip
+        rest = [(Token(o.type, "+" if str(o) == "-" else "-", start_pos=o.start_pos, line=o.line, column=o.column), t)
+                for o, t in rest]
+    right = _balanced([(None, first), *rest], meta)
+    return lark.Tree("binary", [left, op, right], meta)
+
+
+def _check_nesting(tree: lark.Tree, source: SourceFile) -> None:
+    """Refuse an expression nested deeper than MAX_NESTING before anything walks it recursively
+    (the tree builder, the compiler). Iterative, so 10,000 nested parentheses are harmless here."""
+    errors = []
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        for child in node.children:
+            if not isinstance(child, lark.Tree):
+                continue
+            if child.data not in _EXPRESSION_RULES:
+                stack.append(child)
+                continue
+            depth = _depth(child)
+            if depth > MAX_NESTING:
+                errors.append(Diagnostic(Span(source, child.meta.start_pos, child.meta.end_pos), nesting_message(depth)))
+    if errors:
+        errors.sort(key=lambda d: d.span.start)
+        raise SpecError(errors)
+
+
+def _depth(tree: lark.Tree) -> int:
+    deepest = 0
+    stack: list[tuple[lark.Tree, int]] = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + (child.data in _EXPRESSION_RULES)) for child in node.children if isinstance(child, lark.Tree))
+    return deepest
+
+
+def _keyword_as_name(exc: UnexpectedInput) -> bool:
+    """Where only a name can stand (a declaration), take a keyword as that name and go on, so
+    the builder reports it ("'mode' is a keyword ...") together with the file's other errors."""
+    if not isinstance(exc, UnexpectedToken) or str(exc.token) not in KEYWORDS:
+        return False
+    accepts = _accepted(exc)
+    if "NAME" not in accepts or "NUMBER" in accepts:
+        return False
+    exc.interactive_parser.feed_token(Token.new_borrow_pos("NAME", str(exc.token), exc.token))
+    return True
+
+
+_SUSPECT = re.compile(r"[^\x20-\x7e\t\n\r\f]")  # anything but printable ASCII and allowed whitespace
+_TOKEN = re.compile(r"#[^\n]*|[A-Za-z_0-9.]+|\S")
+
+
+def _first_bad_character(text: str) -> int | None:
+    # a regex finds the candidates (fast on a 50 MB file); each is then judged like str.isprintable
+    for match in _SUSPECT.finditer(text):
+        ch = match.group()
+        if ch == "\0" or not ch.isprintable():
+            return match.start()
+    return None
+
+
+def _check_size(text: str, source: SourceFile) -> None:
+    """Refuse a file with more tokens than MAX_TOKENS before lark builds a tree for it, so that
+    memory stays bounded (the parse takes roughly 1 KB per token)."""
+    count = 0
+    for match in _TOKEN.finditer(text):
+        if text[match.start()] != "#":
+            count += 1
+            if count > MAX_TOKENS:
+                raise SpecError.at(Span(source, match.start(), match.end()), too_many_tokens_message())
+
+
+def _accepted(exc: UnexpectedToken) -> set[str]:
+    """The terminals the parser would accept here (not the lexer's guess)."""
+    try:
+        return set(exc.interactive_parser.accepts())
+    except Exception:  # older lark, or no parser state: fall back to lark's own list
+        return set(exc.expected)
+
+
+def _expected(names: set[str], friendly: dict[str, str]) -> str:
+    shown = sorted({friendly.get(n, n) for n in names if not n.startswith("__IGNORE") and n != "_NL"})
+    if "_NL" in names and shown:
+        shown.append("end of line")
+    elif "_NL" in names:
+        shown = ["end of line"]
+    if not shown:
+        return ""
+    if len(shown) > 16:
+        shown = shown[:16] + ["..."]
+    return "; expected " + (shown[0] if len(shown) == 1 else "one of " + ", ".join(shown))
+
+
+def _syntax_error(exc: UnexpectedInput, source: SourceFile, friendly: dict[str, str]) -> Diagnostic:
+    if isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        accepts = _accepted(exc)
+        if tok.type == "$END":
+            at = len(source.text)
+            return Diagnostic(Span(source, at, at), "unexpected end of file" + _expected(accepts, friendly))
+        start = tok.start_pos if tok.start_pos is not None else 0
+        what = "end of line" if tok.type == "_NL" else repr(str(tok))
+        if str(tok) in KEYWORDS and tok.type != "STRING":
+            what = f"keyword {str(tok)!r}"
+        end = start + max(1, len(str(tok))) if tok.type != "_NL" else start + 1
+        return Diagnostic(Span(source, start, end), f"unexpected {what}" + _expected(accepts, friendly))
+    if isinstance(exc, UnexpectedCharacters):
+        pos = exc.pos_in_stream
+        char = source.text[pos] if pos < len(source.text) else ""
+        return Diagnostic(Span(source, pos, pos + 1), f"unexpected character {char!r}" + _expected(exc.allowed, friendly))
+    if isinstance(exc, UnexpectedEOF):
+        at = len(source.text)
+        return Diagnostic(Span(source, at, at), "unexpected end of file" + _expected(set(exc.expected), friendly))
+    return Diagnostic(None, str(exc), file=source.name)
+
+
+MAX_EXPONENT = 400  # |exponent| beyond this is no double: 1e999 is refused, not turned into inf
+
+
+def _short(text: str) -> str:
+    return text if len(text) <= 24 else text[:10] + "..." + text[-6:]
+
+
+@v_args(meta=True)
+class _Builder(Transformer):
+    """Parse tree -> AST nodes with spans. Raises SpecError (wrapped by lark) on bad leaves."""
+
+    def __init__(self, source: SourceFile):
+        super().__init__()
+        self.source = source
+        self.errors: list[Diagnostic] = []  # bad names and numbers: reported together at the end
+
+    # -- helpers
+    def _span(self, meta) -> Span:
+        if getattr(meta, "empty", False):
+            return Span(self.source, 0, 0)
+        return Span(self.source, meta.start_pos, meta.end_pos)
+
+    def _tok_span(self, tok: Token) -> Span:
+        return Span(self.source, tok.start_pos, tok.end_pos)
+
+    def _name(self, tok: Token) -> ast.Name:
+        span = self._tok_span(tok)
+        if str(tok) in KEYWORDS:
+            self.errors.append(Diagnostic(span, f"{str(tok)!r} is a keyword and cannot be used as a name"))
+        return ast.Name(str(tok), span)
+
+    def _decl_name(self, tok: Token) -> ast.Name:
+        name = self._name(tok)
+        if name.name in BUILTIN_NAMES:
+            self.errors.append(Diagnostic(name.span, f"{name.name!r} is built in and cannot be declared"))
+        return name
+
+    # -- file and declarations
+    def start(self, meta, children):
+        return ast.Module(tuple(children), self._span(meta))
+
+    def system_decl(self, meta, children):
+        return ast.SystemDecl(self._decl_name(children[0]), self._span(meta))
+
+    def import_decl(self, meta, children):
+        return ast.Import(str(children[0])[1:-1], self._span(meta))
+
+    def horizon(self, meta, children):
+        return ast.Horizon(children[0], self._span(meta))
+
+    def const(self, meta, children):
+        return ast.Const(self._decl_name(children[0]), children[1], self._span(meta))
+
+    def range(self, meta, children):
+        return ast.Range(children[0], children[1], self._span(meta))
+
+    def param(self, meta, children):
+        rng = children[2] if len(children) > 2 else None
+        return ast.Param(self._decl_name(children[0]), children[1], rng, self._span(meta))
+
+    def param_range(self, meta, children):
+        return ast.Param(self._decl_name(children[0]), None, children[1], self._span(meta))
+
+    def var(self, meta, children):
+        rng = children[2] if len(children) > 2 else None
+        return ast.Var(self._decl_name(children[0]), children[1], rng, self._span(meta))
+
+    def var_range(self, meta, children):
+        return ast.Var(self._decl_name(children[0]), None, children[1], self._span(meta))
+
+    def let(self, meta, children):
+        return ast.Let(self._decl_name(children[0]), children[1], self._span(meta))
+
+    def automaton(self, meta, children):
+        name, items = self._decl_name(children[0]), children[1:]
+        return ast.Automaton(
+            name,
+            tuple(i for i in items if isinstance(i, ast.Var)),
+            tuple(i for i in items if isinstance(i, ast.Let)),
+            tuple(i for i in items if isinstance(i, ast.Mode)),
+            self._span(meta),
+        )
+
+    def mode(self, meta, children):
+        initial = isinstance(children[0], Token) and children[0].type == "INITIAL"
+        if initial:
+            children = children[1:]
+        name, items = self._decl_name(children[0]), children[1:]
+        flows = tuple(f for i in items if isinstance(i, tuple) for f in i)
+        return ast.Mode(
+            name,
+            initial,
+            flows,
+            tuple(i for i in items if isinstance(i, ast.Invariant)),
+            tuple(i for i in items if isinstance(i, ast.Jump)),
+            self._span(meta),
+        )
+
+    def flow_block(self, meta, children):
+        return tuple(children)
+
+    def flow(self, meta, children):
+        return ast.Flow(self._name(children[0]), children[2], self._span(meta))
+
+    def invariant(self, meta, children):
+        return ast.Invariant(children[0], self._span(meta))
+
+    def jump(self, meta, children):
+        target = self._name(children[0])
+        rest = children[1:]
+        guard = rest[0] if rest and not isinstance(rest[0], ast.Reset) else None
+        resets = tuple(r for r in rest if isinstance(r, ast.Reset))
+        return ast.Jump(target, guard, resets, self._span(meta))
+
+    def reset(self, meta, children):
+        return ast.Reset(self._name(children[0]), children[1], self._span(meta))
+
+    def scenario(self, meta, children):
+        return ast.Scenario(self._decl_name(children[0]), tuple(children[1:]), self._span(meta))
+
+    def assignment(self, meta, children):
+        return ast.Assignment(self._name(children[0]), children[1], self._span(meta))
+
+    def property(self, meta, children):
+        within = children[3] if len(children) > 3 else None
+        return ast.Property(self._decl_name(children[0]), str(children[1]), children[2], within, self._span(meta))
+
+    def invariant_decl(self, meta, children):
+        return ast.InvariantDecl(self._decl_name(children[0]), children[1], self._span(meta))
+
+    # -- expressions
+    def if_then_else(self, meta, children):
+        return ast.IfThenElse(children[0], children[1], children[2], self._span(meta))
+
+    def implies_op(self, meta, children):
+        return ast.Binary("implies", children[0], children[1], self._span(meta))
+
+    def or_op(self, meta, children):
+        return ast.Binary("or", children[0], children[1], self._span(meta))
+
+    def and_op(self, meta, children):
+        return ast.Binary("and", children[0], children[1], self._span(meta))
+
+    def not_op(self, meta, children):
+        return ast.Unary("not", children[0], self._span(meta))
+
+    def compare(self, meta, children):
+        left, op, right = children
+        return ast.Binary(str(op), left, right, self._span(meta))
+
+    def in_range(self, meta, children):
+        return ast.InRange(children[0], children[1], children[2], self._span(meta))
+
+    def binary(self, meta, children):
+        left, op, right = children
+        return ast.Binary(str(op), left, right, self._span(meta))
+
+    def neg(self, meta, children):
+        return ast.Unary("-", children[0], self._span(meta))
+
+    def power(self, meta, children):
+        return ast.Binary("^", children[0], children[1], self._span(meta))
+
+    def number(self, meta, children):
+        tok = children[0]
+        text = str(tok)
+        mantissa, _, exponent = text.lower().partition("e")
+        span = self._tok_span(tok)
+        if len(mantissa) > 400:
+            self.errors.append(Diagnostic(span, "number literal is too long (more than 400 digits)"))
+            return ast.Number("0", span)
+        digits = exponent.lstrip("+-").lstrip("0")
+        # the length first: int() of a 5000-digit exponent raises (Python's digit limit)
+        if len(digits) > len(str(MAX_EXPONENT)) or (digits and int(digits) > MAX_EXPONENT) or not math.isfinite(float(text)):
+            self.errors.append(Diagnostic(span, f"number {_short(text)} is out of range (the largest is about 1.8e308)"))
+            return ast.Number("0", span)
+        return ast.Number(text, span)
+
+    def true(self, meta, children):
+        return ast.Boolean(True, self._span(meta))
+
+    def false(self, meta, children):
+        return ast.Boolean(False, self._span(meta))
+
+    def name(self, meta, children):
+        return self._name(children[0])
+
+    def mode_ref(self, meta, children):
+        return ast.ModeRef(self._name(children[0]), self._name(children[1]), self._span(meta))
+
+    def call(self, meta, children):
+        return ast.Call(self._name(children[0]), tuple(children[1:]), self._span(meta))

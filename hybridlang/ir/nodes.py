@@ -1,0 +1,410 @@
+"""The one intermediate representation of a hybrid system, read by every backend.
+
+Expressions are immutable trees of ``Expr`` nodes: an operator from ``Op``, argument nodes and,
+for leaves, a payload (an exact ``Fraction`` for numbers, a name for symbols, an
+``(automaton, mode)`` pair for mode tests). The simulator's code generator, the interval
+evaluator, the z3 encoder and the printer are all walkers over the same tree, so they cannot
+disagree about what a guard means.
+
+Numbers are exact rationals; constants, parameter ranges and initial sets keep their defining
+expressions beside their float values, so that a sound backend can enclose them.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+from ..errors import InternalError, Span
+
+
+class Type(enum.Enum):
+    REAL = "real"
+    BOOL = "bool"
+
+
+class Op(enum.Enum):
+    # leaves
+    NUM = "num"  # payload: Fraction
+    BOOL = "bool"  # payload: bool
+    PI = "pi"
+    TIME = "time"
+    VAR = "var"  # payload: variable name
+    PARAM = "param"  # payload: parameter name
+    CONST = "const"  # payload: constant name
+    LET = "let"  # payload: let name (definition in System.lets)
+    MODE = "mode"  # payload: (automaton, mode)
+    # arithmetic
+    ADD = "add"
+    SUB = "sub"
+    MUL = "mul"
+    DIV = "div"
+    POW = "pow"
+    NEG = "neg"
+    # functions
+    SIN = "sin"
+    COS = "cos"
+    TAN = "tan"
+    ASIN = "asin"
+    ACOS = "acos"
+    ATAN = "atan"
+    ATAN2 = "atan2"
+    SQRT = "sqrt"
+    EXP = "exp"
+    LOG = "log"
+    ABS = "abs"
+    MIN = "min"
+    MAX = "max"
+    # comparisons
+    LT = "lt"
+    LE = "le"
+    GT = "gt"
+    GE = "ge"
+    EQ = "eq"
+    NE = "ne"
+    # logic
+    NOT = "not"
+    AND = "and"
+    OR = "or"
+    IMPLIES = "implies"
+    ITE = "ite"  # if-then-else: (condition, then, else); real or boolean
+
+
+LEAVES = frozenset({Op.NUM, Op.BOOL, Op.PI, Op.TIME, Op.VAR, Op.PARAM, Op.CONST, Op.LET, Op.MODE})
+ARITHMETIC = frozenset({Op.ADD, Op.SUB, Op.MUL, Op.DIV, Op.POW, Op.NEG})
+COMPARISONS = frozenset({Op.LT, Op.LE, Op.GT, Op.GE, Op.EQ, Op.NE})
+LOGIC = frozenset({Op.NOT, Op.AND, Op.OR, Op.IMPLIES})
+
+# Functions callable from a spec: name -> (operator, number of arguments).
+FUNCTIONS: dict[str, tuple[Op, int]] = {
+    "sin": (Op.SIN, 1),
+    "cos": (Op.COS, 1),
+    "tan": (Op.TAN, 1),
+    "asin": (Op.ASIN, 1),
+    "acos": (Op.ACOS, 1),
+    "atan": (Op.ATAN, 1),
+    "atan2": (Op.ATAN2, 2),
+    "sqrt": (Op.SQRT, 1),
+    "exp": (Op.EXP, 1),
+    "log": (Op.LOG, 1),
+    "abs": (Op.ABS, 1),
+    "min": (Op.MIN, 2),
+    "max": (Op.MAX, 2),
+}
+FUNCTION_OPS = frozenset(op for op, _ in FUNCTIONS.values())
+
+
+@dataclass(frozen=True, slots=True)
+class Expr:
+    """One node of an expression tree. Build nodes with the helpers below, not directly."""
+
+    op: Op
+    args: tuple[Expr, ...] = ()
+    payload: object = None
+    type: Type = Type.REAL
+    # the structural hash, computed once: the simulator keys guards' atoms by node at every event
+    _hash: int | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __hash__(self) -> int:
+        h = self._hash
+        if h is None:
+            h = hash((self.op, self.args, self.payload, self.type))
+            object.__setattr__(self, "_hash", h)
+        return h
+
+    def __getstate__(self):  # the cached hash is not pickled: string hashes differ between processes
+        return (self.op, self.args, self.payload, self.type)
+
+    def __setstate__(self, state) -> None:
+        for name, value in zip(("op", "args", "payload", "type"), state):
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "_hash", None)
+
+    def __iter__(self) -> Iterator[Expr]:
+        return iter(self.args)
+
+    @property
+    def name(self) -> str:
+        if self.op not in (Op.VAR, Op.PARAM, Op.CONST, Op.LET):
+            raise InternalError(f"{self.op} has no name")
+        return self.payload  # type: ignore[return-value]
+
+    def __repr__(self) -> str:
+        from .printer import to_source
+
+        return f"Expr({to_source(self)})"
+
+
+# ---------------------------------------------------------------- constructors
+
+
+def num(value: Fraction | int | str) -> Expr:
+    return Expr(Op.NUM, payload=Fraction(value))
+
+
+def boolean(value: bool) -> Expr:
+    return Expr(Op.BOOL, payload=bool(value), type=Type.BOOL)
+
+
+TRUE = boolean(True)
+FALSE = boolean(False)
+PI = Expr(Op.PI)
+TIME = Expr(Op.TIME)
+
+
+def var(name: str) -> Expr:
+    return Expr(Op.VAR, payload=name)
+
+
+def param(name: str) -> Expr:
+    return Expr(Op.PARAM, payload=name)
+
+
+def const(name: str) -> Expr:
+    return Expr(Op.CONST, payload=name)
+
+
+def let(name: str, type_: Type) -> Expr:
+    return Expr(Op.LET, payload=name, type=type_)
+
+
+def mode_test(automaton: str, mode: str) -> Expr:
+    return Expr(Op.MODE, payload=(automaton, mode), type=Type.BOOL)
+
+
+def apply(op: Op, *args: Expr) -> Expr:
+    """An operator node; its type follows from the operator (and, for ITE, the branches)."""
+    if op in COMPARISONS or op in LOGIC:
+        type_ = Type.BOOL
+    elif op is Op.ITE:
+        type_ = args[1].type
+    else:
+        type_ = Type.REAL
+    return Expr(op, tuple(args), type=type_)
+
+
+def conjunction(items: list[Expr]) -> Expr:
+    if not items:
+        return TRUE
+    out = items[0]
+    for item in items[1:]:
+        out = apply(Op.AND, out, item)
+    return out
+
+
+# ---------------------------------------------------------------- traversal
+
+
+def walk(expr: Expr) -> Iterator[Expr]:
+    """Every node of ``expr`` once (shared subtrees once), parents before children."""
+    seen: set[int] = set()
+    stack = [expr]
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        yield node
+        stack.extend(reversed(node.args))
+
+
+def transform(expr: Expr, leaf: Callable[[Expr], Expr | None]) -> Expr:
+    """Rebuild ``expr`` bottom-up, replacing each node for which ``leaf`` returns a node."""
+    memo: dict[int, Expr] = {}
+
+    def go(node: Expr) -> Expr:
+        key = id(node)
+        if key in memo:
+            return memo[key]
+        replaced = leaf(node)
+        if replaced is not None:
+            out = replaced
+        elif node.args:
+            new_args = tuple(go(a) for a in node.args)
+            out = node if all(a is b for a, b in zip(new_args, node.args)) else Expr(node.op, new_args, node.payload, node.type)
+        else:
+            out = node
+        memo[key] = out
+        return out
+
+    return go(expr)
+
+
+def symbols(expr: Expr, op: Op) -> set:
+    """Payloads of all leaves with operator ``op`` (e.g. the variables an expression reads)."""
+    return {node.payload for node in walk(expr) if node.op is op}
+
+
+# ---------------------------------------------------------------- the system
+
+
+@dataclass(frozen=True)
+class Value:
+    """A number given by a constant expression: its defining expression and its float value."""
+
+    expr: Expr
+    value: float
+
+
+@dataclass(frozen=True)
+class Interval:
+    low: Value
+    high: Value
+
+
+@dataclass(frozen=True)
+class Constant:
+    name: str
+    value: Value
+    span: Span
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str
+    nominal: Value
+    range: Interval | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    index: int  # position in the state vector
+    owner: str | None  # automaton that owns it (declared inside), None for a top-level variable
+    nominal: Value
+    initial_set: Interval | None  # None: the initial value is exactly the nominal one
+    span: Span
+
+
+@dataclass(frozen=True)
+class Let:
+    name: str
+    expr: Expr
+    span: Span
+
+    @property
+    def type(self) -> Type:
+        return self.expr.type
+
+
+@dataclass(frozen=True)
+class Condition:
+    """A boolean expression with where it was written (for messages)."""
+
+    expr: Expr
+    span: Span
+
+    @property
+    def text(self) -> str:
+        return self.span.text
+
+
+@dataclass(frozen=True)
+class Jump:
+    automaton: str
+    source: str
+    target: str
+    guard: Condition
+    resets: tuple[tuple[str, Expr], ...]  # (variable, new value), all read the pre-jump state
+    span: Span
+
+
+@dataclass(frozen=True)
+class Mode:
+    name: str
+    flows: dict[str, Expr]  # variable -> derivative; variables missing here have derivative 0
+    invariants: tuple[Condition, ...]
+    jumps: tuple[Jump, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Automaton:
+    name: str
+    modes: tuple[Mode, ...]
+    initial: str
+    owned: tuple[str, ...]  # variables declared inside it
+    span: Span
+
+    def mode(self, name: str) -> Mode:
+        for m in self.modes:
+            if m.name == name:
+                return m
+        raise KeyError(name)
+
+    @property
+    def mode_names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.modes)
+
+
+class PropertyKind(enum.Enum):
+    ALWAYS = "always"
+    EVENTUALLY = "eventually"
+    REACHABLE = "reachable"
+
+
+@dataclass(frozen=True)
+class Property:
+    name: str
+    kind: PropertyKind
+    condition: Condition
+    within: Value | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    values: dict[str, Value]  # variable or parameter name -> value
+    span: Span
+
+
+@dataclass(frozen=True)
+class System:
+    """A whole network of automata: what every backend reads."""
+
+    name: str
+    horizon: Value | None
+    constants: dict[str, Constant]
+    parameters: dict[str, Parameter]
+    variables: tuple[Variable, ...]
+    lets: dict[str, Let]  # in dependency order: each let reads only lets before it
+    automata: tuple[Automaton, ...]
+    properties: tuple[Property, ...]
+    scenarios: dict[str, Scenario]
+    invariants: tuple[tuple[str, Condition], ...] = ()  # user-stated inductive strengthenings
+    flow_owner: dict[str, str] = field(default_factory=dict)  # variable -> automaton giving its flows
+    files: tuple[str, ...] = ()
+
+    def variable(self, name: str) -> Variable:
+        for v in self.variables:
+            if v.name == name:
+                return v
+        raise KeyError(name)
+
+    def automaton(self, name: str) -> Automaton:
+        for a in self.automata:
+            if a.name == name:
+                return a
+        raise KeyError(name)
+
+    @property
+    def variable_names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.variables)
+
+    def inline(self, expr: Expr) -> Expr:
+        """``expr`` with every let replaced by its definition (recursively)."""
+        cache: dict[str, Expr] = {}
+
+        def leaf(node: Expr) -> Expr | None:
+            if node.op is not Op.LET:
+                return None
+            name = node.payload
+            if name not in cache:
+                cache[name] = self.inline(self.lets[name].expr)
+            return cache[name]
+
+        return transform(expr, leaf)

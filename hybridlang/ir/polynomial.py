@@ -1,0 +1,158 @@
+"""Exact multivariate polynomials over the IR's symbols, for algebraic identities.
+
+A polynomial is a mapping from monomials to ``Fraction`` coefficients; a monomial is a sorted
+tuple of (symbol, exponent) pairs, where a symbol is ``("var", name)``, ``("param", name)``,
+``("const", name)`` (a constant without an exact rational value) or ``("time", "")``. Everything
+is exact, so an identity found here (``p' == q * p``, a Darboux polynomial) holds for every
+value of the symbols.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from fractions import Fraction
+
+from .nodes import TIME as TIME_EXPR
+from .nodes import Expr, Op, System, apply, const, num, param, var
+
+Symbol = tuple[str, str]
+Monomial = tuple[tuple[Symbol, int], ...]
+Poly = dict[Monomial, Fraction]
+MAX_DEGREE = 32
+
+
+class NotAPolynomial(Exception):
+    pass
+
+
+def _mono_mul(a: Monomial, b: Monomial) -> Monomial:
+    out = dict(a)
+    for s, k in b:
+        out[s] = out.get(s, 0) + k
+    return tuple(sorted(out.items()))
+
+
+def add(a: Poly, b: Poly, sign: int = 1) -> Poly:
+    out = dict(a)
+    for m, c in b.items():
+        out[m] = out.get(m, Fraction(0)) + sign * c
+        if out[m] == 0:
+            del out[m]
+    return out
+
+
+def mul(a: Poly, b: Poly) -> Poly:
+    out: Poly = {}
+    for ma, ca in a.items():
+        for mb, cb in b.items():
+            m = _mono_mul(ma, mb)
+            out[m] = out.get(m, Fraction(0)) + ca * cb
+            if out[m] == 0:
+                del out[m]
+    return out
+
+
+def constant(c: Fraction | int) -> Poly:
+    return {(): Fraction(c)} if c != 0 else {}
+
+
+def from_expr(expr: Expr, exact: Callable[[Expr], Fraction | None]) -> Poly:
+    """``expr`` as a polynomial, or ``NotAPolynomial``. ``exact(e)`` gives the rational value of a
+    constant node when it has one (otherwise the constant is kept as a symbol)."""
+    op, a = expr.op, expr.args
+    if op is Op.NUM:
+        return constant(Fraction(expr.payload))  # type: ignore[arg-type]
+    if op is Op.VAR:
+        return {((("var", expr.payload), 1),): Fraction(1)}
+    if op is Op.PARAM:
+        return {((("param", expr.payload), 1),): Fraction(1)}
+    if op is Op.TIME:
+        return {((("time", ""), 1),): Fraction(1)}
+    if op is Op.CONST:
+        q = exact(expr)
+        return constant(q) if q is not None else {((("const", expr.payload), 1),): Fraction(1)}
+    if op is Op.NEG:
+        return add({}, from_expr(a[0], exact), -1)
+    if op in (Op.ADD, Op.SUB):
+        return add(from_expr(a[0], exact), from_expr(a[1], exact), 1 if op is Op.ADD else -1)
+    if op is Op.MUL:
+        return mul(from_expr(a[0], exact), from_expr(a[1], exact))
+    if op is Op.DIV:
+        d = from_expr(a[1], exact)
+        if set(d) != {()}:
+            raise NotAPolynomial("division by a non-number")
+        return {m: c / d[()] for m, c in from_expr(a[0], exact).items()}
+    if op is Op.POW:
+        k = from_expr(a[1], exact)
+        if set(k) - {()} or k.get((), Fraction(0)).denominator != 1 or not 0 <= k.get((), 0) <= MAX_DEGREE:
+            raise NotAPolynomial("not a small natural exponent")
+        base, out = from_expr(a[0], exact), constant(1)
+        for _ in range(int(k.get((), 0))):
+            out = mul(out, base)
+        return out
+    raise NotAPolynomial(f"{op.value} is not polynomial")
+
+
+def _leading(p: Poly) -> Monomial:
+    # graded lexicographic order: total degree first, then the symbols
+    return max(p, key=lambda m: (sum(k for _, k in m), m))
+
+
+def _divides(a: Monomial, b: Monomial) -> Monomial | None:
+    """b / a when a divides b."""
+    left = dict(b)
+    for s, k in a:
+        if left.get(s, 0) < k:
+            return None
+        left[s] -= k
+        if left[s] == 0:
+            del left[s]
+    return tuple(sorted(left.items()))
+
+
+def divide(a: Poly, b: Poly) -> tuple[Poly, Poly]:
+    """(q, r) with a = q * b + r (exactly), by division by b's leading term."""
+    if not b:
+        raise ZeroDivisionError("division by the zero polynomial")
+    lead = _leading(b)
+    q: Poly = {}
+    r: Poly = {}
+    rest = dict(a)
+    while rest:
+        m = _leading(rest)
+        c = rest[m]
+        factor = _divides(lead, m)
+        if factor is None:
+            r[m] = c
+            del rest[m]
+            continue
+        term = {factor: c / b[lead]}
+        q = add(q, term)
+        rest = add(rest, mul(term, b), -1)
+    return q, r
+
+
+def to_expr(p: Poly) -> Expr:
+    """The polynomial as an IR expression."""
+    leaf = {"var": var, "param": param, "const": const}
+    out: Expr | None = None
+    for m, c in sorted(p.items()):
+        term: Expr = num(c)
+        for (kind, name), k in m:
+            base = TIME_EXPR if kind == "time" else leaf[kind](name)
+            for _ in range(k):
+                term = apply(Op.MUL, term, base)
+        out = term if out is None else apply(Op.ADD, out, term)
+    return out if out is not None else num(0)
+
+
+def exact_constants(system: System) -> Callable[[Expr], Fraction | None]:
+    from ..check.smt.z3enc import Unsupported, exact_value
+
+    def exact(e: Expr) -> Fraction | None:
+        try:
+            return exact_value(e, system)
+        except Unsupported:
+            return None
+
+    return exact
