@@ -8,11 +8,12 @@ import os
 from collections.abc import Mapping
 from pathlib import Path
 
+from .errors import OptionError
 from .frontend.compiler import compile_loaded
 from .frontend.loader import load_files
 from .ir import nodes as ir
 from .sim.engine import Simulator
-from .sim.options import OptionError, SimOptions
+from .sim.options import SimOptions
 from .sim.result import Run
 
 DEFAULT_UNTIL = 100.0

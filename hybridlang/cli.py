@@ -21,9 +21,9 @@ from typing import TextIO
 from . import __version__
 from .atomic import OutputError, atomic_write_text
 from .check.options import METHODS as CHECK_METHODS
-from .errors import InternalError, SpecError
+from .errors import InternalError, OptionError, SpecError
 from .output.runs import check_output_path, format_run, write_runs
-from .sim.options import METHODS, OptionError, SimOptions
+from .sim.options import METHODS, SimOptions
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 70, 130
 

@@ -119,6 +119,10 @@ class SpecError(Exception):
         return self.render()
 
 
+class OptionError(ValueError):
+    """An option (of a simulation or a check) has a value that cannot work; the message says which and why."""
+
+
 class InternalError(Exception):
     """A bug in hybridlang (not in the user's spec)."""
 

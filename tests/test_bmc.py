@@ -51,7 +51,7 @@ def prop_of(m: hybridlang.Model, name: str) -> ir.Property:
 @functools.cache
 def result(spec: str, prop: str, max_jumps: int = 16):
     m = model(spec)
-    return check_bmc(m.system, prop_of(m, prop), max_jumps=max_jumps, timeout_s=120)
+    return check_bmc(m, prop_of(m, prop), max_jumps=max_jumps, timeout_s=120)
 
 
 def spec_model(text: str) -> hybridlang.Model:
@@ -60,7 +60,7 @@ def spec_model(text: str) -> hybridlang.Model:
 
 def check_text(text: str, prop: str, *, max_jumps: int = 8, timeout_s: float = 60):
     m = spec_model(text)
-    return check_bmc(m.system, prop_of(m, prop), max_jumps=max_jumps, timeout_s=timeout_s)
+    return check_bmc(m, prop_of(m, prop), max_jumps=max_jumps, timeout_s=timeout_s)
 
 
 # ---------------------------------------------------------------- the encoder

@@ -91,7 +91,7 @@ def test_interval_initial_set_gives_the_midpoint():
 
 
 def test_specialization_folds_mode_tests_and_constants():
-    from hybridlang.sim.pycode import specialize
+    from hybridlang.ir.simplify import specialize
 
     system = hybridlang.loads(
         "system S\nconst q = 2\nvar x = 1\nlet r = if A.P then q * 3 else x\n"

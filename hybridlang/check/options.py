@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..sim.options import OptionError
+from ..errors import OptionError
 
 METHODS = ("auto", "falsify", "induction", "bmc", "reach")
 

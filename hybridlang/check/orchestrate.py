@@ -14,7 +14,6 @@ from __future__ import annotations
 import time as _time
 from dataclasses import replace
 
-from ..api import Model
 from ..ir.nodes import Property, PropertyKind
 from .evidence.validate import Validator, validate
 from .falsify.search import falsify_search
@@ -22,6 +21,7 @@ from .options import CheckOptions
 from .reach.analysis import ReachOptions, auto_order, constant_enclosures, uncertain_dimensions
 from .reach.boxes import ReachSummary, reach_properties
 from .smt.induction import check_induction
+from .subject import Subject
 from .verdict import Bound, PropertyResult, Verdict
 
 REFINE_BOXES = 4  # boxes of the second reach pass, at the next Taylor model order
@@ -34,11 +34,11 @@ _HOLD = {PropertyKind.ALWAYS: Verdict.PROVED, PropertyKind.EVENTUALLY: Verdict.P
          PropertyKind.REACHABLE: Verdict.UNREACHABLE}
 
 
-def property_bound(model: Model, prop: Property) -> float:
+def property_bound(model: Subject, prop: Property) -> float:
     return prop.within.value if prop.within is not None else model.default_until()
 
 
-def select(model: Model, names: list[str] | None) -> list[Property]:
+def select(model: Subject, names: list[str] | None) -> list[Property]:
     props = list(model.system.properties)
     if not names:
         return props
@@ -49,7 +49,7 @@ def select(model: Model, names: list[str] | None) -> list[Property]:
     return [known[n] for n in dict.fromkeys(names)]
 
 
-def check_model(model: Model, *, properties: list[str] | None = None, options: CheckOptions | None = None,
+def check_model(model: Subject, *, properties: list[str] | None = None, options: CheckOptions | None = None,
                 decided: dict[str, PropertyResult] | None = None) -> list[PropertyResult]:
     """Decide the spec's properties (or the named ones); one result per property, in order.
 
@@ -122,7 +122,7 @@ def check_model(model: Model, *, properties: list[str] | None = None, options: C
                 notes[prop.name].append("bmc: not available")
                 continue
             t0 = _time.perf_counter()
-            result = bmc.check_bmc(model.system, prop, max_jumps=options.bmc_jumps, timeout_s=options.timeout or 60.0)
+            result = bmc.check_bmc(model, prop, max_jumps=options.bmc_jumps, timeout_s=options.timeout or 60.0)
             spent[prop.name] += _time.perf_counter() - t0
             if result.verdict.decided and result.counterexample is not None:
                 cex = _as_replayed(model, prop, result.counterexample)
@@ -204,7 +204,7 @@ def _reach_or_unsupported(system, states, horizon, **kwargs) -> ReachSummary:
                             _time.perf_counter() - started)
 
 
-def _as_replayed(model: Model, prop: Property, cex):
+def _as_replayed(model: Subject, prop: Property, cex):
     """The counterexample as ``simulate --replay`` will see it: the run's own first failing (or
     hitting) instant, jumps and explanation, instead of the instant a solver happened to pick."""
     from .falsify.monitor import monitor
@@ -226,7 +226,7 @@ def _validated_text(cex) -> str:
     return f"{cex.explanation} (validated by an enclosure of the run: t in [{t0:.6g}, {t1:.6g}])"
 
 
-def _box(model: Model) -> list:
+def _box(model: Subject) -> list:
     from .falsify.search import search_box
 
     return search_box(model)

@@ -132,9 +132,10 @@ class Expr:
         return self.payload  # type: ignore[return-value]
 
     def __repr__(self) -> str:
-        from .printer import to_source
-
-        return f"Expr({to_source(self)})"
+        """Structural (``printer.to_source`` gives the .ha text): Expr(add, Expr(var 'x'), Expr(num 1))."""
+        if not self.args:
+            return f"Expr({self.op.value})" if self.payload is None else f"Expr({self.op.value} {self.payload!r})"
+        return f"Expr({self.op.value}, {', '.join(repr(a) for a in self.args)})"
 
 
 # ---------------------------------------------------------------- constructors

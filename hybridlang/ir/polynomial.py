@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from fractions import Fraction
 
+from .exact import NotRational, exact_value
 from .nodes import TIME as TIME_EXPR
 from .nodes import Expr, Op, System, apply, const, num, param, var
 
@@ -147,12 +148,10 @@ def to_expr(p: Poly) -> Expr:
 
 
 def exact_constants(system: System) -> Callable[[Expr], Fraction | None]:
-    from ..check.smt.z3enc import Unsupported, exact_value
-
     def exact(e: Expr) -> Fraction | None:
         try:
             return exact_value(e, system)
-        except Unsupported:
+        except NotRational:
             return None
 
     return exact

@@ -5,11 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..errors import OptionError
+
 METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
-
-
-class OptionError(ValueError):
-    """An option has a value that cannot work; the message says which and why."""
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -26,11 +26,11 @@ import math
 import os
 from dataclasses import dataclass
 
-from ...api import Model
 from ...atomic import atomic_write_text
 from ...ir.nodes import Property, PropertyKind
 from ...sim.options import SimOptions
 from ...sim.result import Run
+from ..subject import Subject
 from ..verdict import Counterexample, Evidence
 from .monitor import monitor
 from .search import sample_interval
@@ -207,7 +207,7 @@ def _type(value: object) -> str:
 # ---------------------------------------------------------------- replay
 
 
-def replay_property(model: Model, cex: Counterexample) -> Property:
+def replay_property(model: Subject, cex: Counterexample) -> Property:
     """The property ``cex`` is about, checked against the spec; raises ``CounterexampleFileError``."""
     for p in model.system.properties:
         if p.name == cex.property:
@@ -226,7 +226,7 @@ def replay_options(cex: Counterexample, options: SimOptions) -> SimOptions:
                       max_jumps_per_instant=options.max_jumps_per_instant, zeno_window=options.zeno_window)
 
 
-def check_replay(model: Model, cex: Counterexample, run: Run, options: SimOptions) -> tuple[bool, str]:
+def check_replay(model: Subject, cex: Counterexample, run: Run, options: SimOptions) -> tuple[bool, str]:
     """Whether ``run`` (simulated with ``options`` from ``cex``) reproduces ``cex``, and a line saying so.
 
     Reproduced: the same jumps in the same order, each within 1e-6 of its recorded time, and

@@ -29,9 +29,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...api import Model
 from ...ir.nodes import Property, PropertyKind
 from ...sim.result import Run
+from ..subject import Subject
 from ..verdict import Counterexample
 from .monitor import Outcome, bound_of, monitor
 
@@ -47,7 +47,7 @@ def sample_interval(until: float) -> float:
     return until / SAMPLES_PER_RUN if until > 0 else 0.0
 
 
-def property_until(model: Model, prop: Property) -> float:
+def property_until(model: Subject, prop: Property) -> float:
     """How long to simulate for ``prop``: its ``within``, else the horizon (else 100)."""
     return bound_of(prop, model.default_until())
 
@@ -82,7 +82,7 @@ class _Spent(Exception):
         self.why = why
 
 
-def search_box(model: Model) -> list[Dimension]:
+def search_box(model: Subject) -> list[Dimension]:
     """The box of the search: variables with an initial set and parameters with a range."""
     dims = []
     for v in model.system.variables:
@@ -94,7 +94,7 @@ def search_box(model: Model) -> list[Dimension]:
     return dims
 
 
-def _fixed_values(model: Model) -> tuple[dict[str, float], dict[str, float]]:
+def _fixed_values(model: Subject) -> tuple[dict[str, float], dict[str, float]]:
     """Values of everything outside the box: nominal, or the single point of a degenerate set."""
     initial, params = model.nominal()
     for v in model.system.variables:
@@ -107,7 +107,7 @@ def _fixed_values(model: Model) -> tuple[dict[str, float], dict[str, float]]:
 
 
 class _Search:
-    def __init__(self, model: Model, prop: Property, budget_runs: int, deadline_s: float,
+    def __init__(self, model: Subject, prop: Property, budget_runs: int, deadline_s: float,
                  accept: Callable[[Counterexample, Run], Counterexample | str] | None = None):
         self.model = model
         self.prop = prop
@@ -256,7 +256,7 @@ class _Search:
             return spent.why
 
 
-def falsify_search(model: Model, prop: Property | str, *, budget_runs: int, seed: int, deadline_s: float,
+def falsify_search(model: Subject, prop: Property | str, *, budget_runs: int, seed: int, deadline_s: float,
                    accept: Callable[[Counterexample, Run], Counterexample | str] | None = None) -> FalsifyResult:
     """Like ``falsify``, with the search's statistics.
 
@@ -286,7 +286,7 @@ def falsify_search(model: Model, prop: Property | str, *, budget_runs: int, seed
     return FalsifyResult(cex, len(search.cache), seconds, best_rob, best_point, stopped_by, tuple(search.rejected))
 
 
-def falsify(model: Model, prop: Property | str, *, budget_runs: int, seed: int, deadline_s: float) -> Counterexample | None:
+def falsify(model: Subject, prop: Property | str, *, budget_runs: int, seed: int, deadline_s: float) -> Counterexample | None:
     """A confirmed counterexample (for ``reachable``: a witness) of ``prop``, or None.
 
     At most ``budget_runs`` simulations, stopping after ``deadline_s`` seconds; the same seed
@@ -295,7 +295,7 @@ def falsify(model: Model, prop: Property | str, *, budget_runs: int, seed: int, 
     return falsify_search(model, prop, budget_runs=budget_runs, seed=seed, deadline_s=deadline_s).counterexample
 
 
-def _property(model: Model, prop: Property | str) -> Property:
+def _property(model: Subject, prop: Property | str) -> Property:
     if isinstance(prop, Property):
         return prop
     for p in model.system.properties:

@@ -25,8 +25,8 @@ from ...ir.kleene import TRUTH_BY_SIGN, kleene
 from ...ir.nodes import COMPARISONS, Expr, Op, PropertyKind, System, boolean, transform
 from ...ir.printer import to_source
 from ...ir.rest import may_rest
+from ...ir.simplify import specialize
 from ...ir.symbolic import NotDifferentiable, derivative, lie_derivative
-from ...sim.pycode import specialize
 from ..numeric import sharpen
 from ..numeric.interval import DomainError, Interval, evaluate_interval
 from ..numeric.interval import constant_enclosures as interval_constants

@@ -52,6 +52,7 @@ import z3
 from ...ir.nodes import Expr, Jump, Op, Property, PropertyKind, System, apply, conjunction, walk
 from ...sim.result import Status
 from ..falsify.monitor import Trace, monitor, monitor_trace
+from ..subject import Subject
 from ..verdict import Bound, Counterexample, PropertyResult, Verdict
 from .z3enc import (
     Cond,
@@ -442,8 +443,10 @@ class _Budget:
         return sum(entry[3] for entry in self.log)
 
 
-def check_bmc(system: System, prop: Property, *, max_jumps: int, timeout_s: float) -> PropertyResult:
-    """Decide ``prop`` by bounded model checking with up to ``max_jumps`` jumps (see the module doc)."""
+def check_bmc(subject: Subject, prop: Property, *, max_jumps: int, timeout_s: float) -> PropertyResult:
+    """Decide ``prop`` of ``subject.system`` by bounded model checking with up to ``max_jumps`` jumps
+    (see the module doc); candidate runs are replayed with ``subject.simulate``."""
+    system = subject.system
     if max_jumps < 0:
         raise ValueError("max_jumps must be >= 0")
     started = clock.monotonic()
@@ -466,7 +469,7 @@ def check_bmc(system: System, prop: Property, *, max_jumps: int, timeout_s: floa
         return result(Verdict.UNKNOWN, "eventually needs a time bound: give 'within T' or a horizon")
     bound_expr = bound_value.expr if bound_value is not None else None
     try:
-        return _search(system, prop, bound_expr, horizon, max_jumps, budget, result)
+        return _search(subject, prop, bound_expr, horizon, max_jumps, budget, result)
     except NotPolynomial as exc:
         return result(Verdict.UNKNOWN, f"a guard, invariant or property is not polynomial along a segment: {exc}")
     except Unsupported as exc:
@@ -484,7 +487,8 @@ def _jumps(n: int) -> str:
     return f"{n} jump" if n == 1 else f"{n} jumps"
 
 
-def _search(system, prop, bound_expr, horizon, max_jumps, budget, result) -> PropertyResult:
+def _search(subject, prop, bound_expr, horizon, max_jumps, budget, result) -> PropertyResult:
+    system = subject.system
     query = _query(system, prop)
     unroll = Unrolling(system, query.keep, bound_expr)
     runs = unroll.initial()  # runs with n jumps so far (each jump segment keeping query.keep)
@@ -497,7 +501,7 @@ def _search(system, prop, bound_expr, horizon, max_jumps, budget, result) -> Pro
         if answer.verdict == z3.unknown:
             return result(Verdict.UNKNOWN, f"z3 gave up at {n} jumps: {answer.reason}", **_note(unconfirmed))
         if answer.verdict == z3.sat:
-            found, confirmed = _counterexample(system, prop, unroll, answer.model, n, bound_expr, horizon, budget)
+            found, confirmed = _counterexample(subject, prop, unroll, answer.model, n, bound_expr, horizon, budget)
             if confirmed is not None:
                 verdict = Verdict.WITNESSED if prop.kind is PropertyKind.REACHABLE else Verdict.VIOLATED
                 words = {"always": "fails", "reachable": "is reached", "eventually": "never holds"}[prop.kind.value]
@@ -577,12 +581,13 @@ def _candidate(model: z3.ModelRef, unroll: Unrolling, n: int) -> _Candidate:
     return _Candidate(initial, params, tuple(events), _float(model, last.start + last.dwell), tuple(jumps))
 
 
-def _counterexample(system, prop, unroll, model, n, bound_expr, horizon, budget) -> tuple[_Candidate, Counterexample | None]:
+def _counterexample(subject, prop, unroll, model, n, bound_expr, horizon, budget) -> tuple[_Candidate, Counterexample | None]:
     """z3's run and its replay (None: not confirmed). If the simulator does not confirm it, ask
     again with a margin on the property (rounding), then also excluding the jump sequences tried
     so far (z3 may order simultaneous jumps differently from the simulator)."""
     tried = [_candidate(model, unroll, n)]
-    confirmed = _confirm(system, prop, tried[0], horizon)
+    system = subject.system
+    confirmed = _confirm(subject, prop, tried[0], horizon)
     retries = [(m, False) for m in MARGINS] + [(MARGINS[-1], True)] * SEQUENCE_RETRIES
     for margin, exclude in retries:
         if confirmed is not None:
@@ -592,7 +597,7 @@ def _counterexample(system, prop, unroll, model, n, bound_expr, horizon, budget)
         if again is None:
             continue
         tried.append(again)
-        confirmed = _confirm(system, prop, again, horizon)
+        confirmed = _confirm(subject, prop, again, horizon)
     return tried[0], confirmed
 
 
@@ -611,7 +616,7 @@ def _solve_depth(system, prop, n, bound_expr, budget, *, margin, excluded=()) ->
     return _candidate(answer.model, unroll, n) if answer.verdict == z3.sat else None
 
 
-def _confirm(system: System, prop: Property, found: _Candidate, horizon: float | None) -> Counterexample | None:
+def _confirm(subject: Subject, prop: Property, found: _Candidate, horizon: float | None) -> Counterexample | None:
     """Replay ``found`` in the simulator; the counterexample if the property fails there too.
 
     The simulator must see the failure (the hit, for reachable) in floats, and either take z3's
@@ -620,9 +625,8 @@ def _confirm(system: System, prop: Property, found: _Candidate, horizon: float |
     ``CONFIRM_MARGIN`` times the largest comparison operand). For eventually, where the replay is
     only sampled, the jumps must always match.
     """
-    from ...api import Model
-
-    model = Model(system)
+    model = subject
+    system = subject.system
     if prop.kind is PropertyKind.EVENTUALLY:
         until = float(horizon)  # type: ignore[arg-type]
         run = model.simulate(set=found.initial, params=found.params, until=until, dt=until / 4000)

@@ -60,8 +60,8 @@ import z3
 from ...ir import polynomial
 from ...ir.nodes import COMPARISONS, Expr, Op, Property, PropertyKind, System, Type, apply, mode_test, transform, var, walk
 from ...ir.printer import to_source
+from ...ir.simplify import specialize
 from ...ir.symbolic import NotDifferentiable, lie_derivative
-from ...sim.pycode import specialize
 from ..numeric.interval import DomainError, Interval, constant_enclosures, evaluate_interval, range_enclosure, value_enclosure
 from ..verdict import Bound, PropertyResult, Verdict
 from .bmc import ModeSpace

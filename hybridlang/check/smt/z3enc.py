@@ -44,11 +44,12 @@ from fractions import Fraction
 import z3
 
 from ...errors import InternalError
+from ...ir import exact
 from ...ir.nodes import COMPARISONS, Expr, Op, System, Type, apply, boolean, num, walk
 
 _TRANSCENDENTAL = frozenset({Op.SIN, Op.COS, Op.TAN, Op.ASIN, Op.ACOS, Op.ATAN, Op.ATAN2, Op.EXP, Op.LOG})
 _CHANGING = frozenset({Op.VAR, Op.TIME, Op.MODE, Op.LET})
-MAX_POWER = 64
+MAX_POWER = exact.MAX_POWER
 
 
 class Unsupported(Exception):
@@ -71,25 +72,11 @@ def is_static(expr: Expr) -> bool:
 
 
 def exact_value(expr: Expr, system: System) -> Fraction:
-    """The exact rational value of a constant expression, or ``Unsupported``."""
-    op, a = expr.op, expr.args
-    if op is Op.NUM:
-        return Fraction(expr.payload)  # type: ignore[arg-type]
-    if op is Op.CONST:
-        return exact_value(system.constants[expr.payload].value.expr, system)  # type: ignore[index]
-    if op is Op.NEG:
-        return -exact_value(a[0], system)
-    if op in (Op.ADD, Op.SUB, Op.MUL, Op.DIV):
-        x, y = exact_value(a[0], system), exact_value(a[1], system)
-        if op is Op.DIV and y == 0:
-            raise Unsupported("division by zero in a constant expression")
-        return {Op.ADD: x + y, Op.SUB: x - y, Op.MUL: x * y, Op.DIV: x / y if y else x}[op]
-    if op is Op.POW:
-        base, exponent = exact_value(a[0], system), exact_value(a[1], system)
-        if exponent.denominator != 1 or abs(exponent) > MAX_POWER or (base == 0 and exponent < 0):
-            raise Unsupported(f"{base} ^ {exponent} is not an exact rational")
-        return base ** int(exponent)
-    raise Unsupported(f"{op.value} has no exact rational value")
+    """The exact rational value of a constant expression (ir.exact), or ``Unsupported``."""
+    try:
+        return exact.exact_value(expr, system)
+    except exact.NotRational as exc:
+        raise Unsupported(str(exc)) from None
 
 
 # ---------------------------------------------------------------- expressions
