@@ -32,9 +32,16 @@ def verdicts(spec: str, repeats: int, jobs: int = 1) -> dict:
     for res, _ in runs:
         for r in res:
             per[r.name].append(r.seconds)
-    return {"spec": spec, "total": median(totals), "repeats": repeats, "jobs": jobs,
-            "properties": [{"name": r.name, "verdict": r.verdict.value, "method": r.method, "seconds": median(per[r.name]),
-                            "reason": r.reason} for r in results]}
+    return {
+        "spec": spec,
+        "total": median(totals),
+        "repeats": repeats,
+        "jobs": jobs,
+        "properties": [
+            {"name": r.name, "verdict": r.verdict.value, "method": r.method, "seconds": median(per[r.name]), "reason": r.reason}
+            for r in results
+        ],
+    }
 
 
 def scaled_parking(folder: Path, width: float, horizon: float) -> Path:
@@ -63,10 +70,19 @@ def scaling(widths: list[float], horizons: list[float], repeats: int) -> dict:
                 spec = scaled_parking(folder, v if kind == "width" else 1.0, v if kind == "horizon" else 20.0)
                 model = hybridlang.load(spec)
                 out = {}
-                times = interleaved({"t": lambda m=model, out=out: out.__setitem__("r", m.check(properties=["parks"]))}, repeats, warmup=False)
+                times = interleaved(
+                    {"t": lambda m=model, out=out: out.__setitem__("r", m.check(properties=["parks"]))}, repeats, warmup=False
+                )
                 r = out["r"][0]
-                rows.append({kind: v, "verdict": r.verdict.value, "seconds": median(times["t"]), "reason": r.reason,
-                             "boxes": boxes(r.reason)})
+                rows.append(
+                    {
+                        kind: v,
+                        "verdict": r.verdict.value,
+                        "seconds": median(times["t"]),
+                        "reason": r.reason,
+                        "boxes": boxes(r.reason),
+                    }
+                )
     return {"widths": rows_w, "horizons": rows_h}
 
 
@@ -82,11 +98,22 @@ def splitting(repeats: int) -> dict:
     ``parks_0905``)."""
     model = hybridlang.load(ROOT / SPLIT_SPEC, allow_imports_outside=True)
     outs = {}
-    times = interleaved({f"jobs{j}": (lambda j=j: outs.__setitem__(j, model.check(properties=[SPLIT_PROPERTY], jobs=j))) for j in (1, 2)},
-                        repeats, warmup=False)
-    return {"spec": SPLIT_SPEC, "property": SPLIT_PROPERTY, "jobs1": median(times["jobs1"]), "jobs2": median(times["jobs2"]),
-            "verdict1": outs[1][0].verdict.value, "verdict2": outs[2][0].verdict.value, "reason": outs[1][0].reason,
-            "boxes": boxes(outs[1][0].reason), "repeats": repeats}
+    times = interleaved(
+        {f"jobs{j}": (lambda j=j: outs.__setitem__(j, model.check(properties=[SPLIT_PROPERTY], jobs=j))) for j in (1, 2)},
+        repeats,
+        warmup=False,
+    )
+    return {
+        "spec": SPLIT_SPEC,
+        "property": SPLIT_PROPERTY,
+        "jobs1": median(times["jobs1"]),
+        "jobs2": median(times["jobs2"]),
+        "verdict1": outs[1][0].verdict.value,
+        "verdict2": outs[2][0].verdict.value,
+        "reason": outs[1][0].reason,
+        "boxes": boxes(outs[1][0].reason),
+        "repeats": repeats,
+    }
 
 
 def boxes(reason: str) -> str:

@@ -42,13 +42,23 @@ def run(n: int, loop_runs: int, repeats: int) -> list[dict]:
             r = model.simulate(set=dict(zip(model.variables, initial[i].tolist())), dt=0)
             diff_single = max(diff_single, max(abs(r.values[v] - result.final[i, j]) for j, v in enumerate(model.variables)))
         loop_rate = loop_runs / median(times["loop"])
-        rows.append({
-            "case": label, "spec": spec, "n": n, "loop_runs": loop_runs,
-            "loop_rate": loop_rate,
-            "jobs1": median(times["jobs1"]), "jobs2": median(times["jobs2"]),
-            "rate1": n / median(times["jobs1"]), "rate2": n / median(times["jobs2"]),
-            "ratio1": n / median(times["jobs1"]) / loop_rate, "ratio2": n / median(times["jobs2"]) / loop_rate,
-            "diff_base": diff_base, "diff_single": diff_single,
-            "ok": int(result.ok.sum()), "times": times,
-        })
+        rows.append(
+            {
+                "case": label,
+                "spec": spec,
+                "n": n,
+                "loop_runs": loop_runs,
+                "loop_rate": loop_rate,
+                "jobs1": median(times["jobs1"]),
+                "jobs2": median(times["jobs2"]),
+                "rate1": n / median(times["jobs1"]),
+                "rate2": n / median(times["jobs2"]),
+                "ratio1": n / median(times["jobs1"]) / loop_rate,
+                "ratio2": n / median(times["jobs2"]) / loop_rate,
+                "diff_base": diff_base,
+                "diff_single": diff_single,
+                "ok": int(result.ok.sum()),
+                "times": times,
+            }
+        )
     return rows

@@ -39,8 +39,9 @@ def run(sizes: list[int], repeats: int, warm_repeats: int) -> dict:
     warm = interleaved({"parking": lambda: hybridlang.load(spec)}, warm_repeats)["parking"]
     cold_import, cold_load = [], []
     for _ in range(repeats):
-        out = subprocess.run([sys.executable, "-c", COLD.format(spec=spec)], capture_output=True, text=True, check=True,
-                             cwd=ROOT).stdout.split()
+        out = subprocess.run(
+            [sys.executable, "-c", COLD.format(spec=spec)], capture_output=True, text=True, check=True, cwd=ROOT
+        ).stdout.split()
         cold_import.append(float(out[0]))
         cold_load.append(float(out[1]))
     model = hybridlang.load(spec)
@@ -49,8 +50,13 @@ def run(sizes: list[int], repeats: int, warm_repeats: int) -> dict:
     # all sizes in every repetition (order alternating), so a change in the machine's load falls on all of them
     times = interleaved({n: (lambda text=text: hybridlang.loads(text)) for n, text in texts.items()}, repeats)
     growth = [{"modes": n, "jumps": n, "lines": texts[n].count("\n"), "seconds": median(times[n])} for n in sizes]
-    return {"warm": median(warm), "cold_import": median(cold_import), "cold_load": median(cold_load),
-            "codegen": median(codegen), "growth": growth}
+    return {
+        "warm": median(warm),
+        "cold_import": median(cold_import),
+        "cold_load": median(cold_load),
+        "codegen": median(codegen),
+        "growth": growth,
+    }
 
 
 def _codegen(model) -> None:

@@ -24,6 +24,6 @@ def profile(label: str, fn, top: int = 10) -> dict:
             short = str(where.relative_to(ROOT))
         except ValueError:
             parts = where.parts
-            short = "/".join(parts[parts.index("site-packages") + 1:]) if "site-packages" in parts else where.name
+            short = "/".join(parts[parts.index("site-packages") + 1 :]) if "site-packages" in parts else where.name
         rows.append({"function": f"{short}:{line}({name})", "calls": nc, "own": tt, "cumulative": ct})
     return {"label": label, "total": total, "rows": rows}

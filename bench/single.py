@@ -26,8 +26,10 @@ class Case:
 CASES = [
     Case("parking, ideal wheels", "specs/parking_ideal.ha", {}, lambda: parking.simulate()),
     Case("parking, PD wheels", "specs/parking.ha", {}, lambda: parking.simulate(pd=True)),
-    *[Case(f"following {name}, PD wheels", "specs/following.ha", {"scenario": name},
-           (lambda s=start: following.simulate(*s))) for name, start in following.SCENARIOS.items()],
+    *[
+        Case(f"following {name}, PD wheels", "specs/following.ha", {"scenario": name}, (lambda s=start: following.simulate(*s)))
+        for name, start in following.SCENARIOS.items()
+    ],
     Case("bouncing ball, 20 bounces", "bench/specs/ball20.ha", {}, lambda: ball.simulate()),
 ]
 
@@ -45,17 +47,19 @@ def run(repeats: int) -> list[dict]:
         run_ = product()
         t_base, y_base = case.baseline()[:2]
         y_prod = np.array([run_.values[v] for v in model.variables])
-        rows.append({
-            "case": case.name,
-            "spec": case.spec,
-            "status": run_.status.value,
-            "jumps": len(run_.events),
-            "product": median(times["hybridlang"]),
-            "baseline": median(times["scipy"]),
-            "product_spread": spread(times["hybridlang"]),
-            "baseline_spread": spread(times["scipy"]),
-            "ratio": median(times["hybridlang"]) / median(times["scipy"]),
-            "max_diff": float(max(np.max(np.abs(y_prod - y_base)), abs(run_.time - t_base))),
-            "times": times,
-        })
+        rows.append(
+            {
+                "case": case.name,
+                "spec": case.spec,
+                "status": run_.status.value,
+                "jumps": len(run_.events),
+                "product": median(times["hybridlang"]),
+                "baseline": median(times["scipy"]),
+                "product_spread": spread(times["hybridlang"]),
+                "baseline_spread": spread(times["scipy"]),
+                "ratio": median(times["hybridlang"]) / median(times["scipy"]),
+                "max_diff": float(max(np.max(np.abs(y_prod - y_base)), abs(run_.time - t_base))),
+                "times": times,
+            }
+        )
     return rows

@@ -101,12 +101,13 @@ class Model:
             initial[name] = float(value)
         end = options.until if options.until is not None else self.default_until()
         if options.dt and end / options.dt > MAX_SAMPLES:
-            raise OptionError(f"a sample interval of {options.dt:g} gives more than {MAX_SAMPLES:.0e} samples up to t = {end:g}; "
-                              f"choose a larger --dt")
+            raise OptionError(
+                f"a sample interval of {options.dt:g} gives more than {MAX_SAMPLES:.0e} samples up to t = {end:g}; "
+                f"choose a larger --dt"
+            )
         if self._simulator is None:
             self._simulator = Simulator(self.system)
         return self._simulator.run(initial, param_values, options, until=end, scenario=scenario)
-
 
     def sample(
         self,
@@ -131,8 +132,16 @@ class Model:
         initial, params = sample_initial(self.system, n, seed)
         return self.simulate_many(initial, params, jobs=jobs, until=until, options=options, **option_values)
 
-    def simulate_many(self, initial, params=None, *, jobs: int = 1, until: float | None = None,
-                      options: SimOptions | None = None, **option_values):
+    def simulate_many(
+        self,
+        initial,
+        params=None,
+        *,
+        jobs: int = 1,
+        until: float | None = None,
+        options: SimOptions | None = None,
+        **option_values,
+    ):
         """Simulate one run per row of ``initial`` (values of ``variables``, in that order) with
         the parameter values of the same row of ``params`` (``parameters`` order; default: nominal)."""
         import numpy as np

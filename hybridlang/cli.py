@@ -85,35 +85,69 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--dt", type=_float, help="sample interval of the output (default: end time / 1000)")
     sim.add_argument("--scenario", action="append", default=[], metavar="NAME", help="simulate this scenario (repeatable)")
     sim.add_argument("--all-scenarios", action="store_true", help="simulate every scenario of the spec")
-    sim.add_argument("--param", action="append", default=[], type=_assignment, metavar="NAME=VALUE", help="override a parameter (repeatable)")
-    sim.add_argument("--set", action="append", default=[], type=_assignment, metavar="VAR=VALUE", help="override an initial value (repeatable)")
+    sim.add_argument(
+        "--param", action="append", default=[], type=_assignment, metavar="NAME=VALUE", help="override a parameter (repeatable)"
+    )
+    sim.add_argument(
+        "--set", action="append", default=[], type=_assignment, metavar="VAR=VALUE", help="override an initial value (repeatable)"
+    )
     sim.add_argument("--plot", metavar="FILE", help="draw the runs (.png, .pdf or .svg)")
     sim.add_argument("--out", metavar="FILE", help="write the runs (.json or .csv)")
-    sim.add_argument("--max-jumps-per-instant", type=_positive_int, default=1000, metavar="N", help="more jumps than this at one instant is Zeno behaviour (default 1000)")
+    sim.add_argument(
+        "--max-jumps-per-instant",
+        type=_positive_int,
+        default=1000,
+        metavar="N",
+        help="more jumps than this at one instant is Zeno behaviour (default 1000)",
+    )
     sim.add_argument("--allow-imports-outside", action="store_true", help="let imports leave the folder of the spec")
     sim.add_argument("--quiet", "-q", action="store_true", help="print only failures")
     sim.add_argument("--replay", metavar="F.json", help="re-simulate a counterexample file and say whether it is reproduced")
-    sim.add_argument("--sample", type=_positive_int, metavar="N",
-                     help="simulate N runs drawn from the declared sets (var/param 'in [a, b]'); summary, final states to --out")
+    sim.add_argument(
+        "--sample",
+        type=_positive_int,
+        metavar="N",
+        help="simulate N runs drawn from the declared sets (var/param 'in [a, b]'); summary, final states to --out",
+    )
     sim.add_argument("--seed", type=int, default=0, help="seed of --sample (default 0)")
     sim.add_argument("--jobs", type=_positive_int, default=1, metavar="N", help="worker processes for --sample (default 1)")
     chk = sub.add_parser("check", help="decide the spec's properties: proved / violated / witnessed / unreachable / unknown")
     chk.add_argument("file", help="the .ha spec")
     chk.add_argument("--property", action="append", default=[], metavar="NAME", help="check only this property (repeatable)")
-    chk.add_argument("--method", choices=CHECK_METHODS, default="auto", help="auto (default): falsify, then induction, bmc, reach")
+    chk.add_argument(
+        "--method", choices=CHECK_METHODS, default="auto", help="auto (default): falsify, then induction, bmc, reach"
+    )
     chk.add_argument("--json", metavar="FILE", help="write the verdicts as JSON")
     chk.add_argument("--cex-dir", metavar="DIR", help="write each counterexample or witness as DIR/PROPERTY.json")
-    chk.add_argument("--jobs", type=_positive_int, default=1, metavar="N", help="worker processes for the initial-set boxes (the set starts as N boxes)")
+    chk.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=1,
+        metavar="N",
+        help="worker processes for the initial-set boxes (the set starts as N boxes)",
+    )
     chk.add_argument("--seed", type=int, default=0, help="seed of the falsification search (default 0)")
     chk.add_argument("--timeout", type=_float, metavar="S", help="seconds per property for each method")
-    chk.add_argument("--total-timeout", type=_float, metavar="S",
-                     help="seconds for the whole check: then the verdicts so far are reported, the rest unknown")
-    chk.add_argument("--falsify-runs", type=int, default=200, metavar="N", help="simulation budget of falsification (default 200)")
+    chk.add_argument(
+        "--total-timeout",
+        type=_float,
+        metavar="S",
+        help="seconds for the whole check: then the verdicts so far are reported, the rest unknown",
+    )
+    chk.add_argument(
+        "--falsify-runs", type=int, default=200, metavar="N", help="simulation budget of falsification (default 200)"
+    )
     chk.add_argument("--bmc-jumps", type=int, default=12, metavar="K", help="jump bound of bounded model checking (default 12)")
-    chk.add_argument("--order", type=int, default=None,
-                     help="Taylor model order of reachability (default: 6 for up to 2 uncertain values, else 5)")
+    chk.add_argument(
+        "--order",
+        type=int,
+        default=None,
+        help="Taylor model order of reachability (default: 6 for up to 2 uncertain values, else 5)",
+    )
     chk.add_argument("--step", type=_float, default=0.05, help="initial flowpipe step (default 0.05)")
-    chk.add_argument("--max-boxes", type=_positive_int, default=32, metavar="N", help="split the initial set into at most N boxes")
+    chk.add_argument(
+        "--max-boxes", type=_positive_int, default=32, metavar="N", help="split the initial set into at most N boxes"
+    )
     chk.add_argument("--allow-imports-outside", action="store_true", help="let imports leave the folder of the spec")
     chk.add_argument("--quiet", "-q", action="store_true", help="print only the table")
     return parser
@@ -133,8 +167,15 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
     model = load(args.file, allow_imports_outside=args.allow_imports_outside)
     options = CheckOptions(
-        method=args.method, seed=args.seed, jobs=args.jobs, timeout=args.timeout, falsify_runs=args.falsify_runs,
-        bmc_jumps=args.bmc_jumps, order=args.order, step=args.step, max_boxes=args.max_boxes,
+        method=args.method,
+        seed=args.seed,
+        jobs=args.jobs,
+        timeout=args.timeout,
+        falsify_runs=args.falsify_runs,
+        bmc_jumps=args.bmc_jumps,
+        order=args.order,
+        step=args.step,
+        max_boxes=args.max_boxes,
     )
     if args.total_timeout is not None and not (math.isfinite(args.total_timeout) and args.total_timeout > 0):
         raise UsageError("--total-timeout must be a positive number of seconds")
@@ -152,8 +193,13 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         print("hybridlang: interrupted; the verdicts above are those reached so far, no files were written", file=stderr)
         return EXIT_INTERRUPTED
     except _TotalTimeout:
-        results = so_far(model, args.property or None, decided, args.method,
-                         f"the total time limit of {args.total_timeout:g} s (--total-timeout) was reached first")
+        results = so_far(
+            model,
+            args.property or None,
+            decided,
+            args.method,
+            f"the total time limit of {args.total_timeout:g} s (--total-timeout) was reached first",
+        )
     except Exception as exc:
         import z3
 
@@ -212,8 +258,11 @@ def so_far(model, names: list[str] | None, decided: dict, method: str, reason: s
     from .check.orchestrate import property_bound, select
     from .check.verdict import Bound, PropertyResult, Verdict
 
-    return [decided.get(p.name) or PropertyResult(p.name, p.kind.value, Verdict.UNKNOWN, Bound(property_bound(model, p)), method, 0.0, reason)
-            for p in select(model, names)]
+    return [
+        decided.get(p.name)
+        or PropertyResult(p.name, p.kind.value, Verdict.UNKNOWN, Bound(property_bound(model, p)), method, 0.0, reason)
+        for p in select(model, names)
+    ]
 
 
 def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
@@ -235,7 +284,11 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     if replay is not None:
         _replay_property(model, replay)
     options = SimOptions(
-        until=args.until, rtol=args.rtol, atol=args.atol, method=args.method, dt=args.dt,
+        until=args.until,
+        rtol=args.rtol,
+        atol=args.atol,
+        method=args.method,
+        dt=args.dt,
         max_jumps_per_instant=args.max_jumps_per_instant,
     )
     scenarios: list[str | None]
@@ -249,9 +302,7 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
         if name is not None and name not in model.scenarios:
             known = ", ".join(model.scenarios) or "none"
             raise UsageError(f"unknown scenario {name!r} (scenarios of {args.file}: {known})")
-    runs = [
-        model.simulate(scenario=name, params=dict(args.param), set=dict(args.set), options=options) for name in scenarios
-    ]
+    runs = [model.simulate(scenario=name, params=dict(args.param), set=dict(args.set), options=options) for name in scenarios]
     written = []
     if args.out:
         write_runs(args.out, runs)
@@ -295,15 +346,24 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
     from .output.ensembles import format_summary, write_ensemble
     from .sim.ensemble.lockstep import sample_initial
 
-    clashing = [flag for flag, given in (("--scenario", args.scenario), ("--all-scenarios", args.all_scenarios),
-                                         ("--replay", args.replay)) if given]
+    clashing = [
+        flag
+        for flag, given in (("--scenario", args.scenario), ("--all-scenarios", args.all_scenarios), ("--replay", args.replay))
+        if given
+    ]
     if clashing:
         raise UsageError(f"--sample draws its own initial states; it cannot be combined with {', '.join(clashing)}")
     from .api import load
 
     model = load(args.file, allow_imports_outside=args.allow_imports_outside)
-    options = SimOptions(until=args.until, rtol=args.rtol, atol=args.atol, method=args.method, dt=args.dt,
-                         max_jumps_per_instant=args.max_jumps_per_instant)
+    options = SimOptions(
+        until=args.until,
+        rtol=args.rtol,
+        atol=args.atol,
+        method=args.method,
+        dt=args.dt,
+        max_jumps_per_instant=args.max_jumps_per_instant,
+    )
     initial, params = sample_initial(model.system, args.sample, args.seed)
     for name, value in args.set:  # --set / --param fix a value in every run
         if name not in model.variables:
@@ -324,11 +384,23 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
         from .output.plot import plot_runs
 
         shown = range(min(PLOTTED_SAMPLES, len(result)))
-        runs = [dataclasses.replace(model.simulate(set=dict(zip(result.variables, result.initial[i].tolist())),
-                                                   params=dict(zip(result.parameters, result.params[i].tolist())),
-                                                   options=options), scenario=f"run {i}") for i in shown]
-        plot_runs(runs, args.plot, automata=model.automata,
-                  title=f"{model.name} ({os.path.basename(args.file)}): {len(runs)} of {len(result)} sampled runs")
+        runs = [
+            dataclasses.replace(
+                model.simulate(
+                    set=dict(zip(result.variables, result.initial[i].tolist())),
+                    params=dict(zip(result.parameters, result.params[i].tolist())),
+                    options=options,
+                ),
+                scenario=f"run {i}",
+            )
+            for i in shown
+        ]
+        plot_runs(
+            runs,
+            args.plot,
+            automata=model.automata,
+            title=f"{model.name} ({os.path.basename(args.file)}): {len(runs)} of {len(result)} sampled runs",
+        )
         written.append(args.plot)
     failed = int((~result.ok).sum())
     if not args.quiet or failed:
@@ -345,8 +417,17 @@ def _prepare_replay(args: argparse.Namespace):
     """--replay: read the counterexample; its initial values, parameters and end time become the run's."""
     from .check.falsify.cexfile import CounterexampleFileError, read_counterexample, replay_options
 
-    clashing = [flag for flag, given in (("--scenario", args.scenario), ("--all-scenarios", args.all_scenarios), ("--set", args.set),
-                                         ("--param", args.param), ("--until", args.until is not None)) if given]
+    clashing = [
+        flag
+        for flag, given in (
+            ("--scenario", args.scenario),
+            ("--all-scenarios", args.all_scenarios),
+            ("--set", args.set),
+            ("--param", args.param),
+            ("--until", args.until is not None),
+        )
+        if given
+    ]
     if clashing:
         raise UsageError(f"--replay fixes the run; it cannot be combined with {', '.join(clashing)}")
     try:

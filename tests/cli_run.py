@@ -16,8 +16,15 @@ def hl(*args, cwd: Path, timeout: float = 120, rc: int | None = None, env: dict 
     environment = {k: v for k, v in os.environ.items() if k != "HYBRIDLANG_DEBUG"}
     environment["PYTHONPATH"] = str(ROOT) + os.pathsep + environment.get("PYTHONPATH", "")
     environment.update(env or {})
-    proc = subprocess.run([sys.executable, "-m", "hybridlang", *map(str, args)], cwd=cwd, capture_output=True,
-                          text=True, timeout=timeout, env=environment, errors="replace")
+    proc = subprocess.run(
+        [sys.executable, "-m", "hybridlang", *map(str, args)],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=environment,
+        errors="replace",
+    )
     assert_clean(proc)
     if rc is not None:
         assert proc.returncode == rc, shown(proc)

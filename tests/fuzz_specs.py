@@ -25,12 +25,14 @@ def expressions(names: list[str], depth: int = 3) -> st.SearchStrategy[str]:
             st.tuples(inner, inner).map(lambda t: f"({t[0]}) / (1 + ({t[1]})^2)"),
         )
 
-    return st.recursive(leaves, extend, max_leaves=2 ** depth)
+    return st.recursive(leaves, extend, max_leaves=2**depth)
 
 
 def conditions(names: list[str], modes: list[str]) -> st.SearchStrategy[str]:
     atom = st.one_of(
-        st.tuples(expressions(names, 2), st.sampled_from(["<", "<=", ">", ">=", "=="]), NUMBERS).map(lambda t: f"{t[0]} {t[1]} {t[2]}"),
+        st.tuples(expressions(names, 2), st.sampled_from(["<", "<=", ">", ">=", "=="]), NUMBERS).map(
+            lambda t: f"{t[0]} {t[1]} {t[2]}"
+        ),
         st.tuples(st.sampled_from(names), NUMBERS, NUMBERS).map(lambda t: f"{t[0]} in [{t[1]}, {t[2]}]"),
     )
     if modes:
@@ -94,10 +96,65 @@ def networks(draw) -> str:
 # ---------------------------------------------------------------- mutations
 
 _TOKEN = re.compile(r"#[^\n]*|\"[^\"\n]*\"|[A-Za-z_][A-Za-z_0-9]*|\d+(?:\.\d*)?(?:[eE][+-]?\d+)?|:=|<=|>=|==|!=|\S|\n")
-VOCABULARY = ["{", "}", "(", ")", "[", "]", ",", ";", "\n", "'", "=", ":=", "+", "-", "*", "/", "^", "<=", "==", "and", "not",
-              "if", "then", "else", "mode", "initial", "jump", "when", "do", "flow", "var", "param", "const", "let", "import",
-              "system", "automaton", "property", "always", "within", "in", "x", "time", "pi", "sin", "0", "1e999", "nan",
-              '"lib/x.ha"', '"../up.ha"', '"/etc/passwd"', "\x00", "\u00e9", "\t", "#", "__import__", "lambda"]
+VOCABULARY = [
+    "{",
+    "}",
+    "(",
+    ")",
+    "[",
+    "]",
+    ",",
+    ";",
+    "\n",
+    "'",
+    "=",
+    ":=",
+    "+",
+    "-",
+    "*",
+    "/",
+    "^",
+    "<=",
+    "==",
+    "and",
+    "not",
+    "if",
+    "then",
+    "else",
+    "mode",
+    "initial",
+    "jump",
+    "when",
+    "do",
+    "flow",
+    "var",
+    "param",
+    "const",
+    "let",
+    "import",
+    "system",
+    "automaton",
+    "property",
+    "always",
+    "within",
+    "in",
+    "x",
+    "time",
+    "pi",
+    "sin",
+    "0",
+    "1e999",
+    "nan",
+    '"lib/x.ha"',
+    '"../up.ha"',
+    '"/etc/passwd"',
+    "\x00",
+    "\u00e9",
+    "\t",
+    "#",
+    "__import__",
+    "lambda",
+]
 
 
 def tokens(text: str) -> list[str]:

@@ -21,7 +21,9 @@ def corners_and_random(m: hybridlang.Model, count: int, seed: int) -> list[tuple
             lo, hi = box.low.value, box.high.value
             point[name] = (hi if k >> i & 1 else lo) if k < corners else rng.uniform(lo, hi)
         points.append(
-            ({n: x for (n, _, kind), x in zip(boxes, point.values(), strict=True) if kind == "var"},
-             {n: x for (n, _, kind), x in zip(boxes, point.values(), strict=True) if kind == "param"})
+            (
+                {n: x for (n, _, kind), x in zip(boxes, point.values(), strict=True) if kind == "var"},
+                {n: x for (n, _, kind), x in zip(boxes, point.values(), strict=True) if kind == "param"},
+            )
         )
     return points

@@ -96,22 +96,28 @@ def clock_point(rng: random.Random, index: int) -> Instance:
     t = a / c
     horizon = 2 * t
     lines, truth = _event_props(t, d, "C.B")
-    text = _spec("ClockPoint", horizon, [
-        "var x = 0",
-        "automaton C {",
-        "  initial mode A {",
-        f"    flow {{ x' = {num(c)} }}",
-        f"    jump B when {guard}",
-        "  }",
-        "  mode B { }",
-        "}",
-        *lines,
-        f"property max_above: always x <= {num(a * (1 + d))}",
-        f"property max_below: always x <= {num(a * (1 - d))}",
-        "property stays: always C.A",
-    ])
+    text = _spec(
+        "ClockPoint",
+        horizon,
+        [
+            "var x = 0",
+            "automaton C {",
+            "  initial mode A {",
+            f"    flow {{ x' = {num(c)} }}",
+            f"    jump B when {guard}",
+            "  }",
+            "  mode B { }",
+            "}",
+            *lines,
+            f"property max_above: always x <= {num(a * (1 + d))}",
+            f"property max_below: always x <= {num(a * (1 - d))}",
+            "property stays: always C.A",
+        ],
+    )
     truth |= {"max_above": "proved", "max_below": "violated", "stays": "violated"}
-    return Instance("clock_point", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=True, earliest={"reach_late": t})
+    return Instance(
+        "clock_point", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=True, earliest={"reach_late": t}
+    )
 
 
 def clock_set(rng: random.Random, index: int) -> Instance:
@@ -124,27 +130,38 @@ def clock_set(rng: random.Random, index: int) -> Instance:
     early, late = (a - w) / c, a / c
     horizon = 2 * late
     variant = rng.choice(["set", "inv"])  # inv: the mode's invariant x <= a ends where the guard starts
-    text = _spec("ClockSet", horizon, [
-        f"var x = 0 in [0, {num(w)}]",
-        "automaton C {",
-        "  initial mode A {",
-        f"    flow {{ x' = {num(c)} }}",
-        *([f"    invariant x <= {num(a)}"] if variant == "inv" else []),
-        f"    jump B when x >= {num(a)}",
-        "  }",
-        "  mode B { }",
-        "}",
-        f"property reach_late: reachable C.B within {num(early * (1 + d))}",
-        f"property reach_early: reachable C.B within {num(early * (1 - d))}",
-        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
-        f"property ev_early: eventually C.B within {num(late * (1 - d))}",
-        f"property max_above: always x <= {num(a * (1 + d))}",
-        f"property max_below: always x <= {num(a * (1 - d))}",
-        f"property early_x: always x <= {num((w + c * early * (1 - d)) * (1 + d))} within {num(early * (1 - d))}",
-    ])
+    text = _spec(
+        "ClockSet",
+        horizon,
+        [
+            f"var x = 0 in [0, {num(w)}]",
+            "automaton C {",
+            "  initial mode A {",
+            f"    flow {{ x' = {num(c)} }}",
+            *([f"    invariant x <= {num(a)}"] if variant == "inv" else []),
+            f"    jump B when x >= {num(a)}",
+            "  }",
+            "  mode B { }",
+            "}",
+            f"property reach_late: reachable C.B within {num(early * (1 + d))}",
+            f"property reach_early: reachable C.B within {num(early * (1 - d))}",
+            f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+            f"property ev_early: eventually C.B within {num(late * (1 - d))}",
+            f"property max_above: always x <= {num(a * (1 + d))}",
+            f"property max_below: always x <= {num(a * (1 - d))}",
+            f"property early_x: always x <= {num((w + c * early * (1 - d)) * (1 + d))} within {num(early * (1 - d))}",
+        ],
+    )
     # early_x: before the first jump, x <= w + c t <= w + c * early (1 - d): proved with margin
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
-             "max_above": "proved", "max_below": "violated", "early_x": "proved"}
+    truth = {
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "ev_late": "proved",
+        "ev_early": "violated",
+        "max_above": "proved",
+        "max_below": "violated",
+        "early_x": "proved",
+    }
     return Instance("clock_set", index, variant, text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
 
 
@@ -161,24 +178,38 @@ def chain(rng: random.Random, index: int) -> Instance:
     horizon = 2 * t
     lines, truth = _event_props(t, d, "C.B")
     vmax = v0 + g * t
-    text = _spec("Chain", horizon, [
-        "var x = 0",
-        f"var v = {num(v0)}",
-        "automaton C {",
-        "  initial mode A {",
-        f"    flow {{ x' = v; v' = {num(g)} }}",
-        f"    jump B when {guard}",
-        "  }",
-        "  mode B { }",
-        "}",
-        *lines,
-        f"property max_above: always x <= {num(a * (1 + d))}",
-        f"property max_below: always x <= {num(a * (1 - d))}",
-        f"property v_above: always v <= {num(vmax * (1 + d))}",
-        f"property v_below: always v <= {num(vmax * (1 - d))}",
-    ])
+    text = _spec(
+        "Chain",
+        horizon,
+        [
+            "var x = 0",
+            f"var v = {num(v0)}",
+            "automaton C {",
+            "  initial mode A {",
+            f"    flow {{ x' = v; v' = {num(g)} }}",
+            f"    jump B when {guard}",
+            "  }",
+            "  mode B { }",
+            "}",
+            *lines,
+            f"property max_above: always x <= {num(a * (1 + d))}",
+            f"property max_below: always x <= {num(a * (1 - d))}",
+            f"property v_above: always v <= {num(vmax * (1 + d))}",
+            f"property v_below: always v <= {num(vmax * (1 - d))}",
+        ],
+    )
     truth |= {"max_above": "proved", "max_below": "violated", "v_above": "proved", "v_below": "violated"}
-    return Instance("chain", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "point", earliest={"reach_late": t})
+    return Instance(
+        "chain",
+        index,
+        variant,
+        text,
+        truth,
+        ((t, "C", "A", "B"),),
+        horizon,
+        point_events=variant == "point",
+        earliest={"reach_late": t},
+    )
 
 
 def touch(rng: random.Random, index: int) -> Instance:
@@ -209,25 +240,44 @@ def touch(rng: random.Random, index: int) -> Instance:
     if variant == "touch":
         lines, truth = _event_props(ta, d, "C.B")
         body += lines
-        body += [f"property max_above: always x <= {num(apex * (1 + d))}",
-                 f"property max_below: always x <= {num(apex * (1 - d))}", "property stays: always C.A"]
+        body += [
+            f"property max_above: always x <= {num(apex * (1 + d))}",
+            f"property max_below: always x <= {num(apex * (1 - d))}",
+            "property stays: always C.A",
+        ]
         truth |= {"max_above": "proved", "max_below": "violated", "stays": "violated"}
         events = ((ta, "C", "A", "B"),)
     elif variant == "miss":
-        body += ["property reach: reachable C.B", "property stays: always C.A",
-                 f"property max_above: always x <= {num(apex * (1 + d))}",
-                 f"property max_below: always x <= {num(apex * (1 - d))}"]
+        body += [
+            "property reach: reachable C.B",
+            "property stays: always C.A",
+            f"property max_above: always x <= {num(apex * (1 + d))}",
+            f"property max_below: always x <= {num(apex * (1 - d))}",
+        ]
         truth = {"reach": "unreachable", "stays": "proved", "max_above": "proved", "max_below": "violated"}
         events = ()
     else:
         lines, truth = _event_props(s, d, "C.B")
         xs = w * s - g * s * s / 2  # frozen from t = s on; x rises before
         body += lines
-        body += ["property stays: always C.A", f"property max_above: always x <= {num(xs * (1 + d))}",
-                 f"property max_below: always x <= {num(xs * (1 - d))}"]
+        body += [
+            "property stays: always C.A",
+            f"property max_above: always x <= {num(xs * (1 + d))}",
+            f"property max_below: always x <= {num(xs * (1 - d))}",
+        ]
         truth |= {"stays": "violated", "max_above": "proved", "max_below": "violated"}
         events = ((s, "C", "A", "B"),)
-    return Instance("touch", index, variant, _spec("Touch", horizon, body), truth, events, horizon, point_events=True, earliest=({"reach_late": ta} if variant == "touch" else {"reach_late": s} if variant == "time" else {}))
+    return Instance(
+        "touch",
+        index,
+        variant,
+        _spec("Touch", horizon, body),
+        truth,
+        events,
+        horizon,
+        point_events=True,
+        earliest=({"reach_late": ta} if variant == "touch" else {"reach_late": s} if variant == "time" else {}),
+    )
 
 
 def decay(rng: random.Random, index: int) -> Instance:
@@ -244,21 +294,35 @@ def decay(rng: random.Random, index: int) -> Instance:
     t = math.log(X / a) / k
     horizon = 2 * t
     lines, truth = _event_props(t, d, "C.B")
-    text = _spec("Decay", horizon, [
-        f"var x = {num(X)}",
-        "automaton C {",
-        "  initial mode A {",
-        f"    flow {{ x' = {num(-k)} * x }}",
-        f"    jump B when {guard}",
-        "  }",
-        "  mode B { }",
-        "}",
-        *lines,
-        f"property min_below: always x >= {num(a * (1 - d))}",
-        f"property min_above: always x >= {num(a * (1 + d))}",
-    ])
+    text = _spec(
+        "Decay",
+        horizon,
+        [
+            f"var x = {num(X)}",
+            "automaton C {",
+            "  initial mode A {",
+            f"    flow {{ x' = {num(-k)} * x }}",
+            f"    jump B when {guard}",
+            "  }",
+            "  mode B { }",
+            "}",
+            *lines,
+            f"property min_below: always x >= {num(a * (1 - d))}",
+            f"property min_above: always x >= {num(a * (1 + d))}",
+        ],
+    )
     truth |= {"min_below": "proved", "min_above": "violated"}
-    return Instance("decay", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=variant == "eq", earliest={"reach_late": t})
+    return Instance(
+        "decay",
+        index,
+        variant,
+        text,
+        truth,
+        ((t, "C", "A", "B"),),
+        horizon,
+        point_events=variant == "eq",
+        earliest={"reach_late": t},
+    )
 
 
 def harmonic(rng: random.Random, index: int) -> Instance:
@@ -273,8 +337,13 @@ def harmonic(rng: random.Random, index: int) -> Instance:
         smax = 1.0 if horizon >= math.pi / 2 else math.sin(horizon)
         smin = -1.0 if horizon >= 3 * math.pi / 2 else min(0.0, math.sin(horizon))
         body = [
-            "var x = 0", f"var y = {num(r)}",
-            "automaton C {", "  initial mode A {", "    flow { x' = y; y' = -x }", "  }", "}",
+            "var x = 0",
+            f"var y = {num(r)}",
+            "automaton C {",
+            "  initial mode A {",
+            "    flow { x' = y; y' = -x }",
+            "  }",
+            "}",
             f"property max_above: always x <= {num(r * smax * (1 + d))}",
             f"property max_below: always x <= {num(r * smax * (1 - d))}",
             f"property energy_above: always x^2 + y^2 <= {num(r * r * (1 + d))}",
@@ -282,8 +351,10 @@ def harmonic(rng: random.Random, index: int) -> Instance:
         ]
         truth = {"max_above": "proved", "max_below": "violated", "energy_above": "proved", "energy_below": "proved"}
         if smin < 0:
-            body += [f"property min_below: always x >= {num(r * smin * (1 + d))}",
-                     f"property min_above: always x >= {num(r * smin * (1 - d))}"]
+            body += [
+                f"property min_below: always x >= {num(r * smin * (1 + d))}",
+                f"property min_above: always x >= {num(r * smin * (1 - d))}",
+            ]
             truth |= {"min_below": "proved", "min_above": "violated"}
         return Instance("harmonic", index, variant, _spec("Harmonic", horizon, body), truth, (), horizon)
     eps = 10 ** rng.uniform(-4, -2)
@@ -292,16 +363,31 @@ def harmonic(rng: random.Random, index: int) -> Instance:
     horizon = 3.0
     lines, truth = _event_props(t1, d, "C.B")
     body = [
-        "var x = 0", f"var y = {num(r)}",
-        "automaton C {", "  initial mode A {", "    flow { x' = y; y' = -x }", f"    jump B when x >= {num(level)}", "  }",
-        "  mode B { }", "}",
+        "var x = 0",
+        f"var y = {num(r)}",
+        "automaton C {",
+        "  initial mode A {",
+        "    flow { x' = y; y' = -x }",
+        f"    jump B when x >= {num(level)}",
+        "  }",
+        "  mode B { }",
+        "}",
         *lines,
         f"property max_above: always x <= {num(level * (1 + d))}",
         f"property max_below: always x <= {num(level * (1 - d))}",
     ]
     truth |= {"max_above": "proved", "max_below": "violated"}
-    return Instance("harmonic", index, variant, _spec("Harmonic", horizon, body), truth, ((t1, "C", "A", "B"),), horizon,
-                    point_events=True, earliest={"reach_late": t1})
+    return Instance(
+        "harmonic",
+        index,
+        variant,
+        _spec("Harmonic", horizon, body),
+        truth,
+        ((t1, "C", "A", "B"),),
+        horizon,
+        point_events=True,
+        earliest={"reach_late": t1},
+    )
 
 
 def not_at_rest(rng: random.Random, index: int) -> Instance:
@@ -331,8 +417,12 @@ def not_at_rest(rng: random.Random, index: int) -> Instance:
 
         t_one = s + 6 ** (1 / 3)
     else:
-        rate = {"max": f"max(0, time - {num(s)})", "min": f"-min(0, {num(s)} - time)", "let": "r",
-                "after_jump": f"max(0, time - {num(s)})"}[variant]
+        rate = {
+            "max": f"max(0, time - {num(s)})",
+            "min": f"-min(0, {num(s)} - time)",
+            "let": "r",
+            "after_jump": f"max(0, time - {num(s)})",
+        }[variant]
 
         def x_at(t):
             return max(0.0, t - s) ** 2 / 2
@@ -344,35 +434,64 @@ def not_at_rest(rng: random.Random, index: int) -> Instance:
     if variant == "let":
         body.append(f"let r = max(0, time - {num(s)})")
     if variant == "self":  # no flow until a jump on time alone
-        automaton = ["automaton C {", f"  initial mode A {{ jump B when time >= {num(s)} }}",
-                     f"  mode B {{ flow {{ x' = {num(q)} }} }}", "}"]
+        automaton = [
+            "automaton C {",
+            f"  initial mode A {{ jump B when time >= {num(s)} }}",
+            f"  mode B {{ flow {{ x' = {num(q)} }} }}",
+            "}",
+        ]
     elif variant == "chain":
         body.append("var y = 0")
         automaton = ["automaton C {", "  initial mode A {", f"    flow {{ y' = max(0, time - {num(s)}); x' = y }}", "  }", "}"]
     elif variant == "after_jump":  # a clock runs out at p < s; in B the flow is 0 at the jump, then grows
         p = round(s * rng.uniform(0.2, 0.8), 3)
         body.append(f"var u = {num(p)}")
-        automaton = ["automaton C {", "  initial mode A { flow { u' = -1 }; jump B when u <= 0 }",
-                     f"  mode B {{ flow {{ x' = {rate} }} }}", "}"]
+        automaton = [
+            "automaton C {",
+            "  initial mode A { flow { u' = -1 }; jump B when u <= 0 }",
+            f"  mode B {{ flow {{ x' = {rate} }} }}",
+            "}",
+        ]
     else:
         automaton = ["automaton C {", "  initial mode A {", f"    flow {{ x' = {rate} }}", "  }", "}"]
-    body += extra + automaton + [
-        "property tiny_within: always x <= 0.1 within " + num(horizon),
-        "property tiny: always x <= 0.1",
-        "property reach_one: reachable x >= 1",
-        f"property reach_late: reachable x >= 1 within {num(t_one * (1 + d))}",
-        f"property reach_early: reachable x >= 1 within {num(t_one * (1 - d))}",
-        f"property zero_before: always x <= 0 within {num(s * (1 - d))}",
-        f"property top_above: always x <= {num(xh * (1 + d))}",
-        f"property top_below: always x <= {num(xh * (1 - d))}",
-    ]
-    truth = {"tiny_within": "violated", "tiny": "violated", "reach_one": "witnessed", "reach_late": "witnessed",
-             "reach_early": "unreachable", "zero_before": "proved", "top_above": "proved", "top_below": "violated"}
+    body += (
+        extra
+        + automaton
+        + [
+            "property tiny_within: always x <= 0.1 within " + num(horizon),
+            "property tiny: always x <= 0.1",
+            "property reach_one: reachable x >= 1",
+            f"property reach_late: reachable x >= 1 within {num(t_one * (1 + d))}",
+            f"property reach_early: reachable x >= 1 within {num(t_one * (1 - d))}",
+            f"property zero_before: always x <= 0 within {num(s * (1 - d))}",
+            f"property top_above: always x <= {num(xh * (1 + d))}",
+            f"property top_below: always x <= {num(xh * (1 - d))}",
+        ]
+    )
+    truth = {
+        "tiny_within": "violated",
+        "tiny": "violated",
+        "reach_one": "witnessed",
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "zero_before": "proved",
+        "top_above": "proved",
+        "top_below": "violated",
+    }
     events = {"switch": ((s, "Sw", "Off", "On"),), "self": ((s, "C", "A", "B"),)}.get(variant, ())
     if variant == "after_jump":
         events = ((p, "C", "A", "B"),)
-    return Instance("not_at_rest", index, variant, _spec("NotAtRest", horizon, body), truth, events, horizon,
-                    not_forever=frozenset({"zero_before", "top_above"}), earliest={"reach_late": t_one, "reach_one": t_one})
+    return Instance(
+        "not_at_rest",
+        index,
+        variant,
+        _spec("NotAtRest", horizon, body),
+        truth,
+        events,
+        horizon,
+        not_forever=frozenset({"zero_before", "top_above"}),
+        earliest={"reach_late": t_one, "reach_one": t_one},
+    )
 
 
 def zero_chain(rng: random.Random, index: int) -> Instance:
@@ -382,25 +501,39 @@ def zero_chain(rng: random.Random, index: int) -> Instance:
     d = _margin(rng)
     t = a / c
     horizon = 2 * t
-    text = _spec("ZeroChain", horizon, [
-        "var x = 0", "var y = 0", "var z = 0",
-        "automaton C {",
-        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} do {{ y := 1 }} }}",
-        "  mode B { jump E when y >= 1 do { x := 0 } }",
-        "  mode E { jump D when x <= 0 do { z := 2 } }",
-        "  mode D { }",
-        "}",
-        f"property reach_late: reachable C.D within {num(t * (1 + d))}",
-        f"property reach_early: reachable C.D within {num(t * (1 - d))}",
-        f"property ev_late: eventually C.D within {num(t * (1 + d))}",
-        f"property ev_early: eventually C.D within {num(t * (1 - d))}",
-        f"property max_above: always x <= {num(a * (1 + d))}",
-        f"property z_before: always z <= 1 within {num(t * (1 - d))}",
-        "property z_after: always z <= 1",
-        "property final: always C.D implies (x <= 0 and y >= 1 and z >= 2)",
-    ])
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
-             "max_above": "proved", "z_before": "proved", "z_after": "violated", "final": "proved"}
+    text = _spec(
+        "ZeroChain",
+        horizon,
+        [
+            "var x = 0",
+            "var y = 0",
+            "var z = 0",
+            "automaton C {",
+            f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} do {{ y := 1 }} }}",
+            "  mode B { jump E when y >= 1 do { x := 0 } }",
+            "  mode E { jump D when x <= 0 do { z := 2 } }",
+            "  mode D { }",
+            "}",
+            f"property reach_late: reachable C.D within {num(t * (1 + d))}",
+            f"property reach_early: reachable C.D within {num(t * (1 - d))}",
+            f"property ev_late: eventually C.D within {num(t * (1 + d))}",
+            f"property ev_early: eventually C.D within {num(t * (1 - d))}",
+            f"property max_above: always x <= {num(a * (1 + d))}",
+            f"property z_before: always z <= 1 within {num(t * (1 - d))}",
+            "property z_after: always z <= 1",
+            "property final: always C.D implies (x <= 0 and y >= 1 and z >= 2)",
+        ],
+    )
+    truth = {
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "ev_late": "proved",
+        "ev_early": "violated",
+        "max_above": "proved",
+        "z_before": "proved",
+        "z_after": "violated",
+        "final": "proved",
+    }
     events = ((t, "C", "A", "B"), (t, "C", "B", "E"), (t, "C", "E", "D"))
     return Instance("zero_chain", index, "chain", text, truth, events, horizon, earliest={"reach_late": t})
 
@@ -419,20 +552,37 @@ def priority(rng: random.Random, index: int) -> Instance:
     je = f"    jump E when {'x >= ' + num(a) if variant == 'same' else 'time >= ' + num(a) + ' / ' + num(c)}"
     jumps = [je, jb] if variant == "time-first" else [jb, je]
     first = "E" if variant == "time-first" else "B"
-    text = _spec("Priority", horizon, [
-        "var x = 0",
-        "automaton C {", "  initial mode A {", f"    flow {{ x' = {num(c)} }}", *jumps, "  }",
-        "  mode B { }", "  mode E { }", "}",
-        f"property reach_late: reachable C.B or C.E within {num(t * (1 + d))}",
-        f"property reach_early: reachable C.B or C.E within {num(t * (1 - d))}",
-        f"property ev_late: eventually C.B or C.E within {num(t * (1 + d))}",
-        f"property ev_early: eventually C.B or C.E within {num(t * (1 - d))}",
-        f"property max_above: always x <= {num(a * (1 + d))}",
-        f"property max_below: always x <= {num(a * (1 - d))}",
-        "property stays: always C.A",
-    ])
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
-             "max_above": "proved", "max_below": "violated", "stays": "violated"}
+    text = _spec(
+        "Priority",
+        horizon,
+        [
+            "var x = 0",
+            "automaton C {",
+            "  initial mode A {",
+            f"    flow {{ x' = {num(c)} }}",
+            *jumps,
+            "  }",
+            "  mode B { }",
+            "  mode E { }",
+            "}",
+            f"property reach_late: reachable C.B or C.E within {num(t * (1 + d))}",
+            f"property reach_early: reachable C.B or C.E within {num(t * (1 - d))}",
+            f"property ev_late: eventually C.B or C.E within {num(t * (1 + d))}",
+            f"property ev_early: eventually C.B or C.E within {num(t * (1 - d))}",
+            f"property max_above: always x <= {num(a * (1 + d))}",
+            f"property max_below: always x <= {num(a * (1 - d))}",
+            "property stays: always C.A",
+        ],
+    )
+    truth = {
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "ev_late": "proved",
+        "ev_early": "violated",
+        "max_above": "proved",
+        "max_below": "violated",
+        "stays": "violated",
+    }
     return Instance("priority", index, variant, text, truth, ((t, "C", "A", first),), horizon, earliest={"reach_late": t})
 
 
@@ -451,25 +601,39 @@ def reset_onto(rng: random.Random, index: int) -> Instance:
     guard = f"y == {num(b)}" if variant == "onto-eq" else f"y <= {num(b)}"
     reset = num(b) if delta == 0 else f"{num(b)} + {num(delta)}"
     horizon = 2 * te
-    text = _spec("ResetOnto", horizon, [
-        "var x = 0", f"var y = {num(b + 1)}",
-        "automaton C {",
-        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} do {{ y := {reset} }} }}",
-        f"  mode B {{ flow {{ y' = -1 }}; jump D when {guard} }}",
-        "  mode D { }",
-        "}",
-        f"property reach_late: reachable C.D within {num(te * (1 + d))}",
-        f"property reach_early: reachable C.D within {num(te * (1 - d))}",
-        f"property ev_late: eventually C.D within {num(te * (1 + d))}",
-        f"property ev_early: eventually C.D within {num(te * (1 - d))}",
-        f"property y_floor: always y >= {num(b * (1 - d))}",
-        f"property y_floor_tight: always y >= {num(b * (1 + d))}",
-        f"property x_top: always x <= {num(a * (1 + d))}",
-    ])
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
-             "y_floor": "proved", "y_floor_tight": "violated", "x_top": "proved"}
+    text = _spec(
+        "ResetOnto",
+        horizon,
+        [
+            "var x = 0",
+            f"var y = {num(b + 1)}",
+            "automaton C {",
+            f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} do {{ y := {reset} }} }}",
+            f"  mode B {{ flow {{ y' = -1 }}; jump D when {guard} }}",
+            "  mode D { }",
+            "}",
+            f"property reach_late: reachable C.D within {num(te * (1 + d))}",
+            f"property reach_early: reachable C.D within {num(te * (1 - d))}",
+            f"property ev_late: eventually C.D within {num(te * (1 + d))}",
+            f"property ev_early: eventually C.D within {num(te * (1 - d))}",
+            f"property y_floor: always y >= {num(b * (1 - d))}",
+            f"property y_floor_tight: always y >= {num(b * (1 + d))}",
+            f"property x_top: always x <= {num(a * (1 + d))}",
+        ],
+    )
+    truth = {
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "ev_late": "proved",
+        "ev_early": "violated",
+        "y_floor": "proved",
+        "y_floor_tight": "violated",
+        "x_top": "proved",
+    }
     events = ((t, "C", "A", "B"), (te, "C", "B", "D"))
-    return Instance("reset_onto", index, variant, text, truth, events, horizon, point_events=variant == "onto-eq", earliest={"reach_late": te})
+    return Instance(
+        "reset_onto", index, variant, text, truth, events, horizon, point_events=variant == "onto-eq", earliest={"reach_late": te}
+    )
 
 
 def sawtooth(rng: random.Random, index: int) -> Instance:
@@ -484,24 +648,47 @@ def sawtooth(rng: random.Random, index: int) -> Instance:
     period = a / c
     tk = k * period
     horizon = (k + 0.5) * period
-    text = _spec("Sawtooth", horizon, [
-        "var x = 0", "var n = 0",
-        "automaton C {",
-        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump A when {guard} do {{ x := 0; n := n + 1 }} }}",
-        "}",
-        f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
-        f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
-        f"property ev_late: eventually n >= {k} within {num(tk * (1 + d))}",
-        f"property ev_early: eventually n >= {k} within {num(tk * (1 - d))}",
-        f"property max_above: always x <= {num(a * (1 + d))}",
-        f"property max_below: always x <= {num(a * (1 - d))}",
-        f"property count_max: always n <= {k}",
-        f"property count_below: always n <= {k - 1}",
-    ])
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
-             "max_above": "proved", "max_below": "violated", "count_max": "proved", "count_below": "violated"}
+    text = _spec(
+        "Sawtooth",
+        horizon,
+        [
+            "var x = 0",
+            "var n = 0",
+            "automaton C {",
+            f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump A when {guard} do {{ x := 0; n := n + 1 }} }}",
+            "}",
+            f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
+            f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
+            f"property ev_late: eventually n >= {k} within {num(tk * (1 + d))}",
+            f"property ev_early: eventually n >= {k} within {num(tk * (1 - d))}",
+            f"property max_above: always x <= {num(a * (1 + d))}",
+            f"property max_below: always x <= {num(a * (1 - d))}",
+            f"property count_max: always n <= {k}",
+            f"property count_below: always n <= {k - 1}",
+        ],
+    )
+    truth = {
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "ev_late": "proved",
+        "ev_early": "violated",
+        "max_above": "proved",
+        "max_below": "violated",
+        "count_max": "proved",
+        "count_below": "violated",
+    }
     events = tuple((i * period, "C", "A", "A") for i in range(1, k + 1))
-    return Instance("sawtooth", index, variant, text, truth, events, horizon, not_forever=frozenset({"count_max"}), earliest={"reach_late": tk})
+    return Instance(
+        "sawtooth",
+        index,
+        variant,
+        text,
+        truth,
+        events,
+        horizon,
+        not_forever=frozenset({"count_max"}),
+        earliest={"reach_late": tk},
+    )
 
 
 def bounce(rng: random.Random, index: int) -> Instance:
@@ -517,7 +704,7 @@ def bounce(rng: random.Random, index: int) -> Instance:
     e2 = e + 0.1 if variant == "param" else e  # param: e in [e, e + 0.1]; the lowest e bounces first
 
     def bounce_times(r):
-        return [2 * w / g * sum(r ** j for j in range(i)) for i in range(1, k + 2)]
+        return [2 * w / g * sum(r**j for j in range(i)) for i in range(1, k + 2)]
 
     times, times2 = bounce_times(e), bounce_times(e2)
     tk, tk2 = times[k - 1], times2[k - 1]
@@ -526,23 +713,37 @@ def bounce(rng: random.Random, index: int) -> Instance:
         horizon = times[k] * (1 - 1e-3)
     apex1, apex2 = w * w / (2 * g), (w * e2) ** 2 / (2 * g)
     restitution = num(-e) if variant != "param" else "(-r)"
-    text = _spec("Bounce", horizon, [
-        *([f"param r = {num(e)} in [{num(e)}, {num(e2)}]"] if variant == "param" else []),
-        "var h = 0", f"var v = {num(w)}", "var n = 0",
-        "automaton B {",
-        f"  initial mode Fly {{ flow {{ h' = v; v' = {num(-g)} }}; jump Fly when h <= 0 and v < 0 do {{ v := {restitution} * v; n := n + 1 }} }}",
-        "}",
-        f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
-        f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
-        f"property ev_late: eventually n >= {k} within {num(tk2 * (1 + d))}",
-        f"property ev_early: eventually n >= {k} within {num(tk2 * (1 - d))}",
-        f"property max_above: always h <= {num(apex1 * (1 + d))}",
-        f"property max_below: always h <= {num(apex1 * (1 - d))}",
-        f"property second_above: always n >= 1 implies h <= {num(apex2 * (1 + d))}",
-        f"property floor: always h >= {num(-apex1 * d)}",
-    ])
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
-             "max_above": "proved", "max_below": "violated", "second_above": "proved", "floor": "proved"}
+    text = _spec(
+        "Bounce",
+        horizon,
+        [
+            *([f"param r = {num(e)} in [{num(e)}, {num(e2)}]"] if variant == "param" else []),
+            "var h = 0",
+            f"var v = {num(w)}",
+            "var n = 0",
+            "automaton B {",
+            f"  initial mode Fly {{ flow {{ h' = v; v' = {num(-g)} }}; jump Fly when h <= 0 and v < 0 do {{ v := {restitution} * v; n := n + 1 }} }}",
+            "}",
+            f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
+            f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
+            f"property ev_late: eventually n >= {k} within {num(tk2 * (1 + d))}",
+            f"property ev_early: eventually n >= {k} within {num(tk2 * (1 - d))}",
+            f"property max_above: always h <= {num(apex1 * (1 + d))}",
+            f"property max_below: always h <= {num(apex1 * (1 - d))}",
+            f"property second_above: always n >= 1 implies h <= {num(apex2 * (1 + d))}",
+            f"property floor: always h >= {num(-apex1 * d)}",
+        ],
+    )
+    truth = {
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "ev_late": "proved",
+        "ev_early": "violated",
+        "max_above": "proved",
+        "max_below": "violated",
+        "second_above": "proved",
+        "floor": "proved",
+    }
     if k >= 2:
         text += f"property second_below: always n >= 1 implies h <= {num(apex2 * (1 - d))}\n"
         truth["second_below"] = "violated"
@@ -560,22 +761,37 @@ def param_rate(rng: random.Random, index: int) -> Instance:
     early, late = a / k2, a / k1
     tx = early / 2
     horizon = 2 * late
-    text = _spec("ParamRate", horizon, [
-        f"param k = {num(k1)} in [{num(k1)}, {num(k2)}]",
-        "var x = 0",
-        "automaton C {", f"  initial mode A {{ flow {{ x' = k }}; jump B when x >= {num(a)} }}", "  mode B { }", "}",
-        f"property reach_late: reachable C.B within {num(early * (1 + d))}",
-        f"property reach_early: reachable C.B within {num(early * (1 - d))}",
-        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
-        f"property ev_early: eventually C.B within {num(late * (1 - d))}",
-        f"property max_above: always x <= {num(a * (1 + d))}",
-        f"property x_top: always x <= {num(k2 * tx * (1 + d))} within {num(tx)}",
-        f"property x_top_below: always x <= {num(k2 * tx * (1 - d))} within {num(tx)}",
-        f"property x_low: reachable x <= {num(k1 * tx * (1 + d))} and time >= {num(tx)}",
-    ])
+    text = _spec(
+        "ParamRate",
+        horizon,
+        [
+            f"param k = {num(k1)} in [{num(k1)}, {num(k2)}]",
+            "var x = 0",
+            "automaton C {",
+            f"  initial mode A {{ flow {{ x' = k }}; jump B when x >= {num(a)} }}",
+            "  mode B { }",
+            "}",
+            f"property reach_late: reachable C.B within {num(early * (1 + d))}",
+            f"property reach_early: reachable C.B within {num(early * (1 - d))}",
+            f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+            f"property ev_early: eventually C.B within {num(late * (1 - d))}",
+            f"property max_above: always x <= {num(a * (1 + d))}",
+            f"property x_top: always x <= {num(k2 * tx * (1 + d))} within {num(tx)}",
+            f"property x_top_below: always x <= {num(k2 * tx * (1 - d))} within {num(tx)}",
+            f"property x_low: reachable x <= {num(k1 * tx * (1 + d))} and time >= {num(tx)}",
+        ],
+    )
     # x_low: the slowest run has x = k1 tx at t = tx (witnessed)
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
-             "max_above": "proved", "x_top": "proved", "x_top_below": "violated", "x_low": "witnessed"}
+    truth = {
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "ev_late": "proved",
+        "ev_early": "violated",
+        "max_above": "proved",
+        "x_top": "proved",
+        "x_top_below": "violated",
+        "x_low": "witnessed",
+    }
     return Instance("param_rate", index, "param", text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
 
 
@@ -588,29 +804,41 @@ def follower(rng: random.Random, index: int) -> Instance:
     t = a / c
     horizon = 2 * t
     ytop = a + (horizon - t)
-    text = _spec("Follower", horizon, [
-        "var x = 0", "var y = 0",
-        "automaton Leader {",
-        f"  initial mode L1 {{ flow {{ x' = {num(c)} }}; jump L2 when x >= {num(a)} }}",
-        "  mode L2 { }",
-        "}",
-        "automaton Follower {",
-        "  initial mode F1 { jump F2 when Leader.L2 do { y := x } }",
-        "  mode F2 { flow { y' = 1 } }",
-        "}",
-        f"property reach_late: reachable Follower.F2 within {num(t * (1 + d))}",
-        f"property reach_early: reachable Follower.F2 within {num(t * (1 - d))}",
-        f"property ev_late: eventually Follower.F2 within {num(t * (1 + d))}",
-        f"property ev_early: eventually Follower.F2 within {num(t * (1 - d))}",
-        f"property y_from: always Follower.F2 implies y >= {num(a * (1 - d))}",
-        f"property y_top: always y <= {num(ytop * (1 + d))}",
-        f"property y_top_below: always y <= {num(ytop * (1 - d))}",
-        "property together: always Leader.L1 or Follower.F2",
-    ])
+    text = _spec(
+        "Follower",
+        horizon,
+        [
+            "var x = 0",
+            "var y = 0",
+            "automaton Leader {",
+            f"  initial mode L1 {{ flow {{ x' = {num(c)} }}; jump L2 when x >= {num(a)} }}",
+            "  mode L2 { }",
+            "}",
+            "automaton Follower {",
+            "  initial mode F1 { jump F2 when Leader.L2 do { y := x } }",
+            "  mode F2 { flow { y' = 1 } }",
+            "}",
+            f"property reach_late: reachable Follower.F2 within {num(t * (1 + d))}",
+            f"property reach_early: reachable Follower.F2 within {num(t * (1 - d))}",
+            f"property ev_late: eventually Follower.F2 within {num(t * (1 + d))}",
+            f"property ev_early: eventually Follower.F2 within {num(t * (1 - d))}",
+            f"property y_from: always Follower.F2 implies y >= {num(a * (1 - d))}",
+            f"property y_top: always y <= {num(ytop * (1 + d))}",
+            f"property y_top_below: always y <= {num(ytop * (1 - d))}",
+            "property together: always Leader.L1 or Follower.F2",
+        ],
+    )
     # together: F2 follows L2 in the same instant; a zero-time state (L2, F1) in between is not
     # a state at a time of its own, but a checker may count it: no truth stated for it
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
-             "y_from": "proved", "y_top": "proved", "y_top_below": "violated"}
+    truth = {
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "ev_late": "proved",
+        "ev_early": "violated",
+        "y_from": "proved",
+        "y_top": "proved",
+        "y_top_below": "violated",
+    }
     text = text.replace("property together: always Leader.L1 or Follower.F2\n", "")
     events = ((t, "Leader", "L1", "L2"), (t, "Follower", "F1", "F2"))
     return Instance("follower", index, "net", text, truth, events, horizon, earliest={"reach_late": t})
@@ -621,25 +849,38 @@ def scaled(rng: random.Random, index: int) -> Instance:
     (p, q in -3..3): event times from 10^-6 to 10^6 times those of clock_set."""
     p = rng.randint(-3, 3)
     q = rng.randint(-3, 3)
-    c = _short(rng, 0.5, 3) * 10 ** p
+    c = _short(rng, 0.5, 3) * 10**p
     a0 = _short(rng, 1, 3)
-    a, w = a0 * 10 ** q, _short(rng, 0.1, 0.9 * a0) * 10 ** q
+    a, w = a0 * 10**q, _short(rng, 0.1, 0.9 * a0) * 10**q
     c, a, w = float(f"{c:.3g}"), float(f"{a:.3g}"), float(f"{w:.3g}")
     d = _margin(rng)
     early, late = (a - w) / c, a / c
     horizon = 2 * late
-    text = _spec("Scaled", horizon, [
-        f"var x = 0 in [0, {num(w)}]",
-        "automaton C {", f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}", "  mode B { }", "}",
-        f"property reach_late: reachable C.B within {num(early * (1 + d))}",
-        f"property reach_early: reachable C.B within {num(early * (1 - d))}",
-        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
-        f"property ev_early: eventually C.B within {num(late * (1 - d))}",
-        f"property max_above: always x <= {num(a * (1 + d))}",
-        f"property max_below: always x <= {num(a * (1 - d))}",
-    ])
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated",
-             "max_above": "proved", "max_below": "violated"}
+    text = _spec(
+        "Scaled",
+        horizon,
+        [
+            f"var x = 0 in [0, {num(w)}]",
+            "automaton C {",
+            f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}",
+            "  mode B { }",
+            "}",
+            f"property reach_late: reachable C.B within {num(early * (1 + d))}",
+            f"property reach_early: reachable C.B within {num(early * (1 - d))}",
+            f"property ev_late: eventually C.B within {num(late * (1 + d))}",
+            f"property ev_early: eventually C.B within {num(late * (1 - d))}",
+            f"property max_above: always x <= {num(a * (1 + d))}",
+            f"property max_below: always x <= {num(a * (1 - d))}",
+        ],
+    )
+    truth = {
+        "reach_late": "witnessed",
+        "reach_early": "unreachable",
+        "ev_late": "proved",
+        "ev_early": "violated",
+        "max_above": "proved",
+        "max_below": "violated",
+    }
     return Instance("scaled", index, f"p{p}q{q}", text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
 
 
@@ -659,7 +900,10 @@ def at_zero(rng: random.Random, index: int) -> Instance:
     horizon = 2 * max(late, 0.5)
     body = [
         init,
-        "automaton C {", f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}", "  mode B { }", "}",
+        "automaton C {",
+        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}",
+        "  mode B { }",
+        "}",
         "property reach_zero: reachable C.B within 0",
         f"property max_above: always x <= {num(top * (1 + d))}",
         f"property max_below: always x <= {num(top * (1 - d))}",
@@ -676,7 +920,9 @@ def at_zero(rng: random.Random, index: int) -> Instance:
     # (the nominal run of the set starts at the midpoint a: it jumps at t = 0 as well)
     if variant == "set":
         events = ((0.0, "C", "A", "B"),)
-    return Instance("at_zero", index, variant, _spec("AtZero", horizon, body), truth, events, horizon, earliest={"reach_zero": 0.0})
+    return Instance(
+        "at_zero", index, variant, _spec("AtZero", horizon, body), truth, events, horizon, earliest={"reach_zero": 0.0}
+    )
 
 
 FAMILIES = {

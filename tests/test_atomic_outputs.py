@@ -45,19 +45,24 @@ def folder(tmp_path, monkeypatch):
 
 def interrupt_on_fsync(monkeypatch, exc=KeyboardInterrupt):
     """Interrupt every atomic write at its last moment: the data is written, not yet renamed."""
+
     def fsync(fd):
         raise exc(errno.ENOSPC, "No space left on device") if exc is OSError else exc()
+
     monkeypatch.setattr(atomic.os, "fsync", fsync)
 
 
-@pytest.mark.parametrize("args, target", [
-    (["simulate", "clock.ha", "--out", "run.json"], "run.json"),
-    (["simulate", "clock.ha", "--out", "run.csv"], "run.csv"),
-    (["simulate", "clock.ha", "--plot", "run.png"], "run.png"),
-    (["simulate", "clock.ha", "--plot", "run.svg"], "run.svg"),
-    (["check", "clock.ha", "--method", "falsify", "--json", "verdicts.json"], "verdicts.json"),
-    (["check", "clock.ha", "--method", "falsify", "--cex-dir", "cex"], "cex/late.json"),
-])
+@pytest.mark.parametrize(
+    "args, target",
+    [
+        (["simulate", "clock.ha", "--out", "run.json"], "run.json"),
+        (["simulate", "clock.ha", "--out", "run.csv"], "run.csv"),
+        (["simulate", "clock.ha", "--plot", "run.png"], "run.png"),
+        (["simulate", "clock.ha", "--plot", "run.svg"], "run.svg"),
+        (["check", "clock.ha", "--method", "falsify", "--json", "verdicts.json"], "verdicts.json"),
+        (["check", "clock.ha", "--method", "falsify", "--cex-dir", "cex"], "cex/late.json"),
+    ],
+)
 @pytest.mark.parametrize("exc, rc", [(KeyboardInterrupt, 130), (OSError, 2)])  # OSError: a full disk
 def test_an_interrupted_write_leaves_the_old_file_and_no_temporary(folder, monkeypatch, args, target, exc, rc):
     (folder / target).write_text("old contents\n")
@@ -77,10 +82,13 @@ def cli_run_any(args):
     return cli_run([str(a) for a in args], out, err), out.getvalue(), err.getvalue()
 
 
-@pytest.mark.parametrize("args, target", [
-    (["simulate", "clock.ha", "--out", "run.json"], "run.json"),
-    (["check", "clock.ha", "--method", "falsify", "--json", "verdicts.json"], "verdicts.json"),
-])
+@pytest.mark.parametrize(
+    "args, target",
+    [
+        (["simulate", "clock.ha", "--out", "run.json"], "run.json"),
+        (["check", "clock.ha", "--method", "falsify", "--json", "verdicts.json"], "verdicts.json"),
+    ],
+)
 def test_an_interrupted_first_write_leaves_no_file(folder, monkeypatch, args, target):
     interrupt_on_fsync(monkeypatch)
     code, _, _ = cli_run_any(args)
@@ -99,18 +107,21 @@ def test_the_files_written_are_complete(folder):
     assert json.loads((folder / "cex" / "late.json").read_text())
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["simulate", "clock.ha", "--out", "clock.ha"], "it is the input spec"),
-    (["simulate", "clock.ha", "--out", "./sub/../clock.ha"], "it is the input spec"),
-    (["simulate", "clock.ha", "--plot", "clock.ha"], "it is the input spec"),
-    (["check", "clock.ha", "--json", "clock.ha"], "it is the input spec"),
-    (["simulate", "clock.ha", "--out", "other.ha"], "cannot have the .ha extension"),
-    (["simulate", "clock.ha", "--out", "missing/run.json"], "folder missing does not exist"),
-    (["simulate", "clock.ha", "--plot", "missing/run.png"], "folder missing does not exist"),
-    (["check", "clock.ha", "--json", "missing/v.json"], "folder missing does not exist"),
-    (["check", "clock.ha", "--cex-dir", "missing"], "--cex-dir missing: no such folder"),
-    (["simulate", "clock.ha", "--out", "cex"], "takes a .json or .csv file"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["simulate", "clock.ha", "--out", "clock.ha"], "it is the input spec"),
+        (["simulate", "clock.ha", "--out", "./sub/../clock.ha"], "it is the input spec"),
+        (["simulate", "clock.ha", "--plot", "clock.ha"], "it is the input spec"),
+        (["check", "clock.ha", "--json", "clock.ha"], "it is the input spec"),
+        (["simulate", "clock.ha", "--out", "other.ha"], "cannot have the .ha extension"),
+        (["simulate", "clock.ha", "--out", "missing/run.json"], "folder missing does not exist"),
+        (["simulate", "clock.ha", "--plot", "missing/run.png"], "folder missing does not exist"),
+        (["check", "clock.ha", "--json", "missing/v.json"], "folder missing does not exist"),
+        (["check", "clock.ha", "--cex-dir", "missing"], "--cex-dir missing: no such folder"),
+        (["simulate", "clock.ha", "--out", "cex"], "takes a .json or .csv file"),
+    ],
+)
 def test_refused_output_paths(folder, args, needle):
     (folder / "sub").mkdir()
     spec = (folder / "clock.ha").read_text()

@@ -136,8 +136,10 @@ def test_cyclic_flows_have_no_polynomial_closed_form(flows):
 
 def _segment_condition(text: str, flows: str = "x' = 1"):
     """A condition on tau for x(0) = x0 (symbolic), x' as given, along one segment from t0 = 0."""
-    m = spec_model(f"system T\nvar x = 0\nparam a = 0 in [-10, 10]\nautomaton A {{ initial mode M {{ flow {{ {flows} }} }} }}\n"
-                   f"property p: always {text}\n")
+    m = spec_model(
+        f"system T\nvar x = 0\nparam a = 0 in [-10, 10]\nautomaton A {{ initial mode M {{ flow {{ {flows} }} }} }}\n"
+        f"property p: always {text}\n"
+    )
     symbols = Symbols(m.system, {"a": z3.Real("a")})
     start = {"x": z3.Real("x0")}
     polys = closed_form(symbols, {"A": "M"}, start, z3.RealVal(0))
@@ -159,8 +161,12 @@ def _segment_condition(text: str, flows: str = "x' = 1"):
         ("x == 2", "x' = 1", False, lambda x0, d, a: z3.And(x0 <= 2, x0 + d > 2)),
         ("x == 2", "x' = 1", True, lambda x0, d, a: z3.And(x0 <= 2, x0 + d >= 2)),
         # x = x0 + 3 tau - tau^2 (concave) peaks at tau = 3/2 with x0 + 9/4
-        ("x >= 2", "x' = 3 - 2 * time", True,
-         lambda x0, d, a: z3.If(d >= Fraction(3, 2), x0 >= Fraction(-1, 4), x0 + 3 * d - d * d >= 2)),
+        (
+            "x >= 2",
+            "x' = 3 - 2 * time",
+            True,
+            lambda x0, d, a: z3.If(d >= Fraction(3, 2), x0 >= Fraction(-1, 4), x0 + 3 * d - d * d >= 2),
+        ),
         ("x < 2", "x' = 3 - 2 * time", False, lambda x0, d, a: z3.And(d > 0, z3.Or(x0 < 2, x0 + 3 * d - d * d < 2))),
     ],
 )
@@ -210,7 +216,9 @@ def test_verdicts_match_the_hand_derived_truth(spec, prop, verdict):
     assert r.method == "bmc"
     if verdict in DECIDED_FOR_ALL:
         # the jump closure: every run has finitely many jumps by T, so no jump limit on the bound
-        assert r.bound.jumps is None and r.bound.time == model(spec).horizon if prop_of(model(spec), prop).within is None else True
+        assert (
+            r.bound.jumps is None and r.bound.time == model(spec).horizon if prop_of(model(spec), prop).within is None else True
+        )
         assert r.counterexample is None
     else:
         assert r.counterexample is not None
@@ -414,7 +422,9 @@ def test_shared_variable_with_mode_dependent_flow():
     # docs/examples/tank.ha: level rises at 1 while the valve is open, falls at 1 while closed,
     # switching at 3 and 1: it stays in [1, 3] exactly
     text = (Path(__file__).parent.parent / "docs" / "examples" / "tank.ha").read_text()
-    assert check_text(text + "\nproperty exact: always level >= 1 and level <= 3\n", "exact", max_jumps=12).verdict is Verdict.PROVED
+    assert (
+        check_text(text + "\nproperty exact: always level >= 1 and level <= 3\n", "exact", max_jumps=12).verdict is Verdict.PROVED
+    )
     r = check_text(text + "\nproperty tight: always level <= 2.99\n", "tight", max_jumps=12)
     assert r.verdict is Verdict.VIOLATED
 

@@ -75,6 +75,7 @@ def table_rows(out: str) -> dict[str, str]:
 def test_ctrl_c_prints_the_verdicts_so_far_and_exits_130(two, monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
+
     monkeypatch.setattr(engine, "reach_properties", interrupted)
     rc, out, err = cli("check", "two.ha", "--json", "v.json")
     assert rc == 130
@@ -86,9 +87,26 @@ def test_ctrl_c_prints_the_verdicts_so_far_and_exits_130(two, monkeypatch):
 def test_a_real_sigint(two):
     """The same through a real signal, in a subprocess (a hang guard of 60 s)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen([sys.executable, "-m", "hybridlang", "check", "two.ha", "--method", "falsify",
-                             "--falsify-runs", "100000000", "--json", "v.json"], cwd=two, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "hybridlang",
+            "check",
+            "two.ha",
+            "--method",
+            "falsify",
+            "--falsify-runs",
+            "100000000",
+            "--json",
+            "v.json",
+        ],
+        cwd=two,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     time.sleep(6)  # time to start, decide 'bad', and get stuck searching for a counterexample to 'good'
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
@@ -102,6 +120,7 @@ def test_a_real_sigint(two):
 def test_the_total_timeout_reports_what_was_decided(two, monkeypatch):
     def slow(*args, **kwargs):
         time.sleep(30)
+
     monkeypatch.setattr(engine, "reach_properties", slow)
     started = time.monotonic()
     rc, out, _ = cli("check", "two.ha", "--total-timeout", "1.5", "--json", "v.json")
@@ -133,6 +152,7 @@ def test_z3_failing_gives_unknown_not_a_crash(two, monkeypatch):
 
     def broken(self, *a):
         raise z3.Z3Exception("out of memory")
+
     monkeypatch.setattr(z3.Solver, "check", broken)
     rc, out, err = cli("check", "two.ha", "--method", "bmc")
     assert rc == 3
@@ -150,16 +170,24 @@ def _answers(results):
     out = []
     for r in results:
         cex = r.counterexample
-        out.append((r.name, r.verdict.value, r.method, str(r.bound),
-                    None if cex is None else (cex.initial, cex.params, cex.time, cex.events)))
+        out.append(
+            (
+                r.name,
+                r.verdict.value,
+                r.method,
+                str(r.bound),
+                None if cex is None else (cex.initial, cex.params, cex.time, cex.events),
+            )
+        )
     return out
 
 
 def test_the_same_seed_gives_the_same_verdicts_and_counterexamples():
     model = hybridlang.loads(NARROW, name="narrow.ha")
     first = _answers(check_model(model, options=CheckOptions(method="falsify", seed=3, falsify_runs=400)))
-    again = _answers(check_model(hybridlang.loads(NARROW, name="narrow.ha"),
-                                 options=CheckOptions(method="falsify", seed=3, falsify_runs=400)))
+    again = _answers(
+        check_model(hybridlang.loads(NARROW, name="narrow.ha"), options=CheckOptions(method="falsify", seed=3, falsify_runs=400))
+    )
     assert first == again
     (name, verdict, _, _, cex) = first[0]
     assert verdict == "violated"
@@ -174,9 +202,32 @@ def test_two_checks_at_once_do_not_interfere(tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     jobs = []
     for spec, out in (("narrow.ha", "a.json"), ("narrow.ha", "b.json"), ("two.ha", "c.json")):
-        jobs.append(subprocess.Popen([sys.executable, "-m", "hybridlang", "check", spec, "--method", "falsify", "--seed", "3",
-                                      "--falsify-runs", "400", "--json", out, "--cex-dir", "cex"], cwd=tmp_path, env=env,
-                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+        jobs.append(
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "hybridlang",
+                    "check",
+                    spec,
+                    "--method",
+                    "falsify",
+                    "--seed",
+                    "3",
+                    "--falsify-runs",
+                    "400",
+                    "--json",
+                    out,
+                    "--cex-dir",
+                    "cex",
+                ],
+                cwd=tmp_path,
+                env=env,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
+            )
+        )
     for job in jobs:
         out, err = job.communicate(timeout=180)
         assert_clean(subprocess.CompletedProcess(job.args, job.returncode, out, err))
@@ -184,8 +235,9 @@ def test_two_checks_at_once_do_not_interfere(tmp_path):
     a, b, c = (json.loads((tmp_path / n).read_text())["properties"] for n in ("a.json", "b.json", "c.json"))
     strip = [{k: v for k, v in p.items() if k != "seconds"} for p in a]
     assert strip == [{k: v for k, v in p.items() if k != "seconds"} for p in b]
-    alone = _answers(check_model(hybridlang.loads(NARROW, name="narrow.ha"),
-                                 options=CheckOptions(method="falsify", seed=3, falsify_runs=400)))
+    alone = _answers(
+        check_model(hybridlang.loads(NARROW, name="narrow.ha"), options=CheckOptions(method="falsify", seed=3, falsify_runs=400))
+    )
     assert [p["verdict"] for p in a] == [v for _, v, *_ in alone]
     assert [p["verdict"] for p in c] == ["violated", "unknown"]
     cex = json.loads((tmp_path / "cex" / "corner_free.json").read_text())

@@ -172,7 +172,11 @@ def hl(*args, cwd: Path, rc: int | None = None) -> subprocess.CompletedProcess:
     env["PYTHONPATH"] = str(SPECS.parent) + os.pathsep + env.get("PYTHONPATH", "")
     proc = subprocess.run(
         [sys.executable, "-m", "hybridlang", *map(str, args)],
-        cwd=cwd, capture_output=True, text=True, timeout=180, env=env,
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=180,
+        env=env,
     )
     shown = f"exit {proc.returncode}\n--- stdout\n{proc.stdout}\n--- stderr\n{proc.stderr}"
     assert "Traceback" not in proc.stdout and "Traceback" not in proc.stderr, shown
@@ -458,8 +462,7 @@ def test_max_jumps_per_instant_stops_a_zero_time_loop(tmp_path):
 
 
 def test_scenario_twice_gives_two_runs(tmp_path):
-    proc = hl("simulate", SPECS / "following.ha", "--scenario", "Pa", "--scenario", "Pc", "--out", "f.json",
-              cwd=tmp_path, rc=0)
+    proc = hl("simulate", SPECS / "following.ha", "--scenario", "Pa", "--scenario", "Pc", "--out", "f.json", cwd=tmp_path, rc=0)
     runs = json.loads((tmp_path / "f.json").read_text())["runs"]
     assert [r["scenario"] for r in runs] == ["Pa", "Pc"]
     # the initial poses of the paper: Pa0 = (5, 1, -pi/2), Pc0 = (9, 1, -pi/2)
@@ -477,7 +480,12 @@ def test_all_scenarios_quietly(tmp_path):
     assert [r["samples"]["x"][0] for r in runs] == [5, 7, 9]
     for run in runs:
         assert [e["to"] for e in run["events"] if e["automaton"] == "Controller"][:5] == [
-            "Moving", "Turning", "Moving", "Turning", "Moving"]
+            "Moving",
+            "Turning",
+            "Moving",
+            "Turning",
+            "Moving",
+        ]
 
 
 def test_unknown_scenario_lists_the_known_ones(tmp_path):
@@ -489,9 +497,12 @@ def test_unknown_scenario_lists_the_known_ones(tmp_path):
 
 def test_allow_imports_outside(tmp_path):
     write(tmp_path, "shared.ha", "const rate = 3\n")
-    write(tmp_path, "sub/main.ha",
-          'system Main\nimport "../shared.ha"\nhorizon 1\n'
-          "automaton A {\n  var x = 0\n  initial mode M {\n    flow { x' = rate }\n  }\n}\n")
+    write(
+        tmp_path,
+        "sub/main.ha",
+        'system Main\nimport "../shared.ha"\nhorizon 1\n'
+        "automaton A {\n  var x = 0\n  initial mode M {\n    flow { x' = rate }\n  }\n}\n",
+    )
     refused = hl("simulate", "sub/main.ha", cwd=tmp_path, rc=2)
     assert re.search(r"main\.ha:2:\d+: error: .*--allow-imports-outside", refused.stderr), refused.stderr
     proc = hl("simulate", "sub/main.ha", "--allow-imports-outside", "--out", "a.json", cwd=tmp_path, rc=0)

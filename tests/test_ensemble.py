@@ -28,8 +28,11 @@ BENCH_SPECS = ROOT / "bench" / "specs"
 
 def assert_matches_single_runs(model, result, tol=1e-6):
     for i in range(len(result)):
-        run = model.simulate(set=dict(zip(result.variables, result.initial[i].tolist())),
-                             params=dict(zip(result.parameters, result.params[i].tolist())), dt=0)
+        run = model.simulate(
+            set=dict(zip(result.variables, result.initial[i].tolist())),
+            params=dict(zip(result.parameters, result.params[i].tolist())),
+            dt=0,
+        )
         assert result.status[i] is run.status, (i, result.messages[i], run.message)
         for automaton in result.automata:
             assert list(result.mode_sequence(i, automaton)) == run.mode_sequence(automaton), (i, automaton)
@@ -166,8 +169,13 @@ def test_other_methods_run_per_trajectory():
     model = hybridlang.load(EXAMPLES / "thermostat.ha")
     result = model.sample(5, seed=1, method="RK45", until=20)
     for i in range(5):
-        run = model.simulate(set=dict(zip(result.variables, result.initial[i])), params=dict(zip(result.parameters, result.params[i])),
-                             method="RK45", until=20, dt=0)
+        run = model.simulate(
+            set=dict(zip(result.variables, result.initial[i])),
+            params=dict(zip(result.parameters, result.params[i])),
+            method="RK45",
+            until=20,
+            dt=0,
+        )
         assert result.final[i].tolist() == [run.values[v] for v in result.variables]
 
 
@@ -202,7 +210,22 @@ def test_cli_sample_summary_and_files(tmp_path):
     assert "Steering -> Moving -> Turning -> Moving -> Turning -> Moving -> Stationary" in out
     rows = csv_path.read_text().splitlines()
     assert len(rows) == 13 and rows[0].startswith("run,status,time,")
-    code, out, err = cli("simulate", spec, "--sample", "12", "--seed", "4", "--out", str(json_path), "--set", "phi=0", "--set", "x=0", "--set", "y=0")
+    code, out, err = cli(
+        "simulate",
+        spec,
+        "--sample",
+        "12",
+        "--seed",
+        "4",
+        "--out",
+        str(json_path),
+        "--set",
+        "phi=0",
+        "--set",
+        "x=0",
+        "--set",
+        "y=0",
+    )
     assert code == 0, err
     data = json.loads(json_path.read_text())
     assert len(data["runs"]) == 12 and all(r["initial"]["phi"] == 0 for r in data["runs"])
@@ -218,13 +241,16 @@ def test_cli_sample_failures_exit_1(tmp_path):
     assert "Traceback" not in err
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--sample", "0"], "must be at least 1"),
-    (["--sample", "3", "--scenario", "x"], "cannot be combined with --scenario"),
-    (["--jobs", "2"], "--jobs works with --sample"),
-    (["--sample", "3", "--set", "nope=1"], "unknown variable"),
-    (["--sample", "3", "--out", "x.txt"], "--out takes a .json or .csv file"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--sample", "0"], "must be at least 1"),
+        (["--sample", "3", "--scenario", "x"], "cannot be combined with --scenario"),
+        (["--jobs", "2"], "--jobs works with --sample"),
+        (["--sample", "3", "--set", "nope=1"], "unknown variable"),
+        (["--sample", "3", "--out", "x.txt"], "--out takes a .json or .csv file"),
+    ],
+)
 def test_cli_sample_usage_errors(argv, message, capsys):
     code, out, err = cli("simulate", str(SPECS / "parking_ideal.ha"), *argv)
     err += capsys.readouterr().err  # argparse's own errors go to sys.stderr

@@ -29,8 +29,9 @@ def _poly(terms, rem=(0.0, 0.0)) -> TM:
 
 
 def _holds(text, x, y, want=True):
-    model = hybridlang.loads("system S\nvar x = 0\nvar y = 0\nautomaton A { initial mode M { flow { x' = 0 } } }\n"
-                             f"property p: always {text}\n")
+    model = hybridlang.loads(
+        f"system S\nvar x = 0\nvar y = 0\nautomaton A {{ initial mode M {{ flow {{ x' = 0 }} }} }}\nproperty p: always {text}\n"
+    )
     (prop,) = model.system.properties
     return exactq.atom(model.system, model.system.inline(prop.condition.expr), {"x": x, "y": y}, {}, ZERO, want=want)
 
@@ -78,8 +79,10 @@ def test_no_bound_below_a_sampled_value_is_ever_proved(seed):
     y = TM(b2, rng.normal(size=b2.size) * 0.5, (0.0, 0.0))
     pts = np.column_stack([rng.uniform(-1, 1, 3000), rng.uniform(-1, 1, 3000), rng.uniform(0, 1, 3000)])
     top = max(x.value_at(p) * y.value_at(p) for p in pts)
-    model = hybridlang.loads("system S\nvar x = 0\nvar y = 0\nautomaton A { initial mode M { flow { x' = 0 } } }\n"
-                             f"property p: always x * y <= {top - 1e-9!r}\n")
+    model = hybridlang.loads(
+        "system S\nvar x = 0\nvar y = 0\nautomaton A { initial mode M { flow { x' = 0 } } }\n"
+        f"property p: always x * y <= {top - 1e-9!r}\n"
+    )
     (prop,) = model.system.properties
     assert not exactq.atom(model.system, model.system.inline(prop.condition.expr), {"x": x, "y": y}, {}, TM.constant(b2, 0.0))
 
@@ -90,7 +93,9 @@ def test_what_z3_cannot_state_is_not_shown(text):
 
 
 def test_only_comparisons_that_multiply_changing_quantities_are_sent_to_z3():
-    model = hybridlang.loads("system S\nvar x = 0\nvar y = 0\nconst c = 2\nautomaton A { initial mode M { flow { x' = 0 } } }\n"
-                             "property a: always c * x <= 1\nproperty b: always x * y <= 1\nproperty d: always x^2 <= 1\n")
+    model = hybridlang.loads(
+        "system S\nvar x = 0\nvar y = 0\nconst c = 2\nautomaton A { initial mode M { flow { x' = 0 } } }\n"
+        "property a: always c * x <= 1\nproperty b: always x * y <= 1\nproperty d: always x^2 <= 1\n"
+    )
     kinds = {p.name: exactq.nonlinear(model.system.inline(p.condition.expr)) for p in model.system.properties}
     assert kinds == {"a": False, "b": True, "d": True}

@@ -26,8 +26,9 @@ def _model(source: str | Path):
 
 def _validate(model, name: str, events=(), *, initial=None, params=None, time=1.0, seconds=30.0):
     prop = next(p for p in model.system.properties if p.name == name)
-    cex = Counterexample(name, prop.kind.value, dict(initial or {}), dict(params or {}), 10.0, time,
-                         tuple(events), -1.0, "claimed")
+    cex = Counterexample(
+        name, prop.kind.value, dict(initial or {}), dict(params or {}), 10.0, time, tuple(events), -1.0, "claimed"
+    )
     return validate_exact(model.system, prop, cex, seconds=seconds)
 
 
@@ -100,13 +101,16 @@ property below: always x <= BOUND within 2
 """
 
 
-@pytest.mark.parametrize(("guard", "jump_at"), [
-    ("x >= 1 and x <= 1", 1.0),             # a point guard: the atoms cross at t = 1 from opposite sides
-    ("2 * time - time^2 >= 1", 1.0),       # a touch at the maximum of 2t - t^2, t = 1 only
-    ("1 * time - time^2 >= 0.25", 0.5),    # -(t - 1/2)^2 >= 0: t = 1/2 only
-    ("x > 1", 1.0),                         # strict: holds on (1, ...), taken at its infimum 1
-    ("x == 0.75", 0.75),                    # an equality: at t = 3/4 only
-])
+@pytest.mark.parametrize(
+    ("guard", "jump_at"),
+    [
+        ("x >= 1 and x <= 1", 1.0),  # a point guard: the atoms cross at t = 1 from opposite sides
+        ("2 * time - time^2 >= 1", 1.0),  # a touch at the maximum of 2t - t^2, t = 1 only
+        ("1 * time - time^2 >= 0.25", 0.5),  # -(t - 1/2)^2 >= 0: t = 1/2 only
+        ("x > 1", 1.0),  # strict: holds on (1, ...), taken at its infimum 1
+        ("x == 0.75", 0.75),  # an equality: at t = 3/4 only
+    ],
+)
 def test_a_guard_that_holds_at_one_instant_is_taken_there(guard, jump_at):
     # x = t until the jump, then frozen at jump_at: `always x <= jump_at` holds, any bound below fails
     tight = _model(TOUCH.replace("GUARD", guard).replace("BOUND", repr(jump_at)))
@@ -134,11 +138,14 @@ property below: always x <= 1.5 within 2
 """
 
 
-@pytest.mark.parametrize("guard", [
-    "x > 1 and x < 1",                 # holds nowhere
-    "2 * time - time^2 >= 1 + 1e-9",  # 2t - t^2 <= 1 everywhere: a touch just missed
-    "x >= 1 and x <= 1 and x != 1",   # the point guard with its only point removed
-])
+@pytest.mark.parametrize(
+    "guard",
+    [
+        "x > 1 and x < 1",  # holds nowhere
+        "2 * time - time^2 >= 1 + 1e-9",  # 2t - t^2 <= 1 everywhere: a touch just missed
+        "x >= 1 and x <= 1 and x != 1",  # the point guard with its only point removed
+    ],
+)
 def test_a_guard_that_never_holds_is_never_taken(guard):
     model = _model(MOVES.replace("GUARD", guard))
     _refused(_validate(model, "moved", [(1.0, "A", "P", "Q")], time=1.0))
@@ -304,8 +311,12 @@ FISCHER = TASKS / "fischer_broken.ha"
 # Idle -> Req (id is still 0), P2 Req -> Wait (x2 >= a2 = 0, id := 2); P2 enters CS at 1 (id == 2),
 # P1 writes at 1.1 (id := 1) and enters CS at 2.1 (id == 1) while P2 is in CS until 3.
 FISCHER_RUN = (
-    (0.0, "P1", "Idle", "Req"), (0.0, "P2", "Idle", "Req"), (0.0, "P2", "Req", "Wait"),
-    (1.0, "P2", "Wait", "CS"), (1.1, "P1", "Req", "Wait"), (2.1, "P1", "Wait", "CS"),
+    (0.0, "P1", "Idle", "Req"),
+    (0.0, "P2", "Idle", "Req"),
+    (0.0, "P2", "Req", "Wait"),
+    (1.0, "P2", "Wait", "CS"),
+    (1.1, "P1", "Req", "Wait"),
+    (2.1, "P1", "Wait", "CS"),
 )
 
 
@@ -323,8 +334,12 @@ def test_fischer_the_other_corner_is_safe_in_declaration_order():
     # a1 = 0, a2 = 1.1: at t = 0 P1 Idle -> Req, then P1 Req -> Wait (x1 >= 0; P1 comes first) sets
     # id := 1, so P2 never reads id == 0. The claimed run in which P2 reads first breaks the order.
     claimed = (
-        (0.0, "P1", "Idle", "Req"), (0.0, "P2", "Idle", "Req"), (0.0, "P1", "Req", "Wait"),
-        (1.0, "P1", "Wait", "CS"), (1.1, "P2", "Req", "Wait"), (2.1, "P2", "Wait", "CS"),
+        (0.0, "P1", "Idle", "Req"),
+        (0.0, "P2", "Idle", "Req"),
+        (0.0, "P1", "Req", "Wait"),
+        (1.0, "P1", "Wait", "CS"),
+        (1.1, "P2", "Req", "Wait"),
+        (2.1, "P2", "Wait", "CS"),
     )
     model = _model(FISCHER)
     _refused(_validate(model, "mutex", claimed, params={"a1": 0.0, "a2": 1.1}, time=2.1))
@@ -383,6 +398,7 @@ property a_late: reachable A.Q within 0.999
 
 # ---------------------------------------------------------------- what is out of reach
 
+
 def test_a_flow_without_a_closed_form_is_refused_with_the_reason():
     model = _model("""
 system Decay
@@ -417,10 +433,14 @@ property tight: always x <= 0.125 within 2
 
 # ---------------------------------------------------------------- eventually: the whole of [0, T]
 
-@pytest.mark.parametrize("guard", [
-    "x > 1",              # holds just after t = 1 (not at it): taken at its infimum 1
-    "x >= 1 and x <= 1",  # holds at t = 1 only
-])
+
+@pytest.mark.parametrize(
+    "guard",
+    [
+        "x > 1",  # holds just after t = 1 (not at it): taken at its infimum 1
+        "x >= 1 and x <= 1",  # holds at t = 1 only
+    ],
+)
 def test_eventually_counts_a_jump_at_the_bound_itself(guard):
     # the jump is taken at t = 1, so A.Q holds at t = 1 <= 1
     text = """
@@ -489,13 +509,13 @@ property small: reachable w <= SMALL within 3
 
 
 def _halvings(k: int):
-    return [(2 - 2.0 ** -j, "A", "M", "M") for j in range(k)]
+    return [(2 - 2.0**-j, "A", "M", "M") for j in range(k)]
 
 
 def test_accumulating_jump_times_stop_the_run():
     # w <= 2^-20 after 20 jumps (19 shrinking dwells): a real witness, at t = 2 - 2^-19
     few = _validate(_model(HALVING.replace("SMALL", "0.5^20")), "small", _halvings(20), time=2.0)
-    _inside(few, 2 - 2.0 ** -19, 2 - 2.0 ** -19)
+    _inside(few, 2 - 2.0**-19, 2 - 2.0**-19)
     # w <= 2^-40 needs 40 jumps: the language's run stops (Zeno) before, so it is refused
     many = _validate(_model(HALVING.replace("SMALL", "0.5^40")), "small", _halvings(40), time=2.0)
     _refused(many)
@@ -567,10 +587,13 @@ property not_one: always y != 1 within 2
 """
 
 
-@pytest.mark.parametrize(("first", "y"), [
-    ("1", 2),    # only the second jump is enabled at t = 0.5: y := 2
-    ("0.5", 1),  # both are enabled at t = 0.5: the first written wins, y := 1
-])
+@pytest.mark.parametrize(
+    ("first", "y"),
+    [
+        ("1", 2),  # only the second jump is enabled at t = 0.5: y := 2
+        ("0.5", 1),  # both are enabled at t = 0.5: the first written wins, y := 1
+    ],
+)
 def test_two_jumps_to_the_same_mode_by_the_order_written(first, y):
     model = _model(TWIN.replace("FIRST", first))
     event = [(0.5, "A", "P", "Q")]
@@ -581,17 +604,21 @@ def test_two_jumps_to_the_same_mode_by_the_order_written(first, y):
 
 # ---------------------------------------------------------------- the falsifier's candidates
 
-@pytest.mark.parametrize(("path", "name", "real"), [
-    (POINT, "p_max_below", True),
-    (POINT, "q_late", True),
-    (POINT, "p_max", False),
-    (POINT, "t_max", False),
-    (POINT, "t_late", False),
-    (FISCHER, "mutex", True),
-    (FISCHER, "progress", False),
-    (BALL, "second_arc_tightened", True),
-    (BALL, "second_arc", False),
-])
+
+@pytest.mark.parametrize(
+    ("path", "name", "real"),
+    [
+        (POINT, "p_max_below", True),
+        (POINT, "q_late", True),
+        (POINT, "p_max", False),
+        (POINT, "t_max", False),
+        (POINT, "t_late", False),
+        (FISCHER, "mutex", True),
+        (FISCHER, "progress", False),
+        (BALL, "second_arc_tightened", True),
+        (BALL, "second_arc", False),
+    ],
+)
 def test_the_simulators_candidates_are_validated_exactly_when_real(path, name, real):
     # the falsifier's runs (floating-point starts and jump times) as candidates: the truths are the
     # tasks' hand-derived ones (see their comments)

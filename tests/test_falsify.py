@@ -91,13 +91,16 @@ def test_reachable_hit_time_follows_the_closed_form(thermostat):
 
 
 def test_a_run_that_stops_early_violates_eventually():
-    model = hybridlang.loads("""system S
+    model = hybridlang.loads(
+        """system S
 var x = 0
 automaton A { initial mode M { flow { x' = 1 }; invariant x <= 5 } }
 property far: eventually x >= 10 within 20
 property near: eventually x >= 4 within 20
 property safe: always x <= 6
-""", name="s.ha")
+""",
+        name="s.ha",
+    )
     run = model.simulate(until=20, dt=0.01)
     assert run.status is hybridlang.Status.INVARIANT
     out = monitor(run, prop(model, "far"), model.system, 20)
@@ -111,13 +114,16 @@ property safe: always x <= 6
 
 
 def test_a_run_at_rest_holds_its_last_state_until_the_bound():
-    model = hybridlang.loads("""system R
+    model = hybridlang.loads(
+        """system R
 var y = 1
 automaton A { initial mode Grow { flow { y' = y }; jump Stop when y >= exp(1) }
               mode Stop { } }
 property early: always time <= 5
 property late: eventually (A.Stop and time >= 8) within 10
-""", name="r.ha")
+""",
+        name="r.ha",
+    )
     run = model.simulate(until=10, dt=0.01)
     assert run.status is hybridlang.Status.AT_REST and run.time < 1.01
     out = monitor(run, prop(model, "early"), model.system, 10)
@@ -199,7 +205,9 @@ def test_robustness_sign_agrees_with_the_reference_evaluator_at_every_sample():
     rng = np.random.default_rng(7)
     checked = both = 0
     for _ in range(3):
-        start = {v.name: float(rng.uniform(v.initial_set.low.value, v.initial_set.high.value)) for v in s.variables if v.initial_set}
+        start = {
+            v.name: float(rng.uniform(v.initial_set.low.value, v.initial_set.high.value)) for v in s.variables if v.initial_set
+        }
         run = model.simulate(set=start, until=20)
         trace = Trace.from_run(run, s)
         smp = run.samples
@@ -211,8 +219,15 @@ def test_robustness_sign_agrees_with_the_reference_evaluator_at_every_sample():
             for k in range(len(smp.time)):
                 env = {name: float(smp.values[k, i]) for i, name in enumerate(smp.variables)}
                 try:
-                    ref = evaluate(expr, variables=env, params=run.params, consts=consts, lets=lets,
-                                   modes=dict(zip(smp.automata, smp.modes[k], strict=True)), time=float(smp.time[k]))
+                    ref = evaluate(
+                        expr,
+                        variables=env,
+                        params=run.params,
+                        consts=consts,
+                        lets=lets,
+                        modes=dict(zip(smp.automata, smp.modes[k], strict=True)),
+                        time=float(smp.time[k]),
+                    )
                 except EvaluationError:
                     continue
                 assert bool(truth[k]) == ref, (p.name, k)
@@ -288,8 +303,9 @@ def test_interior_violation_is_found_by_search_and_seed_reproduces_it(growth):
 
 
 def test_box_with_no_ranges_runs_the_nominal_point_only():
-    model = hybridlang.loads("system N\nvar x = 1\nautomaton A { initial mode M { flow { x' = 1 } } }\n"
-                             "property p: always x <= 200\n", name="n.ha")
+    model = hybridlang.loads(
+        "system N\nvar x = 1\nautomaton A { initial mode M { flow { x' = 1 } } }\nproperty p: always x <= 200\n", name="n.ha"
+    )
     result = falsify_search(model, "p", budget_runs=50, seed=0, deadline_s=10)
     assert result.counterexample is None and result.runs == 1 and result.stopped_by == "exhausted"
     assert result.best_robustness == pytest.approx(200 - 101, abs=1e-6)  # no horizon: until 100

@@ -187,10 +187,12 @@ def events(text: str, **kw) -> list[tuple[float, str, str, str]]:
 
 
 def test_simultaneous_events_in_two_automata():
-    text = "system Two\nhorizon 3\n" + CLOCK.format(automata="""
+    text = "system Two\nhorizon 3\n" + CLOCK.format(
+        automata="""
 automaton A { initial mode P { jump Q when x >= 1 }  mode Q { } }
 automaton B { initial mode P { jump Q when x >= 1 }  mode Q { jump R when A.Q and x >= 2 } mode R { } }
-""")
+"""
+    )
     got = events(text)
     assert [g[1:] for g in got] == [("A", "P", "Q"), ("B", "P", "Q"), ("B", "Q", "R")]
     assert [g[0] for g in got] == pytest.approx([1, 1, 2], abs=1e-12)
@@ -198,9 +200,11 @@ automaton B { initial mode P { jump Q when x >= 1 }  mode Q { jump R when A.Q an
 
 
 def test_events_at_time_zero():
-    text = "system Zero\nhorizon 1\n" + CLOCK.format(automata="""
+    text = "system Zero\nhorizon 1\n" + CLOCK.format(
+        automata="""
 automaton A { initial mode P { jump Q when x >= 0 }  mode Q { jump R when x <= 0 } mode R { } }
-""")
+"""
+    )
     assert events(text) == [(0.0, "A", "P", "Q"), (0.0, "A", "Q", "R")]
 
 
@@ -208,9 +212,11 @@ automaton A { initial mode P { jump Q when x >= 0 }  mode Q { jump R when x <= 0
 @pytest.mark.parametrize("horizon", [0.1, 0.3, 2.2, 3.3, 10.1, 123.456])
 def test_an_event_exactly_at_the_horizon_is_taken_by_every_method(method, horizon):
     """Before, RK45 and LSODA ended at x = 2.1999999999999997 and missed the jump at x >= 2.2."""
-    text = f"system End\nhorizon {horizon!r}\n" + CLOCK.format(automata=f"""
+    text = f"system End\nhorizon {horizon!r}\n" + CLOCK.format(
+        automata=f"""
 automaton A {{ initial mode P {{ jump Q when x >= {horizon!r} }} mode Q {{ }} }}
-""")
+"""
+    )
     (got,) = events(text, method=method)
     assert got[1:] == ("A", "P", "Q") and got[0] == pytest.approx(horizon, rel=1e-13)
     assert events(text, method=method, until=horizon * (1 - 1e-9)) == []
@@ -250,7 +256,10 @@ def test_a_tangential_guard_is_taken_and_marked_uncertain(tmp_path):
     assert "UNCERTAIN at t = 1.5707" in proc.stdout
     saved = json.loads((tmp_path / "run.json").read_text())
     (entry,) = saved["runs"][0]["uncertain"] if "runs" in saved else saved["uncertain"]
-    assert entry["time"] == pytest.approx(math.pi / 2, abs=1e-9) and entry["reason"] in (saved["runs"][0] if "runs" in saved else saved)["warnings"]
+    assert (
+        entry["time"] == pytest.approx(math.pi / 2, abs=1e-9)
+        and entry["reason"] in (saved["runs"][0] if "runs" in saved else saved)["warnings"]
+    )
 
 
 def test_no_warning_for_a_guard_that_stays_clear():

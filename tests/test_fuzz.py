@@ -30,10 +30,8 @@ from hybridlang import SpecError
 from hybridlang.cli import run as cli_run
 
 ROOT = Path(__file__).resolve().parents[1]
-CI = settings(max_examples=25, deadline=None, derandomize=True, database=None,
-              suppress_health_check=list(HealthCheck))
-LONG = settings(max_examples=600, deadline=None, database=None,
-                suppress_health_check=list(HealthCheck))
+CI = settings(max_examples=25, deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
+LONG = settings(max_examples=600, deadline=None, database=None, suppress_health_check=list(HealthCheck))
 HANG_SECONDS = 20
 LOCATED = re.compile(r"^(?P<file>[^\n:]+):(?P<line>\d+):(?P<col>\d+): error: .+\n    .*\n    [ \t]*\^~*$", re.M)
 UNLOCATED = re.compile(r"^[^\n:]+: error: .+$", re.M)
@@ -68,7 +66,9 @@ def command(*args: str) -> tuple[int, str, str]:
 # ---------------------------------------------------------------- (a) generated valid specs
 
 
-def check_valid_network(text: str, folder: Path, check_args: tuple[str, ...] = ("--method", "falsify", "--falsify-runs", "3")) -> None:
+def check_valid_network(
+    text: str, folder: Path, check_args: tuple[str, ...] = ("--method", "falsify", "--falsify-runs", "3")
+) -> None:
     path = folder / "net.ha"
     path.write_text(text)
     try:

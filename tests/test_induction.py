@@ -125,32 +125,38 @@ property below_pi: always phi <= pi
 """
 
 
-@pytest.mark.parametrize("text, prop, expected", [
-    (SAWTOOTH, "closed", Verdict.PROVED),
-    (SAWTOOTH, "below_start", Verdict.PROVED),
-    (SAWTOOTH, "past", Verdict.UNREACHABLE),
-    (CUT, "x_nonneg", Verdict.PROVED),
-    (CUT, "x_above_start", Verdict.PROVED),
-    (CIRCLE, "bounded", Verdict.PROVED),
-    (DECAY.format(lo=0), "bounded", Verdict.PROVED),
-    (OVERSHOOT, "below_two", Verdict.PROVED),
-    (PI_SPEC.format(phi0="3.14159265358"), "below_pi", Verdict.PROVED),
-])
+@pytest.mark.parametrize(
+    "text, prop, expected",
+    [
+        (SAWTOOTH, "closed", Verdict.PROVED),
+        (SAWTOOTH, "below_start", Verdict.PROVED),
+        (SAWTOOTH, "past", Verdict.UNREACHABLE),
+        (CUT, "x_nonneg", Verdict.PROVED),
+        (CUT, "x_above_start", Verdict.PROVED),
+        (CIRCLE, "bounded", Verdict.PROVED),
+        (DECAY.format(lo=0), "bounded", Verdict.PROVED),
+        (OVERSHOOT, "below_two", Verdict.PROVED),
+        (PI_SPEC.format(phi0="3.14159265358"), "below_pi", Verdict.PROVED),
+    ],
+)
 def test_true_properties_are_proved_for_all_time(text, prop, expected):
     r = verdict_of(hybridlang.loads(text), prop)
     assert r.verdict is expected, r.reason
     assert str(r.bound) == "all time"
 
 
-@pytest.mark.parametrize("text, prop", [
-    (SAWTOOTH, "open"),  # x = 1 exactly at every jump
-    (CUT, "y_small"),  # y = y0 + t
-    (CIRCLE, "inside"),  # x^2 + y^2 = 1
-    (CIRCLE, "left_half"),  # x = 1 at t = pi/2
-    (DECAY.format(lo=-0.01), "bounded"),  # k < 0: x0 = 1 grows
-    (OVERSHOOT, "below_one"),  # x := 2
-    (PI_SPEC.format(phi0="3.1415926536"), "below_pi"),  # 3.1415926536 > pi
-])
+@pytest.mark.parametrize(
+    "text, prop",
+    [
+        (SAWTOOTH, "open"),  # x = 1 exactly at every jump
+        (CUT, "y_small"),  # y = y0 + t
+        (CIRCLE, "inside"),  # x^2 + y^2 = 1
+        (CIRCLE, "left_half"),  # x = 1 at t = pi/2
+        (DECAY.format(lo=-0.01), "bounded"),  # k < 0: x0 = 1 grows
+        (OVERSHOOT, "below_one"),  # x := 2
+        (PI_SPEC.format(phi0="3.1415926536"), "below_pi"),  # 3.1415926536 > pi
+    ],
+)
 def test_false_properties_are_never_proved(text, prop):
     r = verdict_of(hybridlang.loads(text), prop)
     assert r.verdict is Verdict.UNKNOWN, r.reason
@@ -211,22 +217,31 @@ def test_campaign_systems_with_stated_invariants(spec, prop, expected):
     assert r.verdict is expected, r.reason
 
 
-@pytest.mark.parametrize("spec, prop", [
-    ("thermostat.ha", "band_tightened"),
-    ("thermostat.ha", "start_band_tightened"),
-    ("ball.ha", "start_tightened"),
-    ("water_tank.ha", "level_top_tightened"),
-    ("water_tank.ha", "level_bottom_tightened"),
-    ("fischer_broken.ha", "mutex"),  # the same invariants, A > B: not inductive
-    ("fischer_broken.ha", "both_in"),
-])
+@pytest.mark.parametrize(
+    "spec, prop",
+    [
+        ("thermostat.ha", "band_tightened"),
+        ("thermostat.ha", "start_band_tightened"),
+        ("ball.ha", "start_tightened"),
+        ("water_tank.ha", "level_top_tightened"),
+        ("water_tank.ha", "level_bottom_tightened"),
+        ("fischer_broken.ha", "mutex"),  # the same invariants, A > B: not inductive
+        ("fischer_broken.ha", "both_in"),
+    ],
+)
 def test_campaign_properties_past_their_truth_are_never_proved(spec, prop):
     r = verdict_of(hybridlang.load(TASKS / spec, allow_imports_outside=True), prop)
     assert r.verdict is Verdict.UNKNOWN, r.reason
 
 
-PROOF_CASES = [(SAWTOOTH, "closed"), (SAWTOOTH, "past"), (CUT, "x_nonneg"), (CIRCLE, "bounded"),
-               (DECAY.format(lo=0), "bounded"), (OVERSHOOT, "below_two")]
+PROOF_CASES = [
+    (SAWTOOTH, "closed"),
+    (SAWTOOTH, "past"),
+    (CUT, "x_nonneg"),
+    (CIRCLE, "bounded"),
+    (DECAY.format(lo=0), "bounded"),
+    (OVERSHOOT, "below_two"),
+]
 
 
 @pytest.mark.parametrize("text, prop", PROOF_CASES)
@@ -248,8 +263,7 @@ def test_every_proof_survives_sampled_simulations_over_a_long_horizon(text, prop
 def test_exact_polynomial_division():
     from hybridlang.ir import polynomial as P
 
-    m = hybridlang.loads("system S\nparam k = 1 in [0, 2]\nvar x = 0\nvar y = 0\n"
-                         "automaton A { initial mode M { } }\n")
+    m = hybridlang.loads("system S\nparam k = 1 in [0, 2]\nvar x = 0\nvar y = 0\nautomaton A { initial mode M { } }\n")
     exact = P.exact_constants(m.system)
     from hybridlang.ir.nodes import apply, num, param, var
 

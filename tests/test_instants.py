@@ -271,6 +271,7 @@ def test_a_miss_by_1e_12_of_an_integrated_variable_is_uncertain(flows):
 def test_declaration_order_decides_between_a_point_guard_and_a_crossing():
     """At t = 1 both x >= 1 and x <= 1 (a point) and x >= 1 (a crossing) hold: the first
     declared is taken, whichever it is."""
+
     def two(first: str, second: str) -> str:
         return f"""system Priority
 horizon 3
@@ -281,6 +282,7 @@ automaton A {{
   mode Q {{ flow {{ x' = 0 }} }}
 }}
 """
+
     run = hybridlang.loads(two("x >= 1 and x <= 1", "x >= 1"), name="p.ha").simulate(dt=0)
     assert [(e.time, e.target) for e in run.events] == [(pytest.approx(1.0, abs=1e-9), "P")]
     run = hybridlang.loads(two("x >= 1", "x >= 1 and x <= 1"), name="p.ha").simulate(dt=0)
@@ -363,8 +365,9 @@ def test_the_ensemble_finds_the_single_runs_instants(name, text, options, exact,
     expected = [(e.time, e.target) for e in single.events]
     assert len(single.uncertain) == doubts
     for result in (single, *ensemble_runs(text, **options)):
-        for events, uncertain in ([(single.events, single.uncertain)] if result is single
-                                  else list(zip(result.events, result.uncertain))):
+        for events, uncertain in (
+            [(single.events, single.uncertain)] if result is single else list(zip(result.events, result.uncertain))
+        ):
             got = [(e.time, e.target) for e in events]
             if exact is None:
                 assert got == [], name

@@ -95,7 +95,8 @@ def test_specialization_folds_mode_tests_and_constants():
 
     system = hybridlang.loads(
         "system S\nconst q = 2\nvar x = 1\nlet r = if A.P then q * 3 else x\n"
-        "automaton A { initial mode P { flow { x' = r } }; mode Q { flow { x' = r } } }", name="f.ha"
+        "automaton A { initial mode P { flow { x' = r } }; mode Q { flow { x' = r } } }",
+        name="f.ha",
     ).system
     flow = system.inline(system.automata[0].modes[0].flows["x"])
     in_p = specialize(flow, {"A": "P"}, {"q": 2.0})

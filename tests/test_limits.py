@@ -33,21 +33,27 @@ def with_let(expr: str) -> str:
 # ---------------------------------------------------------------- nesting
 
 
-@pytest.mark.parametrize("expr", [
-    "(" * 10_000 + "x" + ")" * 10_000,                        # parentheses alone add no level
-])
+@pytest.mark.parametrize(
+    "expr",
+    [
+        "(" * 10_000 + "x" + ")" * 10_000,  # parentheses alone add no level
+    ],
+)
 def test_ten_thousand_parentheses_are_read_correctly(expr):
     run = hybridlang.loads(with_let(expr), name="t.ha").simulate()
     assert run.values["x"] == pytest.approx(math.exp(-1), rel=1e-8)
 
 
-@pytest.mark.parametrize("expr", [
-    "(x + " * 10_000 + "1" + ")" * 10_000,
-    "-" * 10_000 + "x",
-    "sin(" * 10_000 + "x" + ")" * 10_000,
-    "x" + "^1" * 10_000,
-    "if x > 0 then " * 5_000 + "x" + " else 1" * 5_000,
-])
+@pytest.mark.parametrize(
+    "expr",
+    [
+        "(x + " * 10_000 + "1" + ")" * 10_000,
+        "-" * 10_000 + "x",
+        "sin(" * 10_000 + "x" + ")" * 10_000,
+        "x" + "^1" * 10_000,
+        "if x > 0 then " * 5_000 + "x" + " else 1" * 5_000,
+    ],
+)
 def test_deep_expressions_are_a_located_error(expr):
     ((line, column, message),) = errors(with_let(expr))
     assert (line, column) == (3, 10 if expr.startswith("(") else 9)  # the outermost operator
@@ -61,12 +67,14 @@ def test_long_sums_and_products_are_regrouped_not_refused(n):
     total = 1 + sum(-(k + 1) if k % 2 else k + 1 for k in range(1, n))
     terms = "".join(f" {'-' if k % 2 else '+'} {k + 1}" for k in range(1, n))
     product = " * ".join(["1.0001"] * n)
-    text = ("system S\nhorizon 1\nvar y = 0\nvar z = 0\n"
-            f"automaton A {{ initial mode M {{ flow {{ y' = 1{terms}; z' = {product} }} }} }}\n")
+    text = (
+        "system S\nhorizon 1\nvar y = 0\nvar z = 0\n"
+        f"automaton A {{ initial mode M {{ flow {{ y' = 1{terms}; z' = {product} }} }} }}\n"
+    )
     run = hybridlang.loads(text, name="t.ha").simulate(until=1)
     assert run.ok
     assert run.values["y"] == pytest.approx(total, rel=1e-12, abs=1e-9)
-    assert run.values["z"] == pytest.approx(1.0001 ** n, rel=1e-9)
+    assert run.values["z"] == pytest.approx(1.0001**n, rel=1e-9)
 
 
 def test_a_long_chain_of_divisions_is_still_refused():
@@ -121,14 +129,22 @@ def test_an_error_at_the_end_of_a_one_megabyte_line_shows_a_window(tmp_path):
 def _limit_memory(megabytes: int):
     def apply():
         resource.setrlimit(resource.RLIMIT_AS, (megabytes << 20, megabytes << 20))
+
     return apply
 
 
 def _run_limited(args, cwd, megabytes=1500, timeout=120):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     env.pop("HYBRIDLANG_DEBUG", None)
-    return subprocess.run([sys.executable, "-m", "hybridlang", *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout, env=env, preexec_fn=_limit_memory(megabytes))
+    return subprocess.run(
+        [sys.executable, "-m", "hybridlang", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=env,
+        preexec_fn=_limit_memory(megabytes),
+    )
 
 
 def test_a_fifty_megabyte_file_of_comments_is_read_in_bounded_memory(tmp_path):
@@ -176,15 +192,18 @@ def test_a_pipe_or_device_is_not_read(tmp_path):
 # ---------------------------------------------------------------- characters and encodings
 
 
-@pytest.mark.parametrize("data, where, message", [
-    (b"system S\nvar x = 1\x00\n", (2, 10), "unexpected NUL byte"),
-    (b"system S\n\x00", (2, 1), "unexpected NUL byte"),
-    (b"system S\nvar x = 1 \x01\n", (2, 11), "unexpected character U+0001"),
-    (b"system S\n# caf\xe9\n", (2, 6), "not valid UTF-8 (byte 0xe9); save the file as UTF-8"),
-    (b"system S\nvar x = 1\n\xff\xfe", (3, 1), "not valid UTF-8 (byte 0xff); save the file as UTF-8"),
-    (b"system S\nvar \xc3\xa9 = 1\n", (2, 5), "unexpected character '\xe9'"),
-    (b"system S\nvar x = 1 \xe2\x80\x8b\n", (2, 11), "unexpected character U+200B"),  # zero-width space
-])
+@pytest.mark.parametrize(
+    "data, where, message",
+    [
+        (b"system S\nvar x = 1\x00\n", (2, 10), "unexpected NUL byte"),
+        (b"system S\n\x00", (2, 1), "unexpected NUL byte"),
+        (b"system S\nvar x = 1 \x01\n", (2, 11), "unexpected character U+0001"),
+        (b"system S\n# caf\xe9\n", (2, 6), "not valid UTF-8 (byte 0xe9); save the file as UTF-8"),
+        (b"system S\nvar x = 1\n\xff\xfe", (3, 1), "not valid UTF-8 (byte 0xff); save the file as UTF-8"),
+        (b"system S\nvar \xc3\xa9 = 1\n", (2, 5), "unexpected character '\xe9'"),
+        (b"system S\nvar x = 1 \xe2\x80\x8b\n", (2, 11), "unexpected character U+200B"),  # zero-width space
+    ],
+)
 def test_bad_bytes_are_located(tmp_path, data, where, message):
     (tmp_path / "bad.ha").write_bytes(data)
     proc = hl("simulate", "bad.ha", cwd=tmp_path, rc=2)
@@ -245,23 +264,33 @@ def test_python_names_cannot_reach_python(tmp_path):
 # ---------------------------------------------------------------- numbers
 
 
-@pytest.mark.parametrize("literal, message", [
-    ("1e999", "number 1e999 is out of range"),
-    ("1e400", "number 1e400 is out of range"),
-    ("1e" + "9" * 5000, "number 1e99999999...999999 is out of range"),             # more digits than Python's int() takes
-    ("1" * 401, "number literal is too long"),
-    ("nan", "undefined name 'nan'"),
-    ("inf", "undefined name 'inf'"),
-    ("NaN", "undefined name 'NaN'"),
-])
+@pytest.mark.parametrize(
+    "literal, message",
+    [
+        ("1e999", "number 1e999 is out of range"),
+        ("1e400", "number 1e400 is out of range"),
+        ("1e" + "9" * 5000, "number 1e99999999...999999 is out of range"),  # more digits than Python's int() takes
+        ("1" * 401, "number literal is too long"),
+        ("nan", "undefined name 'nan'"),
+        ("inf", "undefined name 'inf'"),
+        ("NaN", "undefined name 'NaN'"),
+    ],
+)
 def test_numbers_that_are_not_doubles(literal, message):
     ((line, column, text),) = errors(f"system S\nvar x = {literal}\n")
     assert (line, column) == (2, 9)
     assert text.startswith(message)
 
 
-@pytest.mark.parametrize("literal, value", [("1e-350", 0.0), ("1e-0000000000005", 1e-5), ("1.7976931348623157e308", 1.7976931348623157e308),
-                                            ("0." + "0" * 300 + "1e300", 0.1)])
+@pytest.mark.parametrize(
+    "literal, value",
+    [
+        ("1e-350", 0.0),
+        ("1e-0000000000005", 1e-5),
+        ("1.7976931348623157e308", 1.7976931348623157e308),
+        ("0." + "0" * 300 + "1e300", 0.1),
+    ],
+)
 def test_extreme_but_valid_numbers(literal, value):
     model = hybridlang.loads(f"system S\nvar x = {literal}\nautomaton A {{ initial mode M {{ }} }}\n", name="t.ha")
     assert model.simulate(until=1).values["x"] == value
@@ -269,7 +298,9 @@ def test_extreme_but_valid_numbers(literal, value):
 
 def test_a_constant_that_overflows_is_an_error():
     assert errors("system S\nconst c = 1e300 * 1e300\nvar x = c\n") == [
-        (2, 11, "constant 'c' is not a finite number"), (3, 9, "the value of variable 'x' is not a finite number")]
+        (2, 11, "constant 'c' is not a finite number"),
+        (3, 9, "the value of variable 'x' is not a finite number"),
+    ]
 
 
 # ---------------------------------------------------------------- many modes
@@ -277,8 +308,14 @@ def test_a_constant_that_overflows_is_an_error():
 
 def many_modes(n: int) -> str:
     """A clock and an automaton of n modes, each jumping to the next at x = 1, 2, ... (M0 at 0.5)."""
-    lines = ["system S", "horizon 1", "var x = 0", "automaton Clock { initial mode Run { flow { x' = 1 } } }",
-             "automaton A {", "  initial mode M0 { jump M1 when x >= 0.5 }"]
+    lines = [
+        "system S",
+        "horizon 1",
+        "var x = 0",
+        "automaton Clock { initial mode Run { flow { x' = 1 } } }",
+        "automaton A {",
+        "  initial mode M0 { jump M1 when x >= 0.5 }",
+    ]
     lines += [f"  mode M{i} {{ jump M{(i + 1) % n} when x >= {i + 1} }}" for i in range(1, n)]
     return "\n".join(lines + ["}", ""])
 

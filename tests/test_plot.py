@@ -22,17 +22,28 @@ def make_samples(time: np.ndarray, columns: dict[str, np.ndarray], modes: dict[s
     return Samples(np.asarray(time, float), names, values, tuple(modes), rows)
 
 
-def make_run(samples: Samples, events: tuple[Event, ...], *, scenario: str | None = None,
-             status: Status = Status.COMPLETED, message: str = "") -> Run:
+def make_run(
+    samples: Samples,
+    events: tuple[Event, ...],
+    *,
+    scenario: str | None = None,
+    status: Status = Status.COMPLETED,
+    message: str = "",
+) -> Run:
     last = len(samples.time) - 1
-    return Run(scenario=scenario, status=status, message=message, events=events,
-               time=float(samples.time[last]),
-               modes={a: samples.mode_of(a)[last] for a in samples.automata},
-               values={v: float(samples[v][last]) for v in samples.variables}, samples=samples)
+    return Run(
+        scenario=scenario,
+        status=status,
+        message=message,
+        events=events,
+        time=float(samples.time[last]),
+        modes={a: samples.mode_of(a)[last] for a in samples.automata},
+        values={v: float(samples[v][last]) for v in samples.variables},
+        samples=samples,
+    )
 
 
-def circle_run(radius: float = 1.0, *, scenario: str | None = None, status: Status = Status.COMPLETED,
-               message: str = "") -> Run:
+def circle_run(radius: float = 1.0, *, scenario: str | None = None, status: Status = Status.COMPLETED, message: str = "") -> Run:
     """Half a circle in mode Moving, a jump at t=pi, then half a circle in mode Turning."""
     t1 = np.linspace(0.0, np.pi, 40)
     t2 = np.linspace(np.pi, 2 * np.pi, 40)
@@ -40,8 +51,7 @@ def circle_run(radius: float = 1.0, *, scenario: str | None = None, status: Stat
     columns = {"x": radius * np.cos(t), "y": radius * np.sin(t), "phi": t + np.pi / 2}
     modes = {"Controller": ["Moving"] * 40 + ["Turning"] * 40}
     events = (Event(float(np.pi), "Controller", "Moving", "Turning"),)
-    return make_run(make_samples(t, columns, modes), events, scenario=scenario, status=status,
-                    message=message)
+    return make_run(make_samples(t, columns, modes), events, scenario=scenario, status=status, message=message)
 
 
 def ball_run(*, status: Status = Status.COMPLETED, message: str = "") -> Run:
@@ -54,8 +64,7 @@ def ball_run(*, status: Status = Status.COMPLETED, message: str = "") -> Run:
     v = np.concatenate([-9.81 * t1, v_after - 9.81 * (t2 - tb)])
     modes = {"Ball": ["Fall"] * 30 + ["Rise"] * 30}
     events = (Event(float(tb), "Ball", "Fall", "Rise"),)
-    return make_run(make_samples(np.concatenate([t1, t2]), {"h": h, "v": v}, modes), events,
-                    status=status, message=message)
+    return make_run(make_samples(np.concatenate([t1, t2]), {"h": h, "v": v}, modes), events, status=status, message=message)
 
 
 def assert_png(path) -> None:
@@ -72,8 +81,11 @@ def test_plane_figure_is_a_png(tmp_path):
 
 
 def test_three_initial_conditions_with_a_failed_run(tmp_path):
-    runs = [circle_run(1.0, scenario="near"), circle_run(2.0, scenario="far"),
-            circle_run(3.0, scenario="stuck", status=Status.ZENO, message="too many jumps at t=3.14")]
+    runs = [
+        circle_run(1.0, scenario="near"),
+        circle_run(2.0, scenario="far"),
+        circle_run(3.0, scenario="stuck", status=Status.ZENO, message="too many jumps at t=3.14"),
+    ]
     target = tmp_path / "fig13.png"
     plot_runs(runs, target, automata=ROBOT)
     assert_png(target)

@@ -259,7 +259,6 @@ def test_pd_parking_proofs_survive_sampled_simulations_and_their_tightened_twins
     assert float(np.max(np.abs(x - 14))) <= 0.14566  # (the worst run of all, a corner, derive.py)
 
 
-
 def test_pd_following_proofs_on_a_quarter_of_the_start_set_survive_sampled_simulations():
     # x0 in [5, 6] (the campaign proves the whole [5, 9] in 5-7 boxes): stays_above and converges
     # proved in one box at the sixth order; twins tightened past what 200 sampled runs reach fail
@@ -292,7 +291,9 @@ property stays_above: always y >= -3.5
 property converges: eventually (Controller.Stationary and abs(y - x) <= 0.5 and abs(phi - pi/4) <= 0.03) within 8
 property above_tightened: always y >= {lowest + 0.005!r}
 """
-    model = hybridlang.loads("system F\n" + task + '\nimport "robot_pd.ha"\nhorizon 10\n' + props, name="t.ha", folder=SPECS / "lib")
+    model = hybridlang.loads(
+        "system F\n" + task + '\nimport "robot_pd.ha"\nhorizon 10\n' + props, name="t.ha", folder=SPECS / "lib"
+    )
     res = {r.name: r for r in model.check(method="reach", max_boxes=1, order=6)}  # (order given: no second pass)
     assert res["stays_above"].verdict is Verdict.PROVED, res["stays_above"].reason
     assert res["converges"].verdict is Verdict.PROVED, res["converges"].reason
@@ -344,7 +345,9 @@ def test_van_der_pol_is_proved_safe_and_no_run_sampled_outside_the_initial_set_r
         return [z[1], (1 - z[0] ** 2) * z[1] - z[0]]
 
     rng = np.random.default_rng(5)
-    starts = [(x, y) for x in (1.25, 1.55) for y in (2.35, 2.45)] + list(zip(rng.uniform(1.25, 1.55, 400), rng.uniform(2.35, 2.45, 400)))
+    starts = [(x, y) for x in (1.25, 1.55) for y in (2.35, 2.45)] + list(
+        zip(rng.uniform(1.25, 1.55, 400), rng.uniform(2.35, 2.45, 400))
+    )
     peak = 0.0
     for x0, y0 in starts:
         sol = solve_ivp(vdp, (0, 7), [x0, y0], method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)

@@ -180,7 +180,10 @@ def _broken(tmp_path, parking, edit) -> tuple[int, str]:
         (lambda d: {**d, "initial": {**d["initial"], "x": True}}, "'initial.x' must be a number, got a boolean"),
         (lambda d: {**d, "events": [{"time": 1}]}, "events[0] is missing 'automaton', 'from', 'to'"),
         (lambda d: {**d, "kind": "sometimes"}, "'kind' must be one of always, eventually, reachable"),
-        (lambda d: {**d, "property": "flies"}, "the spec has no property 'flies' (properties: parked_cars, heading_bounds, parks)"),
+        (
+            lambda d: {**d, "property": "flies"},
+            "the spec has no property 'flies' (properties: parked_cars, heading_bounds, parks)",
+        ),
         (lambda d: {**d, "kind": "always"}, "but the spec's 'parks' is eventually"),
         (lambda d: {**d, "initial": {**d["initial"], "zz": 1.0}}, "unknown variable 'zz'"),
     ],

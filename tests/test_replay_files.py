@@ -49,7 +49,7 @@ def mutants(text: str) -> list[str]:
     base = json.loads(text)
     out = [text[:cut] for cut in range(0, len(text), 11)]
     for path in leaves(base):
-        for value in (None, "x", -1, 1e308, [], {}, True, 10 ** 400, "1" * 5000):
+        for value in (None, "x", -1, 1e308, [], {}, True, 10**400, "1" * 5000):
             data = copy.deepcopy(base)
             node = data
             for key in path[:-1]:
@@ -86,10 +86,13 @@ def test_every_mutant_is_replayed_or_refused_in_one_line(recorded, tmp_path):
     assert outcomes.get(2, 0) > 50  # most mutants are refused, not silently accepted
 
 
-@pytest.mark.parametrize("mutant, needle", [
-    ('{"x": ' + "1" * 5000 + "}", "is not usable JSON"),             # was an internal error (int digit limit)
-    ("[" * 100_000 + "]" * 100_000, "is not usable JSON"),           # was an internal error (RecursionError)
-])
+@pytest.mark.parametrize(
+    "mutant, needle",
+    [
+        ('{"x": ' + "1" * 5000 + "}", "is not usable JSON"),  # was an internal error (int digit limit)
+        ("[" * 100_000 + "]" * 100_000, "is not usable JSON"),  # was an internal error (RecursionError)
+    ],
+)
 def test_hostile_json(recorded, tmp_path, mutant, needle):
     folder, _ = recorded
     (tmp_path / "m.json").write_text(mutant)
@@ -101,7 +104,7 @@ def test_an_integer_beyond_any_double(recorded, tmp_path):
     """Was an internal error: OverflowError converting 10**400 to float."""
     folder, text = recorded
     data = json.loads(text)
-    data["until"] = 10 ** 400
+    data["until"] = 10**400
     (tmp_path / "m.json").write_text(json.dumps(data))
     rc, _, err = cli("simulate", folder / "two.ha", "--replay", tmp_path / "m.json")
     assert rc == 2 and "'until' must be a finite number, got 100000000000...000000" in err

@@ -55,7 +55,7 @@ def test_the_cheaper_dense_evaluators_give_scipys_values(reads):
         at = engine._dense_evaluator(dense, reads)
         for t in np.linspace(dense.t_old, dense.t, 7).tolist():
             got, want = at(t), dense(t)
-            for j in (range(3) if reads is None else reads):
+            for j in range(3) if reads is None else reads:
                 assert got[j] == want[j]
 
 

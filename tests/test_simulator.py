@@ -21,10 +21,13 @@ def jump_times(run, automaton=None):
 
 def test_event_of_exponential_growth_lands_at_one():
     # y' = y from 1 reaches e at t = 1 exactly (diffrax's classic event test).
-    run = sim("""system G
+    run = sim(
+        """system G
 var y = 1
 automaton A { initial mode Grow { flow { y' = y }; jump Stop when y >= exp(1) }
-              mode Stop { } }""", until=5)
+              mode Stop { } }""",
+        until=5,
+    )
     assert jump_times(run) == pytest.approx([1.0], abs=1e-9)
     assert run.status is Status.AT_REST
     assert run.time == pytest.approx(1.0, abs=1e-9)
@@ -107,66 +110,88 @@ def test_bouncing_ball_accumulation_is_reported_as_zeno():
 
 
 def test_zero_time_loop_is_zeno_after_the_limit():
-    run = sim("""system Loop
+    run = sim(
+        """system Loop
 var x = 0
 automaton A { initial mode P { jump Q when x >= 0 }
-              mode Q { jump P when x >= 0 } }""", until=1, max_jumps_per_instant=7)
+              mode Q { jump P when x >= 0 } }""",
+        until=1,
+        max_jumps_per_instant=7,
+    )
     assert run.status is Status.ZENO
     assert len(run.events) == 8
     assert "more than 7 jumps at one instant" in run.message
 
 
 def test_guard_true_on_entry_fires_at_time_zero_and_chains():
-    run = sim("""system Chain
+    run = sim(
+        """system Chain
 var x = 5
 automaton A { initial mode P { jump Q when x >= 1 }
               mode Q { jump R when x >= 2 }
-              mode R { flow { x' = 1 } } }""", until=1)
+              mode R { flow { x' = 1 } } }""",
+        until=1,
+    )
     assert [(e.time, e.target) for e in run.events] == [(0.0, "Q"), (0.0, "R")]
     assert run.values["x"] == pytest.approx(6.0, abs=1e-9)
 
 
 def test_resets_read_the_pre_jump_state():
-    run = sim("""system Swap
+    run = sim(
+        """system Swap
 var a = 1
 var b = 2
 automaton A { initial mode P { jump Q when time >= 1 do { a := b; b := a } }
-              mode Q { } }""", until=2)
+              mode Q { } }""",
+        until=2,
+    )
     assert run.values == {"a": 2.0, "b": 1.0}
     assert jump_times(run) == pytest.approx([1.0], abs=1e-12)
 
 
 def test_equality_guard_fires_when_crossed():
-    run = sim("""system Eq
+    run = sim(
+        """system Eq
 var x = 0
 automaton A { initial mode P { flow { x' = 1.5 }; jump Q when x == 5 do { x := 0 } }
-              mode Q { } }""", until=10)
+              mode Q { } }""",
+        until=10,
+    )
     assert jump_times(run) == pytest.approx([5 / 1.5], abs=1e-9)
 
 
 def test_conjunction_fires_when_its_last_atom_becomes_true():
-    run = sim("""system And
+    run = sim(
+        """system And
 var x = 0
 var y = 0
 automaton A { initial mode P { flow { x' = 1; y' = 0.5 }; jump Q when x >= 1 and y >= 2 }
-              mode Q { } }""", until=10)
+              mode Q { } }""",
+        until=10,
+    )
     assert jump_times(run) == pytest.approx([4.0], abs=1e-9)
 
 
 def test_disjunction_fires_at_its_first_atom():
-    run = sim("""system Or
+    run = sim(
+        """system Or
 var x = 0
 var y = 0.5
 automaton A { initial mode P { flow { x' = 1; y' = 1 }; jump Q when x >= 3 or y >= 2 }
-              mode Q { } }""", until=10)
+              mode Q { } }""",
+        until=10,
+    )
     assert jump_times(run) == pytest.approx([1.5], abs=1e-9)
 
 
-@pytest.mark.parametrize("jumps", [
-    "jump Q when x == 1.5 and y > 2; jump Q when x == 1.5",
-    "jump Q when (x == 1.5 and y > 2) or x == 1.5",
-    "jump Q when y > 2 and x == 1.5; jump R when x == 1.5 and y < 2",
-])
+@pytest.mark.parametrize(
+    "jumps",
+    [
+        "jump Q when x == 1.5 and y > 2; jump Q when x == 1.5",
+        "jump Q when (x == 1.5 and y > 2) or x == 1.5",
+        "jump Q when y > 2 and x == 1.5; jump R when x == 1.5 and y < 2",
+    ],
+)
 def test_an_atom_written_twice_is_one_atom_at_its_crossing(jumps):
     """Every copy of a comparison reads the atom's value at the event instant: a copy compiled
     inline would compare the state just past the crossing (x = 1.5000000000000049) with 1.5."""
@@ -222,9 +247,12 @@ automaton A {
 
 
 def test_time_guards_are_exact():
-    run = sim("""system Clock
+    run = sim(
+        """system Clock
 var c = 0
-automaton A { initial mode P { flow { c' = 1 }; jump P when c >= 2 do { c := 0 } } }""", until=7)
+automaton A { initial mode P { flow { c' = 1 }; jump P when c >= 2 do { c := 0 } } }""",
+        until=7,
+    )
     assert jump_times(run) == pytest.approx([2.0, 4.0, 6.0], abs=1e-9)
 
 
@@ -257,55 +285,74 @@ def test_network_of_automata_sharing_variables():
 
 
 def test_leaving_an_invariant_is_a_modelling_error():
-    run = sim("""system Inv
+    run = sim(
+        """system Inv
 var x = 0
-automaton A { initial mode Up { flow { x' = 1 }; invariant x <= 3 } }""", until=10)
+automaton A { initial mode Up { flow { x' = 1 }; invariant x <= 3 } }""",
+        until=10,
+    )
     assert run.status is Status.INVARIANT
     assert run.time == pytest.approx(3.0, abs=1e-9)
     assert "A.Up" in run.message and "x <= 3" in run.message and "x = 3" in run.message
 
 
 def test_invariant_boundary_with_a_jump_is_fine():
-    run = sim("""system Inv
+    run = sim(
+        """system Inv
 var x = 0
 automaton A { initial mode Up { flow { x' = 1 }; invariant x <= 3; jump Down when x >= 3 }
-              mode Down { flow { x' = -1 } } }""", until=5)
+              mode Down { flow { x' = -1 } } }""",
+        until=5,
+    )
     assert run.ok
     assert run.values["x"] == pytest.approx(1.0, abs=1e-9)
 
 
 def test_entering_a_mode_with_a_false_invariant_is_an_error():
-    run = sim("""system Inv
+    run = sim(
+        """system Inv
 var x = 5
-automaton A { initial mode P { invariant x <= 3 } }""", until=1)
+automaton A { initial mode P { invariant x <= 3 } }""",
+        until=1,
+    )
     assert run.status is Status.INVARIANT
     assert run.time == 0.0
 
 
 def test_finite_escape_time_is_reported_near_one():
-    run = sim("""system Blow
+    run = sim(
+        """system Blow
 var x = 1
-automaton A { initial mode P { flow { x' = x ^ 2 } } }""", until=2)
+automaton A { initial mode P { flow { x' = x ^ 2 } } }""",
+        until=2,
+    )
     assert run.status in (Status.INTEGRATION, Status.NON_FINITE)
     assert 0.99 < run.time <= 1.0 + 1e-6
     assert "t = " in run.message
 
 
 def test_square_root_of_a_negative_number_is_reported():
-    run = sim("""system Root
+    run = sim(
+        """system Root
 var x = 1
 var y = 0
-automaton A { initial mode P { flow { x' = -1; y' = sqrt(x) } } }""", until=3)
+automaton A { initial mode P { flow { x' = -1; y' = sqrt(x) } } }""",
+        until=3,
+    )
     assert run.status is Status.NON_FINITE
     assert 0.99 < run.time <= 1.0 + 1e-6
     assert "sqrt" in run.message
 
 
 def test_samples_hold_the_grid_and_each_jump_twice():
-    run = sim("""system S
+    run = sim(
+        """system S
 var x = 1
 automaton A { initial mode P { flow { x' = -x }; jump Q when x <= 0.5 do { x := 2 } }
-              mode Q { flow { x' = -x } } }""", until=2, dt=0.25)
+              mode Q { flow { x' = -x } } }""",
+        until=2,
+        dt=0.25,
+    )
     t_jump = math.log(2)
     times = run.samples.time
     assert list(times[:3]) == [0.0, 0.25, 0.5]
@@ -314,7 +361,7 @@ automaton A { initial mode P { flow { x' = -x }; jump Q when x <= 0.5 do { x := 
     assert run.samples["x"][at_jump[0]] == pytest.approx(0.5, abs=1e-9)
     assert run.samples["x"][at_jump[1]] == 2.0
     # between samples the dense output is used: exact to the tolerance
-    grid = (times < t_jump - 1e-6)
+    grid = times < t_jump - 1e-6
     assert np.allclose(run.samples["x"][grid], np.exp(-times[grid]), atol=1e-9)
     assert times[-1] == 2.0
     after = times > t_jump + 1e-6
@@ -322,14 +369,20 @@ automaton A { initial mode P { flow { x' = -x }; jump Q when x <= 0.5 do { x := 
 
 
 def test_rest_ends_the_run_early_unless_time_is_watched():
-    rest = sim("""system R
+    rest = sim(
+        """system R
 var x = 0
-automaton A { initial mode P { flow { x' = 1 }; jump Q when x >= 2 }; mode Q { } }""", until=50)
+automaton A { initial mode P { flow { x' = 1 }; jump Q when x >= 2 }; mode Q { } }""",
+        until=50,
+    )
     assert rest.status is Status.AT_REST and rest.time == pytest.approx(2.0, abs=1e-9)
-    watched = sim("""system R
+    watched = sim(
+        """system R
 var x = 0
 automaton A { initial mode P { flow { x' = 1 }; jump Q when x >= 2 }
-              mode Q { jump P when time >= 10 do { x := 0 } } }""", until=11)
+              mode Q { jump P when time >= 10 do { x := 0 } } }""",
+        until=11,
+    )
     assert watched.status is Status.COMPLETED
     assert [round(e.time, 9) for e in watched.events] == [2.0, 10.0]
 
@@ -337,8 +390,14 @@ automaton A { initial mode P { flow { x' = 1 }; jump Q when x >= 2 }
 @pytest.mark.parametrize("method", ["RK45", "DOP853", "Radau", "BDF", "LSODA"])
 def test_methods_agree_on_the_thermostat(method):
     run = sim(THERMOSTAT, until=12, method=method, rtol=1e-10, atol=1e-12)
-    assert jump_times(run)[:3] == pytest.approx([math.log(20 / 18) / 0.1, math.log(20 / 18) / 0.1 + math.log(1.5) / 0.1,
-                                                 math.log(20 / 18) / 0.1 + math.log(1.5) / 0.1 + math.log(22 / 18) / 0.1], abs=1e-6)
+    assert jump_times(run)[:3] == pytest.approx(
+        [
+            math.log(20 / 18) / 0.1,
+            math.log(20 / 18) / 0.1 + math.log(1.5) / 0.1,
+            math.log(20 / 18) / 0.1 + math.log(1.5) / 0.1 + math.log(22 / 18) / 0.1,
+        ],
+        abs=1e-6,
+    )
 
 
 def test_scenarios_and_set_override_initial_values():

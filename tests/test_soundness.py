@@ -47,8 +47,9 @@ _EV = {"ev_late", "max_above"}
 KNOWN_WRONG: dict[tuple[str, str, str], tuple[set[str], str, bool]] = {}
 
 
-def _known(family: str, variants: tuple[str, ...], methods: tuple[str, ...], props: set[str], why: str,
-           strict: bool = True) -> None:
+def _known(
+    family: str, variants: tuple[str, ...], methods: tuple[str, ...], props: set[str], why: str, strict: bool = True
+) -> None:
     for v in variants:
         for m in methods:
             KNOWN_WRONG[(family, v, m)] = (props, why, strict)
@@ -92,8 +93,9 @@ def _check(inst: Instance, method: str, options: dict = OPTIONS) -> None:
     wrong = wrong_verdicts(inst, results, _model(inst))
     known, why, _strict = KNOWN_WRONG.get((inst.family, inst.variant, method), (set(), "", True))
     unexpected = {p: w for p, w in wrong.items() if p not in known}
-    assert not unexpected, f"wrong verdicts on {inst.id} by {method}:\n" + "\n".join(
-        f"  {p}: {w}" for p, w in unexpected.items()) + "\n" + inst.text
+    assert not unexpected, (
+        f"wrong verdicts on {inst.id} by {method}:\n" + "\n".join(f"  {p}: {w}" for p, w in unexpected.items()) + "\n" + inst.text
+    )
     if wrong:
         raise KnownWrongVerdict(f"issue 11: known wrong verdicts on {inst.id} by {method} ({why}): {sorted(wrong)}")
 
@@ -104,7 +106,8 @@ def _jumps(events) -> list[tuple[float, str, str, str]]:
 
 def _same_jumps(got: list, want: list) -> bool:
     return len(got) == len(want) and all(
-        g[1:] == w[1:] and abs(g[0] - w[0]) <= 1e-9 * max(1.0, abs(w[0])) for g, w in zip(got, want))
+        g[1:] == w[1:] and abs(g[0] - w[0]) <= 1e-9 * max(1.0, abs(w[0])) for g, w in zip(got, want)
+    )
 
 
 def _sim(inst: Instance) -> None:
@@ -134,15 +137,22 @@ def _ensemble_agrees(inst: Instance, model) -> None:
     params = np.vstack([nominal_params, params]).reshape(len(initial), len(model.system.parameters))
     result = model.simulate_many(initial, params, until=inst.horizon)
     for i in range(len(initial)):
-        single = model.simulate(set=dict(zip(model.variables, initial[i].tolist())),
-                                params=dict(zip(model.parameters, params[i].tolist())), until=inst.horizon, dt=0)
+        single = model.simulate(
+            set=dict(zip(model.variables, initial[i].tolist())),
+            params=dict(zip(model.parameters, params[i].tolist())),
+            until=inst.horizon,
+            dt=0,
+        )
         row = _jumps(result.events[i])
         assert _same_jumps(row, _jumps(single.events)), (
             f"{inst.id}: ensemble row {i} (start {initial[i].tolist()}, parameters {params[i].tolist()}) jumps {row}, "
-            f"its single run {_jumps(single.events)}\n{inst.text}")
+            f"its single run {_jumps(single.events)}\n{inst.text}"
+        )
         assert result.status[i] == single.status, f"{inst.id}: row {i} ends {result.status[i]}, its single run {single.status}"
         if i < 2:
-            assert _same_jumps(row, list(inst.events)), f"{inst.id}: nominal ensemble row {i} jumps {row}, closed form {inst.events}"
+            assert _same_jumps(row, list(inst.events)), (
+                f"{inst.id}: nominal ensemble row {i} jumps {row}, closed form {inst.events}"
+            )
 
 
 def _count(family: str, count: int | None) -> int:
@@ -157,8 +167,13 @@ def _check_params(count: int | None, seed: int, strict: bool):
                 marks = []
                 key = (inst.family, inst.variant, method)
                 if key in KNOWN_WRONG:
-                    marks = [pytest.mark.xfail(strict=strict and KNOWN_WRONG[key][2], raises=KnownWrongVerdict,
-                                               reason=f"issue 11: wrong verdict: {KNOWN_WRONG[key][1]}")]
+                    marks = [
+                        pytest.mark.xfail(
+                            strict=strict and KNOWN_WRONG[key][2],
+                            raises=KnownWrongVerdict,
+                            reason=f"issue 11: wrong verdict: {KNOWN_WRONG[key][1]}",
+                        )
+                    ]
                 out.append(pytest.param(inst, method, id=f"{inst.id}-{method}", marks=marks))
     return out
 
@@ -199,8 +214,7 @@ def test_jump_instants_fuzz(inst):
 
 def test_truths_are_consistent():
     """The generator's own sanity: every property has a truth of its kind, margins are kept."""
-    kinds = {"always": {"proved", "violated"}, "eventually": {"proved", "violated"},
-             "reachable": {"witnessed", "unreachable"}}
+    kinds = {"always": {"proved", "violated"}, "eventually": {"proved", "violated"}, "reachable": {"witnessed", "unreachable"}}
     for family in FAMILIES:
         for inst in instances(family, 4, 0):
             model = _model(inst)
@@ -233,22 +247,33 @@ def test_touch_literals_are_exact():
 # fixes are the last field
 
 MINIMAL = {
-    "W1-not-at-rest": ("""system NotAtRest
+    "W1-not-at-rest": (
+        """system NotAtRest
 horizon 4
 var x = 0
 automaton C { initial mode A { flow { x' = max(0, time - 1) } } }
 property tiny: always x <= 0.1
 property reach_one: reachable x >= 1
 property top: always x <= 4.6
-""", {"tiny": "violated", "reach_one": "witnessed", "top": "proved"}, {"top"}, ("reach", "auto")),
-    "W1-integrator": ("""system Chain0
+""",
+        {"tiny": "violated", "reach_one": "witnessed", "top": "proved"},
+        {"top"},
+        ("reach", "auto"),
+    ),
+    "W1-integrator": (
+        """system Chain0
 horizon 5
 var x = 0
 var y = 0
 automaton C { initial mode A { flow { y' = max(0, time - 1); x' = y } } }
 property low: always x <= 0.1
-""", {"low": "violated"}, set(), ("reach",)),
-    "W1-after-jump": ("""system Wake2
+""",
+        {"low": "violated"},
+        set(),
+        ("reach",),
+    ),
+    "W1-after-jump": (
+        """system Wake2
 horizon 20
 var x = 2
 var y = 0
@@ -258,14 +283,24 @@ automaton C {
 }
 property low: always y <= 1
 property ry: reachable y >= 1
-""", {"low": "violated", "ry": "witnessed"}, set(), ("reach",)),
-    "W1-sin": ("""system SinRest
+""",
+        {"low": "violated", "ry": "witnessed"},
+        set(),
+        ("reach",),
+    ),
+    "W1-sin": (
+        """system SinRest
 horizon 5
 var x = 0
 automaton C { initial mode A { flow { x' = max(0, sin(time) - 0.5) } } }
 property low: always x <= 0.01
-""", {"low": "violated"}, set(), ("reach",)),
-    "W2-point-guard": ("""system Point
+""",
+        {"low": "violated"},
+        set(),
+        ("reach",),
+    ),
+    "W2-point-guard": (
+        """system Point
 horizon 2
 var x = 0
 automaton C {
@@ -277,8 +312,13 @@ automaton C {
 }
 property max_above: always x <= 1.001
 property ev_late: eventually C.B within 1.001
-""", {"max_above": "proved", "ev_late": "proved"}, set(), ("falsify", "auto")),
-    "W2-touch": ("""system Touch
+""",
+        {"max_above": "proved", "ev_late": "proved"},
+        set(),
+        ("falsify", "auto"),
+    ),
+    "W2-touch": (
+        """system Touch
 horizon 2
 var x = 0
 var v = 1
@@ -287,8 +327,13 @@ automaton C {
   mode B { }
 }
 property ev_late: eventually C.B within 1.001
-""", {"ev_late": "proved"}, set(), ("falsify", "auto")),
-    "W2-time-touch": ("""system TimeTouch
+""",
+        {"ev_late": "proved"},
+        set(),
+        ("falsify", "auto"),
+    ),
+    "W2-time-touch": (
+        """system TimeTouch
 horizon 1
 var x = 0
 automaton C {
@@ -296,8 +341,13 @@ automaton C {
   mode B { }
 }
 property max_above: always x <= 0.5005
-""", {"max_above": "proved"}, set(), ("falsify", "auto")),
-    "W2-window": ("""system Window
+""",
+        {"max_above": "proved"},
+        set(),
+        ("falsify", "auto"),
+    ),
+    "W2-window": (
+        """system Window
 horizon 3
 var x = 0
 var y = 1
@@ -307,7 +357,11 @@ automaton C {
 }
 property max_above: always x <= 0.99995
 property ev_late: eventually C.B within 1.5567
-""", {"max_above": "proved", "ev_late": "proved"}, set(), ("falsify", "auto")),
+""",
+        {"max_above": "proved", "ev_late": "proved"},
+        set(),
+        ("falsify", "auto"),
+    ),
 }
 
 

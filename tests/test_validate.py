@@ -92,17 +92,22 @@ property late: eventually x >= 1.5 within 1
 
 def _claim(model, name: str, time: float) -> Counterexample:
     prop = next(p for p in model.system.properties if p.name == name)
-    return Counterexample(name, prop.kind.value, {"x": 0.0}, {}, prop.within.value if prop.within else 2.0, time, (), -1.0, "claimed")
+    return Counterexample(
+        name, prop.kind.value, {"x": 0.0}, {}, prop.within.value if prop.within else 2.0, time, (), -1.0, "claimed"
+    )
 
 
 @pytest.mark.parametrize("check", [validate, validate_enclosure, validate_exact], ids=["both", "enclosure", "exact"])
-@pytest.mark.parametrize(("name", "real"), [
-    ("below_one", False),    # x = t <= 1 on [0, 1]: no run fails it
-    ("below_tight", True),   # x > 0.999 on (0.999, 1]
-    ("reaches", True),       # x = 0.5 at t = 0.5
-    ("never", False),        # x <= 2 up to the horizon
-    ("late", True),          # x < 1.5 on [0, 1]: eventually fails
-])
+@pytest.mark.parametrize(
+    ("name", "real"),
+    [
+        ("below_one", False),  # x = t <= 1 on [0, 1]: no run fails it
+        ("below_tight", True),  # x > 0.999 on (0.999, 1]
+        ("reaches", True),  # x = 0.5 at t = 0.5
+        ("never", False),  # x <= 2 up to the horizon
+        ("late", True),  # x < 1.5 on [0, 1]: eventually fails
+    ],
+)
 def test_only_real_failures_are_validated(name, real, check):
     model = hybridlang.loads(CLOCK)
     prop = next(p for p in model.system.properties if p.name == name)
@@ -150,6 +155,7 @@ property small: always x <= 0.1
 
 
 # ---------------------------------------------------------------- guards the simulator may miss
+
 
 def _in_b_by(guard: str, flow: str, by: float, within: float) -> str:
     return f"""
@@ -199,6 +205,7 @@ def test_a_run_that_misses_the_guard_is_not_validated():
 
 
 # ---------------------------------------------------------------- the evidence is written and read back
+
 
 def test_the_counterexample_file_carries_the_evidence(tmp_path):
     model = hybridlang.loads(CLOCK)

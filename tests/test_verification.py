@@ -43,8 +43,10 @@ def _explain(rows) -> str:
     lines = []
     for r in rows:
         if not r.ok:
-            lines.append(f"{r.status}: {r.task}.{r.prop} [{r.run}] expected {r.expected}, got {r.verdict} by {r.method} ({r.bound}): "
-                         f"{r.reason}" + (f"; replay: {r.replay}" if r.replay else ""))
+            lines.append(
+                f"{r.status}: {r.task}.{r.prop} [{r.run}] expected {r.expected}, got {r.verdict} by {r.method} ({r.bound}): "
+                f"{r.reason}" + (f"; replay: {r.replay}" if r.replay else "")
+            )
     return "\n".join(lines)
 
 
@@ -130,7 +132,9 @@ def test_manifest_errors_are_reported(tmp_path):
     bad.write_text('[[task]]\nname = "t"\nspec = "s.ha"\nfast = true\n[task.expect]\np = "holds"\n')
     with pytest.raises(campaign.ManifestError, match="not one of"):
         campaign.load_manifest(bad)
-    bad.write_text('[[task]]\nname = "t"\nspec = "s.ha"\nfast = true\n[task.expect]\np = { expect = "unknown-ok", truth = "proved" }\n')
+    bad.write_text(
+        '[[task]]\nname = "t"\nspec = "s.ha"\nfast = true\n[task.expect]\np = { expect = "unknown-ok", truth = "proved" }\n'
+    )
     with pytest.raises(campaign.ManifestError, match="why"):
         campaign.load_manifest(bad)
     bad.write_text('[[task]]\nname = "t"\nspec = "nope.ha"\nfast = true\n[task.expect]\np = "proved"\n')
@@ -141,8 +145,10 @@ def test_manifest_errors_are_reported(tmp_path):
 def test_a_wrong_expectation_fails_the_run_and_writes_the_report(tmp_path):
     # x = x0 + t <= 3: p holds, q fails for x0 > 0.5; the manifest claims p fails
     spec = tmp_path / "s.ha"
-    spec.write_text("system S\nhorizon 2\nvar x = 0 in [0, 1]\nautomaton A { initial mode M { flow { x' = 1 } } }\n"
-                    "property p: always x <= 3.5\nproperty q: always x <= 2.5\n")
+    spec.write_text(
+        "system S\nhorizon 2\nvar x = 0 in [0, 1]\nautomaton A { initial mode M { flow { x' = 1 } } }\n"
+        "property p: always x <= 3.5\nproperty q: always x <= 2.5\n"
+    )
     manifest = tmp_path / "m.toml"
     manifest.write_text('[[task]]\nname = "t"\nspec = "s.ha"\nfast = true\n[task.expect]\np = "violated"\nq = "violated"\n')
     results = tmp_path / "RESULTS.md"

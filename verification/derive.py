@@ -58,8 +58,10 @@ def derive_parking_ideal():
         run = m.simulate(set=dict(x=c[0], y=c[1], phi=c[2]), until=16)
         closed = parking_final_x(*c)
         worst = max(worst, abs(closed - 14))
-        print(f"  corner {c[0]:+.2f} {c[1]:+.2f} {c[2] / DEG:+.1f} deg: closed form x - 14 = {closed - 14:+.7f}, "
-              f"simulated {run.values['x'] - 14:+.7f} ({run.status.value} at t = {run.time:.4f}), y - 14 = {run.values['y'] - 14:+.1e}")
+        print(
+            f"  corner {c[0]:+.2f} {c[1]:+.2f} {c[2] / DEG:+.1f} deg: closed form x - 14 = {closed - 14:+.7f}, "
+            f"simulated {run.values['x'] - 14:+.7f} ({run.status.value} at t = {run.time:.4f}), y - 14 = {run.values['y'] - 14:+.1e}"
+        )
     print(f"  worst |x - 14| at rest: {worst:.7f}")
 
 
@@ -92,8 +94,10 @@ def derive_parking_pd():
     rows.sort(reverse=True)
     for e, c in rows[:4]:
         print(f"  min |x - 14| in Stationary = {e:.5f} at ({c[0]:+.3f}, {c[1]:+.3f}, {c[2] / DEG:+.2f} deg)")
-    print(f"  nominal: {_parks_margin(m, (0, 0, 0))[0]:.5f}; phi in [{phi_lo:.4f}, {phi_hi:.4f}] (heading_bounds: [-0.05, 2.53]); "
-          f"closest approach to a parked car {car_gap:.3f} m; max y {y_max:.4f}")
+    print(
+        f"  nominal: {_parks_margin(m, (0, 0, 0))[0]:.5f}; phi in [{phi_lo:.4f}, {phi_hi:.4f}] (heading_bounds: [-0.05, 2.53]); "
+        f"closest approach to a parked car {car_gap:.3f} m; max y {y_max:.4f}"
+    )
 
 
 def derive_following():
@@ -111,8 +115,10 @@ def derive_following():
             worst_conv = max(worst_conv, t[ok].min() if ok.any() else math.inf)
             mv = np.array([md == "Moving" for md in ctrl]) & (np.abs(s["y"] - s["x"]) <= 0.01)
             landing.append(t[mv].min() if mv.any() else math.inf)
-        print(f"  {rel}: min y = {y_min:.4f} (stays_above: >= -3.5); converges by t = {worst_conv:.4f} (within 8); "
-              f"first Moving with |y - x| <= 0.01 at t = {min(landing):.4f} (x0 = 5) .. {max(landing):.4f}")
+        print(
+            f"  {rel}: min y = {y_min:.4f} (stays_above: >= -3.5); converges by t = {worst_conv:.4f} (within 8); "
+            f"first Moving with |y - x| <= 0.01 at t = {min(landing):.4f} (x0 = 5) .. {max(landing):.4f}"
+        )
     x0 = 5
     t_land = 1 + 1.5 * (225 * DEG) / 5 + ((3 + x0) / math.sqrt(2) - 1.5) / 5 + 1.5 * (math.pi / 2) / 5
     print(f"  closed form (ideal wheels, x0 = 5): on the path at t = {t_land:.4f}; min y = 1 - 2.5 - 1.5 = -3.0")
@@ -129,8 +135,10 @@ def derive_ball():
         run = m.simulate(set=dict(h=h0), params=dict(c=c), until=5, dt=0.0005)
         s = run.samples
         after = s.time >= 2
-        print(f"  h0 = {h0}, c = {c}: t1 = {t1:.5f} (sim {run.events[0].time:.5f}); apex 2 = {c * c * h0:.4f} "
-              f"(sim max h for t >= 2: {s['h'][after].max():.4f}); impacts up to 5: {len(run.events)}")
+        print(
+            f"  h0 = {h0}, c = {c}: t1 = {t1:.5f} (sim {run.events[0].time:.5f}); apex 2 = {c * c * h0:.4f} "
+            f"(sim max h for t >= 2: {s['h'][after].max():.4f}); impacts up to 5: {len(run.events)}"
+        )
 
 
 def derive_drag_ball():
@@ -143,8 +151,10 @@ def derive_drag_ball():
         apex2 = math.log(1 + (c * u / V) ** 2) / (2 * k)
         run = m.simulate(set=dict(h=H), params=dict(c=c), until=3, dt=0.0005)
         s = run.samples
-        print(f"  H = {H}, c = {c}: t1 = {t1:.5f} (sim {run.events[0].time:.5f}), impact speed {u:.5f} (sim {-s['v'].min():.5f}), "
-              f"apex 2 = {apex2:.5f} (sim {s['h'][s.time >= 1.5].max():.5f}), jumps up to 3: {len(run.events)}")
+        print(
+            f"  H = {H}, c = {c}: t1 = {t1:.5f} (sim {run.events[0].time:.5f}), impact speed {u:.5f} (sim {-s['v'].min():.5f}), "
+            f"apex 2 = {apex2:.5f} (sim {s['h'][s.time >= 1.5].max():.5f}), jumps up to 3: {len(run.events)}"
+        )
 
 
 def derive_thermostat():
@@ -153,8 +163,10 @@ def derive_thermostat():
         t0 = math.log(x0 / 18) / k
         run = m.simulate(set=dict(x=x0), params=dict(k=k), until=20, dt=0.001)
         s = run.samples
-        print(f"  x0 = {x0}, k = {k}: first switch {t0:.4f} (sim {run.events[0].time:.4f}); x in [{s['x'].min():.6f}, {s['x'].max():.6f}]; "
-              f"jumps up to 20: {len(run.events)}")
+        print(
+            f"  x0 = {x0}, k = {k}: first switch {t0:.4f} (sim {run.events[0].time:.4f}); x in [{s['x'].min():.6f}, {s['x'].max():.6f}]; "
+            f"jumps up to 20: {len(run.events)}"
+        )
 
 
 def derive_water_tank():
@@ -162,8 +174,10 @@ def derive_water_tank():
     for y0 in (1.0, 1.5, 2.0):
         run = m.simulate(set=dict(y=y0), until=28, dt=0.001)
         times = ", ".join(f"{e.time:.4f}" for e in run.events)
-        print(f"  y0 = {y0}: jumps at {times} (closed form {10 - y0}, {12 - y0}, {15.5 - y0}, {17.5 - y0}, {26.5 - y0}, ...); "
-              f"y in [{run.samples['y'].min():.6f}, {run.samples['y'].max():.6f}]")
+        print(
+            f"  y0 = {y0}: jumps at {times} (closed form {10 - y0}, {12 - y0}, {15.5 - y0}, {17.5 - y0}, {26.5 - y0}, ...); "
+            f"y in [{run.samples['y'].min():.6f}, {run.samples['y'].max():.6f}]"
+        )
 
 
 def derive_vanderpol():
@@ -184,8 +198,10 @@ def derive_vanderpol():
         peaks.append((float(yy[k]), float(x0), float(y0), float(t[k])))
     peaks.sort()
     lo, hi = peaks[0], peaks[-1]
-    print(f"  max y over t in [0, 7]: {hi[0]:.5f} at x0 = {hi[1]}, y0 = {hi[2]}, t = {hi[3]:.3f}; "
-          f"the smallest peak {lo[0]:.5f} at x0 = {lo[1]}, y0 = {lo[2]}")
+    print(
+        f"  max y over t in [0, 7]: {hi[0]:.5f} at x0 = {hi[1]}, y0 = {hi[2]}, t = {hi[3]:.3f}; "
+        f"the smallest peak {lo[0]:.5f} at x0 = {lo[1]}, y0 = {lo[2]}"
+    )
     for level in (2.6786, 2.67865, 2.67866):
         above = [p for p in peaks if p[0] >= level]
         where = f"x0 >= {min(p[1] for p in above):.4f}, y0 >= {min(p[2] for p in above):.4f}" if above else "none"
@@ -193,7 +209,7 @@ def derive_vanderpol():
 
 
 def main(argv: list[str]) -> int:
-    topics = {name[len("derive_"):]: fn for name, fn in globals().items() if name.startswith("derive_")}
+    topics = {name[len("derive_") :]: fn for name, fn in globals().items() if name.startswith("derive_")}
     chosen = argv or list(topics)
     for name in chosen:
         if name not in topics:

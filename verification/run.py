@@ -144,12 +144,16 @@ def load_manifest(path: Path = MANIFEST) -> list[Task]:
         for prop, value in expect_raw.items():
             if isinstance(value, str):
                 if value not in VERDICTS:
-                    raise ManifestError(f"{where} ({name}): {prop}: expected verdict {value!r} is not one of {', '.join(VERDICTS)} "
-                                        f"(for unknown-ok write a table with truth and why)")
+                    raise ManifestError(
+                        f"{where} ({name}): {prop}: expected verdict {value!r} is not one of {', '.join(VERDICTS)} "
+                        f"(for unknown-ok write a table with truth and why)"
+                    )
                 expect[prop] = Expectation(value, True)
             elif isinstance(value, dict):
                 if value.get("expect") != "unknown-ok" or value.get("truth") not in VERDICTS or not value.get("why"):
-                    raise ManifestError(f"{where} ({name}): {prop}: write {{ expect = \"unknown-ok\", truth = VERDICT, why = \"...\" }}")
+                    raise ManifestError(
+                        f'{where} ({name}): {prop}: write {{ expect = "unknown-ok", truth = VERDICT, why = "..." }}'
+                    )
                 expect[prop] = Expectation(value["truth"], False, value["why"])
             else:
                 raise ManifestError(f"{where} ({name}): {prop}: a verdict or an unknown-ok table")
@@ -215,7 +219,10 @@ def _instants(run, bound: float, uses_time: bool):
     for k in range(len(s.time)):
         if s.time[k] > end:
             break
-        last = ({name: float(s.values[k, i]) for i, name in enumerate(s.variables)}, dict(zip(s.automata, s.modes[k], strict=True)))
+        last = (
+            {name: float(s.values[k, i]) for i, name in enumerate(s.variables)},
+            dict(zip(s.automata, s.modes[k], strict=True)),
+        )
         yield float(s.time[k]), last[0], last[1]
     if last is not None and run.status.value == "at_rest" and run.time < bound:
         if uses_time:
@@ -260,8 +267,12 @@ def replay(model, prop, cex) -> tuple[bool, bool, str]:
     else:
         stopped = not run.ok and run.time < bound
         mine = not true_at
-        where = (f"never holds up to t = {bound:g}" + (f" (the run stopped at t = {run.time:.6g}: {run.status.value})" if stopped else "")
-                 if mine else f"holds at t = {true_at[0]:.6g}")
+        where = (
+            f"never holds up to t = {bound:g}"
+            + (f" (the run stopped at t = {run.time:.6g}: {run.status.value})" if stopped else "")
+            if mine
+            else f"holds at t = {true_at[0]:.6g}"
+        )
     return mine, product_ok, f"{'confirmed' if mine else 'NOT CONFIRMED'}: reference evaluator: {where}; product: {product_text}"
 
 
@@ -340,8 +351,10 @@ def run_task(task: Task, *, jobs: int = 1, cross: bool = True, samples: int = 0,
                     row.status, row.reason = SOUNDNESS, f"{refuted}; the proof said: {r.reason}"
             rows.append(row)
             if not row.ok:
-                log(f"  {'!!! ' if row.status in (SOUNDNESS, WRONG_CEX) else ''}{row.status}: {task.name}.{row.prop} "
-                    f"[{method}] expected {row.expected}, got {verdict} ({row.method}): {row.reason}")
+                log(
+                    f"  {'!!! ' if row.status in (SOUNDNESS, WRONG_CEX) else ''}{row.status}: {task.name}.{row.prop} "
+                    f"[{method}] expected {row.expected}, got {verdict} ({row.method}): {row.reason}"
+                )
     return rows, time.perf_counter() - t0
 
 
@@ -362,9 +375,11 @@ def summary(rows: list[Row]) -> str:
     crossed = [r for r in rows if r.run != "auto"]
     bad = [r for r in rows if not r.ok]
     sound = [r for r in rows if r.status == SOUNDNESS]
-    parts = [f"{len(auto)} properties: {sum(r.ok for r in auto)} as expected, {sum(not r.ok for r in auto)} mismatches",
-             f"{len(crossed)} single-method cross-checks: {sum(not r.ok for r in crossed)} contradictions",
-             f"{len(sound)} SOUNDNESS FAILURES" if sound else "no soundness failure"]
+    parts = [
+        f"{len(auto)} properties: {sum(r.ok for r in auto)} as expected, {sum(not r.ok for r in auto)} mismatches",
+        f"{len(crossed)} single-method cross-checks: {sum(not r.ok for r in crossed)} contradictions",
+        f"{len(sound)} SOUNDNESS FAILURES" if sound else "no soundness failure",
+    ]
     disagree = sum(bool(r.replay) and not r.replay_agrees for r in rows)
     if disagree:
         parts.append(f"{disagree} counterexamples confirmed but not reproduced by the product's replay check")
@@ -377,8 +392,10 @@ def summary(rows: list[Row]) -> str:
 def render(rows: list[Row], walls: dict[str, float], tasks: list[Task], *, fast_only: bool, jobs: int, started: str) -> str:
     fast = {t.name: t.fast for t in tasks}
     out = ["# Verification campaign: results", ""]
-    out.append(f"`python verification/run.py{' --fast' if fast_only else ''} --jobs {jobs}` — "
-               f"{'the fast part only' if fast_only else 'every task'}; generated by verification/run.py, do not edit.")
+    out.append(
+        f"`python verification/run.py{' --fast' if fast_only else ''} --jobs {jobs}` — "
+        f"{'the fast part only' if fast_only else 'every task'}; generated by verification/run.py, do not edit."
+    )
     out.append("")
     out.append(f"- date: {started}")
     out.append(f"- machine: {machine()}")
@@ -388,11 +405,13 @@ def render(rows: list[Row], walls: dict[str, float], tasks: list[Task], *, fast_
     out.append("")
     out.append("## Verdicts (method auto)")
     out.append("")
-    out.append("Sampled: for a `proved` / `unreachable` verdict, the falsifier's runs (nominal point, corners, random "
-               "points, robustness-guided search) that confirmed it. Evidence: for a `violated` / `witnessed` verdict, "
-               "how the run was shown real independently of the code that found it (`exact`: a z3 model of that one run over "
-               "rationals, check/evidence/exactrun.py; `enclosure`: validated Taylor-model enclosures of it, check/evidence/validate.py) and the "
-               "time interval on which the failure or hit was shown.")
+    out.append(
+        "Sampled: for a `proved` / `unreachable` verdict, the falsifier's runs (nominal point, corners, random "
+        "points, robustness-guided search) that confirmed it. Evidence: for a `violated` / `witnessed` verdict, "
+        "how the run was shown real independently of the code that found it (`exact`: a z3 model of that one run over "
+        "rationals, check/evidence/exactrun.py; `enclosure`: validated Taylor-model enclosures of it, check/evidence/validate.py) and the "
+        "time interval on which the failure or hit was shown."
+    )
     out.append("")
     out.append("| task | property | expected | verdict | bound | method | seconds | sampled | evidence | status |")
     out.append("|---|---|---|---|---|---|---:|---:|---|---|")
@@ -400,8 +419,10 @@ def render(rows: list[Row], walls: dict[str, float], tasks: list[Task], *, fast_
         if r.run == "auto":
             status = r.status if r.ok else f"**{r.status}**"
             sampled = str(r.sampled) if r.sampled else ""
-            out.append(f"| {r.task} | {r.prop} | {r.expected} | {r.verdict} | {_cell(r.bound)} | {r.method} | {r.seconds:.2f} | {sampled} "
-                       f"| {_cell(r.evidence)} | {status} |")
+            out.append(
+                f"| {r.task} | {r.prop} | {r.expected} | {r.verdict} | {_cell(r.bound)} | {r.method} | {r.seconds:.2f} | {sampled} "
+                f"| {_cell(r.evidence)} | {status} |"
+            )
     out.append("")
     out.append("## Tasks")
     out.append("")
@@ -409,7 +430,9 @@ def render(rows: list[Row], walls: dict[str, float], tasks: list[Task], *, fast_
     out.append("|---|---|---|---:|")
     for t in tasks:
         if t.name in walls:
-            out.append(f"| {t.name} | {os.path.relpath(t.spec, REPO)} | {'yes' if fast[t.name] else 'no'} | {walls[t.name]:.1f} |")
+            out.append(
+                f"| {t.name} | {os.path.relpath(t.spec, REPO)} | {'yes' if fast[t.name] else 'no'} | {walls[t.name]:.1f} |"
+            )
     crossed = [r for r in rows if r.run != "auto"]
     if crossed:
         out.append("")
@@ -426,12 +449,16 @@ def render(rows: list[Row], walls: dict[str, float], tasks: list[Task], *, fast_
         out.append("## Mismatches")
         out.append("")
         for r in bad:
-            out.append(f"- **{r.status}** {r.task}.{r.prop} [{r.run}]: expected {r.expected}, got {r.verdict} ({r.method}, {r.bound}). "
-                       f"{_cell(r.reason)}" + (f" Replay: {_cell(r.replay)}" if r.replay else ""))
+            out.append(
+                f"- **{r.status}** {r.task}.{r.prop} [{r.run}]: expected {r.expected}, got {r.verdict} ({r.method}, {r.bound}). "
+                f"{_cell(r.reason)}" + (f" Replay: {_cell(r.replay)}" if r.replay else "")
+            )
     disagreements = [r for r in rows if r.replay and not r.replay_agrees]
     if disagreements:
         out.append("")
-        out.append("## Replay disagreements (confirmed counterexamples that `hybridlang simulate --replay` reports as not reproduced)")
+        out.append(
+            "## Replay disagreements (confirmed counterexamples that `hybridlang simulate --replay` reports as not reproduced)"
+        )
         out.append("")
         for r in disagreements:
             out.append(f"- {r.task}.{r.prop} [{r.run}, by {r.method}]: {_cell(r.replay)}")
@@ -473,7 +500,9 @@ def write_atomically(path: Path, text: str) -> None:
 # ---------------------------------------------------------------- main
 
 
-def campaign(tasks: list[Task], *, jobs: int = 1, cross: bool = True, samples: int = 0, log=print) -> tuple[list[Row], dict[str, float]]:
+def campaign(
+    tasks: list[Task], *, jobs: int = 1, cross: bool = True, samples: int = 0, log=print
+) -> tuple[list[Row], dict[str, float]]:
     rows: list[Row] = []
     walls: dict[str, float] = {}
     for task in tasks:
@@ -482,7 +511,9 @@ def campaign(tasks: list[Task], *, jobs: int = 1, cross: bool = True, samples: i
         rows.extend(task_rows)
         walls[task.name] = wall
         mine = [r for r in task_rows if r.run == "auto"]
-        log(f"   {sum(r.ok for r in mine)}/{len(mine)} as expected, {sum(not r.ok for r in task_rows if r.run != 'auto')} cross-check contradictions, {wall:.1f} s")
+        log(
+            f"   {sum(r.ok for r in mine)}/{len(mine)} as expected, {sum(not r.ok for r in task_rows if r.run != 'auto')} cross-check contradictions, {wall:.1f} s"
+        )
     return rows, walls
 
 
@@ -492,10 +523,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=1, help="worker processes per check (CheckOptions.jobs)")
     parser.add_argument("--task", action="append", default=[], help="only this task (repeatable)")
     parser.add_argument("--no-cross", action="store_true", help="skip the single-method cross-checks")
-    parser.add_argument("--samples", type=int, default=None,
-                        help="sampled runs that must confirm each proved / unreachable verdict (default 1000, 100 with --fast; 0: none)")
+    parser.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        help="sampled runs that must confirm each proved / unreachable verdict (default 1000, 100 with --fast; 0: none)",
+    )
     parser.add_argument("--manifest", type=Path, default=MANIFEST)
-    parser.add_argument("--results", type=Path, default=RESULTS, help="where to write the report (default verification/RESULTS.md)")
+    parser.add_argument(
+        "--results", type=Path, default=RESULTS, help="where to write the report (default verification/RESULTS.md)"
+    )
     parser.add_argument("--list", action="store_true", help="list the tasks and exit")
     args = parser.parse_args(argv)
     if args.jobs < 1:
@@ -530,7 +567,10 @@ def main(argv: list[str] | None = None) -> int:
         banner = "!" * 78
         print(banner, file=sys.stderr)
         for r in sound:
-            print(f"!!! SOUNDNESS FAILURE: {r.task}.{r.prop} [{r.run}]: {r.verdict} by {r.method}, but the truth is {r.expected}", file=sys.stderr)
+            print(
+                f"!!! SOUNDNESS FAILURE: {r.task}.{r.prop} [{r.run}]: {r.verdict} by {r.method}, but the truth is {r.expected}",
+                file=sys.stderr,
+            )
         print(banner, file=sys.stderr)
     print(f"wrote {os.path.relpath(args.results, Path.cwd()) if args.results.is_absolute() else args.results}")
     return 0 if all(r.ok for r in rows) else 1

@@ -26,8 +26,21 @@ SCENARIOS = {"Pa": (5.0, 1.0, -math.pi / 2), "Pb": (7.0, 1.0, -math.pi / 2), "Pc
 def rhs(t, s):
     u1, u2, a1, a2, _dir, _goal, _x, _y, phi, e1, e2, v1, v2 = s
     v, w = (v1 + v2) / 2, (v1 - v2) / (2 * B)
-    return [a1, a2, 0.0, 0.0, 0.0, 0.0, v * math.cos(phi), v * math.sin(phi), w,
-            v1 - u1, v2 - u2, a1 - KD * (v1 - u1) - KP * e1, a2 - KD * (v2 - u2) - KP * e2]
+    return [
+        a1,
+        a2,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        v * math.cos(phi),
+        v * math.sin(phi),
+        w,
+        v1 - u1,
+        v2 - u2,
+        a1 - KD * (v1 - u1) - KP * e1,
+        a2 - KD * (v2 - u2) - KP * e2,
+    ]
 
 
 def turning(t, s):

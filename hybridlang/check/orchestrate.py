@@ -28,10 +28,16 @@ REFINE_BOXES = 4  # boxes of the second reach pass, at the next Taylor model ord
 
 INDUCTION_TIMEOUT = 30.0  # seconds: an inductive proof is quick or not found
 VALIDATION_TIMEOUT = 180.0  # seconds to validate one counterexample (validate.py; the PD robot over 16 s takes about a minute)
-_FAIL = {PropertyKind.ALWAYS: Verdict.VIOLATED, PropertyKind.EVENTUALLY: Verdict.VIOLATED,
-         PropertyKind.REACHABLE: Verdict.WITNESSED}
-_HOLD = {PropertyKind.ALWAYS: Verdict.PROVED, PropertyKind.EVENTUALLY: Verdict.PROVED,
-         PropertyKind.REACHABLE: Verdict.UNREACHABLE}
+_FAIL = {
+    PropertyKind.ALWAYS: Verdict.VIOLATED,
+    PropertyKind.EVENTUALLY: Verdict.VIOLATED,
+    PropertyKind.REACHABLE: Verdict.WITNESSED,
+}
+_HOLD = {
+    PropertyKind.ALWAYS: Verdict.PROVED,
+    PropertyKind.EVENTUALLY: Verdict.PROVED,
+    PropertyKind.REACHABLE: Verdict.UNREACHABLE,
+}
 
 
 def property_bound(model: Subject, prop: Property) -> float:
@@ -49,8 +55,13 @@ def select(model: Subject, names: list[str] | None) -> list[Property]:
     return [known[n] for n in dict.fromkeys(names)]
 
 
-def check_model(model: Subject, *, properties: list[str] | None = None, options: CheckOptions | None = None,
-                decided: dict[str, PropertyResult] | None = None) -> list[PropertyResult]:
+def check_model(
+    model: Subject,
+    *,
+    properties: list[str] | None = None,
+    options: CheckOptions | None = None,
+    decided: dict[str, PropertyResult] | None = None,
+) -> list[PropertyResult]:
     """Decide the spec's properties (or the named ones); one result per property, in order.
 
     ``decided``, when given, receives each verdict as soon as it is reached, so that a caller can
@@ -71,14 +82,21 @@ def check_model(model: Subject, *, properties: list[str] | None = None, options:
                 continue
             t0 = _time.perf_counter()
             deadline = options.timeout if options.timeout else 120.0
-            search = falsify_search(model, prop, budget_runs=max(1, budget), seed=options.seed, deadline_s=deadline,
-                                    accept=validators[prop.name])
+            search = falsify_search(
+                model, prop, budget_runs=max(1, budget), seed=options.seed, deadline_s=deadline, accept=validators[prop.name]
+            )
             cex = search.counterexample
             spent[prop.name] += _time.perf_counter() - t0
             if cex is not None:
                 results[prop.name] = PropertyResult(
-                    prop.name, prop.kind.value, _FAIL[prop.kind], Bound(cex.time), "falsify", spent[prop.name],
-                    _validated_text(cex), cex,
+                    prop.name,
+                    prop.kind.value,
+                    _FAIL[prop.kind],
+                    Bound(cex.time),
+                    "falsify",
+                    spent[prop.name],
+                    _validated_text(cex),
+                    cex,
                 )
             elif search.rejected:
                 if search.stopped_by == "unvalidated":
@@ -154,9 +172,13 @@ def check_model(model: Subject, *, properties: list[str] | None = None, options:
                     break
                 states = [(p.name, p.kind, model.system.inline(p.condition.expr), property_bound(model, p)) for p in todo]
                 summary = _reach_or_unsupported(
-                    model.system, states, max(property_bound(model, p) for p in todo),
+                    model.system,
+                    states,
+                    max(property_bound(model, p) for p in todo),
                     options=ReachOptions(order=order, step=options.step),
-                    max_boxes=max_boxes, jobs=options.jobs, deadline=deadline,
+                    max_boxes=max_boxes,
+                    jobs=options.jobs,
+                    deadline=deadline,
                 )
                 share = summary.seconds / len(todo)
                 label = "reach" if k == 0 else f"reach at order {order}"
@@ -168,7 +190,12 @@ def check_model(model: Subject, *, properties: list[str] | None = None, options:
                         boxes = f"{summary.boxes} box{'es' if summary.boxes != 1 else ''}"
                         at = "" if k == 0 else f", order {order}"
                         results[prop.name] = PropertyResult(
-                            prop.name, prop.kind.value, _HOLD[prop.kind], bound, "reach", spent[prop.name],
+                            prop.name,
+                            prop.kind.value,
+                            _HOLD[prop.kind],
+                            bound,
+                            "reach",
+                            spent[prop.name],
                             f"Taylor-model flowpipes over the initial set ({boxes}{at}, {share:.2f} s each property's share)",
                         )
                     else:
@@ -183,10 +210,17 @@ def check_model(model: Subject, *, properties: list[str] | None = None, options:
         if prop.name in results:
             out.append(results[prop.name])
         else:
-            out.append(PropertyResult(
-                prop.name, prop.kind.value, Verdict.UNKNOWN, Bound(property_bound(model, prop)), method,
-                spent[prop.name], "; ".join(notes[prop.name]) or "no method decided it",
-            ))
+            out.append(
+                PropertyResult(
+                    prop.name,
+                    prop.kind.value,
+                    Verdict.UNKNOWN,
+                    Bound(property_bound(model, prop)),
+                    method,
+                    spent[prop.name],
+                    "; ".join(notes[prop.name]) or "no method decided it",
+                )
+            )
     return out
 
 
@@ -200,8 +234,9 @@ def _reach_or_unsupported(system, states, horizon, **kwargs) -> ReachSummary:
         return reach_properties(system, states, horizon, **kwargs)
     except Unsupported as exc:
         names = [s[0] for s in states]
-        return ReachSummary({n: False for n in names}, {n: f"not supported: {exc}" for n in names}, 0, False,
-                            _time.perf_counter() - started)
+        return ReachSummary(
+            {n: False for n in names}, {n: f"not supported: {exc}" for n in names}, 0, False, _time.perf_counter() - started
+        )
 
 
 def _as_replayed(model: Subject, prop: Property, cex):
@@ -216,7 +251,10 @@ def _as_replayed(model: Subject, prop: Property, cex):
     if not confirmed or outcome.time is None:
         return cex
     return replace(
-        cex, time=float(outcome.time), robustness=float(outcome.robustness), explanation=outcome.explanation,
+        cex,
+        time=float(outcome.time),
+        robustness=float(outcome.robustness),
+        explanation=outcome.explanation,
         events=tuple((float(e.time), e.automaton, e.source, e.target) for e in run.events),
     )
 

@@ -14,7 +14,9 @@ def format_table(results: Sequence[PropertyResult]) -> str:
     for r in results:
         rows.append((r.name, r.kind, r.verdict.value, str(r.bound), r.method, f"{r.seconds:.2f}"))
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
-    lines = ["  ".join(cell.ljust(w) if i != 5 else cell.rjust(w) for i, (cell, w) in enumerate(zip(row, widths))) for row in rows]
+    lines = [
+        "  ".join(cell.ljust(w) if i != 5 else cell.rjust(w) for i, (cell, w) in enumerate(zip(row, widths))) for row in rows
+    ]
     lines.insert(1, "  ".join("-" * w for w in widths))
     notes = []
     for r in results:
@@ -29,17 +31,19 @@ def format_table(results: Sequence[PropertyResult]) -> str:
 def results_to_json(results: Sequence[PropertyResult], cex_paths: dict[str, str]) -> str:
     out = []
     for r in results:
-        out.append({
-            "name": r.name,
-            "kind": r.kind,
-            "verdict": r.verdict.value,
-            "bound": {"text": str(r.bound), "time": r.bound.time, "jumps": r.bound.jumps},
-            "method": r.method,
-            "seconds": round(r.seconds, 4) if math.isfinite(r.seconds) else None,
-            "reason": r.reason,
-            "counterexample": cex_paths.get(r.name),
-            "evidence": _evidence(r),
-        })
+        out.append(
+            {
+                "name": r.name,
+                "kind": r.kind,
+                "verdict": r.verdict.value,
+                "bound": {"text": str(r.bound), "time": r.bound.time, "jumps": r.bound.jumps},
+                "method": r.method,
+                "seconds": round(r.seconds, 4) if math.isfinite(r.seconds) else None,
+                "reason": r.reason,
+                "counterexample": cex_paths.get(r.name),
+                "evidence": _evidence(r),
+            }
+        )
     return json.dumps({"properties": out}, indent=1, allow_nan=False) + "\n"
 
 

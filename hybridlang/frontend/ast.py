@@ -220,9 +220,7 @@ class InvariantDecl:
     span: Span
 
 
-Declaration = (
-    SystemDecl | Import | Horizon | Const | Param | Var | Let | Automaton | Scenario | Property | InvariantDecl
-)
+Declaration = SystemDecl | Import | Horizon | Const | Param | Var | Let | Automaton | Scenario | Property | InvariantDecl
 
 
 @dataclass(frozen=True)

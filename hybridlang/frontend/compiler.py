@@ -235,7 +235,9 @@ class Compiler:
             if self.symbols[decl.name.name].decl is not decl:
                 continue
             if decl.value is None and decl.range is None:
-                self.diag.error(decl.span, f"variable {decl.name.name!r} needs an initial value ('= VALUE') or set ('in [LO, HI]')")
+                self.diag.error(
+                    decl.span, f"variable {decl.name.name!r} needs an initial value ('= VALUE') or set ('in [LO, HI]')"
+                )
                 continue
             nominal, rng = self._nominal(decl, f"variable {decl.name.name!r}")
             if nominal is not None:
@@ -284,7 +286,9 @@ class Compiler:
             if not initials:
                 self.diag.error(decl.name.span, f"automaton {name!r} has no initial mode (mark one 'initial mode')")
             for extra in initials[1:]:
-                self.diag.error(extra.name.span, f"automaton {name!r} has several initial modes ({initials[0].name.name!r} is one)")
+                self.diag.error(
+                    extra.name.span, f"automaton {name!r} has several initial modes ({initials[0].name.name!r} is one)"
+                )
             mode_names = {m.name.name for m in decl.modes}
             modes = []
             for mode in decl.modes:
@@ -298,7 +302,10 @@ class Compiler:
                         continue
                     owner = flow_owner.get(target)
                     if owner is not None and owner != name:
-                        self.diag.error(flow.variable.span, f"{target!r} already gets its flows from automaton {owner!r} (at {flow_span[target]}); a variable's flows come from one automaton")
+                        self.diag.error(
+                            flow.variable.span,
+                            f"{target!r} already gets its flows from automaton {owner!r} (at {flow_span[target]}); a variable's flows come from one automaton",
+                        )
                         continue
                     flow_owner[target] = name
                     flow_span.setdefault(target, flow.variable.span)
@@ -313,7 +320,10 @@ class Compiler:
                 jumps = []
                 for jump in mode.jumps:
                     if jump.target.name not in mode_names:
-                        self.diag.error(jump.target.span, f"jump to unknown mode {jump.target.name!r} of automaton {name!r}{_suggest(jump.target.name, mode_names)}")
+                        self.diag.error(
+                            jump.target.span,
+                            f"jump to unknown mode {jump.target.name!r} of automaton {name!r}{_suggest(jump.target.name, mode_names)}",
+                        )
                         continue
                     if jump.guard is None:
                         guard = ir.Condition(ir.TRUE, jump.target.span)
@@ -347,7 +357,9 @@ class Compiler:
             self.diag.error(name.span, f"cannot {verb} {sym.kind} {name.name!r}: only variables change")
             return None
         if sym.owner is not None and sym.owner != automaton:
-            self.diag.error(name.span, f"cannot {verb} {name.name!r} in automaton {automaton!r}: it belongs to automaton {sym.owner!r}")
+            self.diag.error(
+                name.span, f"cannot {verb} {name.name!r} in automaton {automaton!r}: it belongs to automaton {sym.owner!r}"
+            )
             return None
         return name.name if name.name in known_vars else None
 
@@ -448,7 +460,9 @@ class Compiler:
             if left is None or right is None:
                 return None
             if node.op in _LOGIC:
-                ok = self._check(node.left, left, Type.BOOL, repr(node.op)) & self._check(node.right, right, Type.BOOL, repr(node.op))
+                ok = self._check(node.left, left, Type.BOOL, repr(node.op)) & self._check(
+                    node.right, right, Type.BOOL, repr(node.op)
+                )
                 return ir.apply(_LOGIC[node.op], left, right) if ok else None
             op = _ARITH.get(node.op) or _COMPARE[node.op]
             ok = self._check(node.left, left, Type.REAL, repr(node.op)) & self._check(node.right, right, Type.REAL, repr(node.op))
@@ -534,11 +548,16 @@ class Compiler:
             return None
         automaton = self.automata.get(node.automaton.name)
         if automaton is None:
-            self.diag.error(node.automaton.span, f"unknown automaton {node.automaton.name!r}{_suggest(node.automaton.name, self.automata)}")
+            self.diag.error(
+                node.automaton.span, f"unknown automaton {node.automaton.name!r}{_suggest(node.automaton.name, self.automata)}"
+            )
             return None
         modes = {m.name.name for m in automaton.modes}
         if node.mode.name not in modes:
-            self.diag.error(node.mode.span, f"automaton {node.automaton.name!r} has no mode {node.mode.name!r}{_suggest(node.mode.name, modes)}")
+            self.diag.error(
+                node.mode.span,
+                f"automaton {node.automaton.name!r} has no mode {node.mode.name!r}{_suggest(node.mode.name, modes)}",
+            )
             return None
         return ir.mode_test(node.automaton.name, node.mode.name)
 

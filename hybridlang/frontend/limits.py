@@ -19,10 +19,14 @@ MAX_TOKENS = 1_500_000
 
 def nesting_message(depth: int, *, after_lets: bool = False) -> str:
     where = " once its lets are substituted" if after_lets else ""
-    return (f"this expression is nested too deeply{where} ({depth} levels; the limit is {MAX_NESTING}): "
-            f"break it into several simpler expressions (let)")
+    return (
+        f"this expression is nested too deeply{where} ({depth} levels; the limit is {MAX_NESTING}): "
+        f"break it into several simpler expressions (let)"
+    )
 
 
 def too_many_tokens_message() -> str:
-    return (f"the file is too large to parse: more than {MAX_TOKENS:,} words, numbers and symbols "
-            f"(comments do not count); split the spec or generate less")
+    return (
+        f"the file is too large to parse: more than {MAX_TOKENS:,} words, numbers and symbols "
+        f"(comments do not count); split the spec or generate less"
+    )

@@ -67,7 +67,9 @@ def read_spec_text(path: Path, display: str, span: Span | None = None) -> str:
     except UnicodeDecodeError as exc:
         shown = SourceFile(display, data.decode("utf-8", errors="replace"))
         at = len(data[: exc.start].decode("utf-8", errors="replace"))
-        raise SpecError.at(Span(shown, at, at + 1), f"not valid UTF-8 (byte 0x{data[exc.start]:02x}); save the file as UTF-8") from None
+        raise SpecError.at(
+            Span(shown, at, at + 1), f"not valid UTF-8 (byte 0x{data[exc.start]:02x}); save the file as UTF-8"
+        ) from None
     return text.removeprefix("\ufeff")
 
 
@@ -140,11 +142,20 @@ def _resolve_import(
         return None
     target = Path(decl.path)
     if target.is_absolute() and not allow_outside:
-        errors.append(Diagnostic(decl.span, f"import of an absolute path {decl.path!r} is not allowed (use a path relative to this file, or --allow-imports-outside)"))
+        errors.append(
+            Diagnostic(
+                decl.span,
+                f"import of an absolute path {decl.path!r} is not allowed (use a path relative to this file, or --allow-imports-outside)",
+            )
+        )
         return None
     target = (importer.parent / target).resolve()
     if not allow_outside and not target.is_relative_to(root_dir):
-        errors.append(Diagnostic(decl.span, f"import {decl.path!r} leaves the folder of the top-level spec (allow it with --allow-imports-outside)"))
+        errors.append(
+            Diagnostic(
+                decl.span, f"import {decl.path!r} leaves the folder of the top-level spec (allow it with --allow-imports-outside)"
+            )
+        )
         return None
     if not target.exists():
         errors.append(Diagnostic(decl.span, f"cannot import {decl.path!r}: no such file"))

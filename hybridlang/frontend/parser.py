@@ -30,8 +30,28 @@ KEYWORDS = frozenset(
 BUILTIN_NAMES = frozenset({"pi", "time"})
 
 # After these tokens a newline does not end the statement.
-_CONTINUE_AFTER = {"+", "-", "*", "/", "^", ",", "=", ":=", ":", "and", "or", "not", "implies",
-                   "if", "then", "else", "when", "in", "(", "["}
+_CONTINUE_AFTER = {
+    "+",
+    "-",
+    "*",
+    "/",
+    "^",
+    ",",
+    "=",
+    ":=",
+    ":",
+    "and",
+    "or",
+    "not",
+    "implies",
+    "if",
+    "then",
+    "else",
+    "when",
+    "in",
+    "(",
+    "[",
+}
 _OPEN, _CLOSE = {"(", "["}, {")", "]"}
 
 _FRIENDLY = {
@@ -145,8 +165,26 @@ def parse(text: str, name: str = "<string>") -> ast.Module:
 
 
 # Parse-tree nodes that are one level of an expression (the rules of grammar.lark's expressions).
-_EXPRESSION_RULES = frozenset({"if_then_else", "implies_op", "or_op", "and_op", "not_op", "compare", "in_range",
-                               "binary", "neg", "power", "number", "true", "false", "name", "mode_ref", "call"})
+_EXPRESSION_RULES = frozenset(
+    {
+        "if_then_else",
+        "implies_op",
+        "or_op",
+        "and_op",
+        "not_op",
+        "compare",
+        "in_range",
+        "binary",
+        "neg",
+        "power",
+        "number",
+        "true",
+        "false",
+        "name",
+        "mode_ref",
+        "call",
+    }
+)
 
 
 BALANCE_FROM = 32  # chains of + / - (or of *) with more terms than this are regrouped
@@ -206,10 +244,12 @@ def _balanced(items: list[tuple[Token | None, lark.Tree]], meta) -> lark.Tree:
         return items[0][1]
     half = len(items) // 2
     left = _balanced(items[:half], meta)
-    (op, first), rest = items[half], items[half + 1:]
+    (op, first), rest = items[half], items[half + 1 :]
     if str(op) == "-":  # x - (y op' z ...): the operators after y flip
-        rest = [(Token(o.type, "+" if str(o) == "-" else "-", start_pos=o.start_pos, line=o.line, column=o.column), t)
-                for o, t in rest]
+        rest = [
+            (Token(o.type, "+" if str(o) == "-" else "-", start_pos=o.start_pos, line=o.line, column=o.column), t)
+            for o, t in rest
+        ]
     right = _balanced([(None, first), *rest], meta)
     return lark.Tree("binary", [left, op, right], meta)
 
@@ -241,7 +281,9 @@ def _depth(tree: lark.Tree) -> int:
     while stack:
         node, depth = stack.pop()
         deepest = max(deepest, depth)
-        stack.extend((child, depth + (child.data in _EXPRESSION_RULES)) for child in node.children if isinstance(child, lark.Tree))
+        stack.extend(
+            (child, depth + (child.data in _EXPRESSION_RULES)) for child in node.children if isinstance(child, lark.Tree)
+        )
     return deepest
 
 

@@ -30,8 +30,10 @@ def _assignments(names, values) -> str:
 def format_summary(result: EnsembleResult, *, seed: int | None, jobs: int, seconds: float | None = None) -> str:
     n = len(result)
     ok = result.ok
-    lines = [f"== ensemble of {n} runs (seed {seed}, {jobs} job{'s' if jobs != 1 else ''})"
-             + (f" in {seconds:.3f} s" if seconds is not None else "")]
+    lines = [
+        f"== ensemble of {n} runs (seed {seed}, {jobs} job{'s' if jobs != 1 else ''})"
+        + (f" in {seconds:.3f} s" if seconds is not None else "")
+    ]
     statuses = Counter(s.value for s in result.status)
     lines.append("  status: " + ", ".join(f"{k} {v}" for k, v in statuses.most_common()))
     lines.append(f"  final time: min {result.time.min():.6f}, mean {result.time.mean():.6f}, max {result.time.max():.6f}")
@@ -70,31 +72,44 @@ def format_summary(result: EnsembleResult, *, seed: int | None, jobs: int, secon
 def ensemble_to_json(result: EnsembleResult) -> str:
     runs = []
     for i in range(len(result)):
-        runs.append({
-            "index": i,
-            "status": result.status[i].value,
-            "message": result.messages[i],
-            "initial": {k: _number(v) for k, v in zip(result.variables, result.initial[i])},
-            "params": {k: _number(v) for k, v in zip(result.parameters, result.params[i])},
-            "final": {
-                "time": float(result.time[i]),
-                "modes": dict(zip(result.automata, result.modes[i])),
-                "values": {k: _number(v) for k, v in zip(result.variables, result.final[i])},
-            },
-            "mode_sequences": {a: list(result.mode_sequence(i, a)) for a in result.automata},
-        })
+        runs.append(
+            {
+                "index": i,
+                "status": result.status[i].value,
+                "message": result.messages[i],
+                "initial": {k: _number(v) for k, v in zip(result.variables, result.initial[i])},
+                "params": {k: _number(v) for k, v in zip(result.parameters, result.params[i])},
+                "final": {
+                    "time": float(result.time[i]),
+                    "modes": dict(zip(result.automata, result.modes[i])),
+                    "values": {k: _number(v) for k, v in zip(result.variables, result.final[i])},
+                },
+                "mode_sequences": {a: list(result.mode_sequence(i, a)) for a in result.automata},
+            }
+        )
     return json.dumps({"runs": runs}, indent=1, allow_nan=False) + "\n"
 
 
 def ensemble_to_csv(result: EnsembleResult) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["run", "status", "time"] + [f"{a}.mode" for a in result.automata] + list(result.variables)
-                    + [f"initial.{v}" for v in result.variables] + [f"param.{p}" for p in result.parameters] + ["message"])
+    writer.writerow(
+        ["run", "status", "time"]
+        + [f"{a}.mode" for a in result.automata]
+        + list(result.variables)
+        + [f"initial.{v}" for v in result.variables]
+        + [f"param.{p}" for p in result.parameters]
+        + ["message"]
+    )
     for i in range(len(result)):
-        writer.writerow([i, result.status[i].value, repr(float(result.time[i]))] + list(result.modes[i])
-                        + [repr(float(x)) for x in result.final[i]] + [repr(float(x)) for x in result.initial[i]]
-                        + [repr(float(x)) for x in result.params[i]] + [result.messages[i]])
+        writer.writerow(
+            [i, result.status[i].value, repr(float(result.time[i]))]
+            + list(result.modes[i])
+            + [repr(float(x)) for x in result.final[i]]
+            + [repr(float(x)) for x in result.initial[i]]
+            + [repr(float(x)) for x in result.params[i]]
+            + [result.messages[i]]
+        )
     return buffer.getvalue()
 
 

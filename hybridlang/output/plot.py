@@ -38,8 +38,9 @@ class _Context:
     stepped: list[str]  # automata with more than one mode: one step plot each
 
 
-def plot_runs(runs: Sequence[Run], path: str | os.PathLike, *, automata: Mapping[str, Sequence[str]],
-              title: str | None = None) -> None:
+def plot_runs(
+    runs: Sequence[Run], path: str | os.PathLike, *, automata: Mapping[str, Sequence[str]], title: str | None = None
+) -> None:
     """Draw ``runs`` into one figure and write it to ``path`` (format from the extension).
 
     Raises OutputError for an unsupported extension or an unwritable target (nothing is written),
@@ -47,14 +48,16 @@ def plot_runs(runs: Sequence[Run], path: str | os.PathLike, *, automata: Mapping
     """
     suffix = Path(path).suffix.lower()
     if suffix not in FORMATS:
-        raise OutputError(f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; "
-                          f"use one of {', '.join(FORMATS)}")
+        raise OutputError(
+            f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; use one of {', '.join(FORMATS)}"
+        )
     if not runs:
         raise ValueError("no runs to plot")
     ctx = _context(runs, automata)
     plane = all({"x", "y"} <= set(r.samples.variables) for r in runs)
-    fig = Figure(figsize=(14, 7.5) if plane else (12, min(3.0 + 1.9 * (len(_groups(runs)) + len(ctx.stepped)), 16)),
-                 layout="constrained")
+    fig = Figure(
+        figsize=(14, 7.5) if plane else (12, min(3.0 + 1.9 * (len(_groups(runs)) + len(ctx.stepped)), 16)), layout="constrained"
+    )
     FigureCanvasAgg(fig)
     (_plane_figure if plane else _time_figure)(fig, runs, ctx)
     fig.suptitle(title or _default_title(runs, ctx, plane), fontsize=14)
@@ -118,10 +121,10 @@ def _draw_coloured(ax: Axes, run: Run, xs: np.ndarray, ys: np.ndarray, ctx: _Con
     modes = run.samples.mode_of(ctx.chosen) if ctx.chosen in run.samples.automata else [""] * len(time)
     colours = ctx.colours.get(ctx.chosen, {})
     for mode, a, b in _stretches(time, modes):
-        ax.plot(xs[a:b + 1], ys[a:b + 1], color=colours.get(mode, "black"), ls=style, lw=2)
+        ax.plot(xs[a : b + 1], ys[a : b + 1], color=colours.get(mode, "black"), ls=style, lw=2)
     for k in np.flatnonzero(np.diff(time) == 0):
         if xs[k] != xs[k + 1] or ys[k] != ys[k + 1]:
-            ax.plot(xs[k:k + 2], ys[k:k + 2], color="0.5", ls=":", lw=1)
+            ax.plot(xs[k : k + 2], ys[k : k + 2], color="0.5", ls=":", lw=1)
 
 
 def _mark_jumps(ax: Axes, runs: Sequence[Run]) -> None:
@@ -139,9 +142,19 @@ def _mark_failure(ax: Axes, run: Run, xs: np.ndarray, ys: np.ndarray) -> int | N
 
 
 def _run_handles(runs: Sequence[Run], marker: bool, failures: bool = True) -> list[Line2D]:
-    handles = [Line2D([], [], color="0.25", ls=RUN_STYLES[i % len(RUN_STYLES)], lw=1.6,
-                      marker=RUN_MARKERS[i % len(RUN_MARKERS)] if marker else None,
-                      mfc="white", label=_label(run)) for i, run in enumerate(runs)]
+    handles = [
+        Line2D(
+            [],
+            [],
+            color="0.25",
+            ls=RUN_STYLES[i % len(RUN_STYLES)],
+            lw=1.6,
+            marker=RUN_MARKERS[i % len(RUN_MARKERS)] if marker else None,
+            mfc="white",
+            label=_label(run),
+        )
+        for i, run in enumerate(runs)
+    ]
     handles += [Line2D([], [], ls="none", label=_legend_label(run), **FAIL) for run in runs if failures and not run.ok]
     return handles
 
@@ -164,20 +177,35 @@ def _draw_plane(ax: Axes, runs: Sequence[Run], ctx: _Context) -> None:
         if run.ok:
             ax.plot(x[-1:], y[-1:], marker=marker, ms=9, mfc="black", mec="black", ls="none", zorder=5)
         elif (k := _mark_failure(ax, run, x, y)) is not None:
-            ax.annotate(run.status.value, (x[k], y[k]), xytext=(8, -12), textcoords="offset points",
-                        color="red", fontsize=9)
+            ax.annotate(run.status.value, (x[k], y[k]), xytext=(8, -12), textcoords="offset points", color="red", fontsize=9)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set(xlabel="x [m]", ylabel="y [m]")
     ax.grid(True, alpha=0.3)
     colour = f"; colour = {ctx.chosen} mode" if ctx.chosen else ""
-    modes = ax.legend(handles=_mode_handles(ctx), title=f"Path in the plane{colour}", loc="lower center",
-                      bbox_to_anchor=(0.5, 1.0), ncol=max(1, min(len(_mode_handles(ctx)), 6)),
-                      frameon=False, fontsize=10, title_fontsize=12)
+    modes = ax.legend(
+        handles=_mode_handles(ctx),
+        title=f"Path in the plane{colour}",
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1.0),
+        ncol=max(1, min(len(_mode_handles(ctx)), 6)),
+        frameon=False,
+        fontsize=10,
+        title_fontsize=12,
+    )
     ax.add_artist(modes).set_clip_on(False)  # else the layout ignores it
-    generic = [Line2D([], [], marker="o", mfc="white", mec="black", ls="none", label="start"),
-               Line2D([], [], marker="o", mfc="black", mec="black", ls="none", label="end")]
-    ax.legend(handles=_run_handles(runs, True) + generic, title="runs", loc="upper center",
-              bbox_to_anchor=(0.5, -0.09), borderaxespad=0, fontsize=9, ncol=2)
+    generic = [
+        Line2D([], [], marker="o", mfc="white", mec="black", ls="none", label="start"),
+        Line2D([], [], marker="o", mfc="black", mec="black", ls="none", label="end"),
+    ]
+    ax.legend(
+        handles=_run_handles(runs, True) + generic,
+        title="runs",
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.09),
+        borderaxespad=0,
+        fontsize=9,
+        ncol=2,
+    )
 
 
 def _draw_modes(ax: Axes, runs: Sequence[Run], ctx: _Context, automaton: str) -> None:
@@ -190,8 +218,9 @@ def _draw_modes(ax: Axes, runs: Sequence[Run], ctx: _Context, automaton: str) ->
         level = np.array([names.index(m) for m in run.samples.mode_of(automaton)], float) + offset
         ax.plot(run.samples.time, level, color="0.3", lw=0.8, ls=RUN_STYLES[i % len(RUN_STYLES)])
         for mode, a, b in _stretches(run.samples.time, run.samples.mode_of(automaton)):
-            ax.plot(run.samples.time[a:b + 1], level[a:b + 1], color=ctx.colours[automaton][mode], lw=3,
-                    solid_capstyle="butt")
+            ax.plot(
+                run.samples.time[a : b + 1], level[a : b + 1], color=ctx.colours[automaton][mode], lw=3, solid_capstyle="butt"
+            )
         _mark_failure(ax, run, run.samples.time, level)
     ax.set_yticks(range(len(names)), names)
     for tick, mode in zip(ax.get_yticklabels(), names):
@@ -252,15 +281,14 @@ def _groups(runs: Sequence[Run]) -> list[list[str]]:
     names = list(dict.fromkeys(v for run in runs for v in run.samples.variables))
     if len(names) <= MAX_PANELS:
         return [[n] for n in names]
-    return [[n] for n in names[:MAX_PANELS - 1]] + [names[MAX_PANELS - 1:]]
+    return [[n] for n in names[: MAX_PANELS - 1]] + [names[MAX_PANELS - 1 :]]
 
 
 def _draw_bands(ax: Axes, run: Run, ctx: _Context) -> None:
     if ctx.chosen not in run.samples.automata or len(ctx.modes[ctx.chosen]) < 2:
         return  # one mode: a band everywhere would say nothing
     for mode, a, b in _stretches(run.samples.time, run.samples.mode_of(ctx.chosen)):
-        ax.axvspan(run.samples.time[a], run.samples.time[b], color=ctx.colours[ctx.chosen][mode],
-                   alpha=0.15, lw=0, zorder=0)
+        ax.axvspan(run.samples.time[a], run.samples.time[b], color=ctx.colours[ctx.chosen][mode], alpha=0.15, lw=0, zorder=0)
 
 
 def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
@@ -275,8 +303,14 @@ def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
         for i, run in enumerate(runs):
             for j, name in enumerate(n for n in group if n in run.samples.variables):
                 t, v = run.samples.time, run.samples[name]
-                ax.plot(t, v, color="black" if len(group) == 1 else palette[j % 10],
-                        ls=RUN_STYLES[i % len(RUN_STYLES)], lw=1.5, label=name if i == 0 else None)
+                ax.plot(
+                    t,
+                    v,
+                    color="black" if len(group) == 1 else palette[j % 10],
+                    ls=RUN_STYLES[i % len(RUN_STYLES)],
+                    lw=1.5,
+                    label=name if i == 0 else None,
+                )
                 _mark_failure(ax, run, t, v)
         ax.set_ylabel(group[0] if len(group) == 1 else "other variables")
         ax.grid(True, alpha=0.3)
@@ -291,5 +325,10 @@ def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
     _finish_time_axes(axes, runs)
     band_note = f" (bands: run {_label(runs[0])})" if len(runs) > 1 else ""
     handles = _mode_handles(ctx, alpha=0.35) + _run_handles(runs, False)
-    fig.legend(handles=handles, loc="outside lower center", fontsize=9, ncol=min(len(handles), 4),
-               title=f"{ctx.chosen} mode{band_note} / runs" if ctx.chosen else "runs")
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        fontsize=9,
+        ncol=min(len(handles), 4),
+        title=f"{ctx.chosen} mode{band_note} / runs" if ctx.chosen else "runs",
+    )

@@ -62,8 +62,9 @@ def runs_to_csv(runs: Sequence[Run]) -> str:
     return buffer.getvalue()
 
 
-def check_output_path(path: str, inputs: Sequence[str | os.PathLike[str]], *, suffixes: Sequence[str] = (),
-                      option: str = "output") -> None:
+def check_output_path(
+    path: str, inputs: Sequence[str | os.PathLike[str]], *, suffixes: Sequence[str] = (), option: str = "output"
+) -> None:
     """Refuse, before any work, an output path that cannot be written or would overwrite a spec."""
     target = Path(path).resolve()
     for spec in inputs:

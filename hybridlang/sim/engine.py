@@ -81,8 +81,12 @@ class _Hermite:
         self.y0, self.hf0, self.y1, self.hf1 = y0, self.h * f0, y1, self.h * f1
 
     def _combine(self, w0, w1, w2, w3):
-        return (np.multiply.outer(self.y0, w0) + np.multiply.outer(self.hf0, w1)
-                + np.multiply.outer(self.y1, w2) + np.multiply.outer(self.hf1, w3))
+        return (
+            np.multiply.outer(self.y0, w0)
+            + np.multiply.outer(self.hf0, w1)
+            + np.multiply.outer(self.y1, w2)
+            + np.multiply.outer(self.hf1, w3)
+        )
 
     def __call__(self, t):
         return self._combine(*_hermite_weights((np.asarray(t, dtype=float) - self.t0) / self.h))
@@ -195,8 +199,11 @@ class Simulator:
             # and at the crossing instant itself, where the crossing atoms are 0 (instants.crossings);
             # where each changed atom of the group stands at 0 as it stood before its crossing (it
             # leaves the set where it holds), that is the state the guards were false in before
-            if all(_AT_ZERO[other.op] == instants.off_boundary_truth(other.op, bool(mask >> j & 1))
-                   for j, other in enumerate(exprs) if groups[j] == groups[k] and changed >> j & 1):
+            if all(
+                _AT_ZERO[other.op] == instants.off_boundary_truth(other.op, bool(mask >> j & 1))
+                for j, other in enumerate(exprs)
+                if groups[j] == groups[k] and changed >> j & 1
+            ):
                 if any(kleene(g, _by_node(values)) is not False for g in info["guards"]):
                     return False
                 if any(kleene(c, _by_node(values)) is not True for c in info["invariants"]):
@@ -375,7 +382,10 @@ class _Run:
             ref = code.jumps[k]
             new_y = np.array(code.resets[k](self.t, self.y), dtype=float)
             if not np.all(np.isfinite(new_y)):
-                raise _Stop(Status.NON_FINITE, f"the jump {ref.jump.automaton}.{ref.jump.source} -> {ref.jump.target} at t = {self.t:.6g} gives a non-finite value: {self.state_text(new_y)}")
+                raise _Stop(
+                    Status.NON_FINITE,
+                    f"the jump {ref.jump.automaton}.{ref.jump.source} -> {ref.jump.target} at t = {self.t:.6g} gives a non-finite value: {self.state_text(new_y)}",
+                )
             self.record(self.t, self.y)
             source_modes = self.modes
             modes = list(self.modes)
@@ -383,7 +393,14 @@ class _Run:
             self.modes = tuple(modes)
             self.y = new_y
             automaton = self.sim.automata[ref.automaton]
-            self.events.append(Event(self.t, automaton, self.sim.mode_names[ref.automaton][source_modes[ref.automaton]], self.sim.mode_names[ref.automaton][ref.target]))
+            self.events.append(
+                Event(
+                    self.t,
+                    automaton,
+                    self.sim.mode_names[ref.automaton][source_modes[ref.automaton]],
+                    self.sim.mode_names[ref.automaton][ref.target],
+                )
+            )
             self.record(self.t, self.y)
             if ref.reset_vars:
                 changed = {self.system.variables[i].name for i in ref.reset_vars}
@@ -460,8 +477,11 @@ class _Run:
             g_new = ends_new = None
             self.steps += 1
             if self.steps > opts.max_steps:
-                raise _Stop(Status.INTEGRATION, f"more than {opts.max_steps} integrator steps by t = {solver.t:.6g} in {self.mode_text()}; "
-                            f"the solution may blow up, or the system is stiff (try --method Radau or BDF)")
+                raise _Stop(
+                    Status.INTEGRATION,
+                    f"more than {opts.max_steps} integrator steps by t = {solver.t:.6g} in {self.mode_text()}; "
+                    f"the solution may blow up, or the system is stiff (try --method Radau or BDF)",
+                )
             f_old = getattr(solver, "f", None) if opts.method in _EXPLICIT else None
             message = solver.step()
             if solver.status == "failed":
@@ -478,8 +498,12 @@ class _Run:
             if new_mask != mask:
                 # atoms changed: look at the step, unless nothing found there could matter (an
                 # atom leaving the boundary a reset put it on, say, and no atom turning towards 0)
-                look = not (opts.method == "DOP853" and t_new > t_old and self.sim.crossings_inert(code.modes, mask, new_mask)
-                            and self.ends_show_new_signs(code, t_new, self.y, y_new, mask, new_mask))
+                look = not (
+                    opts.method == "DOP853"
+                    and t_new > t_old
+                    and self.sim.crossings_inert(code.modes, mask, new_mask)
+                    and self.ends_show_new_signs(code, t_new, self.y, y_new, mask, new_mask)
+                )
                 if has_rates and (not look or opts.method in _EXPLICIT):
                     ends_new, g_new = (y_new.tolist(), solver.f.tolist()), code.atoms(t_new, y_new)
                     if g_old is None:
@@ -518,8 +542,17 @@ class _Run:
             if solver.status == "finished":
                 return
 
-    def look(self, code: ModeCode, dense, t_old: float, t_new: float, mask: int, new_mask: int, scan: bool = True,
-             ends: tuple | None = None) -> tuple[bool, int]:
+    def look(
+        self,
+        code: ModeCode,
+        dense,
+        t_old: float,
+        t_new: float,
+        mask: int,
+        new_mask: int,
+        scan: bool = True,
+        ends: tuple | None = None,
+    ) -> tuple[bool, int]:
         """The step's first instant by the rules of ``instants`` (inner instants, extrema, crossings,
         touches); a jump or an invariant failure there is taken. Returns (whether the run moved
         to an instant, the atoms' tracked booleans at the step's end as the rules see them).
@@ -527,8 +560,20 @@ class _Run:
         changed: no atom turns towards 0 in it); ``ends``: the atoms and rates at its ends."""
         state_at = _dense_evaluator(dense)
         probe_at = _dense_evaluator(dense, tuple(sorted(set(code.atom_reads) | set(code.rate_reads))))
-        decision, seen = instants.first_instant(self, code, state_at, probe_at, t_old, t_new, mask, new_mask,
-                                                self.options.rtol, self.options.atol, scan=scan, ends=ends)
+        decision, seen = instants.first_instant(
+            self,
+            code,
+            state_at,
+            probe_at,
+            t_old,
+            t_new,
+            mask,
+            new_mask,
+            self.options.rtol,
+            self.options.atol,
+            scan=scan,
+            ends=ends,
+        )
         if decision is not None:
             if self.refine:
                 tighter = instants.refinement(code, decision, state_at, self.options.rtol, self.options.atol)
@@ -599,8 +644,9 @@ class _Run:
                 return False
         return True
 
-    def first_look_quiet(self, code: ModeCode, t_old: float, t_new: float, g_old, g_new, ends_old, ends_new,
-                         r_old=None, r_new=None) -> bool:
+    def first_look_quiet(
+        self, code: ModeCode, t_old: float, t_new: float, g_old, g_new, ends_old, ends_new, r_old=None, r_new=None
+    ) -> bool:
         """The first look (the Hermite interpolant of the step's ends), cheaply: True when
         at every inner instant every atom is finite, on the side of 0 it has at both ends, and no
         closer to 0 than at both ends (an atom 0 at both ends: 0 inside), and no atom may turn
@@ -840,12 +886,18 @@ def _fast_dense(dense, reads: tuple[int, ...] | None = None):
 # the sign of an atom's g = lhs - rhs at a located crossing (an instant where its tracked sign is
 # the new one), from the atom's operator and its tracked sign before: g < 0, g <= 0, g > 0, g >= 0
 _NEW_SIGN = {
-    (Op.LT, True): "ge", (Op.LT, False): "lt",
-    (Op.LE, True): "gt", (Op.LE, False): "le",
-    (Op.GE, True): "lt", (Op.GE, False): "ge",
-    (Op.GT, True): "le", (Op.GT, False): "gt",
-    (Op.EQ, True): "le", (Op.EQ, False): "gt",
-    (Op.NE, True): "le", (Op.NE, False): "gt",
+    (Op.LT, True): "ge",
+    (Op.LT, False): "lt",
+    (Op.LE, True): "gt",
+    (Op.LE, False): "le",
+    (Op.GE, True): "lt",
+    (Op.GE, False): "ge",
+    (Op.GT, True): "le",
+    (Op.GT, False): "gt",
+    (Op.EQ, True): "le",
+    (Op.EQ, False): "gt",
+    (Op.NE, True): "le",
+    (Op.NE, False): "gt",
 }
 
 

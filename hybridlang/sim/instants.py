@@ -59,7 +59,6 @@ MAX_UNCERTAIN = 20  # instants noted per run
 HIT_WINDOW = 4  # crossings located within this many time tolerances of each other happen at one instant
 
 
-
 def hermite_weights(s):
     """The cubic Hermite basis at the fractions ``s`` of a step (the first look's interpolant)."""
     s = np.asarray(s, dtype=float)
@@ -334,11 +333,15 @@ def _turns_one(seq, r_first: float, r_last: float, last: int) -> bool:
             return True
         if i == 0:
             d = seq[1] - g
-            if (r_first < 0.0 and d > 0.0 and g >= 0.0 and seq[1] >= 0.0) or (r_first > 0.0 and d < 0.0 and g <= 0.0 and seq[1] <= 0.0):
+            if (r_first < 0.0 and d > 0.0 and g >= 0.0 and seq[1] >= 0.0) or (
+                r_first > 0.0 and d < 0.0 and g <= 0.0 and seq[1] <= 0.0
+            ):
                 return True
         elif i == last:
             d = g - seq[i - 1]
-            if (r_last <= 0.0 and d > 0.0 and g <= 0.0 and seq[i - 1] <= 0.0) or (r_last >= 0.0 and d < 0.0 and g >= 0.0 and seq[i - 1] >= 0.0):
+            if (r_last <= 0.0 and d > 0.0 and g <= 0.0 and seq[i - 1] <= 0.0) or (
+                r_last >= 0.0 and d < 0.0 and g >= 0.0 and seq[i - 1] >= 0.0
+            ):
                 return True
         else:
             a, b = seq[i - 1], seq[i + 1]
@@ -398,6 +401,7 @@ def extrema(code, state_at, ts: list[float], g_rows: list, rows: list) -> list[t
                 continue
             ra, rb = a[k], b[k]
             if _toward(g[k], ra, rb):
+
                 def rate(t: float, k=k):
                     r = safe_rates(code, t, state_at(t))
                     return None if r is None else r[k]
@@ -407,8 +411,21 @@ def extrema(code, state_at, ts: list[float], g_rows: list, rows: list) -> list[t
     return out
 
 
-def first_instant(ctx, code, state_at, probe_at, t0: float, t1: float, mask0: int, mask1: int, rtol: float, atol: float,
-                  t_cap: float = math.inf, scan: bool = True, ends: tuple | None = None):
+def first_instant(
+    ctx,
+    code,
+    state_at,
+    probe_at,
+    t0: float,
+    t1: float,
+    mask0: int,
+    mask1: int,
+    rtol: float,
+    atol: float,
+    t_cap: float = math.inf,
+    scan: bool = True,
+    ends: tuple | None = None,
+):
     """The first instant in (t0, t1] of a step where a guard holds or an invariant fails: a
     Decision, or None. ``state_at(t)``: the step's dense output at t (the whole state);
     ``probe_at(t)``: the same values for at least the variables the atoms and their rates read
@@ -507,8 +524,11 @@ def _with_touches(ctx, code, decision: Decision, points: list, rtol: float, atol
         return decision
     g = code.atoms(decision.t, decision.y)
     scales = code.scales(decision.t, decision.y)
-    touching = [k for k in dict.fromkeys(near)
-                if decision.at[k] is None and _finite(g[k]) and abs(g[k]) <= value_tol(code.atom_exact[k], scales[k], rtol, atol)]
+    touching = [
+        k
+        for k in dict.fromkeys(near)
+        if decision.at[k] is None and _finite(g[k]) and abs(g[k]) <= value_tol(code.atom_exact[k], scales[k], rtol, atol)
+    ]
     if not touching:
         return decision
     after, at = list(decision.after), list(decision.at)
@@ -519,9 +539,12 @@ def _with_touches(ctx, code, decision: Decision, points: list, rtol: float, atol
 
         exprs = ctx.atom_exprs(code)
         names = ", ".join(f"{to_source(exprs[k])} (off by {abs(g[k]):.2g})" for k in touching)
-        ctx.note_uncertain(decision.t, f"at t = {decision.t:.12g} the condition {names} touches its boundary within the tolerances "
-                                       f"at the instant of another crossing (uncertain: floating point cannot decide whether it is "
-                                       f"reached; taken as reached)")
+        ctx.note_uncertain(
+            decision.t,
+            f"at t = {decision.t:.12g} the condition {names} touches its boundary within the tolerances "
+            f"at the instant of another crossing (uncertain: floating point cannot decide whether it is "
+            f"reached; taken as reached)",
+        )
     return Decision(decision.t, decision.y, tuple(after), tuple(at), decision.boundary + tuple(touching), decision.crossed)
 
 
@@ -549,8 +572,11 @@ def touch(ctx, code, t: float, y, mask: int, touches: tuple):
         exprs = ctx.atom_exprs(code)
         g = code.atoms(t, y)
         names = ", ".join(f"{to_source(exprs[k])} (off by {abs(g[k]):.2g})" for k in touches)
-        ctx.note_uncertain(t, f"at t = {t:.12g} the condition {names} touches its boundary within the tolerances "
-                              f"(uncertain: floating point cannot decide whether it is reached; taken as reached)")
+        ctx.note_uncertain(
+            t,
+            f"at t = {t:.12g} the condition {names} touches its boundary within the tolerances "
+            f"(uncertain: floating point cannot decide whether it is reached; taken as reached)",
+        )
     if j_at >= 0 or v_at >= 0:
         return Decision(float(t), y, at, at, tuple(touches))
     return None
@@ -584,7 +610,10 @@ def crossings(ctx, code, state_at, probe_at, lo: float, hi: float, mask: int, ne
         window = HIT_WINDOW * time_tol(t_hit)
         hits = tuple(i for t_i, i in roots if abs(t_i - t_hit) <= window)
         after, at = crossing_flags(ops, mask, hits)
-        if first_enabled(code.enabled, t_hit, y_hit, after, at) >= 0 or first_violated(code.violated, t_hit, y_hit, after, at) >= 0:
+        if (
+            first_enabled(code.enabled, t_hit, y_hit, after, at) >= 0
+            or first_violated(code.violated, t_hit, y_hit, after, at) >= 0
+        ):
             return Decision(float(t_hit), y_hit, after, at, tuple(i for i in hits if ops[i] is not Op.NE), tuple(hits))
     return None
 

@@ -298,8 +298,14 @@ class CodeGenerator:
         time_dependent = any(any(x.op is Op.TIME for x in walk(c)) for c in guards + invariants + derivs)
         return {
             "rates": _atom_rates(atom_list, derivs, system),
-            "derivs": derivs, "jumps": jumps, "guards": guards, "reset_exprs": reset_exprs, "invariants": invariants,
-            "invariant_texts": invariant_texts, "atom_list": atom_list, "atom_keys": atom_keys,
+            "derivs": derivs,
+            "jumps": jumps,
+            "guards": guards,
+            "reset_exprs": reset_exprs,
+            "invariants": invariants,
+            "invariant_texts": invariant_texts,
+            "atom_list": atom_list,
+            "atom_keys": atom_keys,
             "time_dependent": time_dependent,
         }
 
@@ -324,7 +330,9 @@ class CodeGenerator:
             "invariants": tuple(invariants),
             "rate_ok": tuple(r is not None for r in p["rates"]),
             "atom_exact": tuple(not symbols(a, Op.VAR) for a in atom_list),
-            "rate_reads": tuple(sorted({self.var_index[name] for r in p["rates"] if r is not None for name in symbols(r, Op.VAR)})),
+            "rate_reads": tuple(
+                sorted({self.var_index[name] for r in p["rates"] if r is not None for name in symbols(r, Op.VAR)})
+            ),
         }
         return namespace["_factory"], info
 
@@ -404,6 +412,7 @@ class CodeGenerator:
         function("violated(t, y, f)", atom_roots, lambda em: truth_body(em, invariants, "fail"))
         reset_names = []
         for j, rs in enumerate(reset_exprs):
+
             def reset_body(em: _Emitter, rs=rs) -> list[str]:
                 new = {i: em.expr(e) for i, e in rs}
                 values = ", ".join(new.get(i, f"v{i}") for i in range(n))

@@ -17,7 +17,7 @@ import math
 from .result import Status
 
 CHATTER_JUMPS = 100  # this many jump instants within chatter_span(t): chattering on a switching surface
-_TOL = 8 * 2.0 ** -52  # jump instants closer than this (relative) are one instant
+_TOL = 8 * 2.0**-52  # jump instants closer than this (relative) are one instant
 
 
 class Stop(Exception):
@@ -36,7 +36,7 @@ def chatter_span(t: float) -> float:
 def cycle_text(events) -> str:
     """The distinct jumps among the recent ``events`` (result.Event), for Zeno messages: which
     jumps keep firing."""
-    recent = events[-2 * CHATTER_JUMPS:]
+    recent = events[-2 * CHATTER_JUMPS :]
     jumps = list(dict.fromkeys(f"{e.automaton}.{e.source} -> {e.target}" for e in recent))
     if not jumps:
         return ""

@@ -236,11 +236,12 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         "eventually": ("miss the condition up to its bound", "misses the condition up to its bound"),
     }[prop.kind.value]
     if not reasons:  # every query unsat: the run from this start, along these jumps, does not fail
-        stops = (f"; its jump {longest + 1} is not the run's next jump" if longest < len(cex.events) else "")
-        return refuse(f"the exact run from {run.start_text} does not {what} along the candidate's jumps "
-                      f"(z3: unsat for every prefix of its {_jumps(len(cex.events))}{stops})")
-    return refuse(f"not shown exactly that the run from {run.start_text} {does}: "
-                  + "; ".join(dict.fromkeys(reasons)), timed_out)
+        stops = f"; its jump {longest + 1} is not the run's next jump" if longest < len(cex.events) else ""
+        return refuse(
+            f"the exact run from {run.start_text} does not {what} along the candidate's jumps "
+            f"(z3: unsat for every prefix of its {_jumps(len(cex.events))}{stops})"
+        )
+    return refuse(f"not shown exactly that the run from {run.start_text} {does}: " + "; ".join(dict.fromkeys(reasons)), timed_out)
 
 
 def _solve(constraints: list[z3.BoolRef], lemmas: list[z3.BoolRef], deadline: float):
@@ -373,7 +374,9 @@ class _ExactRun:
             if automaton not in modes:
                 raise Refused(f"jump {i + 1} of the counterexample names no automaton of the system: {automaton!r}")
             if modes[automaton] != source:
-                raise Refused(f"jump {i + 1} of the counterexample leaves {automaton}.{source}, but {automaton} is in {modes[automaton]}")
+                raise Refused(
+                    f"jump {i + 1} of the counterexample leaves {automaton}.{source}, but {automaton} is in {modes[automaton]}"
+                )
             if not any(j.target == target for j in self.system.automaton(automaton).mode(source).jumps):
                 raise Refused(f"jump {i + 1} of the counterexample, {automaton}.{source} -> {target}, is no jump of the system")
             modes[automaton] = target
@@ -414,11 +417,7 @@ class _ExactRun:
         polys = closed_form(self.symbols, modes, state, start)
         encoder = Encoder(self.symbols, variables=state, time=start, modes=modes)
         along = PolyEncoder(encoder, polys, Poly((start, rational(1))))
-        jumps = [
-            (a.name, j, condition(j.guard.expr, along))
-            for a in self.system.automata
-            for j in a.mode(modes[a.name]).jumps
-        ]
+        jumps = [(a.name, j, condition(j.guard.expr, along)) for a in self.system.automata for j in a.mode(modes[a.name]).jumps]
         guards = Node(Op.OR, tuple(g for *_, g in jumps)) if jumps else z3.BoolVal(False)
         invariants = [c.expr for a in self.system.automata for c in a.mode(modes[a.name]).invariants]
         invariant = condition(conjunction(invariants), along) if invariants else None
@@ -558,8 +557,10 @@ class _ExactRun:
             if values[k] > 0 and values[k] < values[k - 1] + slack:
                 shrinking += 1
                 if shrinking >= ZENO_DWELLS and values[k] < Fraction(999, 1000) * values[k - 1] + slack:
-                    raise Refused(f"{ZENO_DWELLS} dwell times in a row each shorter than the one before: the run may "
-                                  "stop there as Zeno (language.md 7.8)")
+                    raise Refused(
+                        f"{ZENO_DWELLS} dwell times in a row each shorter than the one before: the run may "
+                        "stop there as Zeno (language.md 7.8)"
+                    )
             else:
                 shrinking = 0
 
@@ -575,8 +576,10 @@ class _ExactRun:
                 time=(0.0, high),
                 state={},
                 modes=modes,
-                summary=(f"validated: an exact z3 model of the run from {self.start_text} with {_jumps(n)} shows the "
-                         f"condition never holds for t in [0, {self.bound_float:g}] (exact rationals, no relaxation)"),
+                summary=(
+                    f"validated: an exact z3 model of the run from {self.start_text} with {_jumps(n)} shows the "
+                    f"condition never holds for t in [0, {self.bound_float:g}] (exact rationals, no relaxation)"
+                ),
             )
         at = last.start + self.tau
         time = _enclose(model, at)
@@ -588,9 +591,11 @@ class _ExactRun:
             time=time,
             state=state,
             modes=modes,
-            summary=(f"validated: an exact z3 model of the run from {self.start_text} with {_jumps(n)}"
-                     + (f" (at t = {jumps})" if n else "")
-                     + f" shows the condition {what} at t = {time[0]:.12g} in {modes} (exact rationals, no relaxation)"),
+            summary=(
+                f"validated: an exact z3 model of the run from {self.start_text} with {_jumps(n)}"
+                + (f" (at t = {jumps})" if n else "")
+                + f" shows the condition {what} at t = {time[0]:.12g} in {modes} (exact rationals, no relaxation)"
+            ),
         )
 
 

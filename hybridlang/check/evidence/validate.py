@@ -49,12 +49,21 @@ DEFAULT_SECONDS = 60.0  # time for one validation
 PRECISE_ORDER = 12  # the second try of an enclosure: Taylor models in time only, of this order
 PRECISE_ATOL = 1e-8  # ... with the local error relative to this much of each state's size
 # reasons an enclosure fails that no higher order removes (a touch, simultaneous crossings, ...)
-_NOT_PRECISION = ("transversal", "several conditions", "two guards", "another guard", "not supported", "Zeno",
-                  "jumps on one path", "at one instant")
+_NOT_PRECISION = (
+    "transversal",
+    "several conditions",
+    "two guards",
+    "another guard",
+    "not supported",
+    "Zeno",
+    "jumps on one path",
+    "at one instant",
+)
 
 
-def validate(system: System, prop: Property, cex: Counterexample, *, targets: tuple[float, ...] = (),
-             seconds: float = DEFAULT_SECONDS) -> Validation:
+def validate(
+    system: System, prop: Property, cex: Counterexample, *, targets: tuple[float, ...] = (), seconds: float = DEFAULT_SECONDS
+) -> Validation:
     """Show that the counterexample's run really fails ``prop`` (for ``reachable``: hits it), by
     an exact z3 model of the run where every flow along it has a polynomial closed form
     (exactrun.py), else by validated enclosures (``validate_enclosure``): first at the default
@@ -78,12 +87,20 @@ def validate(system: System, prop: Property, cex: Counterexample, *, targets: tu
             return Validation(None, "; ".join(reasons), seconds, True)
         if any(why in result.reason for why in _NOT_PRECISION):
             break  # a finer enclosure would meet the same obstacle
-    return Validation(None, "; ".join(reasons), seconds - max(0.0, deadline - _time.perf_counter()),
-                      _time.perf_counter() > deadline)
+    return Validation(
+        None, "; ".join(reasons), seconds - max(0.0, deadline - _time.perf_counter()), _time.perf_counter() > deadline
+    )
 
 
-def validate_enclosure(system: System, prop: Property, cex: Counterexample, *, targets: tuple[float, ...] = (),
-                       seconds: float = DEFAULT_SECONDS, options: ReachOptions | None = None) -> Validation:
+def validate_enclosure(
+    system: System,
+    prop: Property,
+    cex: Counterexample,
+    *,
+    targets: tuple[float, ...] = (),
+    seconds: float = DEFAULT_SECONDS,
+    options: ReachOptions | None = None,
+) -> Validation:
     """Follow the counterexample's run with validated enclosures and show that it fails ``prop``
     (or hits it, for ``reachable``)."""
     started = _time.perf_counter()
@@ -132,8 +149,10 @@ def _evidence(system: System, prop: Property, dual: PropertyState, bound: float,
             time=w.time,
             state=dict(zip(names, w.state)),
             modes=w.modes,
-            summary=(f"validated: a Taylor-model enclosure of the run from {start_text} shows the condition {what} "
-                     f"for t in [{w.time[0]:.9g}, {w.time[1]:.9g}] in {w.modes}"),
+            summary=(
+                f"validated: a Taylor-model enclosure of the run from {start_text} shows the condition {what} "
+                f"for t in [{w.time[0]:.9g}, {w.time[1]:.9g}] in {w.modes}"
+            ),
         )
     return Evidence(
         method="enclosure",

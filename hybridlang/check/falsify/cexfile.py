@@ -103,7 +103,9 @@ def read_counterexample(path: str | os.PathLike[str]) -> CounterexampleFile:
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise CounterexampleFileError(f"counterexample {where} is not JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+        raise CounterexampleFileError(
+            f"counterexample {where} is not JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
+        ) from None
     except (ValueError, RecursionError) as exc:  # a 5000-digit integer; brackets nested 100,000 deep
         raise CounterexampleFileError(f"counterexample {where} is not usable JSON: {exc}") from None
     return CounterexampleFile(*_from_dict(data, where))
@@ -158,8 +160,14 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
         lost = [k for k in ("time", "automaton", "from", "to") if k not in ev]
         if lost:
             raise bad(f"events[{i}] is missing {', '.join(repr(k) for k in lost)}")
-        events.append((number(f"events[{i}].time", ev["time"]), string(f"events[{i}].automaton", ev["automaton"]),
-                       string(f"events[{i}].from", ev["from"]), string(f"events[{i}].to", ev["to"])))
+        events.append(
+            (
+                number(f"events[{i}].time", ev["time"]),
+                string(f"events[{i}].automaton", ev["automaton"]),
+                string(f"events[{i}].from", ev["from"]),
+                string(f"events[{i}].to", ev["to"]),
+            )
+        )
     evidence = None
     if "evidence" in data:
         ev = data["evidence"]
@@ -201,7 +209,9 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
 def _type(value: object) -> str:
     if value is None:
         return "null"
-    return {bool: "a boolean", int: "a number", float: "a number", str: "a string", list: "a list", dict: "an object"}.get(type(value), type(value).__name__)
+    return {bool: "a boolean", int: "a number", float: "a number", str: "a string", list: "a list", dict: "an object"}.get(
+        type(value), type(value).__name__
+    )
 
 
 # ---------------------------------------------------------------- replay
@@ -212,7 +222,9 @@ def replay_property(model: Subject, cex: Counterexample) -> Property:
     for p in model.system.properties:
         if p.name == cex.property:
             if p.kind.value != cex.kind:
-                raise CounterexampleFileError(f"the counterexample is for {cex.kind} property {cex.property!r}, but the spec's {cex.property!r} is {p.kind.value}")
+                raise CounterexampleFileError(
+                    f"the counterexample is for {cex.kind} property {cex.property!r}, but the spec's {cex.property!r} is {p.kind.value}"
+                )
             return p
     known = ", ".join(p.name for p in model.system.properties) or "none"
     raise CounterexampleFileError(f"the spec has no property {cex.property!r} (properties: {known})")
@@ -222,8 +234,15 @@ def replay_options(cex: Counterexample, options: SimOptions) -> SimOptions:
     """The options of a replay run: the user's, until the recorded end, sampled like the falsifier
     unless the user chose a sample interval."""
     dt = options.dt if options.dt is not None else sample_interval(cex.until)
-    return SimOptions(until=cex.until, rtol=options.rtol, atol=options.atol, method=options.method, dt=dt,
-                      max_jumps_per_instant=options.max_jumps_per_instant, zeno_window=options.zeno_window)
+    return SimOptions(
+        until=cex.until,
+        rtol=options.rtol,
+        atol=options.atol,
+        method=options.method,
+        dt=dt,
+        max_jumps_per_instant=options.max_jumps_per_instant,
+        zeno_window=options.zeno_window,
+    )
 
 
 def check_replay(model: Subject, cex: Counterexample, run: Run, options: SimOptions) -> tuple[bool, str]:
@@ -240,7 +259,11 @@ def check_replay(model: Subject, cex: Counterexample, run: Run, options: SimOpti
     if recorded != got:
         i = next((k for k, (x, y) in enumerate(zip(recorded, got, strict=False)) if x != y), min(len(recorded), len(got)))
         mine = f"{got[i][0]} {got[i][1]} -> {got[i][2]} at t = {run.events[i].time:.9g}" if i < len(got) else "no jump"
-        theirs = f"{recorded[i][0]} {recorded[i][1]} -> {recorded[i][2]} at t = {cex.events[i][0]:.9g}" if i < len(recorded) else "no jump"
+        theirs = (
+            f"{recorded[i][0]} {recorded[i][1]} -> {recorded[i][2]} at t = {cex.events[i][0]:.9g}"
+            if i < len(recorded)
+            else "no jump"
+        )
         problems.append(f"jump {i + 1} is {mine}, recorded {theirs} ({len(got)} jumps, {len(recorded)} recorded)")
     else:
         worst = max((abs(e.time - r[0]) for e, r in zip(run.events, cex.events, strict=True)), default=0.0)
@@ -250,8 +273,16 @@ def check_replay(model: Subject, cex: Counterexample, run: Run, options: SimOpti
     dt = sample_interval(cex.until)
     mrun = run
     if options.dt is None or options.dt == 0 or options.dt > dt:
-        fine = replay_options(cex, SimOptions(rtol=options.rtol, atol=options.atol, method=options.method,
-                                              max_jumps_per_instant=options.max_jumps_per_instant, zeno_window=options.zeno_window))
+        fine = replay_options(
+            cex,
+            SimOptions(
+                rtol=options.rtol,
+                atol=options.atol,
+                method=options.method,
+                max_jumps_per_instant=options.max_jumps_per_instant,
+                zeno_window=options.zeno_window,
+            ),
+        )
         mrun = model.simulate(set=cex.initial, params=cex.params, options=fine)
     outcome = monitor(mrun, prop, model.system, cex.until)
     tol = dt + JUMP_TIME_TOLERANCE * max(1.0, abs(cex.time))
@@ -264,4 +295,7 @@ def check_replay(model: Subject, cex: Counterexample, run: Run, options: SimOpti
     if problems:
         return False, "replay does NOT reproduce: " + "; ".join(problems)
     jumps = f"the {len(got)} recorded jumps" if len(got) != 1 else "the recorded jump"
-    return True, f"replay: reproduced {jumps} (times within 1e-6); property {prop.name} is {verb} at t = {outcome.time:.6g} as recorded"
+    return (
+        True,
+        f"replay: reproduced {jumps} (times within 1e-6); property {prop.name} is {verb} at t = {outcome.time:.6g} as recorded",
+    )

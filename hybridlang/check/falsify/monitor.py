@@ -60,7 +60,14 @@ _REAL_BINARY = {
     Op.MIN: np.minimum,
     Op.MAX: np.maximum,
 }
-_COMPARE = {Op.LT: np.less, Op.LE: np.less_equal, Op.GT: np.greater, Op.GE: np.greater_equal, Op.EQ: np.equal, Op.NE: np.not_equal}
+_COMPARE = {
+    Op.LT: np.less,
+    Op.LE: np.less_equal,
+    Op.GT: np.greater,
+    Op.GE: np.greater_equal,
+    Op.EQ: np.equal,
+    Op.NE: np.not_equal,
+}
 _SYMBOL = {Op.LT: "<", Op.LE: "<=", Op.GT: ">", Op.GE: ">=", Op.EQ: "==", Op.NE: "!="}
 _NEGATED = {Op.LT: ">=", Op.LE: ">", Op.GT: "<=", Op.GE: "<", Op.EQ: "!=", Op.NE: "=="}
 
@@ -365,7 +372,9 @@ def monitor(run: Run, prop: Property, system: System, until: float, *, extend: f
     return monitor_trace(trace, prop, end, stopped=stopped, stop_time=run.time, stop_text=_stop_text(run))
 
 
-def monitor_trace(trace: Trace, prop: Property, end: float, *, stopped: bool = False, stop_time: float | None = None, stop_text: str = "") -> Outcome:
+def monitor_trace(
+    trace: Trace, prop: Property, end: float, *, stopped: bool = False, stop_time: float | None = None, stop_text: str = ""
+) -> Outcome:
     """``prop`` on the samples of ``trace`` (already cut at T = ``end``)."""
     walker = _Walker(trace)
     expr = prop.condition.expr

@@ -107,8 +107,14 @@ def _fixed_values(model: Subject) -> tuple[dict[str, float], dict[str, float]]:
 
 
 class _Search:
-    def __init__(self, model: Subject, prop: Property, budget_runs: int, deadline_s: float,
-                 accept: Callable[[Counterexample, Run], Counterexample | str] | None = None):
+    def __init__(
+        self,
+        model: Subject,
+        prop: Property,
+        budget_runs: int,
+        deadline_s: float,
+        accept: Callable[[Counterexample, Run], Counterexample | str] | None = None,
+    ):
         self.model = model
         self.prop = prop
         self.accept = accept
@@ -256,8 +262,15 @@ class _Search:
             return spent.why
 
 
-def falsify_search(model: Subject, prop: Property | str, *, budget_runs: int, seed: int, deadline_s: float,
-                   accept: Callable[[Counterexample, Run], Counterexample | str] | None = None) -> FalsifyResult:
+def falsify_search(
+    model: Subject,
+    prop: Property | str,
+    *,
+    budget_runs: int,
+    seed: int,
+    deadline_s: float,
+    accept: Callable[[Counterexample, Run], Counterexample | str] | None = None,
+) -> FalsifyResult:
     """Like ``falsify``, with the search's statistics.
 
     ``accept``: called with each run that breaks the property on the simulator (as a counterexample

@@ -138,9 +138,17 @@ def basis(nvars: int, order: int) -> Basis:
     d_even = np.all(exponents[:, : nvars - 1] % 2 == 0, axis=1) if nvars > 1 else np.ones(len(exps), dtype=bool)
     masks = tuple(degree == d for d in range(order + 1))
     return Basis(
-        nvars, order, exponents, degree, index,
-        np.array(mi, dtype=np.int64), np.array(mj, dtype=np.int64), np.array(mt, dtype=np.int64),
-        d_even, masks, int(counts.max()) + 1,
+        nvars,
+        order,
+        exponents,
+        degree,
+        index,
+        np.array(mi, dtype=np.int64),
+        np.array(mj, dtype=np.int64),
+        np.array(mt, dtype=np.int64),
+        d_even,
+        masks,
+        int(counts.max()) + 1,
     )
 
 
@@ -357,7 +365,7 @@ class TM:
     def value_at(self, point) -> float:
         """The polynomial part at a point of the domain (floats; for tests and diagnostics)."""
         z = np.asarray(point, dtype=float)
-        return float(np.sum(self.coeffs * np.prod(z ** self.basis.exponents, axis=1)))
+        return float(np.sum(self.coeffs * np.prod(z**self.basis.exponents, axis=1)))
 
     def contains_at(self, point, value: float, slack: float = 0.0) -> bool:
         """Whether ``value`` lies in the model's set at ``point`` (up to float slack)."""
@@ -585,5 +593,23 @@ def monomials(nvars: int, order: int) -> list[tuple[int, ...]]:
     return [tuple(int(x) for x in e) for e in basis(nvars, order).exponents]
 
 
-__all__ = ["TM", "Basis", "basis", "compose_time", "tm_sin", "tm_cos", "tm_exp", "tm_reciprocal", "tm_sqrt", "tm_log",
-           "iadd", "imul", "hull", "inside", "sym", "ZERO", "monomials", "itertools"]
+__all__ = [
+    "TM",
+    "Basis",
+    "basis",
+    "compose_time",
+    "tm_sin",
+    "tm_cos",
+    "tm_exp",
+    "tm_reciprocal",
+    "tm_sqrt",
+    "tm_log",
+    "iadd",
+    "imul",
+    "hull",
+    "inside",
+    "sym",
+    "ZERO",
+    "monomials",
+    "itertools",
+]

@@ -194,8 +194,16 @@ def constant_enclosures(system: System) -> dict[str, tuple[float, float]]:
 class Reach:
     """Analyse one box of initial values and parameters (given as Dimension ranges)."""
 
-    def __init__(self, system: System, props: list[PropertyState], dims: list[Dimension], fixed: dict,
-                 consts: dict, horizon: float, options: ReachOptions):
+    def __init__(
+        self,
+        system: System,
+        props: list[PropertyState],
+        dims: list[Dimension],
+        fixed: dict,
+        consts: dict,
+        horizon: float,
+        options: ReachOptions,
+    ):
         self.system = system
         self.props = props
         self.dims = dims
@@ -349,8 +357,16 @@ class Reach:
 
     # ------------------------------------------------------------ properties
 
-    def check_region(self, props_spec: list[Expr], state: list[TM], time: TM, *, instant: bool, known: list[TM] = (),
-                     start: tuple | None = None) -> None:
+    def check_region(
+        self,
+        props_spec: list[Expr],
+        state: list[TM],
+        time: TM,
+        *,
+        instant: bool,
+        known: list[TM] = (),
+        start: tuple | None = None,
+    ) -> None:
         """``start``: (state, time, flows) at the start of the step whose segment this is, for
         conditions decided by their rate (``_by_rate``)."""
         t_lo, t_hi = time.range()
@@ -358,13 +374,24 @@ class Reach:
             if t_lo > ps.bound:
                 continue
             if ps.kind is PropertyKind.ALWAYS:
-                if ps.ok and not self._holds(cond, state, time, known, True, 0 if instant else self.opt.slice_depth, ps.bound) \
-                        and not (start and self.decide(self._by_rate(cond, start[2], start[0], start[1], state, time), state, time) is True):
+                if (
+                    ps.ok
+                    and not self._holds(cond, state, time, known, True, 0 if instant else self.opt.slice_depth, ps.bound)
+                    and not (
+                        start and self.decide(self._by_rate(cond, start[2], start[0], start[1], state, time), state, time) is True
+                    )
+                ):
                     ps.ok = False
                     ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif ps.kind is PropertyKind.REACHABLE:
-                if ps.ok and not self._holds(cond, state, time, known, False, 0 if instant else self.opt.slice_depth, ps.bound) \
-                        and not (start and self.decide(self._by_rate(cond, start[2], start[0], start[1], state, time), state, time) is False):
+                if (
+                    ps.ok
+                    and not self._holds(cond, state, time, known, False, 0 if instant else self.opt.slice_depth, ps.bound)
+                    and not (
+                        start
+                        and self.decide(self._by_rate(cond, start[2], start[0], start[1], state, time), state, time) is False
+                    )
+                ):
                     ps.ok = False
                     ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif not ps.satisfied and t_hi <= ps.bound:
@@ -388,7 +415,9 @@ class Reach:
             return False
         for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
             part = [x.time_slice(s0, s1) for x in state]
-            if self._satisfied_on_slice(ps, cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], depth - 1):
+            if self._satisfied_on_slice(
+                ps, cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], depth - 1
+            ):
                 return True
         return False
 
@@ -401,15 +430,23 @@ class Reach:
             return self.opt.sharpen_pieces > 0 and self.decide(cond, state, time, known, sharpen=True) is want
         for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
             part = [x.time_slice(s0, s1) for x in state]
-            if not self._holds(cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], want, depth - 1, bound):
+            if not self._holds(
+                cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], want, depth - 1, bound
+            ):
                 return False
         return True
 
     # ------------------------------------------------------------ the analysis
 
     def run(self) -> BoxOutcome:
-        start = _Branch(tuple(a.mode_names.index(a.initial) for a in self.system.automata),
-                        list(self.initial), TM.constant(self.basis, 0.0), 0, [], params=dict(self.env_params))
+        start = _Branch(
+            tuple(a.mode_names.index(a.initial) for a in self.system.automata),
+            list(self.initial),
+            TM.constant(self.basis, 0.0),
+            0,
+            [],
+            params=dict(self.env_params),
+        )
         stack = [start]
         all_rest = True
         paths = []
@@ -451,8 +488,10 @@ class Reach:
             for ref in jumps:
                 v = self.decide(ref[3], branch.state, branch.time)
                 if v is None:
-                    raise Abort(f"the guard {to_source(ref[3])} of {self.mode_text(branch.modes)} is neither surely true nor surely false "
-                                f"on entering it (t in [{branch.time.range()[0]:.4g}, {branch.time.range()[1]:.4g}])")
+                    raise Abort(
+                        f"the guard {to_source(ref[3])} of {self.mode_text(branch.modes)} is neither surely true nor surely false "
+                        f"on entering it (t in [{branch.time.range()[0]:.4g}, {branch.time.range()[1]:.4g}])"
+                    )
                 if v:
                     enabled.append(ref)
             if not enabled:
@@ -461,7 +500,9 @@ class Reach:
                         raise Abort(f"an invariant of {self.mode_text(branch.modes)} may fail on entry", split_may_help=False)
                 return True
             for ref in enabled[1:] if not self.opt.first_enabled else ():
-                fork = _Branch(branch.modes, list(branch.state), branch.time, branch.jumps, list(branch.path), params=branch.params)
+                fork = _Branch(
+                    branch.modes, list(branch.state), branch.time, branch.jumps, list(branch.path), params=branch.params
+                )
                 stack.append(self.jump(fork, ref))
             self.jump(branch, enabled[0], in_place=True)
         raise Abort(f"more than {self.opt.max_chain} jumps at one instant (Zeno)", split_may_help=False)
@@ -476,7 +517,9 @@ class Reach:
                 raise Abort(f"reset of {var}: {exc.args[0]}", split_may_help=False) from None
         modes = list(branch.modes)
         modes[ai] = target
-        out = branch if in_place else _Branch(branch.modes, new_state, branch.time, branch.jumps, branch.path, params=branch.params)
+        out = (
+            branch if in_place else _Branch(branch.modes, new_state, branch.time, branch.jumps, branch.path, params=branch.params)
+        )
         out.modes, out.state = tuple(modes), new_state
         out.jumps = branch.jumps + 1
         out.path = branch.path + [f"{j.automaton}.{j.target}"]
@@ -526,8 +569,13 @@ class Reach:
             hits = [ref for ref in jumps if self.decide(ref[3], st.segment, t_seg) is not False]
             if not hits:
                 for inv in invariants:
-                    if self.decide(inv, st.segment, t_seg) is not True and self.decide(
-                            self._by_rate(inv, flows, branch.state, branch.time, st.segment, t_seg), st.segment, t_seg) is not True:
+                    if (
+                        self.decide(inv, st.segment, t_seg) is not True
+                        and self.decide(
+                            self._by_rate(inv, flows, branch.state, branch.time, st.segment, t_seg), st.segment, t_seg
+                        )
+                        is not True
+                    ):
                         raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds", split_may_help=True)
                 self.check_region(props, st.segment, t_seg, instant=False, start=(branch.state, branch.time, flows))
                 start = branch.state
@@ -615,10 +663,17 @@ class Reach:
         deviation = branch.deviation if branch.carried is start else None
         t0 = branch.time
         time_at = lambda hh, t0=t0: t0 + TM.variable(self.basis, self.basis.time_var, 0.0, hh)  # noqa: E731
-        out = carry(start, deviation, st, field_fn, time_at,
-                    lambda segment: self._jacobian_enclosure(branch.modes, flows, segment, t_seg, st.h),
-                    above=self.opt.lohner_above, rate=self.opt.lohner_rate,
-                    fixed=[i for i, name in enumerate(self.var_names) if name not in flows])
+        out = carry(
+            start,
+            deviation,
+            st,
+            field_fn,
+            time_at,
+            lambda segment: self._jacobian_enclosure(branch.modes, flows, segment, t_seg, st.h),
+            above=self.opt.lohner_above,
+            rate=self.opt.lohner_rate,
+            fixed=[i for i, name in enumerate(self.var_names) if name not in flows],
+        )
         if out is None:
             return st.end
         self._last_local = out.local
@@ -695,7 +750,9 @@ class Reach:
 
     def _validated_step(self, field_fn, branch: _Branch, h: float):
         if self.steps > self.opt.max_steps:
-            raise Abort(f"more than {self.opt.max_steps} flowpipe steps (reached t = {branch.time.range()[0]:.4g})", split_may_help=False)
+            raise Abort(
+                f"more than {self.opt.max_steps} flowpipe steps (reached t = {branch.time.range()[0]:.4g})", split_may_help=False
+            )
         if self.opt.deadline is not None and _time.perf_counter() > self.opt.deadline:
             raise Abort(f"time limit reached at t = {branch.time.range()[0]:.4g}", split_may_help=False)
         worst = max(max(-x.rem[0], x.rem[1]) for x in branch.state)
@@ -705,11 +762,15 @@ class Reach:
             # (a smaller box has smaller nonlinear terms, and a smaller spread of speeds in a
             # crossing in the guard's coordinate: splitting may help, now that the stiff loops
             # this once stopped at are carried by Lohner deviations)
-            raise Abort(f"precision lost in {self.mode_text(branch.modes)} at t = {branch.time.range()[0]:.4g}: "
-                        f"the remainder grew to {worst:.3g}")
+            raise Abort(
+                f"precision lost in {self.mode_text(branch.modes)} at t = {branch.time.range()[0]:.4g}: "
+                f"the remainder grew to {worst:.3g}"
+            )
         while h >= self.opt.min_step:
             t0 = branch.time
-            st = flow_step(field_fn, branch.state, h, lambda hh, t0=t0: t0 + TM.variable(self.basis, self.basis.time_var, 0.0, hh))
+            st = flow_step(
+                field_fn, branch.state, h, lambda hh, t0=t0: t0 + TM.variable(self.basis, self.basis.time_var, 0.0, hh)
+            )
             self.steps += 1
             if st is not None:
                 return st
@@ -745,7 +806,9 @@ class Reach:
                         raise
                     self.rescale_failures.append(exc.reason)
             if not self.opt.gather_crossings:
-                raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed by the whole box within a window")
+                raise Abort(
+                    f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed by the whole box within a window"
+                )
             self._cross_gathered(branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props, h)
             return
         t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, H)
@@ -778,7 +841,9 @@ class Reach:
         # the state at the crossing, then the reset
         # a variable with no flow keeps its model as it is (composing it would only add rounding:
         # a counter set by a reset stays exactly the value it was set to)
-        state = [x0 if name not in flows else compose_time(x, sigma) for name, x0, x in zip(self.var_names, branch.state, st.segment)]
+        state = [
+            x0 if name not in flows else compose_time(x, sigma) for name, x0, x in zip(self.var_names, branch.state, st.segment)
+        ]
         branch.time = branch.time + sigma.scale(H)
         branch.state = state
         self.check_region(props, branch.state, branch.time, instant=True)
@@ -801,8 +866,13 @@ class Reach:
         params = branch.params if branch.params is not None else self.env_params
         halves = []
         for lo, hi in ((-1.0, 0.0), (0.0, 1.0)):
-            halves.append(([restrict(x, k, lo, hi) for x in branch.state], restrict(branch.time, k, lo, hi),
-                           {n: restrict(x, k, lo, hi) for n, x in params.items()}))
+            halves.append(
+                (
+                    [restrict(x, k, lo, hi) for x in branch.state],
+                    restrict(branch.time, k, lo, hi),
+                    {n: restrict(x, k, lo, hi) for n, x in params.items()},
+                )
+            )
         (state_a, time_a, params_a), (state_b, time_b, params_b) = halves
         stack.append(_Branch(branch.modes, state_b, time_b, branch.jumps, list(branch.path), params=params_b))
         branch.state, branch.time, branch.params = state_a, time_a, params_a
@@ -835,7 +905,9 @@ class Reach:
                 raise Abort(f"precision lost crossing {name} in the guard's coordinate: the remainder grew to {worst:.3g}")
             self.steps += 1
             if self.steps > self.opt.max_steps:
-                raise Abort(f"more than {self.opt.max_steps} flowpipe steps (reached t = {t_seg.range()[0]:.4g})", split_may_help=False)
+                raise Abort(
+                    f"more than {self.opt.max_steps} flowpipe steps (reached t = {t_seg.range()[0]:.4g})", split_may_help=False
+                )
             if self.opt.deadline is not None and _time.perf_counter() > self.opt.deadline:
                 raise Abort(f"time limit reached at t = {t_seg.range()[0]:.4g}", split_may_help=False)
             for value in (True, False):
@@ -849,10 +921,21 @@ class Reach:
         tau_at = lambda hh: TM.variable(self.basis, self.basis.time_var, 0.0, hh)  # noqa: E731
         jacobian = self._tau_jacobian(branch.modes, flows, lie, distance) if self.opt.lohner else None
         try:
-            state, time, _ = to_surface(field_fn, rate, branch.state, branch.time, distance, tau_at, on_step,
-                                        jacobian=jacobian, fixed=[i for i, n in enumerate(self.var_names) if n not in flows],
-                                        lohner_above=self.opt.lohner_above, lohner_rate=self.opt.lohner_rate,
-                                        lohner_rho=self.opt.lohner_rho, max_steps=self.opt.max_window_steps)
+            state, time, _ = to_surface(
+                field_fn,
+                rate,
+                branch.state,
+                branch.time,
+                distance,
+                tau_at,
+                on_step,
+                jacobian=jacobian,
+                fixed=[i for i, n in enumerate(self.var_names) if n not in flows],
+                lohner_above=self.opt.lohner_above,
+                lohner_rate=self.opt.lohner_rate,
+                lohner_rho=self.opt.lohner_rho,
+                max_steps=self.opt.max_window_steps,
+            )
         except ArithmeticError as exc:
             raise Abort(f"the crossing of {name} in the guard's coordinate: {exc}") from None
         before = max(x.rem[1] - x.rem[0] for x in branch.state)
@@ -914,8 +997,9 @@ class Reach:
                 return None
             if not k.lo >= 0:
                 return None
-            return Scaled(IMat.from_bounds([[x.lo for x in row] for row in M], [[x.hi for x in row] for row in M]),
-                          float(k.lo), float(k.hi))
+            return Scaled(
+                IMat.from_bounds([[x.lo for x in row] for row in M], [[x.hi for x in row] for row in M]), float(k.lo), float(k.hi)
+            )
 
         return jac
 
@@ -1031,8 +1115,10 @@ class Reach:
             return True
         if depth <= 0:
             return False
-        return all(self._positive_on(expr, [x.time_slice(s0, s1) for x in segment], t_seg.time_slice(s0, s1), depth - 1)
-                   for s0, s1 in ((0.0, 0.5), (0.5, 1.0)))
+        return all(
+            self._positive_on(expr, [x.time_slice(s0, s1) for x in segment], t_seg.time_slice(s0, s1), depth - 1)
+            for s0, s1 in ((0.0, 0.5), (0.5, 1.0))
+        )
 
     def _slices_where_zero(self, g_expr, segment: list[TM], t_seg: TM, depth: int):
         """The time slices of a step (halved up to ``depth`` times) on which g may be 0."""
@@ -1055,8 +1141,11 @@ class Reach:
         moving = [a for a in atoms if self.decide(a, st.segment, t_seg) is None]
         if len(moving) != 1:
             where = f"{to_source(guard)} of {self.mode_text(branch.modes)} near t = {branch.time.range()[0]:.4g}"
-            raise Abort(f"a guard whose crossing involves several conditions at once: {where}" if moving
-                        else f"a guard that is not crossed cleanly: {where}")
+            raise Abort(
+                f"a guard whose crossing involves several conditions at once: {where}"
+                if moving
+                else f"a guard that is not crossed cleanly: {where}"
+            )
         atom = moving[0]
         lhs, rhs = atom.args
         if atom.op in (Op.GE, Op.GT):

@@ -54,8 +54,9 @@ def _first_boxes(dims: list[Dimension], count: int) -> list[list[Dimension]]:
     return boxes
 
 
-def reach_properties(system: System, props: list, horizon: float, *, options: ReachOptions, max_boxes: int, jobs: int,
-                     deadline: float | None) -> ReachSummary:
+def reach_properties(
+    system: System, props: list, horizon: float, *, options: ReachOptions, max_boxes: int, jobs: int, deadline: float | None
+) -> ReachSummary:
     """Decide ``props`` (tuples of PropertyState fields) on every box of the initial set."""
     start = _time.perf_counter()
     if deadline is not None and options.deadline is None:

@@ -29,9 +29,18 @@ class Carried:
     local: list[float] | None = None  # the widths of the core step's own remainders (its local error)
 
 
-def carry(start: Sequence[TM], deviation: Deviation | None, st: Step, field, time_at: Callable[[float], TM],
-          jacobian: Callable[[list[TM]], IMat | None], *, above: float, rate: float,
-          fixed: Sequence[int] = ()) -> Carried | None:
+def carry(
+    start: Sequence[TM],
+    deviation: Deviation | None,
+    st: Step,
+    field,
+    time_at: Callable[[float], TM],
+    jacobian: Callable[[list[TM]], IMat | None],
+    *,
+    above: float,
+    rate: float,
+    fixed: Sequence[int] = (),
+) -> Carried | None:
     """The end state of ``st`` (a step from ``start``), or None to keep the step's own end (its
     remainders are tiny, or grow no faster than exp(rate t)). ``deviation``: the one ``start``
     carries, if any. ``jacobian(segment)``: an interval matrix enclosing df/dx over a tube.
@@ -67,6 +76,8 @@ def carry(start: Sequence[TM], deviation: Deviation | None, st: Step, field, tim
     lo, hi = box.lo, box.hi
     keep = set(fixed)
     # (the remainders keep 0, so that the next step's mean-value argument holds as well)
-    state = [x if i in keep else TM(x.basis, y.coeffs, (min(float(lo[i]), 0.0), max(float(hi[i]), 0.0)))
-             for i, (x, y) in enumerate(zip(start, core_step.end))]
+    state = [
+        x if i in keep else TM(x.basis, y.coeffs, (min(float(lo[i]), 0.0), max(float(hi[i]), 0.0)))
+        for i, (x, y) in enumerate(zip(start, core_step.end))
+    ]
     return Carried(state, moved, A.norm_inf(), 1, [x.rem[1] - x.rem[0] for x in core_step.end])

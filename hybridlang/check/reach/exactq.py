@@ -40,6 +40,7 @@ TIMEOUT_MS = 500
 
 def nonlinear(expr: Expr) -> bool:
     """The comparison multiplies quantities that change (a product, a power of a state)."""
+
     def changing(e: Expr) -> bool:
         return any(n.op in (Op.VAR, Op.TIME, Op.PARAM) for n in walk(e))
 
@@ -51,8 +52,16 @@ def nonlinear(expr: Expr) -> bool:
     return False
 
 
-def atom(system: System, cond: Expr, state: Mapping[str, TM], params: Mapping[str, TM], time: TM, *,
-         want: bool = True, timeout_ms: int = TIMEOUT_MS) -> bool:
+def atom(
+    system: System,
+    cond: Expr,
+    state: Mapping[str, TM],
+    params: Mapping[str, TM],
+    time: TM,
+    *,
+    want: bool = True,
+    timeout_ms: int = TIMEOUT_MS,
+) -> bool:
     """True when z3 shows that the condition ``cond`` (no mode tests) is ``want`` on the region."""
     if any(n.op is Op.MODE for n in walk(cond)):
         return False

@@ -32,9 +32,17 @@ def _poly_only(tms: Sequence[TM]) -> list[TM]:
     return [TM(t.basis, t.coeffs, (0.0, 0.0)) for t in tms]
 
 
-def step(field: VectorField, x0: Sequence[TM], h: float, time_at: Callable[[float], TM], *, estimate: float = 1e-12,
-         guess: Sequence[tuple[float, float]] | None = None, tighten: int = 3,
-         poly: Sequence[TM] | None = None) -> Step | None:
+def step(
+    field: VectorField,
+    x0: Sequence[TM],
+    h: float,
+    time_at: Callable[[float], TM],
+    *,
+    estimate: float = 1e-12,
+    guess: Sequence[tuple[float, float]] | None = None,
+    tighten: int = 3,
+    poly: Sequence[TM] | None = None,
+) -> Step | None:
     """Validated step of length h from x0 (models over d with no time dependence). ``guess``:
     remainders to try first (e.g. those of a step from a larger set of the same polynomials).
     ``poly``: the Picard polynomials of a step of the same length from the same polynomials (a

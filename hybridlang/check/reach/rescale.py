@@ -60,11 +60,24 @@ def rescaled_field(field: Field, rate: Callable[[Sequence[TM], TM], TM], distanc
     return f
 
 
-def to_surface(field: Field, rate: Callable[[Sequence[TM], TM], TM], state: Sequence[TM], time: TM, distance: TM,
-               time_at: Callable[[float], TM], on_step: Callable[[Step], None], *,
-               jacobian: Callable[[list[TM]], IMat | None] | None = None, fixed: Sequence[int] = (),
-               lohner_above: float = 1e-10, lohner_rate: float = 5.0, lohner_rho: float = 3.0,
-               min_step: float = 2.0**-12, max_steps: int = 10000, max_grazes: int = 2) -> tuple[list[TM], TM, int]:
+def to_surface(
+    field: Field,
+    rate: Callable[[Sequence[TM], TM], TM],
+    state: Sequence[TM],
+    time: TM,
+    distance: TM,
+    time_at: Callable[[float], TM],
+    on_step: Callable[[Step], None],
+    *,
+    jacobian: Callable[[list[TM]], IMat | None] | None = None,
+    fixed: Sequence[int] = (),
+    lohner_above: float = 1e-10,
+    lohner_rate: float = 5.0,
+    lohner_rho: float = 3.0,
+    min_step: float = 2.0**-12,
+    max_steps: int = 10000,
+    max_grazes: int = 2,
+) -> tuple[list[TM], TM, int]:
     """Integrate from tau = 0 to 1; ``on_step`` sees every validated step (its segment over
     (d, s): the states followed by the time). With ``jacobian`` (an interval matrix enclosing
     the augmented field's Jacobian over a tube), a state whose remainder wraps is carried with

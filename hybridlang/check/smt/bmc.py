@@ -458,8 +458,15 @@ def check_bmc(subject: Subject, prop: Property, *, max_jumps: int, timeout_s: fl
         details.setdefault("z3_seconds", round(budget.z3_seconds, 4))
         details.setdefault("queries", budget.log)
         return PropertyResult(
-            prop.name, prop.kind.value, verdict, bound or Bound(horizon, max_jumps), METHOD,
-            clock.monotonic() - started, reason, cex, details,
+            prop.name,
+            prop.kind.value,
+            verdict,
+            bound or Bound(horizon, max_jumps),
+            METHOD,
+            clock.monotonic() - started,
+            reason,
+            cex,
+            details,
         )
 
     obstacle = closed_form_obstacle(system)
@@ -664,9 +671,7 @@ def _same_jumps(found: _Candidate, run, *, prefix: bool) -> bool:
         replayed = replayed[: len(found.events)]
     if len(replayed) != len(found.events):
         return False
-    return all(
-        a[1:] == b[1:] and abs(a[0] - b[0]) <= 1e-6 * (1 + abs(a[0])) for a, b in zip(found.events, replayed, strict=True)
-    )
+    return all(a[1:] == b[1:] and abs(a[0] - b[0]) <= 1e-6 * (1 + abs(a[0])) for a, b in zip(found.events, replayed, strict=True))
 
 
 def _record(prop, found: _Candidate, run, until: float, at: float, rob: float) -> Counterexample:

@@ -260,8 +260,9 @@ class Prover:
         self.flows: dict[int, dict[str, Expr]] = {}
         for k in self.vectors:
             modes = self.space.modes(k)  # mode tests in a flow are folded: it stays polynomial
-            self.flows[k] = {n: self.recast(specialize(e, modes, {}, fold_numbers=False))
-                             for n, e in mode_flows(system, modes).items()}
+            self.flows[k] = {
+                n: self.recast(specialize(e, modes, {}, fold_numbers=False)) for n, e in mode_flows(system, modes).items()
+            }
         # recasting the guards, invariants and resets may add arguments; gather them all first
         for k in self.vectors:
             modes = self.space.modes(k)
@@ -371,9 +372,7 @@ class Prover:
         terms, init = self.initial_states()
         enc = self.encoder(terms, 0)
         return [
-            _Failure(c, "the initial states")
-            for c in conjuncts
-            if not self.valid(init, enc.boolean(self.condition(c.expr, 0)))
+            _Failure(c, "the initial states") for c in conjuncts if not self.valid(init, enc.boolean(self.condition(c.expr, 0)))
         ]
 
     def check_jumps(self, conjuncts: list[Conjunct]) -> list[_Failure]:
@@ -517,8 +516,13 @@ def _trig(iv: Interval, op: Op) -> Interval:
 def _origins(conjuncts: list[Conjunct]) -> str:
     """Where the conjuncts come from, e.g. "the property, invariants a, b, 2 mode invariants"."""
     labels = [c.label for c in conjuncts]
-    stated = list(dict.fromkeys(label[len("invariant "):] for label in labels
-                                if label.startswith("invariant ") and not label.startswith("invariant of ")))
+    stated = list(
+        dict.fromkeys(
+            label[len("invariant ") :]
+            for label in labels
+            if label.startswith("invariant ") and not label.startswith("invariant of ")
+        )
+    )
     modes = len({label for label in labels if label.startswith("invariant of ")})
     parts = ["the property"] if "property" in labels else []
     if stated:
@@ -540,10 +544,14 @@ def check_induction(system: System, prop: Property, *, timeout_s: float = 30.0) 
     started = clock.monotonic()
 
     def result(verdict: Verdict, reason: str, stats: _Stats | None = None) -> PropertyResult:
-        details = {} if stats is None else {"queries": stats.queries, "z3_unknown": stats.unknown,
-                                             "z3_seconds": round(stats.z3_seconds, 4)}
-        return PropertyResult(prop.name, prop.kind.value, verdict, Bound(None), METHOD,
-                              clock.monotonic() - started, reason, None, details)
+        details = (
+            {}
+            if stats is None
+            else {"queries": stats.queries, "z3_unknown": stats.unknown, "z3_seconds": round(stats.z3_seconds, 4)}
+        )
+        return PropertyResult(
+            prop.name, prop.kind.value, verdict, Bound(None), METHOD, clock.monotonic() - started, reason, None, details
+        )
 
     if prop.kind is PropertyKind.EVENTUALLY:
         return result(Verdict.UNKNOWN, "induction proves only always and unreachable")
@@ -558,8 +566,9 @@ def check_induction(system: System, prop: Property, *, timeout_s: float = 30.0) 
             for mode in automaton.modes:
                 for inv in mode.invariants:
                     claim = apply(Op.IMPLIES, mode_test(automaton.name, mode.name), system.inline(inv.expr))
-                    candidates += [Conjunct(f"invariant of {automaton.name}.{mode.name}", prover.recast(e))
-                                   for e in split_conjuncts(claim)]
+                    candidates += [
+                        Conjunct(f"invariant of {automaton.name}.{mode.name}", prover.recast(e)) for e in split_conjuncts(claim)
+                    ]
         goal = prover.recast(safe)
         dropped: list[_Failure] = []
         current = list(candidates)
@@ -586,9 +595,13 @@ def check_induction(system: System, prop: Property, *, timeout_s: float = 30.0) 
     if where is None:
         verdict = Verdict.PROVED if prop.kind is PropertyKind.ALWAYS else Verdict.UNREACHABLE
         n, k = len(current), len(prover.vectors)
-        out = result(verdict, f"inductive invariant of {n} conjunct{'s' if n != 1 else ''} ({_origins(current)}), preserved "
-                              f"by every jump and flow of {k} mode combination{'s' if k != 1 else ''} "
-                              f"({stats.queries} z3 queries)", stats)
+        out = result(
+            verdict,
+            f"inductive invariant of {n} conjunct{'s' if n != 1 else ''} ({_origins(current)}), preserved "
+            f"by every jump and flow of {k} mode combination{'s' if k != 1 else ''} "
+            f"({stats.queries} z3 queries)",
+            stats,
+        )
         out.details["invariant"] = [f"{c.text}  [{c.label}]" for c in current]
         return out
     unknowns = f"; {stats.unknown} z3 queries unanswered" if stats.unknown else ""
@@ -598,6 +611,8 @@ def check_induction(system: System, prop: Property, *, timeout_s: float = 30.0) 
         why = f"not preserved: {lost}{more}"
     else:
         why = f"the invariant does not imply the property in {where}"
-    return result(Verdict.UNKNOWN, f"induction: {why}{unknowns} (an inductive strengthening stated as "
-                                   f"'invariant NAME: COND' may decide it)", stats)
-
+    return result(
+        Verdict.UNKNOWN,
+        f"induction: {why}{unknowns} (an inductive strengthening stated as 'invariant NAME: COND' may decide it)",
+        stats,
+    )

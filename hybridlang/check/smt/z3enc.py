@@ -447,7 +447,7 @@ def closed_form(
         if name in out:
             return out[name]
         if name in visiting:
-            cycle = visiting[visiting.index(name):] + [name]
+            cycle = visiting[visiting.index(name) :] + [name]
             where = ", ".join(f"{a}.{m}" for a, m in modes.items())
             raise NotPolynomial(f"in {where} the flows of {' -> '.join(cycle)} depend on each other")
         visiting.append(name)
@@ -685,9 +685,7 @@ def roots(poly: Poly, symbols: Symbols) -> list[Root] | None:
             return [Root(exists, (-b - s) / (2 * c)), Root(exists, (-b + s) / (2 * c))]
         r1, r2 = symbols.fresh("root"), symbols.fresh("root")
         quadratic = z3.And(c != 0, disc >= 0)
-        symbols.side.append(
-            z3.Implies(quadratic, z3.And(poly.at(r1) == 0, poly.at(r2) == 0, r1 <= r2, c * (r1 + r2) + b == 0))
-        )
+        symbols.side.append(z3.Implies(quadratic, z3.And(poly.at(r1) == 0, poly.at(r2) == 0, r1 <= r2, c * (r1 + r2) + b == 0)))
         out += [Root(quadratic, r1), Root(quadratic, r2)]
         linear = c == 0
     if z3.is_rational_value(b):

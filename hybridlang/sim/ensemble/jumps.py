@@ -108,8 +108,12 @@ class JumpsMixin:
                 hit_atoms = tuple(a for a in range(k) if hit_bits >> a & 1)
                 after, at = instants.crossing_flags(ops, before_bits, hit_atoms)
                 flags = table[(hit_bits, before_bits)] = (
-                    np.array([x is not None for x in after]), np.array([bool(x) for x in after]),
-                    np.array([x is not None for x in at]), np.array([bool(x) for x in at]), at is not after)
+                    np.array([x is not None for x in after]),
+                    np.array([bool(x) for x in after]),
+                    np.array([x is not None for x in at]),
+                    np.array([bool(x) for x in at]),
+                    at is not after,
+                )
             hf, fv, hfa, fva, adds = flags
             HF[:, cols], FV[:, cols] = hf[:, None], fv[:, None]
             HFa[:, cols], FVa[:, cols] = hfa[:, None], fva[:, None]
@@ -175,8 +179,16 @@ class JumpsMixin:
                 # over arrays first: instants.may_need_refinement lets through every run it may apply to)
                 hit = hit.copy()
                 with np.errstate(all="ignore"):
-                    doubt = hit & instants.may_need_refinement(code.rates(th, yh, pa), code.scales(th, yh, pa), th, near,
-                                                               code.atom_exact, code.rate_ok, self.options.rtol, self.options.atol)
+                    doubt = hit & instants.may_need_refinement(
+                        code.rates(th, yh, pa),
+                        code.scales(th, yh, pa),
+                        th,
+                        near,
+                        code.atom_exact,
+                        code.rate_ok,
+                        self.options.rtol,
+                        self.options.atol,
+                    )
                 for c in np.flatnonzero(doubt).tolist():
                     q = int(act[c])
                     i = int(rows[q])
@@ -225,8 +237,9 @@ class JumpsMixin:
             m0 = sum(w for w, b in zip(weights, old_mask[:, q].tolist()) if b)
             m1 = sum(w for w, b in zip(weights, new_mask[:, q].tolist()) if b)
             with np.errstate(all="ignore"):
-                decision, seen = instants.first_instant(run, scalar, state_at, state_at, float(t_old[q]), float(t_new[q]), m0, m1,
-                                                        rtol, atol, ends=ends[q])
+                decision, seen = instants.first_instant(
+                    run, scalar, state_at, state_at, float(t_old[q]), float(t_new[q]), m0, m1, rtol, atol, ends=ends[q]
+                )
             if decision is None:
                 self.mask[:k, i] = [bool(seen >> a & 1) for a in range(k)]
                 continue
@@ -280,8 +293,18 @@ class JumpsMixin:
 
     # ------------------------------------------------------------ jumps
 
-    def settle(self, rows: np.ndarray, t: np.ndarray, Y: np.ndarray, origin: int, HF: np.ndarray, FV: np.ndarray,
-               HFa: np.ndarray | None = None, FVa: np.ndarray | None = None, zeros: np.ndarray | None = None) -> None:
+    def settle(
+        self,
+        rows: np.ndarray,
+        t: np.ndarray,
+        Y: np.ndarray,
+        origin: int,
+        HF: np.ndarray,
+        FV: np.ndarray,
+        HFa: np.ndarray | None = None,
+        FVa: np.ndarray | None = None,
+        zeros: np.ndarray | None = None,
+    ) -> None:
         """engine._Run.settle for runs ``rows`` standing at times ``t`` in states ``Y`` (columns), all
         in mode vector ``origin``, with flags HF/FV over its atoms just after the instant and
         HFa/FVa at it (instants.first_enabled; None: the same); then the loop head. ``zeros``:
@@ -328,8 +351,15 @@ class JumpsMixin:
                             alive[q] = False
                             run = self.runs[i]
                             run.modes = self.mode_list[g]
-                            self.finish(i, Status.NON_FINITE, f"the jump {automaton}.{source} -> {dest} at t = {t[q]:.6g} gives a non-finite "
-                                        f"value: {run.state_text(new[:, c])}", t[q], Y[:, q], g)
+                            self.finish(
+                                i,
+                                Status.NON_FINITE,
+                                f"the jump {automaton}.{source} -> {dest} at t = {t[q]:.6g} gives a non-finite "
+                                f"value: {run.state_text(new[:, c])}",
+                                t[q],
+                                Y[:, q],
+                                g,
+                            )
                             continue
                         events[i].append(Event(tq, automaton, source, dest))
                     ok = sel[finite]
@@ -364,8 +394,9 @@ class JumpsMixin:
         the flags at the instant itself, for runs that have not jumped)."""
         keep = np.ones(len(pos), dtype=bool)
         jumped = np.flatnonzero(count[pos] != 0)
-        for c, q, i, tq, g in zip(jumped.tolist(), pos[jumped].tolist(), rows[pos[jumped]].tolist(), t[pos[jumped]].tolist(),
-                                  cur[pos[jumped]].tolist()):
+        for c, q, i, tq, g in zip(
+            jumped.tolist(), pos[jumped].tolist(), rows[pos[jumped]].tolist(), t[pos[jumped]].tolist(), cur[pos[jumped]].tolist()
+        ):
             run = self.runs[i]
             run.modes = self.mode_list[g]
             try:
@@ -390,9 +421,15 @@ class JumpsMixin:
             run = self.runs[i]
             run.modes = self.mode_list[cur[q]]
             alive[q] = False
-            self.finish(i, Status.INVARIANT,
-                        f"invariant {code.invariant_texts[bad[c]]} violated at t = {t[q]:.6g} with no jump enabled "
-                        f"(modes {run.mode_text()}; state: {run.state_text(Y[:, q])})", t[q], Y[:, q], cur[q])
+            self.finish(
+                i,
+                Status.INVARIANT,
+                f"invariant {code.invariant_texts[bad[c]]} violated at t = {t[q]:.6g} with no jump enabled "
+                f"(modes {run.mode_text()}; state: {run.state_text(Y[:, q])})",
+                t[q],
+                Y[:, q],
+                cur[q],
+            )
         settled[pos[bad < 0]] = True
 
     def loop_head(self, rows: np.ndarray, t: np.ndarray, Y: np.ndarray, cur: np.ndarray) -> None:
@@ -422,7 +459,6 @@ class JumpsMixin:
 
 def _op_code(op: Op) -> int:
     return {Op.LT: 0, Op.LE: 1, Op.GE: 2}.get(op, 3)
-
 
 
 def _either(a: np.ndarray, b: np.ndarray) -> np.ndarray:

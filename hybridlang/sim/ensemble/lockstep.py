@@ -81,8 +81,15 @@ def _ends(g_old, r_old, g_new, r_new) -> list:
     them (rates None where one is not finite, as instants.safe_rates)."""
     ok_old = np.isfinite(r_old).all(axis=0).tolist()
     ok_new = np.isfinite(r_new).all(axis=0).tolist()
-    return [(tuple(g_old[:, q].tolist()), tuple(r_old[:, q].tolist()) if ok_old[q] else None,
-             tuple(g_new[:, q].tolist()), tuple(r_new[:, q].tolist()) if ok_new[q] else None) for q in range(g_old.shape[1])]
+    return [
+        (
+            tuple(g_old[:, q].tolist()),
+            tuple(r_old[:, q].tolist()) if ok_old[q] else None,
+            tuple(g_new[:, q].tolist()),
+            tuple(r_new[:, q].tolist()) if ok_new[q] else None,
+        )
+        for q in range(g_old.shape[1])
+    ]
 
 
 def _tracked(g: np.ndarray, codes: np.ndarray) -> np.ndarray:
@@ -129,8 +136,9 @@ class EnsembleResult:
 class _Lockstep(JumpsMixin):
     """One ensemble run: arrays over trajectories plus one scalar ``_Run`` each for the jumps."""
 
-    def __init__(self, sim: Simulator, vcg: VectorCodeGenerator, initial: np.ndarray, params: np.ndarray,
-                 options: SimOptions, until: float):
+    def __init__(
+        self, sim: Simulator, vcg: VectorCodeGenerator, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float
+    ):
         self.sim = sim
         self.vcg = vcg
         self.options = replace(options, dt=0.0)
@@ -144,8 +152,14 @@ class _Lockstep(JumpsMixin):
         shared_codes: dict[tuple, dict] = {}
         self.runs: list[_Run] = []
         for i in range(m):
-            run = _Run(sim, dict(zip(var_names, initial[i].tolist())), dict(zip(param_names, params[i].tolist())),
-                       self.options, self.until, None)
+            run = _Run(
+                sim,
+                dict(zip(var_names, initial[i].tolist())),
+                dict(zip(param_names, params[i].tolist())),
+                self.options,
+                self.until,
+                None,
+            )
             run.codes = shared_codes.setdefault(run.param_values, {})
             self.runs.append(run)
         self.T = np.zeros(m)
@@ -239,8 +253,11 @@ class _Lockstep(JumpsMixin):
         f1 = code.rhs(t + h0, y0 + h0 * f0, p)
         d2 = np.sqrt(np.sum(((f1 - f0) / scale) ** 2, axis=0) / n) / np.where(h0 == 0, 1.0, h0)
         small = (d1 <= 1e-15) & (d2 <= 1e-15)
-        h1 = np.where(small, np.maximum(1e-6, h0 * 1e-3),
-                      (0.01 / np.where(small, 1.0, np.maximum(d1, d2))) ** (1 / (_DOP.error_estimator_order + 1)))
+        h1 = np.where(
+            small,
+            np.maximum(1e-6, h0 * 1e-3),
+            (0.01 / np.where(small, 1.0, np.maximum(d1, d2))) ** (1 / (_DOP.error_estimator_order + 1)),
+        )
         h = np.minimum(np.minimum(100 * h0, h1), interval)
         return np.where(interval == 0.0, 0.0, h)
 
@@ -259,7 +276,7 @@ class _Lockstep(JumpsMixin):
             for g in np.unique(ids).tolist():
                 sel = idx[ids == g] if len(ids) > 1 else idx
                 for start in range(0, len(sel), CHUNK):
-                    self.step_group(g, sel[start:start + CHUNK])
+                    self.step_group(g, sel[start : start + CHUNK])
 
     def step_group(self, g: int, sel: np.ndarray) -> None:
         """One DOP853 step attempt for every trajectory of ``sel`` (all in mode vector ``g``)."""
@@ -292,7 +309,7 @@ class _Lockstep(JumpsMixin):
             e3 = np.sum((_combine(_E3, K) / scale) ** 2, axis=0)
             zero = (e5 == 0) & (e3 == 0)
             err = np.where(zero, 0.0, h_abs * e5 / np.sqrt((e5 + 0.01 * e3) * n))
-            power = _SAFETY * err ** _ERROR_EXPONENT
+            power = _SAFETY * err**_ERROR_EXPONENT
             accept = err < 1
             factor = np.where(zero, _MAX_FACTOR, np.minimum(_MAX_FACTOR, power))
             factor = np.where(rejected, np.minimum(1.0, factor), factor)
@@ -313,8 +330,15 @@ class _Lockstep(JumpsMixin):
             for i in rows[over].tolist():
                 run = self.runs[i]
                 run.modes = self.mode_list[g]
-                self.finish(i, Status.INTEGRATION, f"more than {self.options.max_steps} integrator steps by t = {self.T[i]:.6g} in {run.mode_text()}; "
-                            f"the solution may blow up, or the system is stiff (try --method Radau or BDF)", self.T[i], self.Y[:, i], g)
+                self.finish(
+                    i,
+                    Status.INTEGRATION,
+                    f"more than {self.options.max_steps} integrator steps by t = {self.T[i]:.6g} in {run.mode_text()}; "
+                    f"the solution may blow up, or the system is stiff (try --method Radau or BDF)",
+                    self.T[i],
+                    self.Y[:, i],
+                    g,
+                )
             keep = ~over
             acc, rows = acc[keep], rows[keep]
             if not len(rows):
@@ -356,25 +380,64 @@ class _Lockstep(JumpsMixin):
             v_ = np.flatnonzero(~scan)
             if len(v_):
                 cv = c[v_]
-                handled[v_] = self.handle_crossings(code, rows[cv], t[acc][cv], y[:, acc][:, cv], y_acc[:, cv], K[:, :, acc][:, :, cv],
-                                                    h[acc][cv], p[:, acc][:, cv], old_mask[:, cv], new_mask[:, cv])
+                handled[v_] = self.handle_crossings(
+                    code,
+                    rows[cv],
+                    t[acc][cv],
+                    y[:, acc][:, cv],
+                    y_acc[:, cv],
+                    K[:, :, acc][:, :, cv],
+                    h[acc][cv],
+                    p[:, acc][:, cv],
+                    old_mask[:, cv],
+                    new_mask[:, cv],
+                )
             if len(s_):
                 cs = c[s_]
-                handled[s_] = self.delegate(code, rows[cs], t[acc][cs], t_acc[cs], y[:, acc][:, cs], y_acc[:, cs], K[:, :, acc][:, :, cs],
-                                            h[acc][cs], p[:, acc][:, cs], old_mask[:, cs], new_mask[:, cs],
-                                            _ends(g_old[:, cs], r_old[:, cs], gv[:, cs], rv[:, cs]))
+                handled[s_] = self.delegate(
+                    code,
+                    rows[cs],
+                    t[acc][cs],
+                    t_acc[cs],
+                    y[:, acc][:, cs],
+                    y_acc[:, cs],
+                    K[:, :, acc][:, :, cs],
+                    h[acc][cs],
+                    p[:, acc][:, cs],
+                    old_mask[:, cs],
+                    new_mask[:, cs],
+                    _ends(g_old[:, cs], r_old[:, cs], gv[:, cs], rv[:, cs]),
+                )
             finished[c[handled]] = False
         if k:
             # the ends agree: a guard may still have held in between, or an atom touched 0
             quiet = np.flatnonzero(~crossed & (h[acc] > 0))
             if len(quiet):
-                handled = self.scan_interior(code, rows[quiet], acc[quiet], t, t_acc[quiet], y, y_new, K, h, p, ymag,
-                                             old_mask[:, quiet], g_old[:, quiet], gv[:, quiet], r_old[:, quiet], rv[:, quiet])
+                handled = self.scan_interior(
+                    code,
+                    rows[quiet],
+                    acc[quiet],
+                    t,
+                    t_acc[quiet],
+                    y,
+                    y_new,
+                    K,
+                    h,
+                    p,
+                    ymag,
+                    old_mask[:, quiet],
+                    g_old[:, quiet],
+                    gv[:, quiet],
+                    r_old[:, quiet],
+                    rv[:, quiet],
+                )
                 finished[quiet[handled]] = False
         done_at = finished & self.live[rows]
         if k and done_at.any():
             # the single run's look a hair past the end time (instants.at_end)
-            done_at[np.flatnonzero(done_at)[self.reaches_at_end(code, g, rows[done_at], acc[done_at], t, t_new, y, y_new, K, h, p)]] = False
+            done_at[
+                np.flatnonzero(done_at)[self.reaches_at_end(code, g, rows[done_at], acc[done_at], t, t_new, y, y_new, K, h, p)]
+            ] = False
         done = rows[done_at]
         if len(done):
             self.live[done] = False
@@ -409,8 +472,9 @@ class _Lockstep(JumpsMixin):
             state_at = _dense_at(float(t[cols[q]]), float(h[cols[q]]), y[:, cols[q]].tolist(), F[:, :, q])
             mask = sum(w for w, b in zip(weights, self.mask[:k, i].tolist()) if b)
             with np.errstate(all="ignore"):
-                decision = instants.at_end(run, scalar, state_at, float(t[cols[q]]), float(t_end[q]), mask,
-                                           self.options.rtol, self.options.atol)
+                decision = instants.at_end(
+                    run, scalar, state_at, float(t[cols[q]]), float(t_end[q]), mask, self.options.rtol, self.options.atol
+                )
             if decision is not None:
                 found.append((q, decision))
         if found:
@@ -426,9 +490,15 @@ class _Lockstep(JumpsMixin):
             message = _integration_failure("Required step size is less than spacing between numbers.", t, run.mode_text())
             self.finish(i, Status.INTEGRATION, message, t, self.Y[:, i], g)
         else:
-            self.finish(i, Status.NON_FINITE,
-                        f"a value became infinite or NaN between t = {t:.6g} and t = {t_new:.6g} in {run.mode_text()} "
-                        f"(last finite state: {run.state_text(self.Y[:, i])}); the solution may blow up", t, self.Y[:, i], g)
+            self.finish(
+                i,
+                Status.NON_FINITE,
+                f"a value became infinite or NaN between t = {t:.6g} and t = {t_new:.6g} in {run.mode_text()} "
+                f"(last finite state: {run.state_text(self.Y[:, i])}); the solution may blow up",
+                t,
+                self.Y[:, i],
+                g,
+            )
 
     # ------------------------------------------------------------ events
 
@@ -455,8 +525,20 @@ class _Lockstep(JumpsMixin):
         if not len(s_):
             return handled
         cs = cols[s_]
-        handled[s_] = self.delegate(code, rows[s_], t_old[s_], t_new[s_], y[:, cs], y_new[:, cs], K[:, :, cs], hq[s_], p[:, cs],
-                                    mask[:, s_], mask[:, s_], _ends(g_old[:, s_], r_old[:, s_], g_new[:, s_], r_new[:, s_]))
+        handled[s_] = self.delegate(
+            code,
+            rows[s_],
+            t_old[s_],
+            t_new[s_],
+            y[:, cs],
+            y_new[:, cs],
+            K[:, :, cs],
+            hq[s_],
+            p[:, cs],
+            mask[:, s_],
+            mask[:, s_],
+            _ends(g_old[:, s_], r_old[:, s_], g_new[:, s_], r_new[:, s_]),
+        )
         return handled
 
     def inner_atoms(self, code, cols, times, y, y_new, K, h, p) -> np.ndarray:
@@ -548,8 +630,12 @@ class _Lockstep(JumpsMixin):
         shape = (len(reads), len(cols))
         slopes = K[0::_NS].reshape(2, -1).take(flat, axis=1).reshape((2, *shape))  # f_old, f_new
         w0, w1, w2, w3 = _WEIGHTS
-        return (y.reshape(-1).take(flat).reshape(shape) * w0 + (h * slopes[0]) * w1
-                + y_new.reshape(-1).take(flat).reshape(shape) * w2 + (h * slopes[1]) * w3)
+        return (
+            y.reshape(-1).take(flat).reshape(shape) * w0
+            + (h * slopes[0]) * w1
+            + y_new.reshape(-1).take(flat).reshape(shape) * w2
+            + (h * slopes[1]) * w3
+        )
 
     def scan_setup(self, code):
         """Per mode vector: the atoms' operator codes (a column), the variables they read, and
@@ -559,14 +645,17 @@ class _Lockstep(JumpsMixin):
             codes = np.array([_OP_CODE.get(op, 3) for op in code.atom_ops])[:, None]
             compares = [_COMPARES[c] for c in codes[:, 0].tolist()]  # as _tracked, atom by atom
             if len(set(compares)) == 1:
+
                 def track(g, compare=compares[0]):
                     return compare(g, 0.0)
             else:
+
                 def track(g, compares=compares):
                     out = np.empty(g.shape, dtype=bool)
                     for a, compare in enumerate(compares):
                         compare(g[a], 0.0, out=out[a])
                     return out
+
             setup = self._scan[code.modes] = (codes, tuple(code.atom_reads), track)
         return setup
 
@@ -684,20 +773,35 @@ def _per_run(sim: Simulator, initial: np.ndarray, params: np.ndarray, options: S
     var_names = [v.name for v in sim.system.variables]
     param_names = sim.codegen.param_names
     opts = replace(options, dt=0.0)
-    runs = [sim.run(dict(zip(var_names, initial[i].tolist())), dict(zip(param_names, params[i].tolist())), opts, until=until)
-            for i in range(len(initial))]
+    runs = [
+        sim.run(dict(zip(var_names, initial[i].tolist())), dict(zip(param_names, params[i].tolist())), opts, until=until)
+        for i in range(len(initial))
+    ]
     return EnsembleResult(
-        variables=tuple(var_names), parameters=tuple(param_names), automata=sim.automata, initial=initial, params=params,
-        time=np.array([r.time for r in runs]), final=np.array([[r.values[v] for v in var_names] for r in runs]).reshape(len(runs), len(var_names)),
-        modes=tuple(tuple(r.modes[a] for a in sim.automata) for r in runs), status=tuple(r.status for r in runs),
-        messages=tuple(r.message for r in runs), events=tuple(r.events for r in runs),
+        variables=tuple(var_names),
+        parameters=tuple(param_names),
+        automata=sim.automata,
+        initial=initial,
+        params=params,
+        time=np.array([r.time for r in runs]),
+        final=np.array([[r.values[v] for v in var_names] for r in runs]).reshape(len(runs), len(var_names)),
+        modes=tuple(tuple(r.modes[a] for a in sim.automata) for r in runs),
+        status=tuple(r.status for r in runs),
+        messages=tuple(r.message for r in runs),
+        events=tuple(r.events for r in runs),
         initial_modes=tuple(sim.mode_names[a][m] for a, m in enumerate(sim.initial_modes)),
         uncertain=tuple(r.uncertain for r in runs),
     )
 
 
-def simulate_ensemble(sim: Simulator, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float,
-                      vcg: VectorCodeGenerator | None = None) -> EnsembleResult:
+def simulate_ensemble(
+    sim: Simulator,
+    initial: np.ndarray,
+    params: np.ndarray,
+    options: SimOptions,
+    until: float,
+    vcg: VectorCodeGenerator | None = None,
+) -> EnsembleResult:
     """Simulate trajectory i from ``initial[i]`` (variables in declaration order) with ``params[i]``."""
     initial = np.asarray(initial, dtype=float).reshape(len(initial), len(sim.system.variables))
     params = np.asarray(params, dtype=float).reshape(len(initial), len(sim.codegen.param_names))
@@ -719,8 +823,9 @@ def _worker(args) -> EnsembleResult:
     return simulate_ensemble(Simulator(system), initial, params, options, until)
 
 
-def simulate_parallel(sim: Simulator, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float,
-                      jobs: int) -> EnsembleResult:
+def simulate_parallel(
+    sim: Simulator, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float, jobs: int
+) -> EnsembleResult:
     """Split the ensemble into ``jobs`` contiguous chunks, each simulated in lockstep by its own process."""
     m = len(initial)
     jobs = max(1, min(jobs, m, os.cpu_count() or 1))
@@ -736,12 +841,19 @@ def simulate_parallel(sim: Simulator, initial: np.ndarray, params: np.ndarray, o
 def concatenate(parts: list[EnsembleResult]) -> EnsembleResult:
     first = parts[0]
     return EnsembleResult(
-        variables=first.variables, parameters=first.parameters, automata=first.automata,
-        initial=np.concatenate([r.initial for r in parts]), params=np.concatenate([r.params for r in parts]),
-        time=np.concatenate([r.time for r in parts]), final=np.concatenate([r.final for r in parts]),
-        modes=sum((r.modes for r in parts), ()), status=sum((r.status for r in parts), ()),
-        messages=sum((r.messages for r in parts), ()), events=sum((r.events for r in parts), ()),
-        initial_modes=first.initial_modes, uncertain=sum((r.uncertain for r in parts), ()),
+        variables=first.variables,
+        parameters=first.parameters,
+        automata=first.automata,
+        initial=np.concatenate([r.initial for r in parts]),
+        params=np.concatenate([r.params for r in parts]),
+        time=np.concatenate([r.time for r in parts]),
+        final=np.concatenate([r.final for r in parts]),
+        modes=sum((r.modes for r in parts), ()),
+        status=sum((r.status for r in parts), ()),
+        messages=sum((r.messages for r in parts), ()),
+        events=sum((r.events for r in parts), ()),
+        initial_modes=first.initial_modes,
+        uncertain=sum((r.uncertain for r in parts), ()),
     )
 
 

@@ -185,7 +185,9 @@ class VectorCodeGenerator:
         def truth_body(em, conditions, hold: bool):
             out = []
             for k, atom in enumerate(atom_list):
-                out.append(f"a{k} = _np.where(HF[{k}], FV[{k}], ({em.expr(atom.args[0])} - {em.expr(atom.args[1])}) {_COMPARE[atom.op]} 0.0)")
+                out.append(
+                    f"a{k} = _np.where(HF[{k}], FV[{k}], ({em.expr(atom.args[0])} - {em.expr(atom.args[1])}) {_COMPARE[atom.op]} 0.0)"
+                )
                 em.atom_names[atom] = f"a{k}"
             out.append("res = _np.full(t.shape[0], -1)")
             for i in reversed(range(len(conditions))):
@@ -198,6 +200,7 @@ class VectorCodeGenerator:
         function("violated(t, Y, P, HF, FV)", atom_roots, lambda em: truth_body(em, parts["invariants"], False))
         reset_names = []
         for j, rs in enumerate(parts["reset_exprs"]):
+
             def reset_body(em, rs=rs):
                 out = ["out = Y.copy()"]
                 for i, e in rs:
@@ -210,12 +213,22 @@ class VectorCodeGenerator:
         namespace = {"_np": np, "__builtins__": {}}
         exec(compile(source, "<hybridlang vectorized>", "exec"), namespace)  # our source alone
         return VectorCode(
-            modes, namespace["rhs"], namespace["atoms"], tuple(a.op for a in atom_list), source,
-            guards=namespace["guards"], violated=namespace["violated"], resets=tuple(namespace[r] for r in reset_names),
+            modes,
+            namespace["rhs"],
+            namespace["atoms"],
+            tuple(a.op for a in atom_list),
+            source,
+            guards=namespace["guards"],
+            violated=namespace["violated"],
+            resets=tuple(namespace[r] for r in reset_names),
             atom_sides=tuple((a.args[0], a.args[1]) for a in atom_list),
-            reset_vars=tuple(tuple(i for i, _ in rs) for rs in parts["reset_exprs"]), jumps=tuple(parts["jumps"]),
-            invariant_texts=tuple(parts["invariant_texts"]), time_dependent=parts["time_dependent"],
+            reset_vars=tuple(tuple(i for i, _ in rs) for rs in parts["reset_exprs"]),
+            jumps=tuple(parts["jumps"]),
+            invariant_texts=tuple(parts["invariant_texts"]),
+            time_dependent=parts["time_dependent"],
             atom_reads=tuple(sorted({cg.var_index[name] for a in atom_list for name in symbols(a, Op.VAR)})),
-            rates=namespace["rates"], rate_ok=tuple(r is not None for r in rates),
-            scales=namespace["scales"], atom_exact=tuple(not symbols(a, Op.VAR) for a in atom_list),
+            rates=namespace["rates"],
+            rate_ok=tuple(r is not None for r in rates),
+            scales=namespace["scales"],
+            atom_exact=tuple(not symbols(a, Op.VAR) for a in atom_list),
         )
