@@ -4,6 +4,9 @@ Runs every benchmark (single runs against hand-written scipy, ensembles against 
 the front end, the checker, profiles of the slowest cases), prints a table per section and
 writes BENCHMARKS.md at the repository root. Comparisons are side by side in this process,
 repetitions interleaved; figures are medians of at least 5 repetitions.
+
+``python -m bench.versus [--old REV] [--quick]`` compares the current tree with an older commit
+instead (bench/versus.py: both versions in alternating worker processes; writes bench/VERSUS.md).
 """
 
 from __future__ import annotations
