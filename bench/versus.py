@@ -276,7 +276,7 @@ def ensemble_states(folder: Path) -> list[dict]:
 
     import hybridlang
     from bench import ensembles
-    from hybridlang.sim.ensemble import sample_initial
+    from hybridlang.sim.ensemble.lockstep import sample_initial
 
     cases = []
     for label, spec, _pd in ensembles.SPECS:

@@ -67,13 +67,13 @@ def _evidence(result) -> str:
 
 def warm_up_checker(model) -> None:
     """A nominal run of the spec (the simulator's code generation, which falsification uses) and
-    the checker's modules and z3 imported (an import only, in both versions). No check: z3's answers can depend on the queries made
+    the checker's modules and z3 imported (an import only, in both versions, under either layout). No check: z3's answers can depend on the queries made
     before in the same process (the old code's verdict on probes.graze does), so every check case
     gets a fresh process and no solver query before it."""
     import importlib
 
     model.simulate()
-    for name in ("z3", "hybridlang.check.engine"):
+    for name in ("z3", "hybridlang.check.engine", "hybridlang.check.orchestrate"):  # the checker before and after the re-layout
         with contextlib.suppress(ImportError):
             importlib.import_module(name)
 
