@@ -1,16 +1,20 @@
 """Plain float evaluation of IR expressions (constants, scenario values, reference semantics).
 
-The simulator runs generated code instead (see ``codegen``); this walker is the slow, obvious
+The simulator runs generated code instead (see ``sim.pycode``); this walker is the slow, obvious
 definition both are tested against.
 """
 
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable, Mapping
 
 from ..errors import InternalError
 from .nodes import Expr, Op
+from .walk import Memo
+
+Value = float | bool
 
 REAL_FUNCTIONS: dict[Op, Callable[..., float]] = {
     Op.SIN: math.sin,
@@ -52,90 +56,132 @@ def evaluate(
     lets: Mapping[str, Expr] | None = None,
     modes: Mapping[str, str] | None = None,
     time: float = 0.0,
-) -> float | bool:
+) -> Value:
     """Evaluate ``expr``; raises ``EvaluationError`` where a real value does not exist."""
-    memo: dict[int, float | bool] = {}
-    let_values: dict[str, float | bool] = {}
+    return Evaluator(variables, params, consts, lets, modes, time).walk(expr)
 
-    def ev(e: Expr) -> float | bool:
-        key = id(e)
-        if key in memo:
-            return memo[key]
-        out = _node(e)
-        memo[key] = out
-        return out
 
-    def _node(e: Expr) -> float | bool:
-        op = e.op
+def _leaf(read: Callable[[Evaluator, Expr], Value]) -> Callable[[Evaluator, Expr], Value]:
+    """A leaf's rule: a missing value (an absent name, or no mapping given) is the caller's bug."""
+
+    def rule(self: Evaluator, e: Expr) -> Value:
         try:
-            if op is Op.NUM:
-                return float(e.payload)  # type: ignore[arg-type]
-            if op is Op.BOOL:
-                return bool(e.payload)
-            if op is Op.PI:
-                return math.pi
-            if op is Op.TIME:
-                return time
-            if op is Op.VAR:
-                return variables[e.payload]  # type: ignore[index]
-            if op is Op.PARAM:
-                return params[e.payload]  # type: ignore[index]
-            if op is Op.CONST:
-                return consts[e.payload]  # type: ignore[index]
-            if op is Op.LET:
-                name = e.payload
-                if name not in let_values:
-                    let_values[name] = ev(lets[name])  # type: ignore[index]
-                return let_values[name]
-            if op is Op.MODE:
-                automaton, mode = e.payload  # type: ignore[misc]
-                return modes[automaton] == mode  # type: ignore[index]
+            return read(self, e)
         except (KeyError, TypeError):
-            raise InternalError(f"no value for {op.value} {e.payload!r}") from None
-        if op is Op.AND:
-            return bool(ev(e.args[0])) and bool(ev(e.args[1]))
-        if op is Op.OR:
-            return bool(ev(e.args[0])) or bool(ev(e.args[1]))
-        if op is Op.IMPLIES:
-            return (not ev(e.args[0])) or bool(ev(e.args[1]))
-        if op is Op.NOT:
-            return not ev(e.args[0])
-        if op is Op.ITE:
-            return ev(e.args[1]) if ev(e.args[0]) else ev(e.args[2])
-        a = [ev(x) for x in e.args]
+            raise InternalError(f"no value for {e.op.value} {e.payload!r}") from None
+
+    rule.__doc__ = read.__doc__
+    return rule
+
+
+def _numeric(compute: Callable[..., Value]) -> Callable[[Evaluator, Expr], Value]:
+    """An operator's rule over its evaluated arguments (all of them, left to right), with the
+    arithmetic failures turned into ``EvaluationError``."""
+
+    def rule(self: Evaluator, e: Expr) -> Value:
+        a = [self(x) for x in e.args]
         try:
-            if op is Op.ADD:
-                return a[0] + a[1]
-            if op is Op.SUB:
-                return a[0] - a[1]
-            if op is Op.MUL:
-                return a[0] * a[1]
-            if op is Op.DIV:
-                return a[0] / a[1]
-            if op is Op.POW:
-                return power(a[0], a[1])
-            if op is Op.NEG:
-                return -a[0]
-            if op is Op.LT:
-                return a[0] < a[1]
-            if op is Op.LE:
-                return a[0] <= a[1]
-            if op is Op.GT:
-                return a[0] > a[1]
-            if op is Op.GE:
-                return a[0] >= a[1]
-            if op is Op.EQ:
-                return a[0] == a[1]
-            if op is Op.NE:
-                return a[0] != a[1]
-            if op in REAL_FUNCTIONS:
-                return float(REAL_FUNCTIONS[op](*a))
+            return compute(*a)
         except ZeroDivisionError:
             raise EvaluationError("division by zero") from None
         except OverflowError:
-            raise EvaluationError(f"overflow in {op.value}") from None
+            raise EvaluationError(f"overflow in {e.op.value}") from None
         except ValueError:
-            raise EvaluationError(f"{op.value} of {', '.join(repr(x) for x in a)} is not defined") from None
-        raise InternalError(f"evaluate: unhandled operator {op}")
+            raise EvaluationError(f"{e.op.value} of {', '.join(repr(x) for x in a)} is not defined") from None
 
-    return ev(expr)
+    return rule
+
+
+def _real_function(op: Op) -> Callable[[Evaluator, Expr], Value]:
+    fn = REAL_FUNCTIONS[op]
+    return _numeric(lambda *a: float(fn(*a)))
+
+
+class Evaluator(Memo[Value]):
+    """Floats and booleans of one assignment of the symbols; each shared node once, each let once."""
+
+    def __init__(
+        self,
+        variables: Mapping[str, float] | None,
+        params: Mapping[str, float] | None,
+        consts: Mapping[str, float] | None,
+        lets: Mapping[str, Expr] | None,
+        modes: Mapping[str, str] | None,
+        time: float,
+    ):
+        self.variables = variables
+        self.params = params
+        self.consts = consts
+        self.lets = lets
+        self.modes = modes
+        self.time = time
+        self.let_values: dict[str, Value] = {}
+
+    # ------------------------------------------------------------ leaves
+
+    op_num = _leaf(lambda self, e: float(e.payload))
+    op_bool = _leaf(lambda self, e: bool(e.payload))
+    op_pi = _leaf(lambda self, e: math.pi)
+    op_time = _leaf(lambda self, e: self.time)
+    op_var = _leaf(lambda self, e: self.variables[e.payload])
+    op_param = _leaf(lambda self, e: self.params[e.payload])
+    op_const = _leaf(lambda self, e: self.consts[e.payload])
+
+    @_leaf
+    def op_let(self, e: Expr) -> Value:
+        name = e.payload
+        if name not in self.let_values:
+            self.let_values[name] = self(self.lets[name])
+        return self.let_values[name]
+
+    @_leaf
+    def op_mode(self, e: Expr) -> Value:
+        automaton, mode = e.payload
+        return self.modes[automaton] == mode
+
+    # ------------------------------------------------------------ logic: short-circuit, as Python's
+
+    def op_and(self, e: Expr) -> Value:
+        return bool(self(e.args[0])) and bool(self(e.args[1]))
+
+    def op_or(self, e: Expr) -> Value:
+        return bool(self(e.args[0])) or bool(self(e.args[1]))
+
+    def op_implies(self, e: Expr) -> Value:
+        return (not self(e.args[0])) or bool(self(e.args[1]))
+
+    def op_not(self, e: Expr) -> Value:
+        return not self(e.args[0])
+
+    def op_ite(self, e: Expr) -> Value:
+        return self(e.args[1]) if self(e.args[0]) else self(e.args[2])
+
+    # ------------------------------------------------------------ arithmetic, functions, comparisons
+
+    op_add = _numeric(operator.add)
+    op_sub = _numeric(operator.sub)
+    op_mul = _numeric(operator.mul)
+    op_div = _numeric(operator.truediv)
+    op_pow = _numeric(power)
+    op_neg = _numeric(operator.neg)
+
+    op_sin = _real_function(Op.SIN)
+    op_cos = _real_function(Op.COS)
+    op_tan = _real_function(Op.TAN)
+    op_asin = _real_function(Op.ASIN)
+    op_acos = _real_function(Op.ACOS)
+    op_atan = _real_function(Op.ATAN)
+    op_atan2 = _real_function(Op.ATAN2)
+    op_sqrt = _real_function(Op.SQRT)
+    op_exp = _real_function(Op.EXP)
+    op_log = _real_function(Op.LOG)
+    op_abs = _real_function(Op.ABS)
+    op_min = _real_function(Op.MIN)
+    op_max = _real_function(Op.MAX)
+
+    op_lt = _numeric(operator.lt)
+    op_le = _numeric(operator.le)
+    op_gt = _numeric(operator.gt)
+    op_ge = _numeric(operator.ge)
+    op_eq = _numeric(operator.eq)
+    op_ne = _numeric(operator.ne)
