@@ -5,6 +5,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 from .nodes import FUNCTIONS, Expr, Op
+from .walk import Memo
 
 _BINARY = {
     Op.ADD: ("+", 6),
@@ -52,46 +53,82 @@ def number_text(value: Fraction | float) -> str:
 
 
 def to_source(expr: Expr) -> str:
-    return _print(expr, 0)
+    return Printer().walk(expr)[0]
 
 
-def _print(e: Expr, context: int) -> str:
-    op = e.op
-    if op is Op.NUM:
+# A printed node: its text and how tightly it binds (a parent wraps it in parentheses where the
+# parent's context binds tighter). Leaves and calls never need parentheses.
+Printed = tuple[str, int]
+_ATOMIC = 10
+
+
+class Printer(Memo[Printed]):
+    """IR -> .ha text with the fewest parentheses that read back as the same tree."""
+
+    def child(self, e: Expr, context: int) -> str:
+        """``e``'s text where its parent binds as tightly as ``context``."""
+        text, prec = self(e)
+        return f"({text})" if prec < context else text
+
+    def op_num(self, e: Expr) -> Printed:
         text = number_text(e.payload)  # type: ignore[arg-type]
-        return f"({text})" if text.startswith("-") and context > 0 else text
-    if op is Op.BOOL:
-        return "true" if e.payload else "false"
-    if op is Op.PI:
-        return "pi"
-    if op is Op.TIME:
-        return "time"
-    if op in (Op.VAR, Op.PARAM, Op.CONST, Op.LET):
-        return str(e.payload)
-    if op is Op.MODE:
+        return text, 0 if text.startswith("-") else _ATOMIC  # -1 is wrapped wherever an operator binds it
+
+    def op_bool(self, e: Expr) -> Printed:
+        return ("true" if e.payload else "false"), _ATOMIC
+
+    def op_pi(self, e: Expr) -> Printed:
+        return "pi", _ATOMIC
+
+    def op_time(self, e: Expr) -> Printed:
+        return "time", _ATOMIC
+
+    def name(self, e: Expr) -> Printed:
+        return str(e.payload), _ATOMIC
+
+    op_var = op_param = op_const = op_let = name
+
+    def op_mode(self, e: Expr) -> Printed:
         automaton, mode = e.payload  # type: ignore[misc]
-        return f"{automaton}.{mode}"
-    if op in _FUNCTION_NAMES:
-        return f"{_FUNCTION_NAMES[op]}({', '.join(_print(a, 0) for a in e.args)})"
-    if op is Op.NEG:
-        return _wrap(f"-{_print(e.args[0], 8)}", 8, context)
-    if op is Op.NOT:
-        return _wrap(f"not {_print(e.args[0], 4)}", 4, context)
-    if op is Op.ITE:
-        c, a, b = e.args
-        return _wrap(f"if {_print(c, 0)} then {_print(a, 0)} else {_print(b, 0)}", 0, context)
-    if op in _BINARY:
-        symbol, prec = _BINARY[op]
-        left_ctx, right_ctx = prec, prec + 1
-        if op is Op.POW:
-            left_ctx, right_ctx = prec + 1, 8  # right associative; the exponent may be negated
-        elif op is Op.IMPLIES:
-            left_ctx, right_ctx = prec + 1, prec
-        elif op in (Op.LT, Op.LE, Op.GT, Op.GE, Op.EQ, Op.NE):
-            left_ctx = right_ctx = prec + 1
-        return _wrap(f"{_print(e.args[0], left_ctx)} {symbol} {_print(e.args[1], right_ctx)}", prec, context)
-    raise ValueError(f"cannot print {op}")
+        return f"{automaton}.{mode}", _ATOMIC
 
+    def call(self, e: Expr) -> Printed:
+        return f"{_FUNCTION_NAMES[e.op]}({', '.join(self.child(a, 0) for a in e.args)})", _ATOMIC
 
-def _wrap(text: str, prec: int, context: int) -> str:
-    return f"({text})" if prec < context else text
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = call
+    op_sqrt = op_exp = op_log = op_abs = op_min = op_max = call
+
+    def op_neg(self, e: Expr) -> Printed:
+        return f"-{self.child(e.args[0], 8)}", 8
+
+    def op_not(self, e: Expr) -> Printed:
+        return f"not {self.child(e.args[0], 4)}", 4
+
+    def op_ite(self, e: Expr) -> Printed:
+        c, a, b = (self.child(x, 0) for x in e.args)
+        return f"if {c} then {a} else {b}", 0
+
+    def infix(self, e: Expr, left: int, right: int) -> Printed:
+        """``left op right``, each side printed in the context given."""
+        symbol, prec = _BINARY[e.op]
+        return f"{self.child(e.args[0], left)} {symbol} {self.child(e.args[1], right)}", prec
+
+    def left_associative(self, e: Expr) -> Printed:
+        prec = _BINARY[e.op][1]
+        return self.infix(e, prec, prec + 1)
+
+    op_add = op_sub = op_mul = op_div = op_and = op_or = left_associative
+
+    def op_pow(self, e: Expr) -> Printed:
+        prec = _BINARY[e.op][1]
+        return self.infix(e, prec + 1, 8)  # right associative; the exponent may be negated
+
+    def op_implies(self, e: Expr) -> Printed:
+        prec = _BINARY[e.op][1]
+        return self.infix(e, prec + 1, prec)  # right associative
+
+    def comparison(self, e: Expr) -> Printed:
+        prec = _BINARY[e.op][1]
+        return self.infix(e, prec + 1, prec + 1)  # comparisons do not chain
+
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = comparison
