@@ -18,7 +18,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ..errors import InternalError
-from .nodes import COMPARISONS, Expr, Op, Type
+from .nodes import Expr, Op, Type
+from .walk import Memo, refuse
 
 Truth = bool | None
 
@@ -63,39 +64,61 @@ def kleene(expr: Expr, atom: Callable[[Expr], Truth], *, mode: Callable[[Expr], 
     """The truth of the condition ``expr``, each comparison decided by ``atom`` (each node once)
     and each mode test by ``mode`` (by default: not decided). Every operator of a condition is
     handled here; anything else is a bug of the caller, reported loudly."""
-    memo: dict[int, Truth] = {}
+    return Kleene(atom, mode).walk(expr)
 
-    def go(e: Expr) -> Truth:
-        key = id(e)
-        if key not in memo:
-            memo[key] = node(e)
-        return memo[key]
 
-    def node(e: Expr) -> Truth:
-        op = e.op
-        if op is Op.BOOL:
-            return bool(e.payload)
-        if op in COMPARISONS:
-            return atom(e)
-        if op is Op.NOT:
-            return not3(go(e.args[0]))
-        if op is Op.AND:
-            a = go(e.args[0])
-            return False if a is False else and3(a, go(e.args[1]))
-        if op is Op.OR:
-            a = go(e.args[0])
-            return True if a is True else or3(a, go(e.args[1]))
-        if op is Op.IMPLIES:
-            a = go(e.args[0])
-            return True if a is False else implies3(a, go(e.args[1]))
-        if op is Op.ITE and e.type is Type.BOOL:
-            c = go(e.args[0])
-            if c is not None:
-                return go(e.args[1] if c else e.args[2])
-            p, q = go(e.args[1]), go(e.args[2])
-            return p if p is not None and p == q else None
-        if op is Op.MODE:
-            return mode(e) if mode is not None else None
-        raise InternalError(f"three-valued logic: {op.value} is not a condition")
+_NOT_A_CONDITION = "three-valued logic: {op} is not a condition"
 
-    return go(expr)
+
+def _undecided(e: Expr) -> Truth:
+    return None
+
+
+class Kleene(Memo[Truth]):
+    """The connectives of the module docstring; comparisons and mode tests are the caller's."""
+
+    def __init__(self, atom: Callable[[Expr], Truth], mode: Callable[[Expr], Truth] | None = None):
+        self.atom = atom
+        self.mode = mode if mode is not None else _undecided
+
+    def op_bool(self, e: Expr) -> Truth:
+        return bool(e.payload)
+
+    def op_mode(self, e: Expr) -> Truth:
+        return self.mode(e)
+
+    def comparison(self, e: Expr) -> Truth:
+        return self.atom(e)
+
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = comparison
+
+    def op_not(self, e: Expr) -> Truth:
+        return not3(self(e.args[0]))
+
+    # the second operand is not decided where the first settles the answer (it may be costly)
+    def op_and(self, e: Expr) -> Truth:
+        a = self(e.args[0])
+        return False if a is False else and3(a, self(e.args[1]))
+
+    def op_or(self, e: Expr) -> Truth:
+        a = self(e.args[0])
+        return True if a is True else or3(a, self(e.args[1]))
+
+    def op_implies(self, e: Expr) -> Truth:
+        a = self(e.args[0])
+        return True if a is False else implies3(a, self(e.args[1]))
+
+    def op_ite(self, e: Expr) -> Truth:
+        if e.type is not Type.BOOL:
+            raise InternalError(_NOT_A_CONDITION.format(op=e.op.value))
+        c = self(e.args[0])
+        if c is not None:
+            return self(e.args[1] if c else e.args[2])
+        p, q = self(e.args[1]), self(e.args[2])
+        return p if p is not None and p == q else None
+
+    # numbers are not conditions, and lets are inlined first: a caller that asks is wrong
+    op_num = op_pi = op_time = op_var = op_param = op_const = op_let = refuse(InternalError, _NOT_A_CONDITION)
+    op_add = op_sub = op_mul = op_div = op_pow = op_neg = refuse(InternalError, _NOT_A_CONDITION)
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = refuse(InternalError, _NOT_A_CONDITION)
+    op_sqrt = op_exp = op_log = op_abs = op_min = op_max = refuse(InternalError, _NOT_A_CONDITION)
