@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from .nodes import Expr, Op, apply, num
+from .walk import Memo, refuse
 
 ZERO = num(0)
 ONE = num(1)
@@ -40,71 +41,97 @@ def _neg(a: Expr) -> Expr:
 
 def derivative(expr: Expr, wrt: Op, name: str | None = None) -> Expr:
     """d expr / d (the variable ``name`` if wrt is Op.VAR, or time if wrt is Op.TIME)."""
-    memo: dict[int, Expr] = {}
+    return Derivative(wrt, name).walk(expr)
 
-    def d(e: Expr) -> Expr:
-        key = id(e)
-        if key in memo:
-            return memo[key]
-        out = _d(e)
-        memo[key] = out
-        return out
 
-    def _d(e: Expr) -> Expr:
-        op = e.op
-        if op is Op.VAR:
-            return ONE if wrt is Op.VAR and e.payload == name else ZERO
-        if op is Op.TIME:
-            return ONE if wrt is Op.TIME else ZERO
-        if op in (Op.NUM, Op.PI, Op.CONST, Op.PARAM, Op.BOOL, Op.MODE):
+class Derivative(Memo[Expr]):
+    """The rules of calculus, one per operator, simplifying 0 and 1 as they go (``_add``, ``_mul``)."""
+
+    def __init__(self, wrt: Op, name: str | None = None):
+        self.wrt = wrt
+        self.name = name
+
+    # ------------------------------------------------------------ leaves
+
+    def op_var(self, e: Expr) -> Expr:
+        return ONE if self.wrt is Op.VAR and e.payload == self.name else ZERO
+
+    def op_time(self, e: Expr) -> Expr:
+        return ONE if self.wrt is Op.TIME else ZERO
+
+    def constant(self, e: Expr) -> Expr:
+        return ZERO
+
+    op_num = op_pi = op_const = op_param = op_bool = op_mode = constant
+    op_let = refuse(NotDifferentiable, "inline lets before differentiating")
+
+    # ------------------------------------------------------------ arithmetic
+
+    def op_add(self, e: Expr) -> Expr:
+        return _add(self(e.args[0]), self(e.args[1]))
+
+    def op_sub(self, e: Expr) -> Expr:
+        return _add(self(e.args[0]), _neg(self(e.args[1])))
+
+    def op_neg(self, e: Expr) -> Expr:
+        return _neg(self(e.args[0]))
+
+    def op_mul(self, e: Expr) -> Expr:
+        u, v = e.args
+        return _add(_mul(self(u), v), _mul(u, self(v)))
+
+    def op_div(self, e: Expr) -> Expr:
+        # (u/v)' = u'/v - u v'/v^2
+        u, v = e.args
+        du, dv = self(u), self(v)
+        first = apply(Op.DIV, du, v) if not _is_zero(du) else ZERO
+        second = apply(Op.DIV, _mul(u, dv), apply(Op.MUL, v, v)) if not _is_zero(dv) else ZERO
+        return _add(first, _neg(second) if not _is_zero(second) else ZERO)
+
+    def op_pow(self, e: Expr) -> Expr:
+        base, exponent = e.args
+        if exponent.op is Op.NUM:
+            k = exponent.payload
+            if k == 0:
+                return ZERO
+            return _mul(_mul(num(k), apply(Op.POW, base, num(k - 1))), self(base))  # type: ignore[operator]
+        if _is_zero(self(exponent)):
+            return _mul(_mul(exponent, apply(Op.POW, base, apply(Op.SUB, exponent, ONE))), self(base))
+        raise NotDifferentiable("a power whose exponent changes")
+
+    # ------------------------------------------------------------ functions: the chain rule
+
+    def op_sin(self, e: Expr) -> Expr:
+        return _mul(apply(Op.COS, e.args[0]), self(e.args[0]))
+
+    def op_cos(self, e: Expr) -> Expr:
+        return _mul(_neg(apply(Op.SIN, e.args[0])), self(e.args[0]))
+
+    def op_exp(self, e: Expr) -> Expr:
+        return _mul(e, self(e.args[0]))
+
+    def op_log(self, e: Expr) -> Expr:
+        return _mul(apply(Op.DIV, ONE, e.args[0]), self(e.args[0]))
+
+    def op_sqrt(self, e: Expr) -> Expr:
+        return _mul(apply(Op.DIV, num(1), apply(Op.MUL, num(2), e)), self(e.args[0]))
+
+    def op_tan(self, e: Expr) -> Expr:
+        return _mul(_add(ONE, apply(Op.MUL, e, e)), self(e.args[0]))
+
+    def op_atan(self, e: Expr) -> Expr:
+        return _mul(apply(Op.DIV, ONE, _add(ONE, apply(Op.MUL, e.args[0], e.args[0]))), self(e.args[0]))
+
+    def constant_only(self, e: Expr) -> Expr:
+        """Operators without a derivative here (not smooth, or not worth it): 0 where nothing
+        below them changes, else ``NotDifferentiable``."""
+        if all(_is_zero(self(x)) for x in e.args):
             return ZERO
-        if op is Op.LET:
-            raise NotDifferentiable("inline lets before differentiating")
-        a = e.args
-        if op is Op.ADD:
-            return _add(d(a[0]), d(a[1]))
-        if op is Op.SUB:
-            return _add(d(a[0]), _neg(d(a[1])))
-        if op is Op.NEG:
-            return _neg(d(a[0]))
-        if op is Op.MUL:
-            return _add(_mul(d(a[0]), a[1]), _mul(a[0], d(a[1])))
-        if op is Op.DIV:
-            # (u/v)' = u'/v - u v'/v^2
-            u, v = a
-            du, dv = d(u), d(v)
-            first = apply(Op.DIV, du, v) if not _is_zero(du) else ZERO
-            second = apply(Op.DIV, _mul(u, dv), apply(Op.MUL, v, v)) if not _is_zero(dv) else ZERO
-            return _add(first, _neg(second) if not _is_zero(second) else ZERO)
-        if op is Op.POW:
-            base, exponent = a
-            if exponent.op is Op.NUM:
-                k = exponent.payload
-                if k == 0:
-                    return ZERO
-                return _mul(_mul(num(k), apply(Op.POW, base, num(k - 1))), d(base))  # type: ignore[operator]
-            if _is_zero(d(exponent)):
-                return _mul(_mul(exponent, apply(Op.POW, base, apply(Op.SUB, exponent, ONE))), d(base))
-            raise NotDifferentiable("a power whose exponent changes")
-        if op is Op.SIN:
-            return _mul(apply(Op.COS, a[0]), d(a[0]))
-        if op is Op.COS:
-            return _mul(_neg(apply(Op.SIN, a[0])), d(a[0]))
-        if op is Op.EXP:
-            return _mul(e, d(a[0]))
-        if op is Op.LOG:
-            return _mul(apply(Op.DIV, ONE, a[0]), d(a[0]))
-        if op is Op.SQRT:
-            return _mul(apply(Op.DIV, num(1), apply(Op.MUL, num(2), e)), d(a[0]))
-        if op is Op.TAN:
-            return _mul(_add(ONE, apply(Op.MUL, e, e)), d(a[0]))
-        if op is Op.ATAN:
-            return _mul(apply(Op.DIV, ONE, _add(ONE, apply(Op.MUL, a[0], a[0]))), d(a[0]))
-        if all(_is_zero(d(x)) for x in a):
-            return ZERO
-        raise NotDifferentiable(f"{op.value} is not differentiable here")
+        raise NotDifferentiable(f"{e.op.value} is not differentiable here")
 
-    return d(expr)
+    op_asin = op_acos = op_atan2 = op_abs = op_min = op_max = constant_only
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = constant_only
+    op_not = op_and = op_or = op_implies = op_ite = constant_only
 
 
 def _is_zero(e: Expr) -> bool:
