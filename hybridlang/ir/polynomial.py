@@ -15,6 +15,7 @@ from fractions import Fraction
 from .exact import NotRational, exact_value
 from .nodes import TIME as TIME_EXPR
 from .nodes import Expr, Op, System, apply, const, num, param, var
+from .walk import Walker, refuse
 
 Symbol = tuple[str, str]
 Monomial = tuple[tuple[Symbol, int], ...]
@@ -60,38 +61,71 @@ def constant(c: Fraction | int) -> Poly:
 def from_expr(expr: Expr, exact: Callable[[Expr], Fraction | None]) -> Poly:
     """``expr`` as a polynomial, or ``NotAPolynomial``. ``exact(e)`` gives the rational value of a
     constant node when it has one (otherwise the constant is kept as a symbol)."""
-    op, a = expr.op, expr.args
-    if op is Op.NUM:
-        return constant(Fraction(expr.payload))  # type: ignore[arg-type]
-    if op is Op.VAR:
-        return {((("var", expr.payload), 1),): Fraction(1)}
-    if op is Op.PARAM:
-        return {((("param", expr.payload), 1),): Fraction(1)}
-    if op is Op.TIME:
-        return {((("time", ""), 1),): Fraction(1)}
-    if op is Op.CONST:
-        q = exact(expr)
-        return constant(q) if q is not None else {((("const", expr.payload), 1),): Fraction(1)}
-    if op is Op.NEG:
-        return add({}, from_expr(a[0], exact), -1)
-    if op in (Op.ADD, Op.SUB):
-        return add(from_expr(a[0], exact), from_expr(a[1], exact), 1 if op is Op.ADD else -1)
-    if op is Op.MUL:
-        return mul(from_expr(a[0], exact), from_expr(a[1], exact))
-    if op is Op.DIV:
-        d = from_expr(a[1], exact)
+    return PolynomialOf(exact)(expr)
+
+
+def _symbol(kind: str, name: str) -> Poly:
+    return {(((kind, name), 1),): Fraction(1)}
+
+
+_NOT_POLYNOMIAL = "{op} is not polynomial"
+
+
+class PolynomialOf(Walker[Poly]):
+    """Sums, products, quotients by numbers and small natural powers of the symbols; every other
+    operator is not polynomial. (A tree, not a memo: the dictionaries built are fresh per node.)"""
+
+    def __init__(self, exact: Callable[[Expr], Fraction | None]):
+        self.exact = exact
+
+    def op_num(self, e: Expr) -> Poly:
+        return constant(Fraction(e.payload))  # type: ignore[arg-type]
+
+    def op_var(self, e: Expr) -> Poly:
+        return _symbol("var", e.payload)  # type: ignore[arg-type]
+
+    def op_param(self, e: Expr) -> Poly:
+        return _symbol("param", e.payload)  # type: ignore[arg-type]
+
+    def op_time(self, e: Expr) -> Poly:
+        return _symbol("time", "")
+
+    def op_const(self, e: Expr) -> Poly:
+        q = self.exact(e)
+        return constant(q) if q is not None else _symbol("const", e.payload)  # type: ignore[arg-type]
+
+    def op_neg(self, e: Expr) -> Poly:
+        return add({}, self(e.args[0]), -1)
+
+    def op_add(self, e: Expr) -> Poly:
+        return add(self(e.args[0]), self(e.args[1]), 1)
+
+    def op_sub(self, e: Expr) -> Poly:
+        return add(self(e.args[0]), self(e.args[1]), -1)
+
+    def op_mul(self, e: Expr) -> Poly:
+        return mul(self(e.args[0]), self(e.args[1]))
+
+    def op_div(self, e: Expr) -> Poly:
+        d = self(e.args[1])
         if set(d) != {()}:
             raise NotAPolynomial("division by a non-number")
-        return {m: c / d[()] for m, c in from_expr(a[0], exact).items()}
-    if op is Op.POW:
-        k = from_expr(a[1], exact)
+        return {m: c / d[()] for m, c in self(e.args[0]).items()}
+
+    def op_pow(self, e: Expr) -> Poly:
+        k = self(e.args[1])
         if set(k) - {()} or k.get((), Fraction(0)).denominator != 1 or not 0 <= k.get((), 0) <= MAX_DEGREE:
             raise NotAPolynomial("not a small natural exponent")
-        base, out = from_expr(a[0], exact), constant(1)
+        base, out = self(e.args[0]), constant(1)
         for _ in range(int(k.get((), 0))):
             out = mul(out, base)
         return out
-    raise NotAPolynomial(f"{op.value} is not polynomial")
+
+    op_bool = op_pi = op_let = op_mode = refuse(NotAPolynomial, _NOT_POLYNOMIAL)
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = refuse(NotAPolynomial, _NOT_POLYNOMIAL)
+    op_sqrt = op_exp = op_log = op_abs = op_min = op_max = refuse(NotAPolynomial, _NOT_POLYNOMIAL)
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = refuse(NotAPolynomial, _NOT_POLYNOMIAL)
+    op_not = op_and = op_or = op_implies = op_ite = refuse(NotAPolynomial, _NOT_POLYNOMIAL)
 
 
 def _leading(p: Poly) -> Monomial:
