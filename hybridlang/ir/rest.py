@@ -22,9 +22,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from .nodes import Expr, Op, walk
-
-# operators whose flows are locally Lipschitz wherever they are defined and finite
-_NOT_LIPSCHITZ = frozenset({Op.SQRT, Op.ASIN, Op.ACOS, Op.LOG, Op.ITE, Op.LT, Op.LE, Op.GT, Op.GE, Op.EQ, Op.NE})
+from .walk import Memo
 
 
 def reads_time(exprs: Iterable[Expr]) -> bool:
@@ -35,14 +33,35 @@ def reads_time(exprs: Iterable[Expr]) -> bool:
 def lipschitz(flow: Expr) -> bool:
     """Whether a flow's right side is built only from locally Lipschitz operators (integer
     powers only)."""
-    for node in walk(flow):
-        if node.op in _NOT_LIPSCHITZ:
-            return False
-        if node.op is Op.POW:
-            exponent = node.args[1]
-            if exponent.op is not Op.NUM or exponent.payload.denominator != 1:
-                return False
-    return True
+    return Lipschitz().walk(flow)
+
+
+class Lipschitz(Memo[bool]):
+    """Rule 3 of the module docstring, one operator at a time: a node is Lipschitz where its
+    operator is (locally, wherever it is defined and finite) and all its arguments are. A new
+    operator needs its own answer here: nothing is Lipschitz by default."""
+
+    def smooth(self, e: Expr) -> bool:
+        return all(self(a) for a in e.args)
+
+    op_num = op_bool = op_pi = op_time = op_var = op_param = op_const = op_let = op_mode = smooth
+    op_add = op_sub = op_mul = op_div = op_neg = smooth
+    op_sin = op_cos = op_tan = op_atan = op_atan2 = op_exp = op_abs = op_min = op_max = smooth
+    op_not = op_and = op_or = op_implies = smooth
+
+    def not_lipschitz(self, e: Expr) -> bool:
+        return False
+
+    # sqrt at 0, asin / acos at +-1, log as its argument nears 0; if and comparisons: a
+    # discontinuous right side
+    op_sqrt = op_asin = op_acos = op_log = op_ite = not_lipschitz
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = not_lipschitz
+
+    def op_pow(self, e: Expr) -> bool:
+        exponent = e.args[1]
+        if exponent.op is not Op.NUM or exponent.payload.denominator != 1:  # type: ignore[union-attr]
+            return False  # x^(1/2) is sqrt; a changing exponent is not Lipschitz either in general
+        return self.smooth(e)
 
 
 def may_rest(flows: Iterable[Expr], conditions: Iterable[Expr]) -> bool:
