@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import operator
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 
 from ..errors import InternalError
 from .nodes import Expr, Op
@@ -97,25 +98,17 @@ def _real_function(op: Op) -> Callable[[Evaluator, Expr], Value]:
     return _numeric(lambda *a: float(fn(*a)))
 
 
+@dataclass(eq=False)
 class Evaluator(Memo[Value]):
     """Floats and booleans of one assignment of the symbols; each shared node once, each let once."""
 
-    def __init__(
-        self,
-        variables: Mapping[str, float] | None,
-        params: Mapping[str, float] | None,
-        consts: Mapping[str, float] | None,
-        lets: Mapping[str, Expr] | None,
-        modes: Mapping[str, str] | None,
-        time: float,
-    ):
-        self.variables = variables
-        self.params = params
-        self.consts = consts
-        self.lets = lets
-        self.modes = modes
-        self.time = time
-        self.let_values: dict[str, Value] = {}
+    variables: Mapping[str, float] | None
+    params: Mapping[str, float] | None
+    consts: Mapping[str, float] | None
+    lets: Mapping[str, Expr] | None
+    modes: Mapping[str, str] | None
+    time: float
+    let_values: dict[str, Value] = field(default_factory=dict, init=False)
 
     # ------------------------------------------------------------ leaves
 

@@ -178,8 +178,8 @@ class Simulator:
         return verdict
 
     def _decide_inert(self, modes: tuple[int, ...], mask: int, new_mask: int) -> bool:
-        info = self.codegen.factory(modes)[1]
-        exprs = info["atom_exprs"]
+        info = self.codegen.factory(modes)
+        exprs = info.atom_exprs
         groups = self.side_groups(modes, exprs)
         changed = mask ^ new_mask
         for k, atom in enumerate(exprs):
@@ -204,9 +204,9 @@ class Simulator:
                 for j, other in enumerate(exprs)
                 if groups[j] == groups[k] and changed >> j & 1
             ):
-                if any(kleene(g, _by_node(values)) is not False for g in info["guards"]):
+                if any(kleene(g, _by_node(values)) is not False for g in info.guards):
                     return False
-                if any(kleene(c, _by_node(values)) is not True for c in info["invariants"]):
+                if any(kleene(c, _by_node(values)) is not True for c in info.invariants):
                     return False
                 continue
             at_values: dict[int, bool | None] = {}
@@ -219,9 +219,9 @@ class Simulator:
                 else:
                     at_values[id(other)] = seen
             for vals in (values, at_values):
-                if any(kleene(g, _by_node(vals)) is not False for g in info["guards"]):
+                if any(kleene(g, _by_node(vals)) is not False for g in info.guards):
                     return False
-                if any(kleene(c, _by_node(vals)) is not True for c in info["invariants"]):
+                if any(kleene(c, _by_node(vals)) is not True for c in info.invariants):
                     return False
         return True
 
@@ -430,7 +430,7 @@ class _Run:
             )
 
     def atom_exprs(self, code: ModeCode) -> tuple:
-        return self.sim.codegen.factory(code.modes)[1]["atom_exprs"]
+        return self.sim.codegen.factory(code.modes).atom_exprs
 
     def side_groups(self, code: ModeCode) -> tuple:
         return self.sim.side_groups(code.modes, self.atom_exprs(code))

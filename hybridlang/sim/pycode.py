@@ -4,18 +4,23 @@ The generated source is built only from what this module chooses: local names ``
 (state), ``p0, ...`` (parameters), ``t`` (time), ``_tK`` (shared subexpressions), float literals
 written with ``repr``, operators and the math functions of ``_NAMESPACE``. No text of a spec,
 not even a name, reaches the generated code, so compiling it cannot run anything a spec says.
+
+``PythonEmitter`` is the one walker that writes expressions; the ensemble's numpy code
+(``ensemble/vcode.py``) is the same walker with numpy's names and element-wise logic.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 from ..errors import InternalError
 from ..ir.evaluate import power
-from ..ir.nodes import COMPARISONS, Expr, Op, System, apply, num, symbols, walk
+from ..ir.nodes import COMPARISONS, Expr, Jump, Op, System, apply, num, symbols, walk
 from ..ir.simplify import specialize
+from ..ir.walk import Walker, refuse
 
 _PY_FUNCTIONS = {
     Op.SIN: "_sin",
@@ -52,6 +57,9 @@ _COMPARE = {Op.LT: "<", Op.LE: "<=", Op.GT: ">", Op.GE: ">=", Op.EQ: "==", Op.NE
 # How an atom g = lhs - rhs is tracked between steps: a change of this boolean is a crossing.
 _TRACK = {Op.LT: "<", Op.LE: "<=", Op.GT: ">", Op.GE: ">=", Op.EQ: ">", Op.NE: ">"}
 
+# integer powers up to this are written as multiplications or ** k (exact, and fast)
+_MAX_INTEGER_POWER = 64
+
 
 def atoms_of(expr: Expr) -> list[Expr]:
     """Comparisons in ``expr`` that depend on the state or time (after specialization)."""
@@ -74,11 +82,37 @@ def _atom_rates(atom_list: Sequence[Expr], derivs: Sequence[Expr], system: Syste
     return out
 
 
-# ---------------------------------------------------------------- Python emitter
+# ---------------------------------------------------------------- the emitter
 
 
-class _Emitter:
-    """Writes Python source for expressions, naming shared subterms once."""
+def _integer_exponent(exponent: Expr) -> int | None:
+    """The exponent as a small integer, where it is a number that is one."""
+    if exponent.op is not Op.NUM:
+        return None
+    value = float(exponent.payload)  # type: ignore[arg-type]
+    return int(value) if value.is_integer() and abs(value) <= _MAX_INTEGER_POWER else None
+
+
+class PythonEmitter(Walker[str]):
+    """Writes Python source for expressions, naming shared subterms once.
+
+    The text of every node is made here from the generator's own names (``v3``, ``p0``, ``t``,
+    ``_t2``, ``a1``), float literals and the names of the class tables; a backend over other
+    values (numpy arrays) changes only the tables: ``FUNCTIONS`` (operator -> function name),
+    ``POWER`` (a real power), ``CONNECTIVES`` (templates of the logic and ``if``) and
+    ``ATOM_TRUTH`` (an atom's truth in a condition function)."""
+
+    FUNCTIONS: ClassVar[Mapping[Op, str]] = _PY_FUNCTIONS
+    POWER: ClassVar[str] = "_pow"
+    CONNECTIVES: ClassVar[Mapping[Op, str]] = {
+        Op.AND: "({0} and {1})",
+        Op.OR: "({0} or {1})",
+        Op.IMPLIES: "((not {0}) or {1})",
+        Op.NOT: "(not {0})",
+        Op.ITE: "({1} if {0} else {2})",
+    }
+    # atom k's truth: its comparison ``test``, unless the engine forces a value f[k] at an instant
+    ATOM_TRUTH: ClassVar[str] = "({test}) if f[{k}] is None else f[{k}]"
 
     def __init__(self, var_index: Mapping[str, int], param_index: Mapping[str, int], consts: Mapping[str, float]):
         self.var_index = var_index
@@ -90,102 +124,157 @@ class _Emitter:
         # (the same comparison written in two guards), and every copy must read the one name
         self.atom_names: dict[Expr, str] = {}
 
+    def __call__(self, e: Expr) -> str:
+        temp = self.temps.get(id(e))
+        return temp if temp is not None else super().__call__(e)
+
     def prepare(self, roots: Sequence[Expr]) -> None:
         """Find non-trivial nodes used more than once (outside conditional branches): temporaries."""
-        count: dict[int, int] = {}
-        conditional: set[int] = set()
-        nodes: dict[int, Expr] = {}
-
-        def visit(e: Expr, under_branch: bool) -> None:
-            key = id(e)
-            nodes[key] = e
-            if under_branch:
-                conditional.add(key)
-            count[key] = count.get(key, 0) + 1
-            if count[key] > 1:
-                return
-            for i, a in enumerate(e.args):
-                branch = under_branch or (e.op is Op.ITE and i > 0) or (e.op in (Op.AND, Op.OR, Op.IMPLIES) and i > 0)
-                visit(a, branch)
-
-        for r in roots:
-            visit(r, False)
-        order: list[int] = []
-        seen: set[int] = set()
-
-        def post(e: Expr) -> None:
-            if id(e) in seen:
-                return
-            seen.add(id(e))
-            for a in e.args:
-                post(a)
-            order.append(id(e))
-
-        for r in roots:
-            post(r)
-        for key in order:
+        count, conditional, nodes = _uses(roots)
+        for key in _post_order(roots):
             e = nodes[key]
             if count[key] > 1 and key not in conditional and e.args:
-                text = self.expr(e)
+                text = self(e)
                 name = f"_t{len(self.temps)}"
                 self.lines.append(f"{name} = {text}")
                 self.temps[key] = name
 
-    def expr(self, e: Expr) -> str:
+    # ------------------------------------------------------------ leaves
+
+    def op_num(self, e: Expr) -> str:
+        return repr(float(e.payload))  # type: ignore[arg-type]
+
+    def op_bool(self, e: Expr) -> str:
+        return "True" if e.payload else "False"
+
+    def op_pi(self, e: Expr) -> str:
+        return repr(math.pi)
+
+    def op_time(self, e: Expr) -> str:
+        return "t"
+
+    def op_var(self, e: Expr) -> str:
+        return f"v{self.var_index[e.payload]}"  # type: ignore[index]
+
+    def op_param(self, e: Expr) -> str:
+        return f"p{self.param_index[e.payload]}"  # type: ignore[index]
+
+    def op_const(self, e: Expr) -> str:
+        return repr(self.consts[e.payload])  # type: ignore[index]
+
+    op_let = op_mode = refuse(InternalError, "codegen: unhandled operator {op} (lets and mode tests must be resolved first)")
+
+    # ------------------------------------------------------------ arithmetic and functions
+
+    def infix(self, e: Expr) -> str:
+        return f"({self(e.args[0])} {_BINARY[e.op]} {self(e.args[1])})"
+
+    op_add = op_sub = op_mul = op_div = infix
+
+    def op_neg(self, e: Expr) -> str:
+        return f"(-{self(e.args[0])})"
+
+    def op_pow(self, e: Expr) -> str:
+        base, exponent = e.args
+        k = _integer_exponent(exponent)
+        if k is None:
+            return f"{self.POWER}({self(base)}, {self(exponent)})"
+        if k == 2:
+            text = self(base)
+            return f"({text} * {text})" if text.isidentifier() else f"({text} ** 2)"
+        if k >= 0:
+            return f"({self(base)} ** {k})"
+        return f"(1.0 / ({self(base)} ** {-k}))"
+
+    def call(self, e: Expr) -> str:
+        return f"{self.FUNCTIONS[e.op]}({', '.join(self(x) for x in e.args)})"
+
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = call
+    op_sqrt = op_exp = op_log = op_abs = op_min = op_max = call
+
+    # ------------------------------------------------------------ conditions
+
+    def comparison(self, e: Expr) -> str:
+        name = self.atom_names.get(e)
+        if name is not None:
+            return name
+        return f"({self(e.args[0])} {_COMPARE[e.op]} {self(e.args[1])})"
+
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = comparison
+
+    def connective(self, e: Expr) -> str:
+        return self.CONNECTIVES[e.op].format(*(self(x) for x in e.args))
+
+    op_not = op_and = op_or = op_implies = op_ite = connective
+
+    # ------------------------------------------------------------ the atoms of a mode vector
+
+    def difference(self, atom: Expr) -> str:
+        """g = lhs - rhs of an atom: its sign is the atom's truth."""
+        return f"({self(atom.args[0])} - {self(atom.args[1])})"
+
+    def magnitude(self, atom: Expr) -> str:
+        """max(|lhs|, |rhs|) of an atom: the scale of its rounding and integration error."""
+        largest, size = self.FUNCTIONS[Op.MAX], self.FUNCTIONS[Op.ABS]
+        return f"{largest}({size}({self(atom.args[0])}), {size}({self(atom.args[1])}))"
+
+    def name_atoms(self, atoms: Sequence[Expr]) -> list[str]:
+        """One line per atom binding ``a{k}`` to its truth; conditions written afterwards read
+        the names instead of comparing again."""
+        lines = []
+        for k, atom in enumerate(atoms):
+            test = f"{self.difference(atom)} {_COMPARE[atom.op]} 0.0"
+            lines.append(f"a{k} = {self.ATOM_TRUTH.format(k=k, test=test)}")
+            self.atom_names[atom] = f"a{k}"
+        return lines
+
+
+def _uses(roots: Sequence[Expr]) -> tuple[dict[int, int], set[int], dict[int, Expr]]:
+    """How often each node is reached from ``roots``, which nodes sit under a branch that may not
+    run (an ``if``'s branches, the right side of ``and`` / ``or`` / ``implies``), and the nodes."""
+    count: dict[int, int] = {}
+    conditional: set[int] = set()
+    nodes: dict[int, Expr] = {}
+
+    def visit(e: Expr, under_branch: bool) -> None:
         key = id(e)
-        if key in self.temps:
-            return self.temps[key]
-        if e.op in COMPARISONS and e in self.atom_names:
-            return self.atom_names[e]
-        op = e.op
-        if op is Op.NUM:
-            return repr(float(e.payload))  # type: ignore[arg-type]
-        if op is Op.BOOL:
-            return "True" if e.payload else "False"
-        if op is Op.PI:
-            return repr(math.pi)
-        if op is Op.TIME:
-            return "t"
-        if op is Op.VAR:
-            return f"v{self.var_index[e.payload]}"  # type: ignore[index]
-        if op is Op.PARAM:
-            return f"p{self.param_index[e.payload]}"  # type: ignore[index]
-        if op is Op.CONST:
-            return repr(self.consts[e.payload])  # type: ignore[index]
-        a = e.args
-        if op in _BINARY:
-            return f"({self.expr(a[0])} {_BINARY[op]} {self.expr(a[1])})"
-        if op is Op.NEG:
-            return f"(-{self.expr(a[0])})"
-        if op is Op.POW:
-            exponent = a[1]
-            if exponent.op is Op.NUM and float(exponent.payload).is_integer() and abs(float(exponent.payload)) <= 64:  # type: ignore[arg-type]
-                k = int(float(exponent.payload))  # type: ignore[arg-type]
-                if k == 2:
-                    base = self.expr(a[0])
-                    return f"({base} * {base})" if base.isidentifier() else f"({base} ** 2)"
-                if k >= 0:
-                    return f"({self.expr(a[0])} ** {k})"
-                return f"(1.0 / ({self.expr(a[0])} ** {-k}))"
-            return f"_pow({self.expr(a[0])}, {self.expr(a[1])})"
-        if op in _PY_FUNCTIONS:
-            return f"{_PY_FUNCTIONS[op]}({', '.join(self.expr(x) for x in a)})"
-        if op in _COMPARE:
-            return f"({self.expr(a[0])} {_COMPARE[op]} {self.expr(a[1])})"
-        if op is Op.AND:
-            return f"({self.expr(a[0])} and {self.expr(a[1])})"
-        if op is Op.OR:
-            return f"({self.expr(a[0])} or {self.expr(a[1])})"
-        if op is Op.IMPLIES:
-            return f"((not {self.expr(a[0])}) or {self.expr(a[1])})"
-        if op is Op.NOT:
-            return f"(not {self.expr(a[0])})"
-        if op is Op.ITE:
-            return f"({self.expr(a[1])} if {self.expr(a[0])} else {self.expr(a[2])})"
-        raise InternalError(f"codegen: unhandled operator {op} (lets and mode tests must be resolved first)")
+        nodes[key] = e
+        if under_branch:
+            conditional.add(key)
+        count[key] = count.get(key, 0) + 1
+        if count[key] > 1:
+            return
+        for i, a in enumerate(e.args):
+            branch = under_branch or (e.op is Op.ITE and i > 0) or (e.op in (Op.AND, Op.OR, Op.IMPLIES) and i > 0)
+            visit(a, branch)
+
+    for r in roots:
+        visit(r, False)
+    return count, conditional, nodes
 
 
-# ---------------------------------------------------------------- per-mode-vector code
+def _post_order(roots: Sequence[Expr]) -> list[int]:
+    """The nodes below ``roots`` (by id), children before parents, each once."""
+    order: list[int] = []
+    seen: set[int] = set()
+
+    def post(e: Expr) -> None:
+        if id(e) in seen:
+            return
+        seen.add(id(e))
+        for a in e.args:
+            post(a)
+        order.append(id(e))
+
+    for r in roots:
+        post(r)
+    return order
+
+
+Body = Callable[[PythonEmitter], list[str]]
+
+
+# ---------------------------------------------------------------- records
 
 
 @dataclass(frozen=True)
@@ -193,9 +282,44 @@ class JumpRef:
     """A jump enabled by the vector code: which automaton, which IR jump, the target mode index."""
 
     automaton: int
-    jump: object  # ir.Jump
+    jump: Jump
     target: int
     reset_vars: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class ModeParts:
+    """The IR of one combination of modes, specialized to it: what both code generators compile."""
+
+    derivs: tuple[Expr, ...]  # per variable (by index): its derivative; 0 where no mode gives one
+    jumps: tuple[JumpRef, ...]  # the jumps that can fire, in priority order
+    guards: tuple[Expr, ...]  # their guards
+    reset_exprs: tuple[tuple[tuple[int, Expr], ...], ...]  # their resets: (variable index, new value)
+    invariants: tuple[Expr, ...]  # of every current mode
+    invariant_texts: tuple[str, ...]  # where each invariant was written, for messages
+    atoms: tuple[Expr, ...]  # the state- or time-dependent comparisons of guards and invariants
+    rates: tuple[Expr | None, ...]  # each atom's derivative along the flows (None: it has none here)
+    time_dependent: bool  # a flow, guard or invariant mentions time
+
+
+@dataclass(frozen=True)
+class CompiledModes:
+    """One combination of modes compiled: ``make(*param_values)`` gives its functions (see
+    ``CodeGenerator.mode_code``); the rest says what they compute."""
+
+    make: Callable[..., tuple]
+    jumps: tuple[JumpRef, ...]
+    atom_ops: tuple[Op, ...]
+    atom_exprs: tuple[Expr, ...]
+    invariant_texts: tuple[str, ...]
+    time_dependent: bool
+    source: str
+    atom_reads: tuple[int, ...]  # the variables (indices) the atoms read
+    guards: tuple[Expr, ...]  # the conditions as compiled: their atoms are the nodes of atom_exprs
+    invariants: tuple[Expr, ...]
+    rate_ok: tuple[bool, ...]  # which atoms have a rate
+    atom_exact: tuple[bool, ...]  # which atoms read no variable
+    rate_reads: tuple[int, ...]  # the variables (indices) the rates read
 
 
 @dataclass
@@ -222,11 +346,109 @@ class ModeCode:
     rate_reads: tuple[int, ...] = ()  # the variables (indices) the rates read
 
 
+# ---------------------------------------------------------------- per-mode-vector source
+
+
 def _unpack(n: int) -> str:
     if n == 0:
         return ""
     names = ", ".join(f"v{i}" for i in range(n))
     return f"{names}, = y.tolist()" if n == 1 else f"{names} = y.tolist()"
+
+
+def _tuple(items: Sequence[str]) -> str:
+    return "(" + "".join(f"{x}, " for x in items) + ")"
+
+
+class ModeSource:
+    """Writes the functions of one mode vector, each with a fresh emitter of kind ``EMITTER``
+    (temporaries and atom names are one function's)."""
+
+    EMITTER: ClassVar[type[PythonEmitter]] = PythonEmitter
+
+    def __init__(self, generator: CodeGenerator, parts: ModeParts, preamble: Sequence[str]):
+        self.generator = generator
+        self.parts = parts
+        self.preamble = tuple(line for line in preamble if line)  # the first lines of every function
+        self.atom_roots = [x for a in parts.atoms for x in a.args]
+
+    def define(self, header: str, roots: Sequence[Expr], body: Body) -> list[str]:
+        """The lines of ``def header:`` (not indented): the preamble, the shared subterms of
+        ``roots`` as temporaries, then the body, written by the emitter after its temporaries."""
+        g = self.generator
+        emitter = self.EMITTER(g.var_index, g.param_index, g.consts)
+        emitter.prepare(roots)
+        return [f"def {header}:", *(f"    {line}" for line in (*self.preamble, *emitter.lines, *body(emitter)))]
+
+
+class _ScalarSource(ModeSource):
+    """The source of ``_factory(p0, ...)``, which returns the functions of one mode vector over
+    one state ``y``: rhs, atoms, monitor, enabled, violated, the resets, rates and scales."""
+
+    def __init__(self, generator: CodeGenerator, parts: ModeParts):
+        self.n = len(parts.derivs)
+        super().__init__(generator, parts, [_unpack(self.n)])
+
+    def text(self) -> str:
+        params = ", ".join(f"p{i}" for i in range(len(self.generator.param_names)))
+        lines = [f"def _factory({params}):"]
+        resets = [f"reset{j}" for j in range(len(self.parts.reset_exprs))]
+        for function in self.functions():
+            lines.extend(f"    {line}" for line in function)
+        lines.append(f"    return rhs, atoms, monitor, enabled, violated, {_tuple(resets)}, rates, scales")
+        return "\n".join(lines) + "\n"
+
+    def functions(self) -> list[list[str]]:
+        p = self.parts
+        out = [
+            self.define("rhs(t, y)", p.derivs, self.rhs),
+            self.define("atoms(t, y)", self.atom_roots, lambda em: [f"return {_tuple([em.difference(a) for a in p.atoms])}"]),
+            # the atoms' time derivatives along the flow (0.0 where an atom has none: see rate_ok)
+            self.define("rates(t, y)", [r for r in p.rates if r is not None], self.rates),
+            self.define("scales(t, y)", self.atom_roots, lambda em: [f"return {_tuple([em.magnitude(a) for a in p.atoms])}"]),
+            self.define("monitor(t, y)", self.atom_roots, self.monitor),
+            # atoms are named before conditions are printed, so each condition reads a0, a1, ...
+            self.define("enabled(t, y, f)", self.atom_roots, lambda em: self.first(em, p.guards, "{}")),
+            self.define("violated(t, y, f)", self.atom_roots, lambda em: self.first(em, p.invariants, "not {}")),
+        ]
+        for j, rs in enumerate(p.reset_exprs):
+            out.append(self.define(f"reset{j}(t, y)", [e for _, e in rs], lambda em, rs=rs: self.reset(em, rs)))
+        return out
+
+    def rhs(self, em: PythonEmitter) -> list[str]:
+        return [f"return [{', '.join(em(d) for d in self.parts.derivs)}]" if self.n else "return []"]
+
+    def rates(self, em: PythonEmitter) -> list[str]:
+        return [f"return {_tuple([em(r) if r is not None else '0.0' for r in self.parts.rates])}"]
+
+    def monitor(self, em: PythonEmitter) -> list[str]:
+        """The tracked signs of all atoms packed into one integer; -1 where the state is not finite."""
+        out = []
+        if self.n:
+            out.append(f"if ({' + '.join(f'0.0 * v{i}' for i in range(self.n))}) != 0.0:")
+            out.append("    return -1")
+        atoms = self.parts.atoms
+        if not atoms:
+            return [*out, "return 0"]
+        out.extend(f"g{k} = {em.difference(a)}" for k, a in enumerate(atoms))
+        bits = " | ".join(f"((g{k} {_TRACK[a.op]} 0.0) << {k})" for k, a in enumerate(atoms))
+        return [*out, f"return {bits}"]
+
+    def first(self, em: PythonEmitter, conditions: Sequence[Expr], test: str) -> list[str]:
+        """The index of the first condition whose ``test`` holds, else -1; f[k] is None, or the
+        value atom k takes at an event instant (see the engine)."""
+        out = em.name_atoms(self.parts.atoms)
+        for i, c in enumerate(conditions):
+            out.append(f"if {test.format(em(c))}:")
+            out.append(f"    return {i}")
+        return [*out, "return -1"]
+
+    def reset(self, em: PythonEmitter, rs: Sequence[tuple[int, Expr]]) -> list[str]:
+        new = {i: em(e) for i, e in rs}
+        return [f"return [{', '.join(new.get(i, f'v{i}') for i in range(self.n))}]"]
+
+
+# ---------------------------------------------------------------- the generator
 
 
 class CodeGenerator:
@@ -238,7 +460,7 @@ class CodeGenerator:
         self.param_names = tuple(system.parameters)
         self.param_index = {p: i for i, p in enumerate(self.param_names)}
         self.consts = {c.name: c.value.value for c in system.constants.values()}
-        self._factories: dict[tuple[int, ...], tuple[object, dict]] = {}
+        self._compiled: dict[tuple[int, ...], CompiledModes] = {}
         self._inlined: dict[int, Expr] = {}
 
     def _inline(self, e: Expr) -> Expr:
@@ -247,186 +469,103 @@ class CodeGenerator:
             self._inlined[key] = self.system.inline(e)
         return self._inlined[key]
 
-    def factory(self, modes: tuple[int, ...]):
-        """(factory, info) for a mode vector; ``factory(*param_values)`` gives the functions."""
-        if modes not in self._factories:
-            self._factories[modes] = self._build(modes)
-        return self._factories[modes]
+    def factory(self, modes: tuple[int, ...]) -> CompiledModes:
+        """The compiled functions of a mode vector; ``factory(modes).make(*param_values)`` gives them."""
+        if modes not in self._compiled:
+            self._compiled[modes] = self._build(modes)
+        return self._compiled[modes]
 
-    def parts(self, modes: tuple[int, ...]) -> dict:
+    def parts(self, modes: tuple[int, ...]) -> ModeParts:
         """The specialized IR of a mode vector: flows, guards, invariants, resets and atoms."""
         system = self.system
         names = {a.name: a.modes[m].name for a, m in zip(system.automata, modes)}
-        n = len(system.variables)
 
         def spec(e: Expr) -> Expr:
             return specialize(self._inline(e), names, self.consts)
 
-        # flows: each variable from the current mode of the automaton that owns its flows
-        derivs: list[Expr] = [num(0)] * n
-        for a, m in zip(system.automata, modes):
+        derivs = self._flows(modes, spec)
+        jumps, guards, reset_exprs = self._jumps(modes, spec)
+        invariants, invariant_texts = self._invariants(modes, spec)
+        atoms = _atoms(guards + invariants)
+        time_dependent = any(any(x.op is Op.TIME for x in walk(c)) for c in guards + invariants + derivs)
+        return ModeParts(
+            derivs=derivs,
+            jumps=jumps,
+            guards=guards,
+            reset_exprs=reset_exprs,
+            invariants=invariants,
+            invariant_texts=invariant_texts,
+            atoms=atoms,
+            rates=tuple(_atom_rates(atoms, derivs, system)),
+            time_dependent=time_dependent,
+        )
+
+    def _flows(self, modes: tuple[int, ...], spec: Callable[[Expr], Expr]) -> tuple[Expr, ...]:
+        """Each variable's derivative, from the current mode of the automaton that owns its flows."""
+        derivs: list[Expr] = [num(0)] * len(self.system.variables)
+        for a, m in zip(self.system.automata, modes):
             for var_name, flow in a.modes[m].flows.items():
                 derivs[self.var_index[var_name]] = spec(flow)
-        # jumps in priority order, invariants of all current modes
+        return tuple(derivs)
+
+    def _jumps(
+        self, modes: tuple[int, ...], spec: Callable[[Expr], Expr]
+    ) -> tuple[tuple[JumpRef, ...], tuple[Expr, ...], tuple[tuple[tuple[int, Expr], ...], ...]]:
+        """The jumps that can fire in this combination of modes (priority order), their guards
+        and resets."""
         jumps: list[JumpRef] = []
         guards: list[Expr] = []
-        reset_exprs: list[list[tuple[int, Expr]]] = []
-        invariants: list[Expr] = []
-        invariant_texts: list[str] = []
-        for ai, (a, m) in enumerate(zip(system.automata, modes)):
-            mode = a.modes[m]
-            for inv in mode.invariants:
-                invariants.append(spec(inv.expr))
-                invariant_texts.append(f"'{inv.text}' of {a.name}.{mode.name}")
-            for j in mode.jumps:
+        reset_exprs: list[tuple[tuple[int, Expr], ...]] = []
+        for ai, (a, m) in enumerate(zip(self.system.automata, modes)):
+            for j in a.modes[m].jumps:
                 g = spec(j.guard.expr)
                 if g.op is Op.BOOL and not g.payload:
                     continue  # can never fire in this combination of modes
-                target = a.mode_names.index(j.target)
-                rs = [(self.var_index[v], spec(e)) for v, e in j.resets]
-                jumps.append(JumpRef(ai, j, target, tuple(i for i, _ in rs)))
+                rs = tuple((self.var_index[v], spec(e)) for v, e in j.resets)
+                jumps.append(JumpRef(ai, j, a.mode_names.index(j.target), tuple(i for i, _ in rs)))
                 guards.append(g)
                 reset_exprs.append(rs)
-        # atoms: the state- or time-dependent comparisons of guards and invariants
-        atom_list: list[Expr] = []
-        atom_keys: dict[Expr, int] = {}
-        for cond in guards + invariants:
-            for atom in atoms_of(cond):
-                if atom not in atom_keys:
-                    atom_keys[atom] = len(atom_list)
-                    atom_list.append(atom)
-        time_dependent = any(any(x.op is Op.TIME for x in walk(c)) for c in guards + invariants + derivs)
-        return {
-            "rates": _atom_rates(atom_list, derivs, system),
-            "derivs": derivs,
-            "jumps": jumps,
-            "guards": guards,
-            "reset_exprs": reset_exprs,
-            "invariants": invariants,
-            "invariant_texts": invariant_texts,
-            "atom_list": atom_list,
-            "atom_keys": atom_keys,
-            "time_dependent": time_dependent,
-        }
+        return tuple(jumps), tuple(guards), tuple(reset_exprs)
 
-    def _build(self, modes: tuple[int, ...]):
+    def _invariants(self, modes: tuple[int, ...], spec: Callable[[Expr], Expr]) -> tuple[tuple[Expr, ...], tuple[str, ...]]:
+        invariants: list[Expr] = []
+        texts: list[str] = []
+        for a, m in zip(self.system.automata, modes):
+            mode = a.modes[m]
+            for inv in mode.invariants:
+                invariants.append(spec(inv.expr))
+                texts.append(f"'{inv.text}' of {a.name}.{mode.name}")
+        return tuple(invariants), tuple(texts)
+
+    def _build(self, modes: tuple[int, ...]) -> CompiledModes:
         p = self.parts(modes)
-        n = len(self.system.variables)
-        derivs, atom_list, guards, invariants = p["derivs"], p["atom_list"], p["guards"], p["invariants"]
-        jumps, invariant_texts, time_dependent = p["jumps"], p["invariant_texts"], p["time_dependent"]
-        source = self._source(n, derivs, atom_list, p["atom_keys"], guards, invariants, p["reset_exprs"], p["rates"])
+        source = _ScalarSource(self, p).text()
         namespace = dict(_NAMESPACE)
         code = compile(source, "<hybridlang generated>", "exec")
         exec(code, namespace)  # the source is ours alone: see the module docstring
-        info = {
-            "jumps": tuple(jumps),
-            "atom_ops": tuple(a.op for a in atom_list),
-            "atom_exprs": tuple(atom_list),
-            "invariant_texts": tuple(invariant_texts),
-            "time_dependent": time_dependent,
-            "source": source,
-            "atom_reads": tuple(sorted({self.var_index[name] for a in atom_list for name in symbols(a, Op.VAR)})),
-            "guards": tuple(guards),  # the conditions as compiled: their atoms are the nodes of atom_exprs
-            "invariants": tuple(invariants),
-            "rate_ok": tuple(r is not None for r in p["rates"]),
-            "atom_exact": tuple(not symbols(a, Op.VAR) for a in atom_list),
-            "rate_reads": tuple(
-                sorted({self.var_index[name] for r in p["rates"] if r is not None for name in symbols(r, Op.VAR)})
-            ),
-        }
-        return namespace["_factory"], info
-
-    def _source(self, n, derivs, atom_list, atom_keys, guards, invariants, reset_exprs, rates=()) -> str:
-        params = ", ".join(f"p{i}" for i in range(len(self.param_names)))
-        unpack = _unpack(n)
-        lines = [f"def _factory({params}):"]
-
-        def function(header: str, roots: list[Expr], body) -> None:
-            em = _Emitter(self.var_index, self.param_index, self.consts)
-            em.prepare(roots)
-            lines.append(f"    def {header}:")
-            if unpack:
-                lines.append(f"        {unpack}")
-            for line in em.lines:
-                lines.append(f"        {line}")
-            for line in body(em):
-                lines.append(f"        {line}")
-
-        function("rhs(t, y)", derivs, lambda em: [f"return [{', '.join(em.expr(d) for d in derivs)}]" if n else "return []"])
-
-        def g_text(em: _Emitter, atom: Expr) -> str:
-            return f"({em.expr(atom.args[0])} - {em.expr(atom.args[1])})"
-
-        atom_roots = [x for a in atom_list for x in a.args]
-        function(
-            "atoms(t, y)",
-            atom_roots,
-            lambda em: [f"return ({''.join(g_text(em, a) + ', ' for a in atom_list)})"],
+        return CompiledModes(
+            make=namespace["_factory"],
+            jumps=p.jumps,
+            atom_ops=tuple(a.op for a in p.atoms),
+            atom_exprs=p.atoms,
+            invariant_texts=p.invariant_texts,
+            time_dependent=p.time_dependent,
+            source=source,
+            atom_reads=self.reads(p.atoms),
+            guards=p.guards,
+            invariants=p.invariants,
+            rate_ok=tuple(r is not None for r in p.rates),
+            atom_exact=tuple(not symbols(a, Op.VAR) for a in p.atoms),
+            rate_reads=self.reads(r for r in p.rates if r is not None),
         )
 
-        # the atoms' time derivatives along the flow (0.0 where an atom has none: see rate_ok), and
-        # the larger magnitude of each atom's two sides (the scale of its rounding and integration error)
-        rate_roots = [r for r in rates if r is not None]
-        function(
-            "rates(t, y)",
-            rate_roots,
-            lambda em: [f"return ({''.join((em.expr(r) if r is not None else '0.0') + ', ' for r in rates)})"],
-        )
-        function(
-            "scales(t, y)",
-            atom_roots,
-            lambda em: [f"return ({''.join(f'max(abs({em.expr(a.args[0])}), abs({em.expr(a.args[1])})), ' for a in atom_list)})"],
-        )
-
-        def monitor_body(em: _Emitter) -> list[str]:
-            out = []
-            if n:
-                out.append(f"if ({' + '.join(f'0.0 * v{i}' for i in range(n))}) != 0.0:")
-                out.append("    return -1")
-            if not atom_list:
-                out.append("return 0")
-                return out
-            for k, a in enumerate(atom_list):
-                out.append(f"g{k} = {g_text(em, a)}")
-            bits = " | ".join(f"((g{k} {_TRACK[a.op]} 0.0) << {k})" for k, a in enumerate(atom_list))
-            out.append(f"return {bits}")
-            return out
-
-        function("monitor(t, y)", atom_roots, monitor_body)
-
-        def truth_body(em: _Emitter, conditions: list[Expr], on_true: str) -> list[str]:
-            out = []
-            for k, a in enumerate(atom_list):
-                # f[k] is None, or the value the atom takes at an event instant (see the engine)
-                out.append(f"a{k} = ({g_text(em, a)} {_COMPARE[a.op]} 0.0) if f[{k}] is None else f[{k}]")
-                em.atom_names[a] = f"a{k}"
-            for i, c in enumerate(conditions):
-                test = em.expr(c)
-                out.append(f"if {test if on_true == 'hold' else f'not {test}'}:")
-                out.append(f"    return {i}")
-            out.append("return -1")
-            return out
-
-        # Atoms are named before conditions are printed, so each condition reads a0, a1, ...
-        function("enabled(t, y, f)", atom_roots, lambda em: truth_body(em, guards, "hold"))
-        function("violated(t, y, f)", atom_roots, lambda em: truth_body(em, invariants, "fail"))
-        reset_names = []
-        for j, rs in enumerate(reset_exprs):
-
-            def reset_body(em: _Emitter, rs=rs) -> list[str]:
-                new = {i: em.expr(e) for i, e in rs}
-                values = ", ".join(new.get(i, f"v{i}") for i in range(n))
-                return [f"return [{values}]"]
-
-            function(f"reset{j}(t, y)", [e for _, e in rs], reset_body)
-            reset_names.append(f"reset{j}")
-        resets = "(" + "".join(f"{r}, " for r in reset_names) + ")"
-        lines.append(f"    return rhs, atoms, monitor, enabled, violated, {resets}, rates, scales")
-        return "\n".join(lines) + "\n"
+    def reads(self, exprs) -> tuple[int, ...]:
+        """The variables (sorted indices) that any of ``exprs`` reads."""
+        return tuple(sorted({self.var_index[name] for e in exprs for name in symbols(e, Op.VAR)}))
 
     def mode_code(self, modes: tuple[int, ...], param_values: Sequence[float]) -> ModeCode:
-        factory, info = self.factory(modes)
-        rhs, atoms, monitor, enabled, violated, resets, rates, scales = factory(*param_values)  # type: ignore[operator]
+        compiled = self.factory(modes)
+        rhs, atoms, monitor, enabled, violated, resets, rates, scales = compiled.make(*param_values)
         return ModeCode(
             modes=modes,
             rhs=rhs,
@@ -435,15 +574,24 @@ class CodeGenerator:
             enabled=enabled,
             violated=violated,
             resets=resets,
-            jumps=info["jumps"],
-            atom_ops=info["atom_ops"],
-            invariant_texts=info["invariant_texts"],
-            time_dependent=info["time_dependent"],
-            source=info["source"],
-            atom_reads=info["atom_reads"],
+            jumps=compiled.jumps,
+            atom_ops=compiled.atom_ops,
+            invariant_texts=compiled.invariant_texts,
+            time_dependent=compiled.time_dependent,
+            source=compiled.source,
+            atom_reads=compiled.atom_reads,
             rates=rates,
             scales=scales,
-            rate_ok=info["rate_ok"],
-            atom_exact=info["atom_exact"],
-            rate_reads=info["rate_reads"],
+            rate_ok=compiled.rate_ok,
+            atom_exact=compiled.atom_exact,
+            rate_reads=compiled.rate_reads,
         )
+
+
+def _atoms(conditions: Sequence[Expr]) -> tuple[Expr, ...]:
+    """The distinct (by structure) state- or time-dependent comparisons of the conditions, in order."""
+    found: dict[Expr, None] = {}
+    for cond in conditions:
+        for atom in atoms_of(cond):
+            found.setdefault(atom, None)
+    return tuple(found)
