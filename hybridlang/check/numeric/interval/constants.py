@@ -11,7 +11,8 @@ from collections.abc import Callable, Mapping
 from fractions import Fraction
 
 from ....errors import InternalError
-from ....ir.nodes import Expr, Op
+from ....ir.nodes import Expr
+from ....ir.walk import Memo
 from .core import EmptyIntervalError, Interval, from_fraction
 from .walker import evaluate_interval
 
@@ -21,41 +22,7 @@ _EXACT_MAX_EXPONENT = 256
 
 def _exact(expr: Expr, exact: Mapping[str, Fraction]) -> Fraction | bool | None:
     """The exact rational value of a constant expression built from rationals, or None."""
-    memo: dict[int, Fraction | bool | None] = {}
-
-    def go(e: Expr) -> Fraction | bool | None:
-        key = id(e)
-        if key not in memo:
-            memo[key] = node(e)
-        return memo[key]
-
-    def node(e: Expr) -> Fraction | bool | None:
-        op = e.op
-        if op is Op.NUM:
-            return Fraction(e.payload)  # type: ignore[arg-type]
-        if op is Op.BOOL:
-            return bool(e.payload)
-        if op is Op.CONST:
-            return exact.get(e.payload)  # type: ignore[arg-type]
-        if op is Op.ITE:
-            c = go(e.args[0])
-            if c is None:
-                return None
-            return go(e.args[1]) if c else go(e.args[2])
-        if op not in _EXACT_OPS:
-            return None
-        a = [go(x) for x in e.args]
-        if any(x is None for x in a):
-            return None
-        try:
-            out = _EXACT_OPS[op](*a)
-        except (ZeroDivisionError, OverflowError):
-            return None
-        if isinstance(out, Fraction) and max(out.numerator.bit_length(), out.denominator.bit_length()) > _EXACT_LIMIT_BITS:
-            return None
-        return out
-
-    return go(expr)
+    return _ExactValue(exact).walk(expr)
 
 
 def _exact_pow(base: Fraction, exponent: Fraction) -> Fraction | None:
@@ -66,27 +33,75 @@ def _exact_pow(base: Fraction, exponent: Fraction) -> Fraction | None:
     return base ** int(exponent)
 
 
-_EXACT_OPS: dict[Op, Callable[..., Fraction | bool | None]] = {
-    Op.ADD: lambda a, b: a + b,
-    Op.SUB: lambda a, b: a - b,
-    Op.MUL: lambda a, b: a * b,
-    Op.DIV: lambda a, b: a / b,
-    Op.NEG: lambda a: -a,
-    Op.POW: _exact_pow,
-    Op.ABS: abs,
-    Op.MIN: min,
-    Op.MAX: max,
-    Op.LT: lambda a, b: a < b,
-    Op.LE: lambda a, b: a <= b,
-    Op.GT: lambda a, b: a > b,
-    Op.GE: lambda a, b: a >= b,
-    Op.EQ: lambda a, b: a == b,
-    Op.NE: lambda a, b: a != b,
-    Op.NOT: lambda a: not a,
-    Op.AND: lambda a, b: a and b,
-    Op.OR: lambda a, b: a or b,
-    Op.IMPLIES: lambda a, b: (not a) or b,
-}
+def _exactly(f: Callable[..., Fraction | bool | None]) -> Callable[[_ExactValue, Expr], Fraction | bool | None]:
+    """The rule of an operator that maps exact arguments to an exact value by ``f``."""
+
+    def rule(self: _ExactValue, e: Expr) -> Fraction | bool | None:
+        return self.combine(e, f)
+
+    return rule
+
+
+class _ExactValue(Memo["Fraction | bool | None"]):
+    """The exact value of a constant expression, or None where it has none here: a symbol other than
+    a constant with an exact value (``exact``), pi or another irrational function, a division by
+    zero, a power that is not a small integer one, a result beyond ``_EXACT_LIMIT_BITS``."""
+
+    def __init__(self, exact: Mapping[str, Fraction]):
+        self.exact = exact
+
+    def op_num(self, e: Expr) -> Fraction:
+        return Fraction(e.payload)  # type: ignore[arg-type]
+
+    def op_bool(self, e: Expr) -> bool:
+        return bool(e.payload)
+
+    def op_const(self, e: Expr) -> Fraction | None:
+        return self.exact.get(e.payload)  # type: ignore[arg-type]
+
+    def op_ite(self, e: Expr) -> Fraction | bool | None:
+        c = self(e.args[0])
+        if c is None:
+            return None
+        return self(e.args[1]) if c else self(e.args[2])
+
+    def inexact(self, e: Expr) -> None:
+        return None
+
+    op_pi = op_time = op_var = op_param = op_let = op_mode = inexact
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = op_sqrt = op_exp = op_log = inexact
+
+    def combine(self, e: Expr, f: Callable[..., Fraction | bool | None]) -> Fraction | bool | None:
+        a = [self(x) for x in e.args]
+        if any(x is None for x in a):
+            return None
+        try:
+            out = f(*a)
+        except (ZeroDivisionError, OverflowError):
+            return None
+        if isinstance(out, Fraction) and max(out.numerator.bit_length(), out.denominator.bit_length()) > _EXACT_LIMIT_BITS:
+            return None
+        return out
+
+    op_add = _exactly(lambda a, b: a + b)
+    op_sub = _exactly(lambda a, b: a - b)
+    op_mul = _exactly(lambda a, b: a * b)
+    op_div = _exactly(lambda a, b: a / b)
+    op_neg = _exactly(lambda a: -a)
+    op_pow = _exactly(_exact_pow)
+    op_abs = _exactly(abs)
+    op_min = _exactly(min)
+    op_max = _exactly(max)
+    op_lt = _exactly(lambda a, b: a < b)
+    op_le = _exactly(lambda a, b: a <= b)
+    op_gt = _exactly(lambda a, b: a > b)
+    op_ge = _exactly(lambda a, b: a >= b)
+    op_eq = _exactly(lambda a, b: a == b)
+    op_ne = _exactly(lambda a, b: a != b)
+    op_not = _exactly(lambda a: not a)
+    op_and = _exactly(lambda a, b: a and b)
+    op_or = _exactly(lambda a, b: a or b)
+    op_implies = _exactly(lambda a, b: (not a) or b)
 
 
 def _enclose_constant_expr(

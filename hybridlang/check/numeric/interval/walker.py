@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection, Mapping
+from collections.abc import Collection, Mapping
 from numbers import Rational
 
 from ....errors import InternalError
 from ....ir.kleene import and3, not3, or3
-from ....ir.nodes import Expr, Op, Type
+from ....ir.nodes import Expr, Type
+from ....ir.walk import Memo
 from .core import PI, DomainError, Interval, PartialDomainError, atan2, from_fraction, hull
 from .truth import Truth, eq, ge, gt, le, lt, ne
-
-_COMPARE: dict[Op, Callable[[Interval, Interval], Truth]] = {Op.LT: lt, Op.LE: le, Op.GT: gt, Op.GE: ge, Op.EQ: eq, Op.NE: ne}
 
 
 def _as_interval(x: object, what: str) -> Interval:
@@ -49,162 +48,268 @@ def evaluate_interval(
     The second operand is still evaluated on the whole box (not narrowed by the condition), so
     ``x > 0 and sqrt(x) > 1`` on ``x in [-1, 4]`` reports a possible failure of ``sqrt``.
     """
-    memo: dict[int, Interval | Truth] = {}
-    let_values: dict[str, Interval | Truth] = {}
-
-    def partial(message: str) -> None:
-        if possible_failures is None:
-            raise PartialDomainError(message)
-        possible_failures.append(message)
-
-    def ev(e: Expr):
-        key = id(e)
-        if key in memo:
-            return memo[key]
-        out = _node(e)
-        memo[key] = out
-        return out
-
-    def conditional(e: Expr, condition: str):
-        """Value of ``e`` evaluated only where ``condition`` holds (unknown on the box)."""
-        try:
-            return ev(e)
-        except DomainError as exc:
-            if not exc.certain:
-                raise
-            partial(f"{exc} (where {condition})")
-            return _FAILED
-
-    def _node(e: Expr):
-        op = e.op
-        try:
-            if op is Op.NUM:
-                return from_fraction(e.payload)  # type: ignore[arg-type]
-            if op is Op.BOOL:
-                return bool(e.payload)
-            if op is Op.PI:
-                return PI
-            if op is Op.TIME:
-                if time is None:
-                    raise TypeError
-                return _as_interval(time, "the time")
-            if op is Op.VAR:
-                return _as_interval(variables[e.payload], f"variable {e.payload!r}")  # type: ignore[index]
-            if op is Op.PARAM:
-                return _as_interval(params[e.payload], f"parameter {e.payload!r}")  # type: ignore[index]
-            if op is Op.CONST:
-                return _as_interval(consts[e.payload], f"constant {e.payload!r}")  # type: ignore[index]
-            if op is Op.LET:
-                name = e.payload
-                if name not in let_values:
-                    let_values[name] = ev(lets[name])  # type: ignore[index]
-                return let_values[name]
-            if op is Op.MODE:
-                automaton, mode = e.payload  # type: ignore[misc]
-                current = modes[automaton]  # type: ignore[index]
-                if isinstance(current, str):
-                    return current == mode
-                if mode not in current:
-                    return False
-                return True if len(set(current)) == 1 else None
-        except (KeyError, TypeError):
-            raise InternalError(f"no value for {op.value} {e.payload!r}") from None
-        if op is Op.AND:
-            a = ev(e.args[0])
-            if a is False:
-                return False
-            if a is True:
-                return ev(e.args[1])
-            b = conditional(e.args[1], "the left side of 'and' holds")
-            return False if b is _FAILED else and3(a, b)
-        if op is Op.OR:
-            a = ev(e.args[0])
-            if a is True:
-                return True
-            if a is False:
-                return ev(e.args[1])
-            b = conditional(e.args[1], "the left side of 'or' fails")
-            return True if b is _FAILED else or3(a, b)
-        if op is Op.IMPLIES:
-            a = ev(e.args[0])
-            if a is False:
-                return True
-            if a is True:
-                return ev(e.args[1])
-            b = conditional(e.args[1], "the premise of 'implies' holds")
-            return True if b is _FAILED else or3(None, b)
-        if op is Op.NOT:
-            return not3(ev(e.args[0]))
-        if op is Op.ITE:
-            c = ev(e.args[0])
-            if c is True:
-                return ev(e.args[1])
-            if c is False:
-                return ev(e.args[2])
-            failures: list[DomainError] = []
-            branches = []
-            for branch in e.args[1:]:
-                try:
-                    branches.append(ev(branch))
-                except DomainError as exc:
-                    if not exc.certain:
-                        raise
-                    failures.append(exc)
-            if len(failures) == 2:
-                raise DomainError(f"both branches of 'if' fail: {failures[0]}; {failures[1]}")
-            if failures:
-                partial(f"{failures[0]} (in a branch of 'if' that may be taken)")
-                return branches[0]
-            t, f = branches
-            if e.type is Type.BOOL:
-                return t if t == f else None
-            return hull(t, f)
-        a = [ev(x) for x in e.args]
-        if op is Op.ADD:
-            return a[0] + a[1]
-        if op is Op.SUB:
-            return a[0] - a[1]
-        if op is Op.MUL:
-            if e.args[0] is e.args[1] or e.args[0] == e.args[1]:
-                return a[0].sqr()  # the same real twice: x * x >= 0
-            return a[0] * a[1]
-        if op is Op.DIV:
-            return a[0].div(a[1], on_partial=partial)
-        if op is Op.POW:
-            return a[0].pow(a[1], on_partial=partial)
-        if op is Op.NEG:
-            return -a[0]
-        if op in _COMPARE:
-            return _COMPARE[op](a[0], a[1])
-        if op is Op.SIN:
-            return a[0].sin()
-        if op is Op.COS:
-            return a[0].cos()
-        if op is Op.TAN:
-            return a[0].tan(on_partial=partial)
-        if op is Op.ASIN:
-            return a[0].asin(on_partial=partial)
-        if op is Op.ACOS:
-            return a[0].acos(on_partial=partial)
-        if op is Op.ATAN:
-            return a[0].atan()
-        if op is Op.ATAN2:
-            return atan2(a[0], a[1])
-        if op is Op.SQRT:
-            return a[0].sqrt(on_partial=partial)
-        if op is Op.EXP:
-            return a[0].exp()
-        if op is Op.LOG:
-            return a[0].log(on_partial=partial)
-        if op is Op.ABS:
-            return abs(a[0])
-        if op is Op.MIN:
-            return a[0].minimum(a[1])
-        if op is Op.MAX:
-            return a[0].maximum(a[1])
-        raise InternalError(f"evaluate_interval: unhandled operator {op}")
-
-    return ev(expr)
+    walker = IntervalWalker(
+        variables=variables, params=params, consts=consts, lets=lets, modes=modes, time=time, possible_failures=possible_failures
+    )
+    return walker.walk(expr)
 
 
 _FAILED = object()  # a branch that certainly fails wherever it is taken
+
+
+def _no_value(e: Expr) -> InternalError:
+    return InternalError(f"no value for {e.op.value} {e.payload!r}")
+
+
+class IntervalWalker(Memo["Interval | Truth"]):
+    """``evaluate_interval`` as a walker: one rule per operator, each node once per walk.
+
+    A missing or ill-typed value of a leaf (no such variable, no time given) is a bug of the
+    caller: ``InternalError``. A possible failure goes to ``on_partial``: ``None`` makes the
+    interval operations raise ``PartialDomainError``, a list's ``append`` records it.
+    """
+
+    def __init__(
+        self,
+        *,
+        variables: Mapping[str, Interval] | None = None,
+        params: Mapping[str, Interval] | None = None,
+        consts: Mapping[str, Interval] | None = None,
+        lets: Mapping[str, Expr] | None = None,
+        modes: Mapping[str, str | Collection[str]] | None = None,
+        time: Interval | None = None,
+        possible_failures: list[str] | None = None,
+    ):
+        self.variables = variables
+        self.params = params
+        self.consts = consts
+        self.lets = lets
+        self.modes = modes
+        self.time = time
+        self.on_partial = None if possible_failures is None else possible_failures.append
+
+    def partial(self, message: str) -> None:
+        if self.on_partial is None:
+            raise PartialDomainError(message)
+        self.on_partial(message)
+
+    def conditional(self, e: Expr, condition: str):
+        """Value of ``e`` evaluated only where ``condition`` holds (unknown on the box)."""
+        try:
+            return self(e)
+        except DomainError as exc:
+            if not exc.certain:
+                raise
+            self.partial(f"{exc} (where {condition})")
+            return _FAILED
+
+    # ------------------------------------------------------------ leaves
+
+    def op_num(self, e: Expr):
+        try:
+            return from_fraction(e.payload)  # type: ignore[arg-type]
+        except (KeyError, TypeError):
+            raise _no_value(e) from None
+
+    def op_bool(self, e: Expr):
+        return bool(e.payload)
+
+    def op_pi(self, e: Expr):
+        return PI
+
+    def op_time(self, e: Expr):
+        if self.time is None:
+            raise _no_value(e)
+        return _as_interval(self.time, "the time")
+
+    def op_var(self, e: Expr):
+        try:
+            value = self.variables[e.payload]  # type: ignore[index]
+        except (KeyError, TypeError):
+            raise _no_value(e) from None
+        return value if isinstance(value, Interval) else _as_interval(value, f"variable {e.payload!r}")
+
+    def op_param(self, e: Expr):
+        try:
+            value = self.params[e.payload]  # type: ignore[index]
+        except (KeyError, TypeError):
+            raise _no_value(e) from None
+        return value if isinstance(value, Interval) else _as_interval(value, f"parameter {e.payload!r}")
+
+    def op_const(self, e: Expr):
+        try:
+            value = self.consts[e.payload]  # type: ignore[index]
+        except (KeyError, TypeError):
+            raise _no_value(e) from None
+        return value if isinstance(value, Interval) else _as_interval(value, f"constant {e.payload!r}")
+
+    def op_let(self, e: Expr):
+        try:
+            return self(self.lets[e.payload])  # type: ignore[index]
+        except (KeyError, TypeError):
+            raise _no_value(e) from None
+
+    def op_mode(self, e: Expr):
+        try:
+            automaton, mode = e.payload  # type: ignore[misc]
+            current = self.modes[automaton]  # type: ignore[index]
+            if isinstance(current, str):
+                return current == mode
+            if mode not in current:
+                return False
+            return True if len(set(current)) == 1 else None
+        except (KeyError, TypeError):
+            raise _no_value(e) from None
+
+    # ------------------------------------------------------------ logic: the second operand only where it matters
+
+    def op_and(self, e: Expr):
+        a = self(e.args[0])
+        if a is False:
+            return False
+        if a is True:
+            return self(e.args[1])
+        b = self.conditional(e.args[1], "the left side of 'and' holds")
+        return False if b is _FAILED else and3(a, b)
+
+    def op_or(self, e: Expr):
+        a = self(e.args[0])
+        if a is True:
+            return True
+        if a is False:
+            return self(e.args[1])
+        b = self.conditional(e.args[1], "the left side of 'or' fails")
+        return True if b is _FAILED else or3(a, b)
+
+    def op_implies(self, e: Expr):
+        a = self(e.args[0])
+        if a is False:
+            return True
+        if a is True:
+            return self(e.args[1])
+        b = self.conditional(e.args[1], "the premise of 'implies' holds")
+        return True if b is _FAILED else or3(None, b)
+
+    def op_not(self, e: Expr):
+        return not3(self(e.args[0]))
+
+    def op_ite(self, e: Expr):
+        c = self(e.args[0])
+        if c is True:
+            return self(e.args[1])
+        if c is False:
+            return self(e.args[2])
+        failures: list[DomainError] = []
+        branches = []
+        for branch in e.args[1:]:
+            try:
+                branches.append(self(branch))
+            except DomainError as exc:
+                if not exc.certain:
+                    raise
+                failures.append(exc)
+        if len(failures) == 2:
+            raise DomainError(f"both branches of 'if' fail: {failures[0]}; {failures[1]}")
+        if failures:
+            self.partial(f"{failures[0]} (in a branch of 'if' that may be taken)")
+            return branches[0]
+        t, f = branches
+        if e.type is Type.BOOL:
+            return t if t == f else None
+        return hull(t, f)
+
+    # ------------------------------------------------------------ arithmetic and comparisons
+
+    def op_add(self, e: Expr):
+        a, b = e.args
+        return self(a) + self(b)
+
+    def op_sub(self, e: Expr):
+        a, b = e.args
+        return self(a) - self(b)
+
+    def op_mul(self, e: Expr):
+        a, b = e.args
+        x, y = self(a), self(b)
+        if a is b or a == b:
+            return x.sqr()  # the same real twice: x * x >= 0
+        return x * y
+
+    def op_div(self, e: Expr):
+        a, b = e.args
+        return self(a).div(self(b), on_partial=self.on_partial)
+
+    def op_pow(self, e: Expr):
+        a, b = e.args
+        return self(a).pow(self(b), on_partial=self.on_partial)
+
+    def op_neg(self, e: Expr):
+        return -self(e.args[0])
+
+    def op_lt(self, e: Expr):
+        a, b = e.args
+        return lt(self(a), self(b))
+
+    def op_le(self, e: Expr):
+        a, b = e.args
+        return le(self(a), self(b))
+
+    def op_gt(self, e: Expr):
+        a, b = e.args
+        return gt(self(a), self(b))
+
+    def op_ge(self, e: Expr):
+        a, b = e.args
+        return ge(self(a), self(b))
+
+    def op_eq(self, e: Expr):
+        a, b = e.args
+        return eq(self(a), self(b))
+
+    def op_ne(self, e: Expr):
+        a, b = e.args
+        return ne(self(a), self(b))
+
+    # ------------------------------------------------------------ functions
+
+    def op_sin(self, e: Expr):
+        return self(e.args[0]).sin()
+
+    def op_cos(self, e: Expr):
+        return self(e.args[0]).cos()
+
+    def op_tan(self, e: Expr):
+        return self(e.args[0]).tan(on_partial=self.on_partial)
+
+    def op_asin(self, e: Expr):
+        return self(e.args[0]).asin(on_partial=self.on_partial)
+
+    def op_acos(self, e: Expr):
+        return self(e.args[0]).acos(on_partial=self.on_partial)
+
+    def op_atan(self, e: Expr):
+        return self(e.args[0]).atan()
+
+    def op_atan2(self, e: Expr):
+        a, b = e.args
+        return atan2(self(a), self(b))
+
+    def op_sqrt(self, e: Expr):
+        return self(e.args[0]).sqrt(on_partial=self.on_partial)
+
+    def op_exp(self, e: Expr):
+        return self(e.args[0]).exp()
+
+    def op_log(self, e: Expr):
+        return self(e.args[0]).log(on_partial=self.on_partial)
+
+    def op_abs(self, e: Expr):
+        return abs(self(e.args[0]))
+
+    def op_min(self, e: Expr):
+        a, b = e.args
+        return self(a).minimum(self(b))
+
+    def op_max(self, e: Expr):
+        a, b = e.args
+        return self(a).maximum(self(b))
