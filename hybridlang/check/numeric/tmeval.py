@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from fractions import Fraction
 
 from ...ir.nodes import Expr, Op
+from ...ir.walk import Memo, refuse
 from .taylor import TM, tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
 
 
@@ -26,117 +27,174 @@ def fraction_enclosure(q: Fraction) -> tuple[float, float]:
 
 
 PI_ENCLOSURE = (math.pi, math.nextafter(math.pi, math.inf))
-_MONOTONE = {Op.ATAN: math.atan, Op.ATAN2: None, Op.TAN: math.tan, Op.ASIN: math.asin, Op.ACOS: math.acos}
+_NOT_YET = "{op} is not supported by Taylor-model reachability yet"
 
 
-class TMEvaluator:
-    """Evaluates real IR expressions (lets inlined, mode tests folded) to Taylor models."""
+class TMEvaluator(Memo[TM]):
+    """Evaluates real IR expressions (lets inlined, mode tests folded) to Taylor models.
+
+    One evaluator serves a basis and the constants' enclosures; ``evaluate`` walks one expression
+    over the models of the variables and parameters (``env``) and of the time. What it cannot
+    enclose (a condition, an undecided ``if``, a function off its domain) raises ``Unsupported``:
+    the method then says unknown.
+    """
 
     def __init__(self, basis, consts: Mapping[str, tuple[float, float]]):
         self.basis = basis
         self.consts = consts
+        self.env: Mapping[str, TM] = {}
+        self.time: TM | None = None
 
     def constant(self, lo: float, hi: float) -> TM:
         return TM.interval(self.basis, lo, hi) if lo != hi else TM.constant(self.basis, lo)
 
     def evaluate(self, expr: Expr, env: Mapping[str, TM], time: TM) -> TM:
-        memo: dict[int, TM] = {}
+        self.env = env
+        self.time = time
+        return self.walk(expr)
 
-        def go(e: Expr) -> TM:
-            key = id(e)
-            if key not in memo:
-                memo[key] = self._node(e, go, env, time)
-            return memo[key]
+    # ------------------------------------------------------------ leaves
 
-        return go(expr)
+    def op_num(self, e: Expr) -> TM:
+        return self.constant(*fraction_enclosure(Fraction(e.payload)))  # type: ignore[arg-type]
 
-    def _node(self, e: Expr, go, env, time) -> TM:
-        op = e.op
-        if op is Op.NUM:
-            return self.constant(*fraction_enclosure(Fraction(e.payload)))  # type: ignore[arg-type]
-        if op is Op.PI:
-            return self.constant(*PI_ENCLOSURE)
-        if op is Op.CONST:
-            return self.constant(*self.consts[e.payload])  # type: ignore[index]
-        if op in (Op.VAR, Op.PARAM):
-            return env[e.payload]  # type: ignore[index]
-        if op is Op.TIME:
-            return time
-        a = e.args
-        if op is Op.ADD:
-            return go(a[0]) + go(a[1])
-        if op is Op.SUB:
-            return go(a[0]) - go(a[1])
-        if op is Op.MUL:
-            return go(a[0]) * go(a[1])
-        if op is Op.NEG:
-            return -go(a[0])
-        if op is Op.DIV:
-            den = go(a[1])
-            return go(a[0]) * self._reciprocal(den)
-        if op is Op.POW:
-            return self._power(go(a[0]), a[1], go)
-        if op is Op.SIN:
-            return tm_sin(go(a[0]))
-        if op is Op.COS:
-            return tm_cos(go(a[0]))
-        if op is Op.EXP:
-            return tm_exp(go(a[0]))
-        if op is Op.LOG:
-            return self._checked(tm_log, go(a[0]), "log")
-        if op is Op.SQRT:
-            return self._checked(tm_sqrt, go(a[0]), "sqrt")
-        if op is Op.ABS:
-            x = go(a[0])
-            lo, hi = x.range()
-            if lo >= 0:
-                return x
-            if hi <= 0:
-                return -x
-            return TM.interval(self.basis, 0.0, max(-lo, hi))  # sound, loses the dependency on d
-        if op in (Op.MIN, Op.MAX):
-            x, y = go(a[0]), go(a[1])
-            dlo, dhi = (x - y).range()
-            first = dhi <= 0 if op is Op.MIN else dlo >= 0
-            second = dlo >= 0 if op is Op.MIN else dhi <= 0
-            if first:
-                return x
-            if second:
-                return y
-            (xlo, xhi), (ylo, yhi) = x.range(), y.range()
-            pick = min if op is Op.MIN else max
-            return TM.interval(self.basis, pick(xlo, ylo), pick(xhi, yhi))
-        if op in _MONOTONE and all(go(x).is_constant for x in a):
-            return self._interval_function(op, [go(x).range() for x in a])
-        if op is Op.ITE:
-            raise Unsupported("if-then-else in a flow or reset whose condition is not decided")
-        raise Unsupported(f"{op.value} is not supported by Taylor-model reachability yet")
+    def op_pi(self, e: Expr) -> TM:
+        return self.constant(*PI_ENCLOSURE)
 
-    def _interval_function(self, op: Op, args: list[tuple[float, float]]) -> TM:
-        """atan, atan2, tan, asin, acos of constant enclosures, from the endpoints.
+    def op_const(self, e: Expr) -> TM:
+        return self.constant(*self.consts[e.payload])  # type: ignore[index]
 
-        Each is monotone on the pieces used here (atan2 is checked not to meet its branch cut:
-        on a box away from the origin and the cut, its extremes are at the corners).
-        """
-        if op is Op.ATAN2:
-            (ylo, yhi), (xlo, xhi) = args
-            if xlo <= 0 and ylo <= 0 <= yhi:
-                raise Unsupported("atan2 on its branch cut")
-            values = [math.atan2(y, x) for y in (ylo, yhi) for x in (xlo, xhi)]
-        else:
-            lo, hi = args[0]
-            if op is Op.TAN:
-                k_lo, k_hi = math.floor(lo / math.pi + 0.5), math.floor(hi / math.pi + 0.5)
-                if k_lo != k_hi or abs(math.cos(lo)) < 1e-12 or abs(math.cos(hi)) < 1e-12:
-                    raise Unsupported("tan near a pole")
-            if op in (Op.ASIN, Op.ACOS) and (lo < -1 or hi > 1):
-                raise Unsupported(f"{op.value} outside [-1, 1]")
-            fn = _MONOTONE[op]
-            values = [fn(lo), fn(hi)]
+    def op_var(self, e: Expr) -> TM:
+        return self.env[e.payload]  # type: ignore[index]
+
+    op_param = op_var
+
+    def op_time(self, e: Expr) -> TM:
+        return self.time  # type: ignore[return-value]
+
+    # ------------------------------------------------------------ arithmetic
+
+    def op_add(self, e: Expr) -> TM:
+        a, b = e.args
+        return self(a) + self(b)
+
+    def op_sub(self, e: Expr) -> TM:
+        a, b = e.args
+        return self(a) - self(b)
+
+    def op_mul(self, e: Expr) -> TM:
+        a, b = e.args
+        return self(a) * self(b)
+
+    def op_neg(self, e: Expr) -> TM:
+        return -self(e.args[0])
+
+    def op_div(self, e: Expr) -> TM:
+        a, b = e.args
+        den = self(b)
+        return self(a) * self._reciprocal(den)
+
+    def op_pow(self, e: Expr) -> TM:
+        return self._power(self(e.args[0]), e.args[1])
+
+    # ------------------------------------------------------------ functions
+
+    def op_sin(self, e: Expr) -> TM:
+        return tm_sin(self(e.args[0]))
+
+    def op_cos(self, e: Expr) -> TM:
+        return tm_cos(self(e.args[0]))
+
+    def op_exp(self, e: Expr) -> TM:
+        return tm_exp(self(e.args[0]))
+
+    def op_log(self, e: Expr) -> TM:
+        return self._checked(tm_log, self(e.args[0]), "log")
+
+    def op_sqrt(self, e: Expr) -> TM:
+        return self._checked(tm_sqrt, self(e.args[0]), "sqrt")
+
+    def op_abs(self, e: Expr) -> TM:
+        x = self(e.args[0])
+        lo, hi = x.range()
+        if lo >= 0:
+            return x
+        if hi <= 0:
+            return -x
+        return TM.interval(self.basis, 0.0, max(-lo, hi))  # sound, loses the dependency on d
+
+    def op_min(self, e: Expr) -> TM:
+        x, y = self(e.args[0]), self(e.args[1])
+        dlo, dhi = (x - y).range()
+        return self._pick(x, y, dhi <= 0, dlo >= 0, min)
+
+    def op_max(self, e: Expr) -> TM:
+        x, y = self(e.args[0]), self(e.args[1])
+        dlo, dhi = (x - y).range()
+        return self._pick(x, y, dlo >= 0, dhi <= 0, max)
+
+    def _pick(self, x: TM, y: TM, first: bool, second: bool, pick) -> TM:
+        """x where it is certainly chosen, y where it is, else the interval of ``pick`` of both."""
+        if first:
+            return x
+        if second:
+            return y
+        (xlo, xhi), (ylo, yhi) = x.range(), y.range()
+        return TM.interval(self.basis, pick(xlo, ylo), pick(xhi, yhi))
+
+    # atan, atan2, tan, asin, acos only of constant enclosures, from the endpoints: each is
+    # monotone on the pieces used here (atan2 is checked not to meet its branch cut: on a box away
+    # from the origin and the cut, its extremes are at the corners)
+
+    def op_atan(self, e: Expr) -> TM:
+        ((lo, hi),) = self._constant_ranges(e)
+        return self._widened([math.atan(lo), math.atan(hi)])
+
+    def op_tan(self, e: Expr) -> TM:
+        ((lo, hi),) = self._constant_ranges(e)
+        k_lo, k_hi = math.floor(lo / math.pi + 0.5), math.floor(hi / math.pi + 0.5)
+        if k_lo != k_hi or abs(math.cos(lo)) < 1e-12 or abs(math.cos(hi)) < 1e-12:
+            raise Unsupported("tan near a pole")
+        return self._widened([math.tan(lo), math.tan(hi)])
+
+    def op_asin(self, e: Expr) -> TM:
+        return self._widened(self._unit_ends(e, math.asin))
+
+    def op_acos(self, e: Expr) -> TM:
+        return self._widened(self._unit_ends(e, math.acos))
+
+    def op_atan2(self, e: Expr) -> TM:
+        (ylo, yhi), (xlo, xhi) = self._constant_ranges(e)
+        if xlo <= 0 and ylo <= 0 <= yhi:
+            raise Unsupported("atan2 on its branch cut")
+        return self._widened([math.atan2(y, x) for y in (ylo, yhi) for x in (xlo, xhi)])
+
+    def _constant_ranges(self, e: Expr) -> list[tuple[float, float]]:
+        if all(self(x).is_constant for x in e.args):
+            return [self(x).range() for x in e.args]
+        raise Unsupported(_NOT_YET.format(op=e.op.value))
+
+    def _unit_ends(self, e: Expr, fn) -> list[float]:
+        ((lo, hi),) = self._constant_ranges(e)
+        if lo < -1 or hi > 1:
+            raise Unsupported(f"{e.op.value} outside [-1, 1]")
+        return [fn(lo), fn(hi)]
+
+    def _widened(self, values: list[float]) -> TM:
+        """An interval model around the extreme values, widened by 4 ulps for libm."""
         lo, hi = min(values), max(values)
         for _ in range(4):
             lo, hi = math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)
         return TM.interval(self.basis, lo, hi)
+
+    # ------------------------------------------------------------ what Taylor models do not enclose
+
+    op_ite = refuse(Unsupported, "if-then-else in a flow or reset whose condition is not decided")
+    op_bool = op_let = op_mode = refuse(Unsupported, _NOT_YET)
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = refuse(Unsupported, _NOT_YET)
+    op_not = op_and = op_or = op_implies = refuse(Unsupported, _NOT_YET)
+
+    # ------------------------------------------------------------ helpers
 
     def _reciprocal(self, den: TM) -> TM:
         if den.is_constant and den.rem[0] == 0.0 and den.rem[1] == 0.0:
@@ -146,7 +204,7 @@ class TMEvaluator:
             return self.constant(*fraction_enclosure(1 / Fraction(c)))
         return self._checked(tm_reciprocal, den, "division")
 
-    def _power(self, base: TM, exponent: Expr, go) -> TM:
+    def _power(self, base: TM, exponent: Expr) -> TM:
         if exponent.op is Op.NUM and Fraction(exponent.payload).denominator == 1:  # type: ignore[arg-type]
             n = int(Fraction(exponent.payload))  # type: ignore[arg-type]
             if n >= 0:
@@ -155,7 +213,7 @@ class TMEvaluator:
         lo, _ = base.range()
         if lo <= 0:
             raise Unsupported("a real power of a quantity that may be <= 0")
-        return tm_exp(go(exponent) * tm_log(base))
+        return tm_exp(self(exponent) * tm_log(base))
 
     @staticmethod
     def _checked(fn, x: TM, what: str) -> TM:
