@@ -357,8 +357,8 @@ def test_van_der_pol_is_proved_safe_and_no_run_sampled_outside_the_initial_set_r
 
 @pytest.mark.parametrize("count", [1, 2, 3, 5])
 def test_the_initial_set_starts_as_one_box_per_worker_and_they_tile_it(count):
-    from hybridlang.check.reach.analysis import Dimension
     from hybridlang.check.reach.boxes import _first_boxes
+    from hybridlang.check.reach.dimensions import Dimension
 
     dims = [Dimension("var", "x", 5.0, 9.0), Dimension("var", "y", -0.5, 0.5)]
     boxes = _first_boxes(dims, count)

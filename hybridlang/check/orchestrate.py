@@ -18,8 +18,9 @@ from ..ir.nodes import Property, PropertyKind
 from .evidence.validate import Validator, validate
 from .falsify.search import falsify_search
 from .options import CheckOptions
-from .reach.analysis import ReachOptions, auto_order, constant_enclosures, uncertain_dimensions
 from .reach.boxes import ReachSummary, reach_properties
+from .reach.dimensions import constant_enclosures, uncertain_dimensions
+from .reach.options import ReachOptions, auto_order
 from .smt.induction import check_induction
 from .subject import Subject
 from .verdict import Bound, PropertyResult, Verdict

@@ -4,7 +4,7 @@ A ``violated`` or ``witnessed`` verdict is reported only with evidence that does
 the code that found the run. The falsifier finds runs with the simulator (scipy's integrator,
 floating-point event location) and bmc finds them with z3 on a relaxation of the jump rules;
 neither is trusted to confirm its own answer. Here the run from the counterexample's start is
-followed again by Taylor-model reachability (``reach.py``): validated flowpipe steps with
+followed again by Taylor-model reachability (``reach/analysis.py``): validated flowpipe steps with
 outward-rounded interval remainders, each guard crossing decided rigorously (the guard provably
 false before the crossing window, crossed transversally inside it, no other guard possibly true
 there), resets applied to the enclosures.
@@ -41,7 +41,9 @@ from ...sim.result import Run
 from ..falsify.monitor import Trace, robustness
 from ..numeric.taylor import TM, basis
 from ..numeric.tmeval import TMEvaluator, Unsupported
-from ..reach.analysis import PropertyState, Reach, ReachOptions, Witness, constant_enclosures
+from ..reach.analysis import PropertyState, Reach, Witness
+from ..reach.dimensions import constant_enclosures
+from ..reach.options import ReachOptions
 from ..verdict import Counterexample, Evidence, Validation
 from .exactrun import validate_exact
 

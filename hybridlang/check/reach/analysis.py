@@ -10,14 +10,14 @@ the reset is applied to it. No wrapping happens at jumps.
 What is not covered makes the analysis stop with a reason: a guard that some runs of the box
 cross and others do not within the same window, two guards crossing in one window, a guard
 whose atoms change together, a flowpipe step that cannot be validated, an unsupported function.
-The caller (``engine``) then splits the initial box or reports ``unknown``.
+The caller (``boxes.py``) then splits the initial box or reports ``unknown``.
 """
 
 from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -35,59 +35,11 @@ from ..numeric.taylor import TM, basis, compose_time, restrict
 from ..numeric.tmeval import TMEvaluator, Unsupported
 from . import exactq
 from .carry import carry
+from .dimensions import Dimension, start_value
 from .flowpipe import step as flow_step
+from .options import ReachOptions
+from .outcome import Abort, BoxOutcome
 from .rescale import to_surface
-
-
-class Abort(Exception):
-    """The analysis of this box cannot continue: why, and whether splitting the box may help."""
-
-    def __init__(self, reason: str, *, split_may_help: bool = True):
-        super().__init__(reason)
-        self.reason = reason
-        self.split_may_help = split_may_help
-
-
-@dataclass(frozen=True)
-class ReachOptions:
-    order: int | None = None  # None: auto_order of the number of uncertain values
-    step: float = 0.05
-    min_step: float = 1e-5
-    max_step: float = 0.2
-    max_jumps: int = 200
-    max_chain: int = 100
-    slice_depth: int = 4  # halvings of a step's time range tried when a property is unknown on it
-    max_window_growth: int = 12
-    max_steps: int = 20000  # validated steps per box: more is reported, never a hang
-    deadline: float | None = None  # time.perf_counter() value after which the box is abandoned
-    max_remainder: float = 1.0  # a remainder wider than this: precision is lost, stop (see below)
-    lohner: bool = True  # carry remainders as a parallelepiped mapped by the flow's Jacobian (lohner.py)
-    lohner_above: float = 1e-10  # ... once a state's remainder is wider than this
-    lohner_rate: float = 5.0  # ... and grows faster than exp(rate t) in a plain step (wrapping)
-    average_jacobian: bool = True  # ... its first term from a Taylor model of the Jacobian over the step
-    lohner_rho: float = 3.0  # step length cap: h * ||Jacobian|| <= this while carrying
-    max_window_steps: int = 400  # steps of a crossing spread over several steps
-    rescale_crossings: bool = True  # such a crossing: integrate it in the guard's coordinate (rescale.py)
-    rescale_growth: float = 20.0  # ... and split the box there when the remainders grow more than this
-    max_pieces: int = 16  # splits of a box in the middle of its analysis (_split_branch)
-    gather_crossings: bool = True  # ... or, failing that, gather it into a box (else abort: split the box)
-    step_rtol: float = 1e-2  # local error per unit time, relative to a state's spread, steps aim at (0: grow always)
-    step_atol: float = 1e-3  # ... the spread counted at least this (relative to the state's size)
-    step_floor: float = 1e-3  # ... and steps shortened no further than this by it
-    exact_ms: int = 500  # z3's time for a nonlinear comparison the bounds leave open there (exactq.py; 0: off)
-    sharpen_pieces: int = 48  # bisections of a region tried to sharpen a property's bound (sharpen.py; 0: off)
-    # for following one run (validate.py): instants a step should end at, halvings of a step's
-    # time range tried for an eventually property on the step's segment, and whether a branch
-    # ends as soon as every eventually property is satisfied on it (the others being none)
-    targets: tuple[float, ...] = ()
-    eventually_slices: int = 0
-    stop_when_satisfied: bool = False
-    # ... and whether jumps enabled together are resolved as the simulator does (the first in
-    # declaration order: one run of the system) instead of exploring every choice
-    first_enabled: bool = False
-    # ... and whether a state whose remainders lie all on one side of 0 (a point's rounding
-    # errors) is recentred before a step, so that the Lohner carry can take it (carry.py)
-    recentre: bool = False
 
 
 @dataclass
@@ -113,27 +65,6 @@ class Witness:
 
 
 @dataclass
-class BoxOutcome:
-    """Result of analysing one initial box: per property, decided (True) or not (with reason)."""
-
-    decided: dict[str, bool]
-    reasons: dict[str, str]
-    aborted: Abort | None
-    steps: int = 0
-    jumps: int = 0
-    all_rest: bool = False  # every branch came to rest: the verdicts hold for all time
-    paths: list = field(default_factory=list)
-
-
-@dataclass
-class Dimension:
-    kind: str  # "var" or "param"
-    name: str
-    lo: float
-    hi: float
-
-
-@dataclass
 class _Branch:
     modes: tuple[int, ...]
     state: list[TM]
@@ -146,49 +77,6 @@ class _Branch:
     carried: list[TM] | None = None
     step_cap: float = math.inf
     params: dict | None = None  # the parameters' models on this branch's part of the box (see _split_branch)
-
-
-def auto_order(uncertain: int) -> int:
-    """The Taylor model order for this many uncertain values: 6 for up to 2 (their models have
-    at most 84 terms; the PD robot following its path needs the sixth order to keep y - x),
-    else 5 (126 terms for 3 values, 210 at the sixth order: the cost grows with the terms)."""
-    return 6 if uncertain <= 2 else 5
-
-
-def uncertain_dimensions(system: System, consts: dict[str, tuple[float, float]]) -> tuple[list[Dimension], dict]:
-    """The initial set and parameter box as normalized dimensions, plus fixed values (enclosures)."""
-    ev = TMEvaluator(basis(1, 0), consts)
-    fixed: dict[str, tuple[float, float]] = {}
-    dims: list[Dimension] = []
-
-    def enclose(expr: Expr) -> tuple[float, float]:
-        return ev.evaluate(expr, {}, TM.constant(ev.basis, 0.0)).range()
-
-    for v in system.variables:
-        if v.initial_set is not None:
-            lo, hi = enclose(v.initial_set.low.expr)[0], enclose(v.initial_set.high.expr)[1]
-            if lo < hi:
-                dims.append(Dimension("var", v.name, lo, hi))
-                continue
-        fixed[v.name] = enclose(v.nominal.expr)
-    for p in system.parameters.values():
-        if p.range is not None:
-            lo, hi = enclose(p.range.low.expr)[0], enclose(p.range.high.expr)[1]
-            if lo < hi:
-                dims.append(Dimension("param", p.name, lo, hi))
-                continue
-        fixed[p.name] = enclose(p.nominal.expr)
-    return dims, fixed
-
-
-def constant_enclosures(system: System) -> dict[str, tuple[float, float]]:
-    """Rigorous enclosures of every constant from its exact defining expression."""
-    out: dict[str, tuple[float, float]] = {}
-    b = basis(1, 0)
-    for name, c in system.constants.items():
-        ev = TMEvaluator(b, out)
-        out[name] = ev.evaluate(c.value.expr, {}, TM.constant(b, 0.0)).range()
-    return out
 
 
 class Reach:
@@ -209,16 +97,16 @@ class Reach:
         self.dims = dims
         self.horizon = horizon
         self.opt = options
-        self.basis = basis(len(dims) + 1, options.order if options.order is not None else auto_order(len(dims)))
+        self.basis = basis(len(dims) + 1, options.order_for(len(dims)))
         self.ev = TMEvaluator(self.basis, consts)
         self.consts = {n: 0.5 * (lo + hi) for n, (lo, hi) in consts.items()}
         self.var_names = [v.name for v in system.variables]
         self.env_params: dict[str, TM] = {}
         self.initial: list[TM] = []
         for v in system.variables:
-            self.initial.append(self._start_value(v.name, fixed))
+            self.initial.append(start_value(self.basis, dims, v.name, fixed))
         for p in system.parameters:
-            self.env_params[p] = self._start_value(p, fixed)
+            self.env_params[p] = start_value(self.basis, dims, p, fixed)
         self.steps = 0
         self.max_jumps_seen = 0
         self._spec_cache: dict = {}
@@ -230,15 +118,6 @@ class Reach:
         self.rescale_failures: list[str] = []  # why crossings in the guard's coordinate failed (diagnostics)
         self.interval_consts = interval_constants(system) if options.lohner else {}
         self.current_modes: tuple[int, ...] = tuple(a.mode_names.index(a.initial) for a in system.automata)
-
-    def _start_value(self, name: str, fixed: dict) -> TM:
-        for k, d in enumerate(self.dims):
-            if d.name == name:
-                mid = 0.5 * d.lo + 0.5 * d.hi
-                rad = math.nextafter(max(d.hi - mid, mid - d.lo), math.inf)
-                return TM.variable(self.basis, k, mid, rad)
-        lo, hi = fixed[name]
-        return TM.interval(self.basis, lo, hi) if lo != hi else TM.constant(self.basis, lo)
 
     # ------------------------------------------------------------ per mode vector
 

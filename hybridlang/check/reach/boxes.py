@@ -12,7 +12,10 @@ import time as _time
 from dataclasses import dataclass, replace
 
 from ...ir.nodes import System
-from .analysis import BoxOutcome, Dimension, PropertyState, Reach, ReachOptions, constant_enclosures, uncertain_dimensions
+from .analysis import PropertyState, Reach
+from .dimensions import Dimension, constant_enclosures, uncertain_dimensions
+from .options import ReachOptions
+from .outcome import BoxOutcome
 
 
 @dataclass

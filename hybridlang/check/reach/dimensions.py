@@ -1,0 +1,68 @@
+"""The uncertain values of an analysis: the initial set and the parameter box as normalized
+dimensions, each a range [lo, hi] that a variable d in [-1, 1] of the Taylor models stands for;
+every other value fixed (as an enclosure of its exact value)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ...ir.nodes import Expr, System
+from ..numeric.taylor import TM, Basis, basis
+from ..numeric.tmeval import TMEvaluator
+
+
+@dataclass(frozen=True)
+class Dimension:
+    kind: str  # "var" or "param"
+    name: str
+    lo: float
+    hi: float
+
+
+def uncertain_dimensions(system: System, consts: dict[str, tuple[float, float]]) -> tuple[list[Dimension], dict]:
+    """The initial set and parameter box as normalized dimensions, plus fixed values (enclosures)."""
+    ev = TMEvaluator(basis(1, 0), consts)
+    fixed: dict[str, tuple[float, float]] = {}
+    dims: list[Dimension] = []
+
+    def enclose(expr: Expr) -> tuple[float, float]:
+        return ev.evaluate(expr, {}, TM.constant(ev.basis, 0.0)).range()
+
+    for v in system.variables:
+        if v.initial_set is not None:
+            lo, hi = enclose(v.initial_set.low.expr)[0], enclose(v.initial_set.high.expr)[1]
+            if lo < hi:
+                dims.append(Dimension("var", v.name, lo, hi))
+                continue
+        fixed[v.name] = enclose(v.nominal.expr)
+    for p in system.parameters.values():
+        if p.range is not None:
+            lo, hi = enclose(p.range.low.expr)[0], enclose(p.range.high.expr)[1]
+            if lo < hi:
+                dims.append(Dimension("param", p.name, lo, hi))
+                continue
+        fixed[p.name] = enclose(p.nominal.expr)
+    return dims, fixed
+
+
+def constant_enclosures(system: System) -> dict[str, tuple[float, float]]:
+    """Rigorous enclosures of every constant from its exact defining expression."""
+    out: dict[str, tuple[float, float]] = {}
+    b = basis(1, 0)
+    for name, c in system.constants.items():
+        ev = TMEvaluator(b, out)
+        out[name] = ev.evaluate(c.value.expr, {}, TM.constant(b, 0.0)).range()
+    return out
+
+
+def start_value(b: Basis, dims: list[Dimension], name: str, fixed: dict[str, tuple[float, float]]) -> TM:
+    """The model of a variable or parameter at the start: the normalized variable of its
+    dimension if it is uncertain (a midpoint and a radius rounded up), else its fixed enclosure."""
+    for k, d in enumerate(dims):
+        if d.name == name:
+            mid = 0.5 * d.lo + 0.5 * d.hi
+            rad = math.nextafter(max(d.hi - mid, mid - d.lo), math.inf)
+            return TM.variable(b, k, mid, rad)
+    lo, hi = fixed[name]
+    return TM.interval(b, lo, hi) if lo != hi else TM.constant(b, lo)

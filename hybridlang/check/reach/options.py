@@ -1,0 +1,115 @@
+"""Frozen, self-validating options of one reachability analysis (method ``reach``).
+
+The defaults are the checker's; ``evidence/validate.py`` follows one run with a few of them
+changed (``targets``, ``eventually_slices``, ``stop_when_satisfied``, ``first_enabled``,
+``recentre``), and ``boxes.py`` sets the ``deadline`` of a check with a time limit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ...errors import OptionError
+
+
+def auto_order(uncertain: int) -> int:
+    """The Taylor model order for this many uncertain values: 6 for up to 2 (their models have
+    at most 84 terms; the PD robot following its path needs the sixth order to keep y - x),
+    else 5 (126 terms for 3 values, 210 at the sixth order: the cost grows with the terms)."""
+    return 6 if uncertain <= 2 else 5
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReachOptions:
+    # ---- the Taylor models
+    order: int | None = None  # their order; None: auto_order of the number of uncertain values
+
+    # ---- the flowpipe's steps
+    step: float = 0.05  # the first step, and the first after each jump
+    min_step: float = 1e-5  # a step that cannot be validated is halved down to this, then the box is given up
+    max_step: float = 0.2  # steps grow by at most 1.25 per step, up to this
+    # while a Lohner deviation is carried, the local error per unit time, relative to a state's
+    # spread, that steps aim at (0: grow always)
+    step_rtol: float = 1e-2
+    step_atol: float = 1e-3  # ... the spread counted at least this (relative to the state's size)
+    step_floor: float = 1e-3  # ... and steps shortened no further than this by it
+    max_remainder: float = 1.0  # a remainder wider than this: precision is lost, stop (stepping.py)
+
+    # ---- bounds on the work: more is reported as the reason, never a hang
+    max_jumps: int = 200  # jumps on one path
+    max_chain: int = 100  # jumps at one instant (more: Zeno)
+    max_steps: int = 20000  # validated steps per box
+    deadline: float | None = None  # time.perf_counter() value after which the box is abandoned
+
+    # ---- properties
+    slice_depth: int = 4  # halvings of a step's time range tried when a property is unknown on it
+    sharpen_pieces: int = 48  # bisections of a region tried to sharpen a property's bound (sharpen.py; 0: off)
+    exact_ms: int = 500  # z3's time for a nonlinear comparison the bounds leave open there (exactq.py; 0: off)
+
+    # ---- Lohner remainders (carry.py): a parallelepiped mapped by the flow's Jacobian
+    lohner: bool = True  # carry remainders so
+    lohner_above: float = 1e-10  # ... once a state's remainder is wider than this
+    lohner_rate: float = 5.0  # ... and grows faster than exp(rate t) in a plain step (wrapping)
+    average_jacobian: bool = True  # ... its first term from a Taylor model of the Jacobian over the step
+    lohner_rho: float = 3.0  # step length cap: h * ||Jacobian|| <= this while carrying
+
+    # ---- guard crossings (crossing_*.py)
+    max_window_growth: int = 12  # times a single crossing window is grown (by 1.6) to hold the whole box's crossing
+    max_window_steps: int = 400  # steps of a crossing spread over several steps
+    rescale_crossings: bool = True  # such a crossing: integrate it in the guard's coordinate (rescale.py)
+    rescale_growth: float = 20.0  # ... and split the box there when the remainders grow more than this
+    max_pieces: int = 16  # splits of a box in the middle of its analysis (split.py)
+    gather_crossings: bool = True  # ... or, failing that, gather it into a box (else abort: split the box)
+
+    # ---- following one run (evidence/validate.py)
+    targets: tuple[float, ...] = ()  # instants a step should end at, in increasing order
+    eventually_slices: int = 0  # halvings of a step's time range tried for an eventually property on its segment
+    stop_when_satisfied: bool = False  # a branch ends as soon as every (eventually) property is satisfied on it
+    # jumps enabled together resolved as the simulator does (the first in declaration order: one
+    # run of the system) instead of exploring every choice
+    first_enabled: bool = False
+    # a state whose remainders lie all on one side of 0 (a point's rounding errors) is recentred
+    # before a step, so that the Lohner carry can take it (carry.py)
+    recentre: bool = False
+
+    def __post_init__(self) -> None:
+        if self.order is not None and not (isinstance(self.order, int) and self.order >= 1):
+            raise OptionError(f"the Taylor model order must be an integer >= 1, not {self.order!r}")
+        if not self.step > 0:  # (as CheckOptions has it: the first step only needs to be positive)
+            raise OptionError(f"the flowpipe step must be positive, not {self.step}")
+        for name in ("min_step", "max_step", "max_remainder", "lohner_rho", "rescale_growth", "step_atol"):
+            _positive(name, getattr(self, name))
+        if self.min_step > self.max_step:
+            raise OptionError(f"min_step ({self.min_step}) must not exceed max_step ({self.max_step})")
+        for name in ("step_rtol", "step_floor", "lohner_above", "lohner_rate"):
+            _non_negative(name, getattr(self, name))
+        for name in ("max_jumps", "max_chain", "max_steps", "max_window_growth", "max_window_steps"):
+            _count(name, getattr(self, name), least=1)
+        for name in ("slice_depth", "sharpen_pieces", "exact_ms", "max_pieces", "eventually_slices"):
+            _count(name, getattr(self, name), least=0)
+        if self.deadline is not None and not math.isfinite(self.deadline):
+            raise OptionError(f"the deadline must be a finite time.perf_counter() value, not {self.deadline}")
+        if any(t != t for t in self.targets):
+            raise OptionError("the target instants must be numbers, not NaN")
+        if list(self.targets) != sorted(self.targets):
+            raise OptionError(f"the target instants must be in increasing order: {self.targets}")
+
+    def order_for(self, uncertain: int) -> int:
+        """The Taylor model order of an analysis with this many uncertain values."""
+        return self.order if self.order is not None else auto_order(uncertain)
+
+
+def _positive(name: str, value: float) -> None:
+    if not (value > 0 and math.isfinite(value)):
+        raise OptionError(f"{name} must be a positive number, not {value}")
+
+
+def _non_negative(name: str, value: float) -> None:
+    if not (value >= 0 and math.isfinite(value)):
+        raise OptionError(f"{name} must be a number >= 0, not {value}")
+
+
+def _count(name: str, value: int, *, least: int) -> None:
+    if not (isinstance(value, int) and value >= least):
+        raise OptionError(f"{name} must be an integer >= {least}, not {value!r}")

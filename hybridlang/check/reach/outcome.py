@@ -1,0 +1,27 @@
+"""How the analysis of one box ends: decided properties, or the reason it stopped (``Abort``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+class Abort(Exception):
+    """The analysis of this box cannot continue: why, and whether splitting the box may help."""
+
+    def __init__(self, reason: str, *, split_may_help: bool = True):
+        super().__init__(reason)
+        self.reason = reason
+        self.split_may_help = split_may_help
+
+
+@dataclass
+class BoxOutcome:
+    """Result of analysing one initial box: per property, decided (True) or not (with reason)."""
+
+    decided: dict[str, bool]
+    reasons: dict[str, str]
+    aborted: Abort | None
+    steps: int = 0
+    jumps: int = 0
+    all_rest: bool = False  # every branch came to rest: the verdicts hold for all time
+    paths: list[str] = field(default_factory=list)
