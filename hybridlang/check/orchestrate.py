@@ -21,6 +21,7 @@ from .options import CheckOptions
 from .reach.boxes import ReachSummary, reach_properties
 from .reach.dimensions import constant_enclosures, uncertain_dimensions
 from .reach.options import ReachOptions, auto_order
+from .reach.properties import PropertyGoal
 from .smt.induction import check_induction
 from .subject import Subject
 from .verdict import Bound, PropertyResult, Verdict
@@ -171,10 +172,12 @@ def check_model(
                 todo = [p for p in todo if p.name not in results]
                 if not todo or (k > 0 and deadline is not None and _time.perf_counter() > deadline):
                     break
-                states = [(p.name, p.kind, model.system.inline(p.condition.expr), property_bound(model, p)) for p in todo]
+                goals = [
+                    PropertyGoal(p.name, p.kind, model.system.inline(p.condition.expr), property_bound(model, p)) for p in todo
+                ]
                 summary = _reach_or_unsupported(
                     model.system,
-                    states,
+                    goals,
                     max(property_bound(model, p) for p in todo),
                     options=ReachOptions(order=order, step=options.step),
                     max_boxes=max_boxes,
@@ -225,16 +228,16 @@ def check_model(
     return out
 
 
-def _reach_or_unsupported(system, states, horizon, **kwargs) -> ReachSummary:
+def _reach_or_unsupported(system, goals: list[PropertyGoal], horizon: float, **kwargs) -> ReachSummary:
     """reach_properties, with an operator the Taylor models lack (atan, ...) as an undecided
     outcome for every property instead of an exception that ends the whole check."""
     from .numeric.tmeval import Unsupported
 
     started = _time.perf_counter()
     try:
-        return reach_properties(system, states, horizon, **kwargs)
+        return reach_properties(system, goals, horizon, **kwargs)
     except Unsupported as exc:
-        names = [s[0] for s in states]
+        names = [g.name for g in goals]
         return ReachSummary(
             {n: False for n in names}, {n: f"not supported: {exc}" for n in names}, 0, False, _time.perf_counter() - started
         )

@@ -41,9 +41,10 @@ from ...sim.result import Run
 from ..falsify.monitor import Trace, robustness
 from ..numeric.taylor import TM, basis
 from ..numeric.tmeval import TMEvaluator, Unsupported
-from ..reach.analysis import PropertyState, Reach, Witness
+from ..reach.analysis import Reach
 from ..reach.dimensions import constant_enclosures
 from ..reach.options import ReachOptions
+from ..reach.properties import PropertyState, Witness
 from ..verdict import Counterexample, Evidence, Validation
 from .exactrun import validate_exact
 

@@ -24,8 +24,6 @@ import numpy as np
 from ...ir.kleene import TRUTH_BY_SIGN, kleene
 from ...ir.nodes import COMPARISONS, Expr, Op, PropertyKind, System, boolean, transform
 from ...ir.printer import to_source
-from ...ir.rest import may_rest
-from ...ir.simplify import specialize
 from ...ir.symbolic import NotDifferentiable, derivative, lie_derivative
 from ..numeric import sharpen
 from ..numeric.interval import DomainError, Interval, evaluate_interval
@@ -37,31 +35,11 @@ from . import exactq
 from .carry import carry
 from .dimensions import Dimension, start_value
 from .flowpipe import step as flow_step
+from .modes import ModeVectors, Transition
 from .options import ReachOptions
 from .outcome import Abort, BoxOutcome
+from .properties import PropertyState, Witness
 from .rescale import to_surface
-
-
-@dataclass
-class PropertyState:
-    name: str
-    kind: PropertyKind
-    condition: Expr  # inlined
-    bound: float  # check times up to this
-    ok: bool = True  # always: no possible violation seen; reachable: no possible hit seen
-    satisfied: bool = False  # eventually: satisfied on the current branch
-    reason: str = ""
-    witness: Witness | None = None  # eventually: where it was first shown to hold (the last branch's)
-
-
-@dataclass(frozen=True)
-class Witness:
-    """A region of the flowpipe on which a condition was decided true: a time range, the state's
-    ranges there and the modes."""
-
-    time: tuple[float, float]
-    state: tuple[tuple[float, float], ...]  # per variable, in declaration order
-    modes: str
 
 
 @dataclass
@@ -100,6 +78,7 @@ class Reach:
         self.basis = basis(len(dims) + 1, options.order_for(len(dims)))
         self.ev = TMEvaluator(self.basis, consts)
         self.consts = {n: 0.5 * (lo + hi) for n, (lo, hi) in consts.items()}
+        self.vectors = ModeVectors(system, [p.condition for p in props], self.consts)
         self.var_names = [v.name for v in system.variables]
         self.env_params: dict[str, TM] = {}
         self.initial: list[TM] = []
@@ -109,7 +88,6 @@ class Reach:
             self.env_params[p] = start_value(self.basis, dims, p, fixed)
         self.steps = 0
         self.max_jumps_seen = 0
-        self._spec_cache: dict = {}
         self._jacobians: dict = {}
         self._last_local: list[float] | None = None  # the local error of the last carried step (see _step_factor)
         self.gathered = False  # a crossing was gathered into a box (see _cross_gathered)
@@ -121,38 +99,8 @@ class Reach:
 
     # ------------------------------------------------------------ per mode vector
 
-    def vector(self, modes: tuple[int, ...]):
-        if modes in self._spec_cache:
-            return self._spec_cache[modes]
-        system = self.system
-        names = {a.name: a.modes[m].name for a, m in zip(system.automata, modes)}
-
-        def spec(e: Expr) -> Expr:
-            return specialize(system.inline(e), names, self.consts, fold_numbers=False)
-
-        flows: dict[str, Expr] = {}
-        jumps, invariants = [], []
-        for ai, (a, m) in enumerate(zip(system.automata, modes)):
-            mode = a.modes[m]
-            for var, e in mode.flows.items():
-                flows[var] = spec(e)
-            for inv in mode.invariants:
-                invariants.append(spec(inv.expr))
-            for j in mode.jumps:
-                g = spec(j.guard.expr)
-                if g.op is Op.BOOL and not g.payload:
-                    continue
-                jumps.append((ai, j, a.mode_names.index(j.target), g, [(v, spec(e)) for v, e in j.resets]))
-        props = [spec(p.condition) for p in self.props]
-        # may_rest: the combination can be at rest only if nothing reads time and the flows are
-        # Lipschitz (rest.py); at_rest then needs every flow exactly zero on the region
-        rest_possible = may_rest(flows.values(), [g for _, _, _, g, _ in jumps] + invariants)
-        info = (flows, jumps, invariants, props, rest_possible, names)
-        self._spec_cache[modes] = info
-        return info
-
     def mode_text(self, modes) -> str:
-        return ", ".join(f"{a.name}.{a.modes[m].name}" for a, m in zip(self.system.automata, modes))
+        return self.vectors.text(modes)
 
     # ------------------------------------------------------------ evaluation
 
@@ -361,20 +309,20 @@ class Reach:
         """Take the zero-time jumps enabled now; False when the branch was forked instead."""
         for _ in range(self.opt.max_chain):
             self.current_modes = branch.modes
-            flows, jumps, invariants, props, _, _ = self.vector(branch.modes)
-            self.check_region(props, branch.state, branch.time, instant=True)
+            vector = self.vectors[branch.modes]
+            self.check_region(vector.conditions, branch.state, branch.time, instant=True)
             enabled = []
-            for ref in jumps:
-                v = self.decide(ref[3], branch.state, branch.time)
+            for ref in vector.jumps:
+                v = self.decide(ref.guard, branch.state, branch.time)
                 if v is None:
                     raise Abort(
-                        f"the guard {to_source(ref[3])} of {self.mode_text(branch.modes)} is neither surely true nor surely false "
+                        f"the guard {to_source(ref.guard)} of {self.mode_text(branch.modes)} is neither surely true nor surely false "
                         f"on entering it (t in [{branch.time.range()[0]:.4g}, {branch.time.range()[1]:.4g}])"
                     )
                 if v:
                     enabled.append(ref)
             if not enabled:
-                for inv in invariants:
+                for inv in vector.invariants:
                     if self.decide(inv, branch.state, branch.time) is not True:
                         raise Abort(f"an invariant of {self.mode_text(branch.modes)} may fail on entry", split_may_help=False)
                 return True
@@ -386,32 +334,31 @@ class Reach:
             self.jump(branch, enabled[0], in_place=True)
         raise Abort(f"more than {self.opt.max_chain} jumps at one instant (Zeno)", split_may_help=False)
 
-    def jump(self, branch: _Branch, ref, in_place: bool = False) -> _Branch:
-        ai, j, target, _, resets = ref
+    def jump(self, branch: _Branch, ref: Transition, in_place: bool = False) -> _Branch:
         new_state = list(branch.state)
-        for var, e in resets:
+        for var, e in ref.resets:
             try:
                 new_state[self.var_names.index(var)] = self.real(e, branch.state, branch.time)
             except Unsupported as exc:
                 raise Abort(f"reset of {var}: {exc.args[0]}", split_may_help=False) from None
         modes = list(branch.modes)
-        modes[ai] = target
+        modes[ref.automaton] = ref.target
         out = (
             branch if in_place else _Branch(branch.modes, new_state, branch.time, branch.jumps, branch.path, params=branch.params)
         )
         out.modes, out.state = tuple(modes), new_state
         out.jumps = branch.jumps + 1
-        out.path = branch.path + [f"{j.automaton}.{j.target}"]
+        out.path = branch.path + [f"{ref.jump.automaton}.{ref.jump.target}"]
         self.max_jumps_seen = max(self.max_jumps_seen, out.jumps)
         if out.jumps > self.opt.max_jumps:
             raise Abort(f"more than {self.opt.max_jumps} jumps on one path", split_may_help=False)
         return out
 
     def at_rest(self, branch: _Branch) -> bool:
-        flows, _, _, _, rest_possible, _ = self.vector(branch.modes)
-        if not rest_possible:
+        vector = self.vectors[branch.modes]
+        if not vector.rest_possible:
             return False
-        f = self.field(flows)(branch.state, branch.time)
+        f = self.field(vector.flows)(branch.state, branch.time)
         return all(d.is_exact_zero for d in f)
 
     def follow(self, branch: _Branch, stack: list) -> bool:
@@ -423,7 +370,7 @@ class Reach:
                 return False
             if self.at_rest(branch):
                 forever = TM(self.basis, branch.time.coeffs, (branch.time.rem[0], math.inf))
-                _, _, _, props, _, _ = self.vector(branch.modes)
+                props = self.vectors[branch.modes].conditions
                 self.check_region(props, branch.state, forever, instant=False)
                 for ps, cond in zip(self.props, props):
                     if ps.kind is PropertyKind.EVENTUALLY and not ps.satisfied and branch.time.range()[1] <= ps.bound:
@@ -440,12 +387,13 @@ class Reach:
             self.current_modes = branch.modes
             if self.opt.recentre and branch.deviation is None:
                 branch.state = [x.recentred() for x in branch.state]
-            flows, jumps, invariants, props, _, _ = self.vector(branch.modes)
+            vector = self.vectors[branch.modes]
+            flows, jumps, invariants, props = vector.flows, vector.jumps, vector.invariants, vector.conditions
             field_fn = self.field(flows)
             st = self._validated_step(field_fn, branch, self._toward_target(branch, h))
             h = st.h
             t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)
-            hits = [ref for ref in jumps if self.decide(ref[3], st.segment, t_seg) is not False]
+            hits = [ref for ref in jumps if self.decide(ref.guard, st.segment, t_seg) is not False]
             if not hits:
                 for inv in invariants:
                     if (
@@ -658,8 +606,8 @@ class Reach:
 
     # ------------------------------------------------------------ guard crossing
 
-    def cross(self, branch: _Branch, ref, field_fn, jumps, invariants, props, stack, h) -> None:
-        ai, j, target, guard, resets = ref
+    def cross(self, branch: _Branch, ref: Transition, field_fn, jumps, invariants, props, stack, h) -> None:
+        j, guard = ref.jump, ref.guard
         g_expr, atom, flows = self._crossing_atom(branch, guard, h)
         # window: from the current state until the atom holds for the whole box
         H = h
@@ -760,14 +708,13 @@ class Reach:
         self.pieces += 1
         return True
 
-    def _cross_rescaled(self, branch: _Branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props) -> None:
+    def _cross_rescaled(self, branch: _Branch, ref: Transition, g_expr, atom, flows, field_fn, jumps, invariants, props) -> None:
         """A crossing spread over several steps, followed in the guard's own coordinate (rescale.py):
         every run meets the surface at the same value of the new independent variable, with its
         crossing instant a Taylor model in the initial values. The tube from the window's start
         to the surface is checked as a single window is: the guard is its crossing atom there,
         the other guards stay off, the invariants and the properties hold (g <= 0 on it)."""
-        ai, j, target, guard, resets = ref
-        name = f"{j.automaton}.{j.source} -> {j.target}"
+        guard, name = ref.guard, ref.name
         lie = self._entry_and_rate(branch, ref, g_expr, flows)
         if not self.real(lie, branch.state, branch.time).range()[0] > 0:
             # (a guard some runs only touch: no coordinate change can help, nor can halving the box)
@@ -882,7 +829,9 @@ class Reach:
 
         return jac
 
-    def _cross_gathered(self, branch: _Branch, ref, g_expr, atom, flows, field_fn, jumps, invariants, props, h) -> None:
+    def _cross_gathered(
+        self, branch: _Branch, ref: Transition, g_expr, atom, flows, field_fn, jumps, invariants, props, h
+    ) -> None:
         """A crossing spread over several steps: the state at the crossing is gathered as a box.
 
         Each step of the window is checked as a single window is (the guard is its crossing
@@ -894,8 +843,7 @@ class Reach:
         hull of the rest (and of their times) is the state the jump starts from. The functional
         dependence on the initial values ends there; from then on the Lohner deviation carries it.
         """
-        ai, j, target, guard, resets = ref
-        name = f"{j.automaton}.{j.source} -> {j.target}"
+        guard, name = ref.guard, ref.name
         lie = self._entry_and_rate(branch, ref, g_expr, flows)
         gathered_lo = [math.inf] * len(self.var_names)
         gathered_hi = [-math.inf] * len(self.var_names)
@@ -936,22 +884,23 @@ class Reach:
         self.check_region(props, branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
 
-    def _window_quiet(self, branch: _Branch, ref, jumps, invariants, segment: list[TM], t_seg: TM, known: list[TM] = ()) -> None:
+    def _window_quiet(
+        self, branch: _Branch, ref: Transition, jumps, invariants, segment: list[TM], t_seg: TM, known: list[TM] = ()
+    ) -> None:
         """On a crossing window the other jumps stay disabled and the invariants hold (``known``:
         models K <= 0 on the region's true points, as in ``decide``)."""
-        j = ref[1]
+        j = ref.jump
         for other in jumps:
-            if other is not ref and self.decide(other[3], segment, t_seg) is not False:
+            if other is not ref and self.decide(other.guard, segment, t_seg) is not False:
                 raise Abort(f"another guard of {self.mode_text(branch.modes)} may hold while {j.automaton}.{j.target} is crossed")
         for inv in invariants:
             if self.decide(inv, segment, t_seg, known) is not True:
                 raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds on a crossing window")
 
-    def _entry_and_rate(self, branch: _Branch, ref, g_expr, flows) -> Expr:
+    def _entry_and_rate(self, branch: _Branch, ref: Transition, g_expr, flows) -> Expr:
         """Check that no run of the box has crossed on entering the window; g's Lie derivative."""
-        j = ref[1]
         if not self.real(g_expr, branch.state, branch.time).range()[1] < 0:
-            raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} holds for part of the box on entry")
+            raise Abort(f"the guard of {ref.name} holds for part of the box on entry")
         try:
             return lie_derivative(g_expr, flows, self.var_names)
         except NotDifferentiable as exc:
@@ -1013,7 +962,7 @@ class Reach:
 
     def _crossing_atom(self, branch: _Branch, guard: Expr, h: float):
         """The one comparison of the guard that changes in the coming window, as g >= 0."""
-        flows = self.vector(branch.modes)[0]
+        flows = self.vectors[branch.modes].flows
         atoms = [n for n in _walk(guard) if n.op in COMPARISONS and any(x.op in (Op.VAR, Op.TIME) for x in _walk(n))]
         st = self._validated_step(self.field(flows), branch, h)
         t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)

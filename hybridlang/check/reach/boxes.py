@@ -12,10 +12,11 @@ import time as _time
 from dataclasses import dataclass, replace
 
 from ...ir.nodes import System
-from .analysis import PropertyState, Reach
+from .analysis import Reach
 from .dimensions import Dimension, constant_enclosures, uncertain_dimensions
 from .options import ReachOptions
 from .outcome import BoxOutcome
+from .properties import PropertyGoal, PropertyState
 
 
 @dataclass
@@ -27,10 +28,22 @@ class ReachSummary:
     seconds: float
 
 
-def _analyse(args) -> BoxOutcome:
-    system, props, dims, fixed, consts, horizon, options = args
-    states = [PropertyState(*p) for p in props]
-    return Reach(system, states, dims, fixed, consts, horizon, options).run()
+@dataclass(frozen=True)
+class BoxTask:
+    """One box to analyse, as a worker process receives it."""
+
+    system: System
+    goals: tuple[PropertyGoal, ...]
+    box: list[Dimension]
+    fixed: dict[str, tuple[float, float]]  # the values that are not uncertain, as enclosures
+    consts: dict[str, tuple[float, float]]  # the constants' enclosures
+    horizon: float
+    options: ReachOptions
+
+
+def _analyse(task: BoxTask) -> BoxOutcome:
+    states = [PropertyState.of(g) for g in task.goals]
+    return Reach(task.system, states, task.box, task.fixed, task.consts, task.horizon, task.options).run()
 
 
 def _split(dims: list[Dimension]) -> tuple[list[Dimension], list[Dimension]]:
@@ -58,15 +71,22 @@ def _first_boxes(dims: list[Dimension], count: int) -> list[list[Dimension]]:
 
 
 def reach_properties(
-    system: System, props: list, horizon: float, *, options: ReachOptions, max_boxes: int, jobs: int, deadline: float | None
+    system: System,
+    goals: list[PropertyGoal],
+    horizon: float,
+    *,
+    options: ReachOptions,
+    max_boxes: int,
+    jobs: int,
+    deadline: float | None,
 ) -> ReachSummary:
-    """Decide ``props`` (tuples of PropertyState fields) on every box of the initial set."""
+    """Decide the properties ``goals`` on every box of the initial set."""
     start = _time.perf_counter()
     if deadline is not None and options.deadline is None:
         options = replace(options, deadline=deadline)  # each box stops there too (perf_counter is system-wide)
     consts = constant_enclosures(system)
     dims, fixed = uncertain_dimensions(system, consts)
-    names = [p[0] for p in props]
+    names = [g.name for g in goals]
     pending = _first_boxes(dims, jobs if jobs <= max_boxes else 1)
     holds = {n: True for n in names}
     reasons = {n: "" for n in names}
@@ -76,7 +96,7 @@ def reach_properties(
     try:
         while pending:
             batch, pending = pending[: max(1, jobs)], pending[max(1, jobs) :]
-            tasks = [(system, props, b, fixed, consts, horizon, options) for b in batch]
+            tasks = [BoxTask(system, tuple(goals), b, fixed, consts, horizon, options) for b in batch]
             outcomes = list(pool.map(_analyse, tasks)) if pool else [_analyse(t) for t in tasks]
             for box, outcome in zip(batch, outcomes):
                 boxes += 1
