@@ -21,24 +21,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...ir.kleene import TRUTH_BY_SIGN, kleene
-from ...ir.nodes import COMPARISONS, Expr, Op, PropertyKind, System, boolean, transform
+from ...ir.nodes import Expr, Op, System
 from ...ir.printer import to_source
 from ...ir.symbolic import NotDifferentiable, derivative, lie_derivative
-from ..numeric import sharpen
 from ..numeric.interval import DomainError, Interval, evaluate_interval
 from ..numeric.interval import constant_enclosures as interval_constants
 from ..numeric.lohner import Averaged, Deviation, IMat, Scaled
 from ..numeric.taylor import TM, basis, compose_time, restrict
-from ..numeric.tmeval import TMEvaluator, Unsupported
-from . import exactq
+from ..numeric.tmeval import Unsupported
 from .carry import carry
+from .conditions import DOWNWARD, TRUE_ON_BOUNDARY, UPWARD, is_static, moving_comparisons, sub, substitute, while_below
+from .decide import Decider
 from .dimensions import Dimension, start_value
+from .evaluation import Evaluation
 from .flowpipe import step as flow_step
 from .modes import ModeVectors, Transition
 from .options import ReachOptions
 from .outcome import Abort, BoxOutcome
-from .properties import PropertyState, Witness
+from .properties import Properties, PropertyState, StepStart
 from .rescale import to_surface
 
 
@@ -71,21 +71,18 @@ class Reach:
         options: ReachOptions,
     ):
         self.system = system
-        self.props = props
         self.dims = dims
         self.horizon = horizon
         self.opt = options
         self.basis = basis(len(dims) + 1, options.order_for(len(dims)))
-        self.ev = TMEvaluator(self.basis, consts)
         self.consts = {n: 0.5 * (lo + hi) for n, (lo, hi) in consts.items()}
         self.vectors = ModeVectors(system, [p.condition for p in props], self.consts)
         self.var_names = [v.name for v in system.variables]
-        self.env_params: dict[str, TM] = {}
-        self.initial: list[TM] = []
-        for v in system.variables:
-            self.initial.append(start_value(self.basis, dims, v.name, fixed))
-        for p in system.parameters:
-            self.env_params[p] = start_value(self.basis, dims, p, fixed)
+        self.initial = [start_value(self.basis, dims, v.name, fixed) for v in system.variables]
+        params = {p: start_value(self.basis, dims, p, fixed) for p in system.parameters}
+        self.evaluation = Evaluation(self.basis, consts, self.var_names, params)
+        self.decider = Decider(system, self.evaluation, options)
+        self.properties = Properties(props, self.decider, options)
         self.steps = 0
         self.max_jumps_seen = 0
         self._jacobians: dict = {}
@@ -95,173 +92,11 @@ class Reach:
         self.rescaled = False  # a crossing was integrated in the guard's coordinate (see _cross_rescaled)
         self.rescale_failures: list[str] = []  # why crossings in the guard's coordinate failed (diagnostics)
         self.interval_consts = interval_constants(system) if options.lohner else {}
-        self.current_modes: tuple[int, ...] = tuple(a.mode_names.index(a.initial) for a in system.automata)
 
     # ------------------------------------------------------------ per mode vector
 
     def mode_text(self, modes) -> str:
         return self.vectors.text(modes)
-
-    # ------------------------------------------------------------ evaluation
-
-    def env(self, state: list[TM]) -> dict[str, TM]:
-        env = dict(self.env_params)
-        env.update(zip(self.var_names, state))
-        return env
-
-    def real(self, expr: Expr, state: list[TM], time: TM) -> TM:
-        return self.ev.evaluate(expr, self.env(state), time)
-
-    def decide(self, expr: Expr, state: list[TM], time: TM, known: list[TM] = (), sharpen: bool = False) -> bool | None:
-        """True / False when the condition holds / fails on the whole region, else None.
-
-        ``known`` are models K with K <= 0 on the region's true points (a guard not yet crossed):
-        a difference D then satisfies D <= max(D - k K) and D >= min(D + k K) for every k >= 0,
-        which removes the dependency a plain range bound loses near the guard.
-        ``sharpen``: a comparison the plain bound leaves open is tried again with the bound
-        sharpened by bisecting the region (sharpen.py), and if nonlinear in the state, by z3 on
-        the comparison itself over the region (exactq.py).
-        """
-        env = self.env(state)
-
-        def compare(e: Expr) -> bool | None:
-            op = e.op
-            try:
-                left, right = self.ev.evaluate(e.args[0], env, time), self.ev.evaluate(e.args[1], env, time)
-            except Unsupported:
-                return None
-            exact = _exact_comparison(op, left, right)
-            if exact is not None:
-                return exact
-            diff = left - right
-            lo, hi = diff.range()
-            out = _compare(op, lo, hi)
-            if out is None and sharpen and op is not Op.EQ and op is not Op.NE:
-                lo, hi = self._sharpened(op, diff, lo, hi)
-                out = _compare(op, lo, hi)
-                if out is None and self.opt.exact_ms > 0 and exactq.nonlinear(e):
-                    # the last word: z3 on the comparison itself, over the region (exactq.py)
-                    variables = dict(zip(self.var_names, state))
-                    for want in (True, False):
-                        if exactq.atom(self.system, e, variables, self.env_params, time, want=want, timeout_ms=self.opt.exact_ms):
-                            out = want
-                            break
-            for K in known if out is None else ():
-                for k in _multipliers(diff, K):
-                    lo = max(lo, (diff + K.scale(k)).range()[0])
-                    hi = min(hi, (diff - K.scale(k)).range()[1])
-                out = _compare(op, lo, hi)
-                if out is not None:
-                    break
-            return out
-
-        return kleene(expr, compare)
-
-    def _sharpened(self, op: Op, diff: TM, lo: float, hi: float) -> tuple[float, float]:
-        """lo, hi sharpened towards a decision: first the side that would make the comparison
-        true, then the other."""
-        budget = self.opt.sharpen_pieces
-        if op is Op.LE or op is Op.LT:
-            hi = sharpen.upper(diff, 0.0, budget)
-            if _compare(op, lo, hi) is None:
-                lo = sharpen.lower(diff, 0.0, budget)
-        else:
-            lo = sharpen.lower(diff, 0.0, budget)
-            if _compare(op, lo, hi) is None:
-                hi = sharpen.upper(diff, 0.0, budget)
-        return lo, hi
-
-    def field(self, flows: dict[str, Expr]):
-        zero = TM.constant(self.basis, 0.0)
-        exprs = [flows.get(n) for n in self.var_names]
-
-        def f(state, time):
-            env = self.env(state)
-            memo_ev = self.ev
-            return [memo_ev.evaluate(e, env, time) if e is not None else zero for e in exprs]
-
-        return f
-
-    # ------------------------------------------------------------ properties
-
-    def check_region(
-        self,
-        props_spec: list[Expr],
-        state: list[TM],
-        time: TM,
-        *,
-        instant: bool,
-        known: list[TM] = (),
-        start: tuple | None = None,
-    ) -> None:
-        """``start``: (state, time, flows) at the start of the step whose segment this is, for
-        conditions decided by their rate (``_by_rate``)."""
-        t_lo, t_hi = time.range()
-        for ps, cond in zip(self.props, props_spec):
-            if t_lo > ps.bound:
-                continue
-            if ps.kind is PropertyKind.ALWAYS:
-                if (
-                    ps.ok
-                    and not self._holds(cond, state, time, known, True, 0 if instant else self.opt.slice_depth, ps.bound)
-                    and not (
-                        start and self.decide(self._by_rate(cond, start[2], start[0], start[1], state, time), state, time) is True
-                    )
-                ):
-                    ps.ok = False
-                    ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
-            elif ps.kind is PropertyKind.REACHABLE:
-                if (
-                    ps.ok
-                    and not self._holds(cond, state, time, known, False, 0 if instant else self.opt.slice_depth, ps.bound)
-                    and not (
-                        start
-                        and self.decide(self._by_rate(cond, start[2], start[0], start[1], state, time), state, time) is False
-                    )
-                ):
-                    ps.ok = False
-                    ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
-            elif not ps.satisfied and t_hi <= ps.bound:
-                if instant and self.decide(cond, state, time, known) is True:
-                    self._satisfied(ps, state, time)
-                elif not instant and self.opt.eventually_slices > 0:
-                    self._satisfied_on_slice(ps, cond, state, time, known, self.opt.eventually_slices)
-
-    def _satisfied(self, ps: PropertyState, state: list[TM], time: TM) -> None:
-        ps.satisfied = True
-        ps.witness = Witness(_floats(time.range()), tuple(_floats(x.range()) for x in state), self.mode_text(self.current_modes))
-
-    def _satisfied_on_slice(self, ps: PropertyState, cond, state, time, known, depth: int) -> bool:
-        """An eventually property decided true on the whole of some time slice of a segment (the
-        run passes through that slice, so the condition holds at those instants)."""
-        verdict = self.decide(cond, state, time, known)
-        if verdict is True:
-            self._satisfied(ps, state, time)
-            return True
-        if verdict is False or depth <= 0:  # false on the whole region: on every slice too
-            return False
-        for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
-            part = [x.time_slice(s0, s1) for x in state]
-            if self._satisfied_on_slice(
-                ps, cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], depth - 1
-            ):
-                return True
-        return False
-
-    def _holds(self, cond, state, time, known, want: bool, depth: int, bound: float) -> bool:
-        """The condition is decided ``want`` on the region's instants up to ``bound``, halving its
-        time range up to depth times (parts entirely past the bound need nothing)."""
-        if time.range()[0] > bound or self.decide(cond, state, time, known) is want:
-            return True
-        if depth <= 0:
-            return self.opt.sharpen_pieces > 0 and self.decide(cond, state, time, known, sharpen=True) is want
-        for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
-            part = [x.time_slice(s0, s1) for x in state]
-            if not self._holds(
-                cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], want, depth - 1, bound
-            ):
-                return False
-        return True
 
     # ------------------------------------------------------------ the analysis
 
@@ -272,7 +107,7 @@ class Reach:
             TM.constant(self.basis, 0.0),
             0,
             [],
-            params=dict(self.env_params),
+            params=dict(self.evaluation.params),
         )
         stack = [start]
         all_rest = True
@@ -282,38 +117,29 @@ class Reach:
             while stack:
                 branch = stack.pop()
                 if branch.params is not None:
-                    self.env_params = branch.params
-                for ps in self.props:
-                    ps.satisfied = False
+                    self.evaluation.params = branch.params
+                self.properties.begin_branch()
                 rest = self.follow(branch, stack)
                 all_rest = all_rest and rest
                 paths.append(" -> ".join(branch.path))
-                for ps in self.props:
-                    if ps.kind is PropertyKind.EVENTUALLY and not ps.satisfied and ps.ok:
-                        ps.ok = False
-                        ps.reason = f"not shown to hold by t = {ps.bound:g} on the path {paths[-1] or 'with no jumps'}"
+                self.properties.end_branch(paths[-1])
         except Abort as exc:
             aborted = exc
             if self.gathered and exc.split_may_help and not self.rescale_failures:
                 # smaller boxes would gather again, at the cost of a whole analysis each (unless
                 # the crossing failed in the guard's coordinate, where a smaller spread helps)
                 aborted = Abort(f"{exc.reason} (after a crossing gathered into a box)", split_may_help=False)
-        decided = {}
-        reasons = {}
-        for ps in self.props:
-            decided[ps.name] = ps.ok and aborted is None
-            reasons[ps.name] = aborted.reason if aborted is not None and ps.ok else ps.reason
+        decided, reasons = self.properties.verdicts(aborted)
         return BoxOutcome(decided, reasons, aborted, self.steps, self.max_jumps_seen, all_rest and aborted is None, paths)
 
     def settle(self, branch: _Branch, stack: list) -> bool:
         """Take the zero-time jumps enabled now; False when the branch was forked instead."""
         for _ in range(self.opt.max_chain):
-            self.current_modes = branch.modes
             vector = self.vectors[branch.modes]
-            self.check_region(vector.conditions, branch.state, branch.time, instant=True)
+            self.properties.check_region(vector, branch.state, branch.time, instant=True)
             enabled = []
             for ref in vector.jumps:
-                v = self.decide(ref.guard, branch.state, branch.time)
+                v = self.decider.decide(ref.guard, branch.state, branch.time)
                 if v is None:
                     raise Abort(
                         f"the guard {to_source(ref.guard)} of {self.mode_text(branch.modes)} is neither surely true nor surely false "
@@ -323,7 +149,7 @@ class Reach:
                     enabled.append(ref)
             if not enabled:
                 for inv in vector.invariants:
-                    if self.decide(inv, branch.state, branch.time) is not True:
+                    if self.decider.decide(inv, branch.state, branch.time) is not True:
                         raise Abort(f"an invariant of {self.mode_text(branch.modes)} may fail on entry", split_may_help=False)
                 return True
             for ref in enabled[1:] if not self.opt.first_enabled else ():
@@ -338,7 +164,7 @@ class Reach:
         new_state = list(branch.state)
         for var, e in ref.resets:
             try:
-                new_state[self.var_names.index(var)] = self.real(e, branch.state, branch.time)
+                new_state[self.var_names.index(var)] = self.evaluation.real(e, branch.state, branch.time)
             except Unsupported as exc:
                 raise Abort(f"reset of {var}: {exc.args[0]}", split_may_help=False) from None
         modes = list(branch.modes)
@@ -358,7 +184,7 @@ class Reach:
         vector = self.vectors[branch.modes]
         if not vector.rest_possible:
             return False
-        f = self.field(vector.flows)(branch.state, branch.time)
+        f = self.evaluation.field(vector.flows)(branch.state, branch.time)
         return all(d.is_exact_zero for d in f)
 
     def follow(self, branch: _Branch, stack: list) -> bool:
@@ -369,46 +195,36 @@ class Reach:
             if branch.time.range()[0] >= self.horizon:
                 return False
             if self.at_rest(branch):
-                forever = TM(self.basis, branch.time.coeffs, (branch.time.rem[0], math.inf))
-                props = self.vectors[branch.modes].conditions
-                self.check_region(props, branch.state, forever, instant=False)
-                for ps, cond in zip(self.props, props):
-                    if ps.kind is PropertyKind.EVENTUALLY and not ps.satisfied and branch.time.range()[1] <= ps.bound:
-                        # the state stays: the condition may hold now or at a later instant up to
-                        # the bound (a condition on time), at the targets or at the bound itself
-                        later = [t for t in self.opt.targets if branch.time.range()[1] < t < ps.bound] + [ps.bound]
-                        for when in [branch.time] + [TM.constant(self.basis, t) for t in later if math.isfinite(t)]:
-                            if self.decide(cond, branch.state, when) is True:
-                                self._satisfied(ps, branch.state, when)
-                                break
+                self.properties.at_rest(self.vectors[branch.modes], branch.state, branch.time)
                 return True
-            if self.opt.stop_when_satisfied and all(ps.satisfied for ps in self.props):
+            if self.opt.stop_when_satisfied and self.properties.all_satisfied():
                 return False
-            self.current_modes = branch.modes
             if self.opt.recentre and branch.deviation is None:
                 branch.state = [x.recentred() for x in branch.state]
             vector = self.vectors[branch.modes]
             flows, jumps, invariants, props = vector.flows, vector.jumps, vector.invariants, vector.conditions
-            field_fn = self.field(flows)
+            field_fn = self.evaluation.field(flows)
             st = self._validated_step(field_fn, branch, self._toward_target(branch, h))
             h = st.h
             t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)
-            hits = [ref for ref in jumps if self.decide(ref.guard, st.segment, t_seg) is not False]
+            hits = [ref for ref in jumps if self.decider.decide(ref.guard, st.segment, t_seg) is not False]
             if not hits:
                 for inv in invariants:
                     if (
-                        self.decide(inv, st.segment, t_seg) is not True
-                        and self.decide(
-                            self._by_rate(inv, flows, branch.state, branch.time, st.segment, t_seg), st.segment, t_seg
+                        self.decider.decide(inv, st.segment, t_seg) is not True
+                        and self.decider.decide(
+                            self.decider.by_rate(inv, flows, branch.state, branch.time, st.segment, t_seg), st.segment, t_seg
                         )
                         is not True
                     ):
                         raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds", split_may_help=True)
-                self.check_region(props, st.segment, t_seg, instant=False, start=(branch.state, branch.time, flows))
+                self.properties.check_region(
+                    vector, st.segment, t_seg, instant=False, start=StepStart(branch.state, branch.time, flows)
+                )
                 start = branch.state
                 branch.state = self._carry(branch, st, field_fn, flows, t_seg)
                 branch.time = branch.time.add_scalar(st.h)
-                self.check_region(props, branch.state, branch.time, instant=True)
+                self.properties.check_region(vector, branch.state, branch.time, instant=True)
                 h = min(self.opt.max_step, h * self._step_factor(start, st, branch.state), branch.step_cap)
                 continue
             if len(hits) > 1:
@@ -420,31 +236,6 @@ class Reach:
             self.cross(branch, hits[0], field_fn, jumps, invariants, props, stack, h)
             self.settle(branch, stack)
             h = self.opt.step
-
-    def _by_rate(self, cond: Expr, flows, start: list[TM], t_start: TM, segment: list[TM], t_seg: TM) -> Expr:
-        """A condition on a step that starts on its boundary (a ball leaving the floor it bounced
-        on, h >= 0 from h = 0), with the comparisons decided by their rate replaced by their
-        value: when d = a - b is nondecreasing along the flow on the whole segment (its
-        derivative >= 0), a >= b or a > b true at the step's start stays true and a <= b or
-        a < b false at the start stays false; when d is nonincreasing, the other way round. The
-        caller decides the result on the segment as usual."""
-
-        def leaf(n: Expr) -> Expr | None:
-            if n.op not in (Op.GE, Op.GT, Op.LE, Op.LT) or self.decide(n, segment, t_seg) is not None:
-                return None
-            at_start = self.decide(n, start, t_start)
-            if at_start is None:
-                return None
-            try:
-                rate = self.real(lie_derivative(_sub(n.args[0], n.args[1]), flows, self.var_names), segment, t_seg).range()
-            except (NotDifferentiable, Unsupported):
-                return None
-            upward = n.op in (Op.GE, Op.GT)  # true for large d
-            # the value at the start is kept if d moves towards where it already is
-            keeps = rate[0] >= 0 if upward == at_start else rate[1] <= 0
-            return boolean(at_start) if keeps else None
-
-        return transform(cond, leaf)
 
     def _toward_target(self, branch: _Branch, h: float) -> float:
         """The step shortened to end at the next target instant (options.targets) it would pass."""
@@ -543,7 +334,7 @@ class Reach:
         if entries is None:
             return None
         box = {name: _interval(x) for name, x in zip(self.var_names, segment)}
-        params = {name: _interval(x) for name, x in self.env_params.items()}
+        params = {name: _interval(x) for name, x in self.evaluation.params.items()}
         n = len(self.var_names)
         lo, hi = [[0.0] * n for _ in range(n)], [[0.0] * n for _ in range(n)]
         for i, j, d in entries:
@@ -559,12 +350,12 @@ class Reach:
             return A
         first = A.scale(h)
         flo, fhi = first.lo.copy(), first.hi.copy()
-        env = self.env(segment)
+        env = self.evaluation.env(segment)
         for i, j, d in entries:
-            if _is_static(d):
+            if is_static(d):
                 continue
             try:
-                a = self.ev.evaluate(d, env, t_seg)
+                a = self.evaluation.ev.evaluate(d, env, t_seg)
             except (Unsupported, ArithmeticError):
                 continue
             # the runs from the start set are in the tube at each instant, so A along each of
@@ -615,7 +406,7 @@ class Reach:
             st = self._validated_step(field_fn, branch, H)
             H = st.h
             end_time = branch.time.add_scalar(H)
-            g_end = self.real(g_expr, st.end, end_time).range()
+            g_end = self.evaluation.real(g_expr, st.end, end_time).range()
             if g_end[0] > 0:
                 break
             H *= 1.6
@@ -641,16 +432,16 @@ class Reach:
         t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, H)
         # on the whole window the guard is exactly its crossing atom (its other conditions settled)
         for value in (True, False):
-            if self.decide(_substitute(guard, atom, value), st.segment, t_seg) is not value:
+            if self.decider.decide(substitute(guard, atom, value), st.segment, t_seg) is not value:
                 raise Abort("a guard whose other conditions are not settled while it is crossed")
         # the guard function is increasing along the flow on the whole window
         lie = self._entry_and_rate(branch, ref, g_expr, flows)
-        d_lo = self.real(lie, st.segment, t_seg).range()[0]
+        d_lo = self.evaluation.real(lie, st.segment, t_seg).range()[0]
         if not d_lo > 0:
             raise Abort(f"the guard of {j.automaton}.{j.source} -> {j.target} is not crossed transversally")
         self._window_quiet(branch, ref, jumps, [], st.segment, t_seg)  # the invariants up to the crossing, below
         # the crossing time sigma(d) in [0, 1] of the window, as a Taylor model
-        G = self.real(g_expr, st.segment, t_seg)
+        G = self.evaluation.real(g_expr, st.segment, t_seg)
         sigma = self._root(G, d_lo * H)
         # properties on the window up to the crossing
         lam = TM.variable(self.basis, self.basis.time_var, 0.0, 1.0)
@@ -658,13 +449,13 @@ class Reach:
         hi_sigma = TM(self.basis, upto.coeffs, (upto.rem[0], upto.rem[1]))
         before = [compose_time(x, hi_sigma * lam) for x in st.segment]
         t_before = branch.time + (hi_sigma * lam).scale(H)
-        g_before = self.real(g_expr, before, t_before)  # <= 0 before the crossing
+        g_before = self.evaluation.real(g_expr, before, t_before)  # <= 0 before the crossing
         # the invariants must hold until the jump, not past it (where the window goes on); a
         # comparison of the crossing atom's two sides is decided by the atom being false there
-        strict = atom.op in (Op.GE, Op.LE, Op.EQ)  # false before the crossing: g < 0 (else g <= 0)
-        before_jump = [_while_below(inv, g_expr.args[0], g_expr.args[1], strict) for inv in invariants]
+        strict = atom.op in TRUE_ON_BOUNDARY  # false before the crossing: g < 0 (else g <= 0)
+        before_jump = [while_below(inv, g_expr.args[0], g_expr.args[1], strict) for inv in invariants]
         self._window_quiet(branch, ref, [], before_jump, before, t_before, known=[g_before])
-        self.check_region(props, before, t_before, instant=False, known=[g_before])
+        self.properties.check_region(self.vectors[branch.modes], before, t_before, instant=False, known=[g_before])
         # the state at the crossing, then the reset
         # a variable with no flow keeps its model as it is (composing it would only add rounding:
         # a counter set by a reset stays exactly the value it was set to)
@@ -673,7 +464,7 @@ class Reach:
         ]
         branch.time = branch.time + sigma.scale(H)
         branch.state = state
-        self.check_region(props, branch.state, branch.time, instant=True)
+        self.properties.check_region(self.vectors[branch.modes], branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
 
     def _split_branch(self, branch: _Branch, stack: list, g_expr) -> bool:
@@ -684,13 +475,13 @@ class Reach:
         used up or the guard does not depend on the uncertain values."""
         if self.pieces >= self.opt.max_pieces or not self.dims:
             return False
-        G = self.real(g_expr, branch.state, branch.time)
+        G = self.evaluation.real(g_expr, branch.state, branch.time)
         e = self.basis.exponents
         weights = [float(np.abs(G.coeffs[e[:, k] > 0]).sum()) for k in range(len(self.dims))]
         k = max(range(len(weights)), key=weights.__getitem__)
         if not weights[k] > 0:
             return False
-        params = branch.params if branch.params is not None else self.env_params
+        params = branch.params if branch.params is not None else self.evaluation.params
         halves = []
         for lo, hi in ((-1.0, 0.0), (0.0, 1.0)):
             halves.append(
@@ -704,7 +495,7 @@ class Reach:
         stack.append(_Branch(branch.modes, state_b, time_b, branch.jumps, list(branch.path), params=params_b))
         branch.state, branch.time, branch.params = state_a, time_a, params_a
         branch.deviation, branch.carried, branch.step_cap = None, None, math.inf
-        self.env_params = params_a
+        self.evaluation.params = params_a
         self.pieces += 1
         return True
 
@@ -716,13 +507,13 @@ class Reach:
         the other guards stay off, the invariants and the properties hold (g <= 0 on it)."""
         guard, name = ref.guard, ref.name
         lie = self._entry_and_rate(branch, ref, g_expr, flows)
-        if not self.real(lie, branch.state, branch.time).range()[0] > 0:
+        if not self.evaluation.real(lie, branch.state, branch.time).range()[0] > 0:
             # (a guard some runs only touch: no coordinate change can help, nor can halving the box)
             raise Abort(f"the guard of {name} may be met tangentially", split_may_help=False)
-        distance = -self.real(g_expr, branch.state, branch.time)  # > 0 for the whole box
+        distance = -self.evaluation.real(g_expr, branch.state, branch.time)  # > 0 for the whole box
 
         def rate(state, time):
-            return self.real(lie, state, time)
+            return self.evaluation.real(lie, state, time)
 
         def on_step(st) -> None:
             seg, t_seg = st.segment[:-1], st.segment[-1]
@@ -737,9 +528,9 @@ class Reach:
             if self.opt.deadline is not None and _time.perf_counter() > self.opt.deadline:
                 raise Abort(f"time limit reached at t = {t_seg.range()[0]:.4g}", split_may_help=False)
             for value in (True, False):
-                if self.decide(_substitute(guard, atom, value), seg, t_seg) is not value:
+                if self.decider.decide(substitute(guard, atom, value), seg, t_seg) is not value:
                     raise Abort("a guard whose other conditions are not settled while it is crossed")
-            self._window_quiet(branch, ref, jumps, invariants, seg, t_seg, known=[self.real(g_expr, seg, t_seg)])
+            self._window_quiet(branch, ref, jumps, invariants, seg, t_seg, known=[self.evaluation.real(g_expr, seg, t_seg)])
             tubes.append((seg, t_seg))
 
         tubes: list = []  # the properties are checked once the surface is reached (a failed try leaves no trace)
@@ -770,10 +561,12 @@ class Reach:
             # (a wide spread of speeds makes the remainders grow: halves would cross tighter)
             raise Abort(f"the remainders grew {after / max(before, 1e-300):.3g}-fold crossing {name} in the guard's coordinate")
         for seg, t_seg in tubes:
-            self.check_region(props, seg, t_seg, instant=False, known=[self.real(g_expr, seg, t_seg)])
+            self.properties.check_region(
+                self.vectors[branch.modes], seg, t_seg, instant=False, known=[self.evaluation.real(g_expr, seg, t_seg)]
+            )
         self.rescaled = True
         branch.state, branch.time = state, time
-        self.check_region(props, branch.state, branch.time, instant=True)
+        self.properties.check_region(self.vectors[branch.modes], branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
 
     def _tau_jacobian(self, modes, flows, lie: Expr, distance: TM):
@@ -790,7 +583,7 @@ class Reach:
         except NotDifferentiable:
             return None
         rows = [(i, flows[name]) for i, name in enumerate(self.var_names) if name in flows]
-        params = {name: _interval(x) for name, x in self.env_params.items()}
+        params = {name: _interval(x) for name, x in self.evaluation.params.items()}
         c = _interval(distance)
         zero = Interval(0.0)
 
@@ -853,12 +646,12 @@ class Reach:
             h = st.h
             t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)
             for value in (True, False):
-                if self.decide(_substitute(guard, atom, value), st.segment, t_seg) is not value:
+                if self.decider.decide(substitute(guard, atom, value), st.segment, t_seg) is not value:
                     raise Abort("a guard whose other conditions are not settled while it is crossed")
             if not self._positive_on(lie, st.segment, t_seg, self.opt.slice_depth):
                 raise Abort(f"the guard of {name} is not crossed transversally")
             self._window_quiet(branch, ref, jumps, invariants, st.segment, t_seg)
-            self.check_region(props, st.segment, t_seg, instant=False)
+            self.properties.check_region(self.vectors[branch.modes], st.segment, t_seg, instant=False)
             for seg, ts in self._slices_where_zero(g_expr, st.segment, t_seg, self.opt.slice_depth + 2):
                 for i, x in enumerate(seg):
                     lo, hi = x.range()
@@ -866,7 +659,7 @@ class Reach:
                 a, b = ts.range()
                 t_lo, t_hi = min(t_lo, a), max(t_hi, b)
             end_time = branch.time.add_scalar(st.h)
-            crossed = self.real(g_expr, st.end, end_time).range()[0] > 0
+            crossed = self.evaluation.real(g_expr, st.end, end_time).range()[0] > 0
             if crossed:
                 break
             # (no instant check here: for runs that crossed already these states do not exist,
@@ -881,7 +674,7 @@ class Reach:
         self.gathered = True
         branch.state = [TM.interval(self.basis, float(lo), float(hi)) for lo, hi in zip(gathered_lo, gathered_hi)]
         branch.time = TM.interval(self.basis, float(t_lo), float(t_hi))
-        self.check_region(props, branch.state, branch.time, instant=True)
+        self.properties.check_region(self.vectors[branch.modes], branch.state, branch.time, instant=True)
         self.jump(branch, ref, in_place=True)
 
     def _window_quiet(
@@ -891,15 +684,15 @@ class Reach:
         models K <= 0 on the region's true points, as in ``decide``)."""
         j = ref.jump
         for other in jumps:
-            if other is not ref and self.decide(other.guard, segment, t_seg) is not False:
+            if other is not ref and self.decider.decide(other.guard, segment, t_seg) is not False:
                 raise Abort(f"another guard of {self.mode_text(branch.modes)} may hold while {j.automaton}.{j.target} is crossed")
         for inv in invariants:
-            if self.decide(inv, segment, t_seg, known) is not True:
+            if self.decider.decide(inv, segment, t_seg, known) is not True:
                 raise Abort(f"cannot show an invariant of {self.mode_text(branch.modes)} holds on a crossing window")
 
     def _entry_and_rate(self, branch: _Branch, ref: Transition, g_expr, flows) -> Expr:
         """Check that no run of the box has crossed on entering the window; g's Lie derivative."""
-        if not self.real(g_expr, branch.state, branch.time).range()[1] < 0:
+        if not self.evaluation.real(g_expr, branch.state, branch.time).range()[1] < 0:
             raise Abort(f"the guard of {ref.name} holds for part of the box on entry")
         try:
             return lie_derivative(g_expr, flows, self.var_names)
@@ -915,9 +708,9 @@ class Reach:
             slopes = {name: derivative(g_expr, Op.VAR, name) for name in names}
         except NotDifferentiable:
             return lo, hi
-        if any(not _is_static(d) for d in slopes.values()):
+        if any(not is_static(d) for d in slopes.values()):
             return lo, hi
-        params = {name: _interval(x) for name, x in self.env_params.items()}
+        params = {name: _interval(x) for name, x in self.evaluation.params.items()}
         time = Interval(float(t_lo), float(t_hi))
         box = [Interval(float(a), float(b)) for a, b in zip(lo, hi)]
         try:
@@ -939,7 +732,7 @@ class Reach:
 
     def _positive_on(self, expr, segment: list[TM], t_seg: TM, depth: int) -> bool:
         """``expr`` > 0 on the whole step, halving its time range up to ``depth`` times."""
-        if self.real(expr, segment, t_seg).range()[0] > 0:
+        if self.evaluation.real(expr, segment, t_seg).range()[0] > 0:
             return True
         if depth <= 0:
             return False
@@ -950,7 +743,7 @@ class Reach:
 
     def _slices_where_zero(self, g_expr, segment: list[TM], t_seg: TM, depth: int):
         """The time slices of a step (halved up to ``depth`` times) on which g may be 0."""
-        g = self.real(g_expr, segment, t_seg).range()
+        g = self.evaluation.real(g_expr, segment, t_seg).range()
         if not (g[0] <= 0 <= g[1]):
             return []
         if depth <= 0:
@@ -963,10 +756,10 @@ class Reach:
     def _crossing_atom(self, branch: _Branch, guard: Expr, h: float):
         """The one comparison of the guard that changes in the coming window, as g >= 0."""
         flows = self.vectors[branch.modes].flows
-        atoms = [n for n in _walk(guard) if n.op in COMPARISONS and any(x.op in (Op.VAR, Op.TIME) for x in _walk(n))]
-        st = self._validated_step(self.field(flows), branch, h)
+        atoms = moving_comparisons(guard)
+        st = self._validated_step(self.evaluation.field(flows), branch, h)
         t_seg = branch.time + TM.variable(self.basis, self.basis.time_var, 0.0, st.h)
-        moving = [a for a in atoms if self.decide(a, st.segment, t_seg) is None]
+        moving = [a for a in atoms if self.decider.decide(a, st.segment, t_seg) is None]
         if len(moving) != 1:
             where = f"{to_source(guard)} of {self.mode_text(branch.modes)} near t = {branch.time.range()[0]:.4g}"
             raise Abort(
@@ -976,19 +769,21 @@ class Reach:
             )
         atom = moving[0]
         lhs, rhs = atom.args
-        if atom.op in (Op.GE, Op.GT):
-            g = _sub(lhs, rhs)
-        elif atom.op in (Op.LE, Op.LT):
-            g = _sub(rhs, lhs)
+        if atom.op in UPWARD:
+            g = sub(lhs, rhs)
+        elif atom.op in DOWNWARD:
+            g = sub(rhs, lhs)
         elif atom.op is Op.EQ:
-            lo, hi = (self.real(lhs, branch.state, branch.time) - self.real(rhs, branch.state, branch.time)).range()
-            g = _sub(lhs, rhs) if hi < 0 else _sub(rhs, lhs)
+            lo, hi = (
+                self.evaluation.real(lhs, branch.state, branch.time) - self.evaluation.real(rhs, branch.state, branch.time)
+            ).range()
+            g = sub(lhs, rhs) if hi < 0 else sub(rhs, lhs)
         else:
             raise Abort("a guard crossing on '!='", split_may_help=False)
         # the guard must be the atom: true when it is, false when not (other atoms fixed on the window)
         for value in (True, False):
-            fixed = _substitute(guard, atom, value)
-            if self.decide(fixed, st.segment, t_seg) is not value:
+            fixed = substitute(guard, atom, value)
+            if self.decider.decide(fixed, st.segment, t_seg) is not value:
                 raise Abort("a guard whose other conditions are not settled while it is crossed")
         return g, atom, flows
 
@@ -1042,94 +837,6 @@ class Reach:
         return TM(b, sigma.coeffs, (-rho, rho))
 
 
-def _is_static(e: Expr) -> bool:
-    return all(n.op not in (Op.VAR, Op.MODE, Op.LET) for n in _walk(e))
-
-
 def _interval(x: TM) -> Interval:
     lo, hi = x.range()
     return Interval(float(lo), float(hi))
-
-
-def _multipliers(diff: TM, K: TM) -> list[float]:
-    """Non-negative k worth trying in diff -/+ k K: 1, and the least-squares fits of diff by K."""
-    kk = float(K.coeffs[1:] @ K.coeffs[1:])
-    out = [1.0]
-    if kk > 0:
-        fit = float(diff.coeffs[1:] @ K.coeffs[1:]) / kk
-        out += [abs(fit)] if abs(fit) != 1.0 else []
-    return out
-
-
-def _exact_comparison(op: Op, left: TM, right: TM) -> bool | None:
-    """Two sides that are exact doubles (constant models with no remainder, such as a counter
-    set by a reset) compared exactly, without the rounding a subtraction would add."""
-    if not (left.is_constant and right.is_constant and left.rem == (0.0, 0.0) and right.rem == (0.0, 0.0)):
-        return None
-    a, b = float(left.coeffs[0]), float(right.coeffs[0])
-    return {Op.LT: a < b, Op.LE: a <= b, Op.GT: a > b, Op.GE: a >= b, Op.EQ: a == b, Op.NE: a != b}[op]
-
-
-def _compare(op: Op, lo: float, hi: float) -> bool | None:
-    if op is Op.GE or op is Op.GT:
-        if lo > 0 or (op is Op.GE and lo >= 0):
-            return True
-        if hi < 0 or (op is Op.GT and hi <= 0):
-            return False
-        return None
-    if op is Op.LE or op is Op.LT:
-        if hi < 0 or (op is Op.LE and hi <= 0):
-            return True
-        if lo > 0 or (op is Op.LT and lo >= 0):
-            return False
-        return None
-    if op is Op.EQ:
-        if lo == hi == 0:
-            return True
-        return False if lo > 0 or hi < 0 else None
-    if lo > 0 or hi < 0:
-        return True
-    return False if lo == hi == 0 else None
-
-
-def _walk(e: Expr):
-    from ...ir.nodes import walk
-
-    return walk(e)
-
-
-def _sub(a: Expr, b: Expr) -> Expr:
-    from ...ir.nodes import apply
-
-    return apply(Op.SUB, a, b)
-
-
-def _floats(pair) -> tuple[float, float]:
-    return float(pair[0]), float(pair[1])
-
-
-def _while_below(expr: Expr, a: Expr, b: Expr, strict: bool) -> Expr:
-    """``expr`` with each comparison of a and b (either way round) replaced by its truth while
-    a - b < 0 (``strict``) or a - b <= 0, where that decides it."""
-    from ...ir.nodes import boolean, transform
-
-    below, above = ("lt", "gt") if strict else ("le", "ge")
-
-    def leaf(n: Expr) -> Expr | None:
-        if n.op not in COMPARISONS:
-            return None
-        if n.args == (a, b):
-            value = TRUTH_BY_SIGN[n.op][below]
-        elif n.args == (b, a):
-            value = TRUTH_BY_SIGN[n.op][above]
-        else:
-            return None
-        return None if value is None else boolean(value)
-
-    return transform(expr, leaf)
-
-
-def _substitute(expr: Expr, atom: Expr, value: bool) -> Expr:
-    from ...ir.nodes import boolean, transform
-
-    return transform(expr, lambda n: boolean(value) if n is atom else None)

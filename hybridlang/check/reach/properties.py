@@ -1,11 +1,29 @@
-"""Properties as reach is asked them (``PropertyGoal``) and what has been shown of each so far
-(``PropertyState``, with a ``Witness`` for an eventually property)."""
+"""Property bookkeeping along the flowpipe: what has been shown of each property so far.
+
+Every region the analysis passes (a step's segment, the state at an instant) is checked
+against every property up to its bound:
+
+* ``always P``: P must be decided true on every region (else it is not shown);
+* ``reachable Q``: Q must be decided false on every region (else it may be reached);
+* ``eventually P within T``: P must be decided true on some region of each branch, at an
+  instant every run passes (the state at an instant, or a time slice of a segment), by T.
+
+A region undecided as a whole is cut in time slices first (``slice_depth``), then its bound is
+sharpened (``sharpen_pieces``), before the property is given up.
+"""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ...ir.nodes import Expr, PropertyKind
+from ..numeric.taylor import TM
+from .decide import Decider
+from .modes import ModeVector
+from .options import ReachOptions
+from .outcome import Abort
 
 
 @dataclass(frozen=True)
@@ -42,3 +60,148 @@ class Witness:
     time: tuple[float, float]
     state: tuple[tuple[float, float], ...]  # per variable, in declaration order
     modes: str
+
+
+@dataclass(frozen=True)
+class StepStart:
+    """The start of the step whose segment is being checked, for conditions decided by their rate
+    (``Decider.by_rate``)."""
+
+    state: list[TM]
+    time: TM
+    flows: dict[str, Expr]
+
+
+class Properties:
+    """The properties' states during one box's analysis (``props``, in the order of the
+    conditions each mode vector specialises)."""
+
+    def __init__(self, props: list[PropertyState], decider: Decider, options: ReachOptions):
+        self.props = props
+        self.decider = decider
+        self.opt = options
+
+    def check_region(
+        self,
+        vector: ModeVector,
+        state: list[TM],
+        time: TM,
+        *,
+        instant: bool,
+        known: Sequence[TM] = (),
+        start: StepStart | None = None,
+    ) -> None:
+        """Check every property on a region of the mode vector ``vector``: the state at an instant
+        (``instant``) or a step's segment. ``known``: models K <= 0 on the region's true points
+        (``Decider.decide``); ``start``: the step's start, for a segment."""
+        t_lo, t_hi = time.range()
+        modes = vector.text
+        for ps, cond in zip(self.props, vector.conditions):
+            if t_lo > ps.bound:
+                continue
+            if ps.kind is PropertyKind.ALWAYS:
+                if ps.ok and not self._shown(cond, state, time, known, True, instant, ps.bound, start):
+                    ps.ok = False
+                    ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
+            elif ps.kind is PropertyKind.REACHABLE:
+                if ps.ok and not self._shown(cond, state, time, known, False, instant, ps.bound, start):
+                    ps.ok = False
+                    ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
+            elif not ps.satisfied and t_hi <= ps.bound:
+                if instant and self.decider.decide(cond, state, time, known) is True:
+                    self._satisfied(ps, state, time, modes)
+                elif not instant and self.opt.eventually_slices > 0:
+                    self._satisfied_on_slice(ps, cond, state, time, known, self.opt.eventually_slices, modes)
+
+    def _shown(self, cond, state, time, known, want: bool, instant: bool, bound: float, start: StepStart | None) -> bool:
+        """The condition is decided ``want`` on the region (sliced unless it is an instant), or,
+        for a segment, decided so by its rate from the step's start."""
+        if self._holds(cond, state, time, known, want, 0 if instant else self.opt.slice_depth, bound):
+            return True
+        if not start:
+            return False
+        by_rate = self.decider.by_rate(cond, start.flows, start.state, start.time, state, time)
+        return self.decider.decide(by_rate, state, time) is want
+
+    def _satisfied(self, ps: PropertyState, state: list[TM], time: TM, modes: str) -> None:
+        ps.satisfied = True
+        ps.witness = Witness(_floats(time.range()), tuple(_floats(x.range()) for x in state), modes)
+
+    def _satisfied_on_slice(self, ps: PropertyState, cond, state, time, known, depth: int, modes: str) -> bool:
+        """An eventually property decided true on the whole of some time slice of a segment (the
+        run passes through that slice, so the condition holds at those instants)."""
+        verdict = self.decider.decide(cond, state, time, known)
+        if verdict is True:
+            self._satisfied(ps, state, time, modes)
+            return True
+        if verdict is False or depth <= 0:  # false on the whole region: on every slice too
+            return False
+        for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
+            part = [x.time_slice(s0, s1) for x in state]
+            if self._satisfied_on_slice(
+                ps, cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], depth - 1, modes
+            ):
+                return True
+        return False
+
+    def _holds(self, cond, state, time, known, want: bool, depth: int, bound: float) -> bool:
+        """The condition is decided ``want`` on the region's instants up to ``bound``, halving its
+        time range up to depth times (parts entirely past the bound need nothing)."""
+        decide = self.decider.decide
+        if time.range()[0] > bound or decide(cond, state, time, known) is want:
+            return True
+        if depth <= 0:
+            return self.opt.sharpen_pieces > 0 and decide(cond, state, time, known, sharpen=True) is want
+        for s0, s1 in ((0.0, 0.5), (0.5, 1.0)):
+            part = [x.time_slice(s0, s1) for x in state]
+            if not self._holds(
+                cond, part, time.time_slice(s0, s1), [k.time_slice(s0, s1) for k in known], want, depth - 1, bound
+            ):
+                return False
+        return True
+
+    # ------------------------------------------------------------ per branch
+
+    def begin_branch(self) -> None:
+        """An eventually property must be satisfied on each branch anew."""
+        for ps in self.props:
+            ps.satisfied = False
+
+    def all_satisfied(self) -> bool:
+        return all(ps.satisfied for ps in self.props)
+
+    def at_rest(self, vector: ModeVector, state: list[TM], time: TM) -> None:
+        """A branch at rest from ``time`` on: its state stays for ever. Every property is checked
+        on the state over all later time; an eventually property may hold now or at a later
+        instant up to its bound (a condition on time), at the targets or at the bound itself."""
+        forever = TM(time.basis, time.coeffs, (time.rem[0], math.inf))
+        self.check_region(vector, state, forever, instant=False)
+        now_hi = time.range()[1]
+        modes, targets = vector.text, self.opt.targets
+        for ps, cond in zip(self.props, vector.conditions):
+            if ps.kind is PropertyKind.EVENTUALLY and not ps.satisfied and now_hi <= ps.bound:
+                later = [t for t in targets if now_hi < t < ps.bound] + [ps.bound]
+                for when in [time] + [TM.constant(time.basis, t) for t in later if math.isfinite(t)]:
+                    if self.decider.decide(cond, state, when) is True:
+                        self._satisfied(ps, state, when, modes)
+                        break
+
+    def end_branch(self, path: str) -> None:
+        """An eventually property not satisfied on the branch just followed is not shown."""
+        for ps in self.props:
+            if ps.kind is PropertyKind.EVENTUALLY and not ps.satisfied and ps.ok:
+                ps.ok = False
+                ps.reason = f"not shown to hold by t = {ps.bound:g} on the path {path or 'with no jumps'}"
+
+    def verdicts(self, aborted: Abort | None) -> tuple[dict[str, bool], dict[str, str]]:
+        """Per property: decided, and if not, why (the abort's reason for one not yet failed)."""
+        decided = {}
+        reasons = {}
+        for ps in self.props:
+            decided[ps.name] = ps.ok and aborted is None
+            reasons[ps.name] = aborted.reason if aborted is not None and ps.ok else ps.reason
+        return decided, reasons
+
+
+def _floats(pair) -> tuple[float, float]:
+    return float(pair[0]), float(pair[1])
