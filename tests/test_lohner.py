@@ -198,18 +198,19 @@ property b_tightened: always (A.B implies x <= 0.45)
 
 
 def test_a_crossing_spread_over_many_steps_is_gathered_soundly(monkeypatch):
-    from hybridlang.check.reach import analysis as reach
+    from hybridlang.check.reach.crossing_gathered import GatheredCrossing
+    from hybridlang.check.reach.split import Splitter
 
     calls = []
-    original = reach.Reach._cross_gathered
+    original = GatheredCrossing.cross
 
     def counted(self, *args, **kwargs):
         calls.append(1)
         return original(self, *args, **kwargs)
 
-    monkeypatch.setattr(reach.Reach, "_cross_gathered", counted)
+    monkeypatch.setattr(GatheredCrossing, "cross", counted)
     # (the box is not halved where it stands: the gathering is what is tested here)
-    monkeypatch.setattr(reach.Reach, "_split_branch", lambda self, *a: False)
+    monkeypatch.setattr(Splitter, "split", lambda self, *a: False)
     results = {r.name: r for r in hybridlang.loads(SPREAD).check(method="reach", max_boxes=1)}
     assert calls
     for name in ("switches", "below_start", "b_below_half"):

@@ -17,8 +17,12 @@ from scipy.linalg import expm
 import hybridlang
 from hybridlang.check.numeric.lohner import IMat, Scaled, flow_jacobian
 from hybridlang.check.numeric.taylor import TM, basis, tm_reciprocal
-from hybridlang.check.reach import analysis as reach
+from hybridlang.check.reach.analysis import Reach
+from hybridlang.check.reach.crossing_gathered import GatheredCrossing
+from hybridlang.check.reach.crossing_rescaled import RescaledCrossing
 from hybridlang.check.reach.flowpipe import step as flow_step
+from hybridlang.check.reach.outcome import Abort
+from hybridlang.check.reach.split import Splitter
 from hybridlang.check.verdict import Verdict
 
 # x runs at speed 1 from x0 in [0, 0.1] to the guard x >= 1, reached at t = 1 - x0 in [0.9, 1]
@@ -55,7 +59,7 @@ property latched_tightened: always (A.B implies z >= 0.9001)
 
 def _spy(monkeypatch):
     calls = {"rescaled": 0, "gathered": 0, "states": []}
-    rescaled, gathered, jump = reach.Reach._cross_rescaled, reach.Reach._cross_gathered, reach.Reach.jump
+    rescaled, gathered, jump = RescaledCrossing.cross, GatheredCrossing.cross, Reach.jump
 
     def count_rescaled(self, *a, **k):
         calls["rescaled"] += 1
@@ -65,13 +69,13 @@ def _spy(monkeypatch):
         calls["gathered"] += 1
         return gathered(self, *a, **k)
 
-    def record(self, branch, ref, in_place=False):
+    def record(self, branch, transition, in_place=False):
         calls["states"].append((list(branch.state), branch.time, self.var_names))
-        return jump(self, branch, ref, in_place)
+        return jump(self, branch, transition, in_place)
 
-    monkeypatch.setattr(reach.Reach, "_cross_rescaled", count_rescaled)
-    monkeypatch.setattr(reach.Reach, "_cross_gathered", count_gathered)
-    monkeypatch.setattr(reach.Reach, "jump", record)
+    monkeypatch.setattr(RescaledCrossing, "cross", count_rescaled)
+    monkeypatch.setattr(GatheredCrossing, "cross", count_gathered)
+    monkeypatch.setattr(Reach, "jump", record)
     return calls
 
 
@@ -87,7 +91,7 @@ def test_a_spread_crossing_keeps_its_crossing_time_a_function_of_the_start(monke
 
 def test_the_state_on_the_surface_encloses_the_closed_form(monkeypatch):
     calls = _spy(monkeypatch)
-    monkeypatch.setattr(reach.Reach, "_split_branch", lambda self, *a: False)  # one piece: d spans the box
+    monkeypatch.setattr(Splitter, "split", lambda self, *a: False)  # one piece: d spans the box
     hybridlang.loads(LANE).check(method="reach", max_boxes=1, properties=["latched"])
     state, time, names = calls["states"][0]  # just before the reset of the jump into B
     for d in np.linspace(-1.0, 1.0, 41):
@@ -105,10 +109,10 @@ def test_the_state_on_the_surface_encloses_the_closed_form(monkeypatch):
 def test_without_the_rescaling_the_correlation_is_lost(monkeypatch):
     # the same crossing gathered into a box: time - z is no longer tied to 0
     def off(self, *args, **kwargs):
-        raise reach.Abort("rescaling switched off for this test")
+        raise Abort("rescaling switched off for this test")
 
-    monkeypatch.setattr(reach.Reach, "_cross_rescaled", off)
-    monkeypatch.setattr(reach.Reach, "_split_branch", lambda self, *a: False)
+    monkeypatch.setattr(RescaledCrossing, "cross", off)
+    monkeypatch.setattr(Splitter, "split", lambda self, *a: False)
     results = {r.name: r for r in hybridlang.loads(LANE).check(method="reach", max_boxes=1)}
     assert results["tied"].verdict is Verdict.UNKNOWN
 
@@ -184,14 +188,14 @@ def test_a_box_whose_crossing_spreads_too_far_is_split_where_it_stands(monkeypat
     wide = LANE.replace("var x = 0 in [0, 0.1]", "var x = 0 in [0, 0.5]").replace("z >= 0.8999", "z >= 0.4999")
     wide = wide.replace("z >= 0.9001", "z >= 0.5001")
     splits = []
-    original = reach.Reach._split_branch
+    original = Splitter.split
 
     def counted(self, *args, **kwargs):
         done = original(self, *args, **kwargs)
         splits.append(done)
         return done
 
-    monkeypatch.setattr(reach.Reach, "_split_branch", counted)
+    monkeypatch.setattr(Splitter, "split", counted)
     results = {r.name: r for r in hybridlang.loads(wide).check(method="reach", max_boxes=1)}
     assert any(splits)
     for name in ("latched", "tied", "lands"):

@@ -1,4 +1,5 @@
-"""How the analysis of one box ends: decided properties, or the reason it stopped (``Abort``)."""
+"""How the analysis of one box ends: decided properties, or the reason it stopped (``Abort``),
+and the counts the analysis keeps on the way (``Tally``)."""
 
 from __future__ import annotations
 
@@ -12,6 +13,18 @@ class Abort(Exception):
         super().__init__(reason)
         self.reason = reason
         self.split_may_help = split_may_help
+
+
+@dataclass
+class Tally:
+    """What one box's analysis has done so far, shared by its parts."""
+
+    steps: int = 0  # validated flowpipe steps (each attempt counts)
+    max_jumps: int = 0  # the most jumps on a path so far
+    pieces: int = 0  # splits made in the middle of the analysis (split.py)
+    gathered: bool = False  # a crossing was gathered into a box (crossing_gathered.py)
+    rescaled: bool = False  # a crossing was integrated in the guard's coordinate (crossing_rescaled.py)
+    rescale_failures: list[str] = field(default_factory=list)  # why crossings in the guard's coordinate failed
 
 
 @dataclass

@@ -1,0 +1,128 @@
+"""Validated flowpipe steps of a branch in time: their length, their budget, the Lohner carry.
+
+A step (flowpipe.py) is tried at the length asked and halved until it validates; the state at
+its end is the step's own end while remainders are tiny, then a core plus a Lohner deviation
+(carry.py). The next step's length grows, or follows a local error target while a deviation is
+carried (``step_factor``), and ends at the instants a validation aims at (``toward_target``).
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+
+from ...ir.nodes import Expr
+from ..numeric.taylor import TM
+from .branch import Branch
+from .carry import carry
+from .evaluation import Evaluation
+from .flowpipe import Step, VectorField
+from .flowpipe import step as flow_step
+from .jacobian import Jacobians
+from .modes import ModeVectors
+from .options import ReachOptions
+from .outcome import Abort, Tally
+
+
+class Stepper:
+    def __init__(self, evaluation: Evaluation, vectors: ModeVectors, jacobians: Jacobians, options: ReachOptions, tally: Tally):
+        self.evaluation = evaluation
+        self.vectors = vectors
+        self.jacobians = jacobians
+        self.opt = options
+        self.tally = tally
+        self._last_local: list[float] | None = None  # the local error of the last carried step (see step_factor)
+
+    def check_budget(self, t: float) -> None:
+        """Stop a box that has used its steps or its time (reached ``t``): reported, never a hang."""
+        if self.tally.steps > self.opt.max_steps:
+            raise Abort(f"more than {self.opt.max_steps} flowpipe steps (reached t = {t:.4g})", split_may_help=False)
+        if self.opt.deadline is not None and _time.perf_counter() > self.opt.deadline:
+            raise Abort(f"time limit reached at t = {t:.4g}", split_may_help=False)
+
+    def validated_step(self, field_fn: VectorField, branch: Branch, h: float) -> Step:
+        """A validated step of length h or a shorter one (halved down to ``min_step``)."""
+        self.check_budget(branch.time.range()[0])
+        worst = max(max(-x.rem[0], x.rem[1]) for x in branch.state)
+        if worst > self.opt.max_remainder:
+            # interval remainders grow on stiff, damped flows (e.g. the PD wheel loop): the box
+            # wraps each step although the solutions contract; report it instead of crawling on
+            # (a smaller box has smaller nonlinear terms, and a smaller spread of speeds in a
+            # crossing in the guard's coordinate: splitting may help, now that the stiff loops
+            # this once stopped at are carried by Lohner deviations)
+            raise Abort(
+                f"precision lost in {self.vectors.text(branch.modes)} at t = {branch.time.range()[0]:.4g}: "
+                f"the remainder grew to {worst:.3g}"
+            )
+        while h >= self.opt.min_step:
+            st = flow_step(field_fn, branch.state, h, self.evaluation.time_at(branch.time))
+            self.tally.steps += 1
+            if st is not None:
+                return st
+            h *= 0.5
+        raise Abort(
+            f"a flowpipe step of {self.vectors.text(branch.modes)} cannot be validated at t = {branch.time.range()[0]:.4g}"
+        )
+
+    def carry(self, branch: Branch, st: Step, field_fn: VectorField, flows: dict[str, Expr], t_seg: TM) -> list[TM]:
+        """The state at the end of step ``st``: the step's own end while remainders are tiny, then
+        core plus Lohner deviation (carry.py). Keeps ``branch.deviation`` in step with the state."""
+        self._last_local = None
+        if not self.opt.lohner:
+            return st.end
+        start = branch.state
+        deviation = branch.deviation if branch.carried is start else None
+        names = self.evaluation.var_names
+        out = carry(
+            start,
+            deviation,
+            st,
+            field_fn,
+            self.evaluation.time_at(branch.time),
+            lambda segment: self.jacobians.enclosure(branch.modes, flows, segment, t_seg, st.h),
+            above=self.opt.lohner_above,
+            rate=self.opt.lohner_rate,
+            fixed=[i for i, name in enumerate(names) if name not in flows],
+        )
+        if out is None:
+            return st.end
+        self._last_local = out.local
+        self.tally.steps += out.steps
+        if out.deviation is None:
+            branch.drop_deviation()
+            return out.state
+        branch.deviation, branch.carried = out.deviation, out.state
+        branch.step_cap = self.opt.lohner_rho / out.norm if out.norm > 0 else math.inf
+        return out.state
+
+    def step_factor(self, st: Step, end: list[TM]) -> float:
+        """The next step's length over this one's: local error control while a Lohner deviation
+        is carried. The error a step adds (the core step's own remainder) per unit time, relative
+        to each state's spread, is kept near ``step_rtol``: above it the step shrinks (not below
+        ``step_floor``), well below it the step grows by 1.25; plain steps always grow by 1.25
+        (their remainder's growth is mostly the flow's, which no shorter step removes).
+        The truncation of a Taylor model in the initial values makes this error fall with the
+        step: the Van der Pol orbit lost its precision by t = 3 at the steps pure growth chose."""
+        rtol = self.opt.step_rtol
+        local = self._last_local
+        if rtol <= 0 or local is None:
+            return 1.25
+        worst = 0.0
+        for err, x in zip(local, end):
+            lo, hi = x.poly_range()
+            scale = max(hi - lo, self.opt.step_atol * max(1.0, abs(lo), abs(hi)))
+            worst = max(worst, err / (st.h * scale))
+        if worst > rtol:
+            return max(0.5, math.sqrt(rtol / worst), self.opt.step_floor / st.h)
+        return 1.25 if worst < 0.25 * rtol else 1.0
+
+    def toward_target(self, branch: Branch, h: float) -> float:
+        """The step shortened to end at the next target instant (options.targets) it would pass."""
+        if not self.opt.targets:
+            return h
+        t_lo, t_hi = branch.time.range()
+        t_mid = 0.5 * (t_lo + t_hi)
+        for target in self.opt.targets:
+            if target - t_hi > self.opt.min_step and target - t_mid < h:
+                return target - t_mid
+        return h
