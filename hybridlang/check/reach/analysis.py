@@ -32,7 +32,7 @@ from ..numeric.interval import constant_enclosures as interval_constants
 from ..numeric.taylor import TM, basis
 from ..numeric.tmeval import Unsupported
 from .branch import Branch
-from .crossing import CrossingChecks
+from .crossing import CrossingChecks, CrossingParts
 from .crossing_gathered import GatheredCrossing
 from .crossing_rescaled import RescaledCrossing
 from .crossing_single import SingleWindow
@@ -78,10 +78,11 @@ class Reach:
         interval_consts = interval_constants(system) if options.lohner else {}
         jacobians = Jacobians(evaluation, interval_consts, average=options.average_jacobian)
         self.stepper = stepper = Stepper(evaluation, self.vectors, jacobians, options, tally)
-        self.checks = checks = CrossingChecks(evaluation, self.decider, stepper)
-        self.single = SingleWindow(evaluation, properties, stepper, checks, options)
-        self.rescaled = RescaledCrossing(evaluation, properties, stepper, checks, jacobians, options, tally)
-        self.gathered = GatheredCrossing(evaluation, properties, stepper, checks, interval_consts, options, tally)
+        self.checks = CrossingChecks(evaluation, self.decider, stepper)
+        parts = CrossingParts(evaluation, properties, stepper, self.checks, options, tally)
+        self.single = SingleWindow(parts)
+        self.rescaled = RescaledCrossing(parts, jacobians)
+        self.gathered = GatheredCrossing(parts, interval_consts)
         self.splitter = Splitter(evaluation, len(dims), options, tally)
 
     def run(self) -> BoxOutcome:

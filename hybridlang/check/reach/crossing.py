@@ -23,7 +23,9 @@ from .conditions import DOWNWARD, UPWARD, moving_comparisons, sub, substitute
 from .decide import Decider
 from .evaluation import Evaluation
 from .modes import ModeVector, Transition
-from .outcome import Abort
+from .options import ReachOptions
+from .outcome import Abort, Tally
+from .properties import Properties
 from .stepping import Stepper
 
 
@@ -116,3 +118,27 @@ class CrossingChecks:
         for inv in invariants:
             if decide(inv, segment, t_seg, known) is not True:
                 raise Abort(f"cannot show an invariant of {text} holds on a crossing window")
+
+
+@dataclass(frozen=True)
+class CrossingParts:
+    """What every crossing strategy works with."""
+
+    evaluation: Evaluation
+    properties: Properties
+    stepper: Stepper
+    checks: CrossingChecks
+    options: ReachOptions
+    tally: Tally
+
+
+class Strategy:
+    """Base of the crossing strategies: their common parts, as attributes."""
+
+    def __init__(self, parts: CrossingParts):
+        self.evaluation = parts.evaluation
+        self.properties = parts.properties
+        self.stepper = parts.stepper
+        self.checks = parts.checks
+        self.opt = parts.options
+        self.tally = parts.tally

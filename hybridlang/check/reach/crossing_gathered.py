@@ -21,35 +21,18 @@ from ..numeric.interval import DomainError, Interval, evaluate_interval
 from ..numeric.taylor import TM
 from .branch import Branch
 from .conditions import is_static
-from .crossing import Crossing, CrossingChecks
-from .evaluation import Evaluation, interval_of
+from .crossing import Crossing, CrossingParts, Strategy
+from .evaluation import interval_of
 from .flowpipe import VectorField
-from .options import ReachOptions
-from .outcome import Abort, Tally
-from .properties import Properties
-from .stepping import Stepper
+from .outcome import Abort
 
 Region = tuple[list[TM], TM]  # a state and its time
 
 
-class GatheredCrossing:
-    def __init__(
-        self,
-        evaluation: Evaluation,
-        properties: Properties,
-        stepper: Stepper,
-        checks: CrossingChecks,
-        interval_consts: dict,
-        options: ReachOptions,
-        tally: Tally,
-    ):
-        self.evaluation = evaluation
-        self.properties = properties
-        self.stepper = stepper
-        self.checks = checks
-        self.interval_consts = interval_consts
-        self.opt = options
-        self.tally = tally
+class GatheredCrossing(Strategy):
+    def __init__(self, parts: CrossingParts, interval_consts: dict):
+        super().__init__(parts)
+        self.interval_consts = interval_consts  # constants as intervals
 
     def cross(self, branch: Branch, crossing: Crossing, field_fn: VectorField, h: float) -> None:
         """Follow the branch step by step through the crossing and leave it at the gathered box

@@ -10,35 +10,17 @@ from __future__ import annotations
 
 from ..numeric.taylor import TM
 from .branch import Branch
-from .crossing import Crossing, CrossingChecks
-from .evaluation import Evaluation
+from .crossing import Crossing, CrossingParts, Strategy
 from .flowpipe import Step, VectorField
 from .jacobian import Jacobians
-from .options import ReachOptions
-from .outcome import Abort, Tally
-from .properties import Properties
+from .outcome import Abort
 from .rescale import to_surface
-from .stepping import Stepper
 
 
-class RescaledCrossing:
-    def __init__(
-        self,
-        evaluation: Evaluation,
-        properties: Properties,
-        stepper: Stepper,
-        checks: CrossingChecks,
-        jacobians: Jacobians,
-        options: ReachOptions,
-        tally: Tally,
-    ):
-        self.evaluation = evaluation
-        self.properties = properties
-        self.stepper = stepper
-        self.checks = checks
+class RescaledCrossing(Strategy):
+    def __init__(self, parts: CrossingParts, jacobians: Jacobians):
+        super().__init__(parts)
         self.jacobians = jacobians
-        self.opt = options
-        self.tally = tally
 
     def cross(self, branch: Branch, crossing: Crossing, field_fn: VectorField) -> None:
         """Take the branch to the surface g = 0 (the jump itself is the caller's); the branch is

@@ -13,31 +13,13 @@ from __future__ import annotations
 from ..numeric.taylor import TM, compose_time
 from .branch import Branch
 from .conditions import TRUE_ON_BOUNDARY, while_below
-from .crossing import Crossing, CrossingChecks
-from .evaluation import Evaluation
+from .crossing import Crossing, Strategy
 from .flowpipe import Step, VectorField
-from .options import ReachOptions
 from .outcome import Abort
-from .properties import Properties
 from .roots import crossing_time
-from .stepping import Stepper
 
 
-class SingleWindow:
-    def __init__(
-        self,
-        evaluation: Evaluation,
-        properties: Properties,
-        stepper: Stepper,
-        checks: CrossingChecks,
-        options: ReachOptions,
-    ):
-        self.evaluation = evaluation
-        self.properties = properties
-        self.stepper = stepper
-        self.checks = checks
-        self.opt = options
-
+class SingleWindow(Strategy):
     def window(self, branch: Branch, crossing: Crossing, field_fn: VectorField, h: float) -> Step | None:
         """A validated step from the branch's state at whose end every run has crossed (g > 0),
         or None when the crossing is spread over more than one step."""

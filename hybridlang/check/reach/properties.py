@@ -96,15 +96,24 @@ class Properties:
         (``Decider.decide``); ``start``: the step's start, for a segment."""
         t_lo, t_hi = time.range()
         modes = vector.text
+        depth = 0 if instant else self.opt.slice_depth
         for ps, cond in zip(self.props, vector.conditions):
             if t_lo > ps.bound:
                 continue
             if ps.kind is PropertyKind.ALWAYS:
-                if ps.ok and not self._shown(cond, state, time, known, True, instant, ps.bound, start):
+                if (
+                    ps.ok
+                    and not self._holds(cond, state, time, known, True, depth, ps.bound)
+                    and not self._by_rate_is(True, cond, state, time, start)
+                ):
                     ps.ok = False
                     ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif ps.kind is PropertyKind.REACHABLE:
-                if ps.ok and not self._shown(cond, state, time, known, False, instant, ps.bound, start):
+                if (
+                    ps.ok
+                    and not self._holds(cond, state, time, known, False, depth, ps.bound)
+                    and not self._by_rate_is(False, cond, state, time, start)
+                ):
                     ps.ok = False
                     ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif not ps.satisfied and t_hi <= ps.bound:
@@ -113,15 +122,13 @@ class Properties:
                 elif not instant and self.opt.eventually_slices > 0:
                     self._satisfied_on_slice(ps, cond, state, time, known, self.opt.eventually_slices, modes)
 
-    def _shown(self, cond, state, time, known, want: bool, instant: bool, bound: float, start: StepStart | None) -> bool:
-        """The condition is decided ``want`` on the region (sliced unless it is an instant), or,
-        for a segment, decided so by its rate from the step's start."""
-        if self._holds(cond, state, time, known, want, 0 if instant else self.opt.slice_depth, bound):
-            return True
+    def _by_rate_is(self, want: bool, cond: Expr, segment: list[TM], t_seg: TM, start: StepStart | None) -> bool:
+        """On a step's segment (``start``: the step's start), the condition is decided ``want``
+        with the comparisons that its rate decides replaced by their value (Decider.by_rate)."""
         if not start:
             return False
-        by_rate = self.decider.by_rate(cond, start.flows, start.state, start.time, state, time)
-        return self.decider.decide(by_rate, state, time) is want
+        by_rate = self.decider.by_rate(cond, start.flows, start.state, start.time, segment, t_seg)
+        return self.decider.decide(by_rate, segment, t_seg) is want
 
     def _satisfied(self, ps: PropertyState, state: list[TM], time: TM, modes: str) -> None:
         ps.satisfied = True
