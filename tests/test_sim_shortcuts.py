@@ -14,7 +14,8 @@ import hybridlang
 from hybridlang import Status
 from hybridlang.ir.kleene import kleene
 from hybridlang.ir.nodes import Op, Type, apply, boolean, num, var
-from hybridlang.sim import engine
+from hybridlang.sim import dense as dense_output
+from hybridlang.sim.inert import by_node
 
 
 def sim(text: str, **kw) -> hybridlang.Run:
@@ -42,8 +43,8 @@ def test_the_first_look_on_floats_is_the_interpolant_bit_for_bit():
         y0, f0, y1, f1 = (rng.normal(size=5) * 10.0 ** rng.integers(-5, 5) for _ in range(4))
         t0 = float(rng.uniform(-3, 3))
         t1 = t0 + float(rng.uniform(1e-6, 2))
-        grid = engine._Hermite(t0, y0, f0, t1, y1, f1).grid()
-        inner = engine._inner_values((0, 2, 3), t1 - t0, y0.tolist(), f0.tolist(), y1.tolist(), f1.tolist())
+        grid = dense_output.Hermite(t0, y0, f0, t1, y1, f1).grid()
+        inner = dense_output.hermite_inner((0, 2, 3), t1 - t0, y0.tolist(), f0.tolist(), y1.tolist(), f1.tolist())
         for i, values in enumerate(inner, start=1):
             assert [values[j] for j in (0, 2, 3)] == [grid[j, i] for j in (0, 2, 3)]
             assert [values[j] for j in (1, 4)] == [y1[1], y1[4]]  # the others as at the end
@@ -52,7 +53,7 @@ def test_the_first_look_on_floats_is_the_interpolant_bit_for_bit():
 @pytest.mark.parametrize("reads", [None, (0, 2), (1,), ()])
 def test_the_cheaper_dense_evaluators_give_scipys_values(reads):
     for dense, _, _ in _steps():
-        at = engine._dense_evaluator(dense, reads)
+        at = dense_output.evaluator(dense, reads)
         for t in np.linspace(dense.t_old, dense.t, 7).tolist():
             got, want = at(t), dense(t)
             for j in range(3) if reads is None else reads:
@@ -60,9 +61,9 @@ def test_the_cheaper_dense_evaluators_give_scipys_values(reads):
 
 
 def test_the_dense_output_at_a_steps_end_is_the_start_plus_the_difference():
-    """What engine._Run.ends_show_new_signs relies on."""
+    """What firstlook.ends_show_new_signs relies on."""
     for dense, y_old, y_new in _steps(20):
-        at = engine._dense_evaluator(dense, (0, 1, 2))
+        at = dense_output.evaluator(dense, (0, 1, 2))
         assert list(at(float(dense.t))) == [a + (b - a) for a, b in zip(y_old.tolist(), y_new.tolist())]
         assert dense(dense.t).tolist() == [a + (b - a) for a, b in zip(y_old.tolist(), y_new.tolist())]
 
@@ -71,19 +72,19 @@ def test_three_valued_conditions():
     x, zero = var("x"), num(0)
     a, b = apply(Op.LE, x, zero), apply(Op.GT, x, zero)
     both, either, implies = apply(Op.AND, a, b), apply(Op.OR, a, b), apply(Op.IMPLIES, a, b)
-    assert kleene(both, engine._by_node({id(a): False})) is False
-    assert kleene(both, engine._by_node({id(a): True})) is None
-    assert kleene(both, engine._by_node({id(a): True, id(b): True})) is True
-    assert kleene(either, engine._by_node({id(b): True})) is True
-    assert kleene(either, engine._by_node({id(a): False})) is None
-    assert kleene(implies, engine._by_node({id(a): False})) is True
-    assert kleene(implies, engine._by_node({id(a): True, id(b): False})) is False
-    assert kleene(apply(Op.NOT, a), engine._by_node({id(a): True})) is False
-    assert kleene(boolean(True), engine._by_node({})) is True
+    assert kleene(both, by_node({id(a): False})) is False
+    assert kleene(both, by_node({id(a): True})) is None
+    assert kleene(both, by_node({id(a): True, id(b): True})) is True
+    assert kleene(either, by_node({id(b): True})) is True
+    assert kleene(either, by_node({id(a): False})) is None
+    assert kleene(implies, by_node({id(a): False})) is True
+    assert kleene(implies, by_node({id(a): True, id(b): False})) is False
+    assert kleene(apply(Op.NOT, a), by_node({id(a): True})) is False
+    assert kleene(boolean(True), by_node({})) is True
     # an equal comparison that is another node is not the compiled atom: unknown
-    assert kleene(apply(Op.LE, x, zero), engine._by_node({id(a): True})) is None
+    assert kleene(apply(Op.LE, x, zero), by_node({id(a): True})) is None
     assert apply(Op.ITE, a, boolean(True), boolean(True)).type is Type.BOOL
-    assert kleene(apply(Op.ITE, a, boolean(True), boolean(True)), engine._by_node({})) is True
+    assert kleene(apply(Op.ITE, a, boolean(True), boolean(True)), by_node({})) is True
 
 
 BALL = """system Ball

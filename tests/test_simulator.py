@@ -425,9 +425,9 @@ def test_the_fast_dense_output_is_scipys_own(monkeypatch):
     """The simulator's cheap call of DOP853's dense output reads scipy's private coefficients; it
     must give scipy's values exactly (checked once per process), and a run through scipy's public
     call (what is used where they disagree) takes the same instants."""
-    from hybridlang.sim import engine
+    from hybridlang.sim import dense
 
-    assert engine.fast_dense_agrees()
+    assert dense.fast_dense_agrees()
     text = """system Dense
 horizon 6
 var x = 0
@@ -438,7 +438,7 @@ automaton A {
 """
     model = hybridlang.loads(text, name="dense.ha")
     fast = model.simulate(until=6.0, dt=0)
-    monkeypatch.setattr(engine, "_FAST_DENSE", [False])
+    monkeypatch.setattr(dense, "_FAST_DENSE", [False])
     public = hybridlang.loads(text, name="dense.ha").simulate(until=6.0, dt=0)
     assert [(e.source, e.target) for e in fast.events] == [(e.source, e.target) for e in public.events]
     assert len(fast.events) >= 3

@@ -8,6 +8,10 @@ from dataclasses import dataclass
 from ..errors import OptionError
 
 METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+# The explicit Runge-Kutta methods: a step gives its slope at the end for free (the first look
+# at a step's interior uses it), and a crossing located less accurately than the rules want is
+# simulated again at tighter tolerances (instants.refinement); implicit methods do neither.
+EXPLICIT_METHODS = frozenset({"DOP853", "RK45", "RK23"})
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -1,6 +1,6 @@
 """Zeno runs and chattering: the rules that end a run whose jumps do not let time advance, and
-their messages. The single run (``engine``) and the ensemble (``ensemble_jumps``) both decide
-and word them here, from the same jump instants and events, so they cannot disagree.
+their messages. The zero-time chain (``chain``), which the single run and the ensemble both run, decides
+and words them here, from the same jump instants and events, so they cannot disagree.
 
 - **At one instant**: more than ``max_jumps_per_instant`` jumps in one zero-time chain (a guard
   that stays true after its jump).
@@ -14,19 +14,11 @@ from __future__ import annotations
 
 import math
 
+from .messages import Stop
 from .result import Status
 
 CHATTER_JUMPS = 100  # this many jump instants within chatter_span(t): chattering on a switching surface
 _TOL = 8 * 2.0**-52  # jump instants closer than this (relative) are one instant
-
-
-class Stop(Exception):
-    """Ends a run early with a status and a one-line message."""
-
-    def __init__(self, status: Status, message: str):
-        super().__init__(message)
-        self.status = status
-        self.message = message
 
 
 def chatter_span(t: float) -> float:

@@ -5,7 +5,7 @@ of ``instants`` (same_quantities, reads_of_sides), a crossing's accuracy by
 ``instants.refinement`` (a run it asks to refine is simulated again by the single run).
 
 A step in which some atom may turn towards 0 (``instants.turns``, the same first look as the
-single run's) is decided run by run by ``instants.first_instant`` itself, the single run's own
+single run's) is decided run by run by ``scan.first_instant`` itself, the single run's own
 code, on the step's dense output (``delegate``). A step in which atoms only cross is decided here
 for all runs at once with the same rules (``handle_crossings``): the crossings of a step are
 taken in time order; at a crossing the atoms that cross together are evaluated at their boundary
@@ -25,58 +25,17 @@ from dataclasses import replace
 import numpy as np
 
 from ...ir.nodes import Op
-from .. import instants, zeno
-from ..engine import _EXPLICIT
-from ..instants import AT_ZERO as _AT_ZERO
-from ..result import Event, Status
+from .. import chain, instants
+from ..dense import Values, on_floats
+from ..options import EXPLICIT_METHODS
+from ..scan import first_instant
+from .batch import either
 
 _EPS = np.finfo(float).eps
 
 
 class JumpsMixin:
     """Methods of ``ensemble._Lockstep`` for crossings and jumps (it provides the arrays)."""
-
-    # ------------------------------------------------------------ static tables
-
-    def boundary_table(self, origin: int, current: int) -> tuple[np.ndarray, np.ndarray]:
-        """For runs that crossed in mode vector ``origin`` and now are in ``current``: S[i, k] says
-        atom i of ``current`` compares the same two quantities as atom k of ``origin`` (either
-        way round); and the value atom i takes at that boundary."""
-        key = (origin, current)
-        table = self._boundary.get(key)
-        if table is None:
-            a = self.vcg.code(self.mode_list[origin])
-            b = self.vcg.code(self.mode_list[current])
-            S = np.zeros((len(b.atom_sides), len(a.atom_sides)), dtype=np.int64)
-            for i, sb in enumerate(b.atom_sides):
-                for k, sa in enumerate(a.atom_sides):
-                    if instants.same_quantities(sb, sa):
-                        S[i, k] = 1
-            at_zero = np.array([_AT_ZERO[op] for op in b.atom_ops], dtype=bool)[:, None]
-            table = self._boundary[key] = (S, at_zero)
-        return table
-
-    def reset_table(self, origin: int, current: int, jump: int) -> np.ndarray:
-        """Which atoms of ``origin`` read a variable that jump ``jump`` of ``current`` resets."""
-        key = (origin, current, jump)
-        table = self._resets.get(key)
-        if table is None:
-            a = self.vcg.code(self.mode_list[origin])
-            b = self.vcg.code(self.mode_list[current])
-            changed = {self.var_names[i] for i in b.reset_vars[jump]}
-            table = np.array([bool(instants.reads_of_sides(pair) & changed) for pair in a.atom_sides], dtype=bool)
-            self._resets[key] = table
-        return table
-
-    def target_mode(self, current: int, jump: int) -> int:
-        key = (current, jump)
-        target = self._targets.get(key)
-        if target is None:
-            ref = self.vcg.code(self.mode_list[current]).jumps[jump]
-            modes = list(self.mode_list[current])
-            modes[ref.automaton] = ref.target
-            target = self._targets[key] = self.mode_id(tuple(modes))
-        return target
 
     # ------------------------------------------------------------ crossings
 
@@ -170,8 +129,8 @@ class JumpsMixin:
                 pa = p[:, act]
                 k_after, v_after = code.guards(th, yh, pa, HF, FV), code.violated(th, yh, pa, HF, FV)
                 if need.any():
-                    k_after = _either(k_after, code.guards(th, yh, pa, HFa, FVa))
-                    v_after = _either(v_after, code.violated(th, yh, pa, HFa, FVa))
+                    k_after = either(k_after, code.guards(th, yh, pa, HFa, FVa))
+                    v_after = either(v_after, code.violated(th, yh, pa, HFa, FVa))
                 hit = (k_after >= 0) | (v_after >= 0)
             if hit.any():
                 # the single run's accuracy rule (instants.refinement), run by run: a run whose
@@ -199,21 +158,21 @@ class JumpsMixin:
                     crossed = tuple(np.flatnonzero(near[:, c]).tolist())
                     if all(scalar.atom_exact[a] for a in crossed):
                         continue
-                    state_at = _dense_at(float(t_old[q]), float(h[q]), y_old[:, q].tolist(), F[:, :, q])
-                    decision = instants.Decision(t_q, instants.Values(yh[:, c].tolist()), (), (), (), crossed)
+                    state_at = on_floats(float(t_old[q]), float(h[q]), y_old[:, q].tolist(), F[:, :, q])
+                    decision = instants.Decision(t_q, Values(yh[:, c].tolist()), (), (), (), crossed)
                     if self.refined(i, scalar, decision, state_at):
                         hit[c] = False
                         handled[q] = True
             if hit.any():
                 handled[act[hit]] = True
-                if need.any():
-                    self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit], HFa[:, hit], FVa[:, hit])
-                else:
-                    self.settle(rows[act[hit]], th[hit], yh[:, hit], g, HF[:, hit], FV[:, hit])
+                at = (HFa[:, hit], FVa[:, hit]) if need.any() else None
+                chain.settle(
+                    self.chain, self.chain.standing(rows[act[hit]], th[hit], yh[:, hit], g, (HF[:, hit], FV[:, hit]), at)
+                )
         return handled
 
     def delegate(self, code, rows, t_old, t_new, y_old, y_new, K, h, p, old_mask, new_mask, ends, F=None) -> np.ndarray:
-        """The step of each run of ``rows`` decided by ``instants.first_instant`` (the single run's
+        """The step of each run of ``rows`` decided by ``scan.first_instant`` (the single run's
         code, on the step's dense output as the ensemble computes it); the runs that stopped at
         an instant are settled together. Returns which of ``rows`` stopped. ``ends``: per run,
         (atoms, rates) at the step's start and end as lists (rates None where not finite)."""
@@ -233,11 +192,11 @@ class JumpsMixin:
             run = self.runs[i]
             run.modes = modes
             scalar = run.code()
-            state_at = _dense_at(float(t_old[q]), float(h[q]), y_old[:, q].tolist(), F[:, :, q])
+            state_at = on_floats(float(t_old[q]), float(h[q]), y_old[:, q].tolist(), F[:, :, q])
             m0 = sum(w for w, b in zip(weights, old_mask[:, q].tolist()) if b)
             m1 = sum(w for w, b in zip(weights, new_mask[:, q].tolist()) if b)
             with np.errstate(all="ignore"):
-                decision, seen = instants.first_instant(
+                decision, seen = first_instant(
                     run, scalar, state_at, state_at, float(t_old[q]), float(t_new[q]), m0, m1, rtol, atol, ends=ends[q]
                 )
             if decision is None:
@@ -269,14 +228,14 @@ class JumpsMixin:
             zeros[list(d.boundary), c] = True
         t = np.array([d.t for _, d in found])
         Y = np.array([np.asarray(d.y, dtype=float) for _, d in found]).T
-        self.settle(rows[qs], t, Y, g, HF, FV, HFa, FVa, zeros)
+        chain.settle(self.chain, self.chain.standing(rows[qs], t, Y, g, (HF, FV), (HFa, FVa), zeros))
 
     def refined(self, i: int, scalar, decision, state_at) -> bool:
         """The single run's accuracy rule for a located crossing (instants.refinement): where it
         asks for tighter tolerances, run ``i`` is simulated again from its start by the single
         run (Simulator.run, which applies the rule the same way) and ends with that run's result.
         Returns whether it did."""
-        if self.options.method not in _EXPLICIT:
+        if self.options.method not in EXPLICIT_METHODS:
             return False
         tighter = instants.refinement(scalar, decision, state_at, self.options.rtol, self.options.atol)
         if tighter is None:
@@ -284,202 +243,13 @@ class JumpsMixin:
         run = self.runs[i]
         options = replace(self.options, rtol=tighter[0], atol=tighter[1])
         result = self.sim.run(run.initial, run.params, options, until=self.until)
-        self.events[i] = list(result.events)
+        run.events = list(result.events)
         run.uncertain = list(result.uncertain)
         modes = tuple(self.sim.mode_names[a].index(result.modes[name]) for a, name in enumerate(self.sim.automata))
         y = np.array([result.values[v] for v in self.var_names], dtype=float)
         self.finish(i, result.status, result.message, result.time, y, self.mode_id(modes))
         return True
 
-    # ------------------------------------------------------------ jumps
-
-    def settle(
-        self,
-        rows: np.ndarray,
-        t: np.ndarray,
-        Y: np.ndarray,
-        origin: int,
-        HF: np.ndarray,
-        FV: np.ndarray,
-        HFa: np.ndarray | None = None,
-        FVa: np.ndarray | None = None,
-        zeros: np.ndarray | None = None,
-    ) -> None:
-        """engine._Run.settle for runs ``rows`` standing at times ``t`` in states ``Y`` (columns), all
-        in mode vector ``origin``, with flags HF/FV over its atoms just after the instant and
-        HFa/FVa at it (instants.first_enabled; None: the same); then the loop head. ``zeros``:
-        the atoms standing on their boundary (default: those of HF)."""
-        m = len(rows)
-        Y = np.array(Y, dtype=float)
-        cur = np.full(m, origin)
-        count = np.zeros(m, dtype=np.int64)
-        zeros = HF.copy() if zeros is None else zeros.copy()  # which crossed atoms of ``origin`` still stand on their boundary
-        alive = np.ones(m, dtype=bool)
-        settled = np.zeros(m, dtype=bool)
-        pending = np.arange(m)
-        first = True
-        limit = self.options.max_jumps_per_instant
-        while len(pending):
-            nxt = []
-            ids = cur[pending]
-            for g in np.unique(ids).tolist():
-                pos = pending[ids == g]
-                code = self.vcg.code(self.mode_list[g])
-                hf, fv = self.flags(origin, g, first, HF[:, pos], FV[:, pos], zeros[:, pos])
-                at = (HFa[:, pos], FVa[:, pos]) if first and HFa is not None else None
-                with np.errstate(all="ignore"):
-                    k = code.guards(t[pos], Y[:, pos], self.P[:, rows[pos]], hf, fv)
-                    if at is not None:
-                        k = _either(k, code.guards(t[pos], Y[:, pos], self.P[:, rows[pos]], *at))
-                stay = k < 0
-                if stay.any():
-                    at_stay = (at[0][:, stay], at[1][:, stay]) if at is not None else None
-                    self.chain_end(rows, pos[stay], t, Y, cur, count, code, hf[:, stay], fv[:, stay], alive, settled, at_stay)
-                for j in np.unique(k[~stay]).tolist():
-                    sel = pos[k == j]
-                    with np.errstate(all="ignore"):
-                        new = code.resets[j](t[sel], Y[:, sel], self.P[:, rows[sel]])
-                    finite = np.isfinite(new).all(axis=0)
-                    ref = code.jumps[j]
-                    target = self.target_mode(g, j)
-                    automaton = self.sim.automata[ref.automaton]
-                    names = self.sim.mode_names[ref.automaton]
-                    source, dest = names[self.mode_list[g][ref.automaton]], names[ref.target]
-                    events = self.events
-                    for c, (q, i, tq, fin) in enumerate(zip(sel.tolist(), rows[sel].tolist(), t[sel].tolist(), finite.tolist())):
-                        if not fin:
-                            alive[q] = False
-                            run = self.runs[i]
-                            run.modes = self.mode_list[g]
-                            self.finish(
-                                i,
-                                Status.NON_FINITE,
-                                f"the jump {automaton}.{source} -> {dest} at t = {t[q]:.6g} gives a non-finite "
-                                f"value: {run.state_text(new[:, c])}",
-                                t[q],
-                                Y[:, q],
-                                g,
-                            )
-                            continue
-                        events[i].append(Event(tq, automaton, source, dest))
-                    ok = sel[finite]
-                    Y[:, ok] = new[:, finite]
-                    cur[ok] = target
-                    count[ok] += 1
-                    zeros[:, ok] &= ~self.reset_table(origin, g, j)[:, None]
-                    over = ok[count[ok] > limit]
-                    for q in over.tolist():
-                        alive[q] = False
-                        i = int(rows[q])
-                        run = self.runs[i]
-                        run.modes = self.mode_list[target]
-                        stop = zeno.too_many_at_one_instant(float(t[q]), limit, run.mode_text(), self.events[i])
-                        self.finish(i, stop.status, stop.message, t[q], Y[:, q], target)
-                    nxt.append(ok[count[ok] <= limit])
-            pending = np.concatenate(nxt) if nxt else np.zeros(0, dtype=np.int64)
-            first = False
-        self.loop_head(rows[settled], t[settled], Y[:, settled], cur[settled])
-
-    def flags(self, origin: int, current: int, first: bool, HF, FV, zeros):
-        """Crossing flags at the crossing's own modes, boundary flags after a jump (engine's
-        crossing_flags / boundary_flags)."""
-        if first:
-            return HF, FV
-        S, at_zero = self.boundary_table(origin, current)
-        hf = (S @ zeros.astype(np.int64)) > 0 if S.size else np.zeros((S.shape[0], zeros.shape[1]), dtype=bool)
-        return hf, np.broadcast_to(at_zero, hf.shape)
-
-    def chain_end(self, rows, pos, t, Y, cur, count, code, hf, fv, alive, settled, at=None) -> None:
-        """No jump is enabled any more: accumulation of jump instants, then the invariants (``at``:
-        the flags at the instant itself, for runs that have not jumped)."""
-        keep = np.ones(len(pos), dtype=bool)
-        jumped = np.flatnonzero(count[pos] != 0)
-        for c, q, i, tq, g in zip(
-            jumped.tolist(), pos[jumped].tolist(), rows[pos[jumped]].tolist(), t[pos[jumped]].tolist(), cur[pos[jumped]].tolist()
-        ):
-            run = self.runs[i]
-            run.modes = self.mode_list[g]
-            try:
-                run.jump_times.note(tq, self.until, self.options.zeno_window, run.mode_text, self.events[i])
-            except zeno.Stop as stop:
-                keep[c] = False
-                alive[q] = False
-                self.finish(i, stop.status, stop.message, t[q], Y[:, q], cur[q])
-        if not keep.all():
-            pos, hf, fv = pos[keep], hf[:, keep], fv[:, keep]
-            if at is not None:
-                at = (at[0][:, keep], at[1][:, keep])
-        if not len(pos):
-            return
-        with np.errstate(all="ignore"):
-            bad = code.violated(t[pos], Y[:, pos], self.P[:, rows[pos]], hf, fv)
-            if at is not None:
-                bad = _either(bad, code.violated(t[pos], Y[:, pos], self.P[:, rows[pos]], *at))
-        for c in np.flatnonzero(bad >= 0).tolist():
-            q = int(pos[c])
-            i = int(rows[q])
-            run = self.runs[i]
-            run.modes = self.mode_list[cur[q]]
-            alive[q] = False
-            self.finish(
-                i,
-                Status.INVARIANT,
-                f"invariant {code.invariant_texts[bad[c]]} violated at t = {t[q]:.6g} with no jump enabled "
-                f"(modes {run.mode_text()}; state: {run.state_text(Y[:, q])})",
-                t[q],
-                Y[:, q],
-                cur[q],
-            )
-        settled[pos[bad < 0]] = True
-
-    def loop_head(self, rows: np.ndarray, t: np.ndarray, Y: np.ndarray, cur: np.ndarray) -> None:
-        """engine._Run.execute's loop head for runs standing at an instant: at rest, at the end
-        time, or a new integration segment."""
-        if not len(rows):
-            return
-        restart = np.ones(len(rows), dtype=bool)
-        for g in np.unique(cur).tolist():
-            pos = np.flatnonzero(cur == g)
-            code = self.vcg.code(self.mode_list[g])
-            if code.time_dependent:
-                continue
-            with np.errstate(all="ignore"):
-                d = code.rhs(t[pos], Y[:, pos], self.P[:, rows[pos]])
-            rest = (d == 0.0).all(axis=0)
-            for q in pos[rest].tolist():
-                restart[q] = False
-                self.finish(int(rows[q]), Status.AT_REST, f"at rest from t = {t[q]:.6g}: every derivative is 0", t[q], Y[:, q], g)
-        done = restart & (t >= self.until)
-        for q in np.flatnonzero(done).tolist():
-            self.finish(int(rows[q]), Status.COMPLETED, "", t[q], Y[:, q], cur[q])
-        go = np.flatnonzero(restart & ~done)
-        if len(go):
-            self.start_segments(rows[go], t[go], Y[:, go], cur[go])
-
 
 def _op_code(op: Op) -> int:
     return {Op.LT: 0, Op.LE: 1, Op.GE: 2}.get(op, 3)
-
-
-def _either(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Per run the first index of two (-1: none): instants.first_enabled over arrays."""
-    return np.where(a < 0, b, np.where(b < 0, a, np.minimum(a, b)))
-
-
-def _dense_at(t_old: float, h: float, y_old: list, F: np.ndarray):
-    """The dense output of one run's step at one instant, on floats (``_Lockstep.dense``'s
-    operations in the same order, so the same values), for ``instants.first_instant``."""
-    rows = [r.tolist() for r in F[::-1]]
-    n = len(y_old)
-    zero = [0.0] * n
-
-    def at(t: float) -> instants.Values:
-        x = (t - t_old) / h
-        one_minus = 1 - x
-        y = zero
-        for i, f in enumerate(rows):
-            m = x if i % 2 == 0 else one_minus
-            y = [(a + b) * m for a, b in zip(y, f)]
-        return instants.Values([a + b for a, b in zip(y, y_old)])
-
-    return at

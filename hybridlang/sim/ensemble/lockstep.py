@@ -11,7 +11,7 @@ after each step the tracked sign and the rate of every atom are compared with th
 ones, and the single run's first look (the Hermite interpolant of the step's ends at four inner
 points) is computed over arrays. A step in which some atom may turn towards 0 (a window, a
 touch, a point of the guard inside the step), or whose first look finds anything, is decided
-run by run by ``instants.first_instant`` on the step's dense output (DOP853's 7th-order
+run by run by ``scan.first_instant`` on the step's dense output (DOP853's 7th-order
 interpolant, computed here over arrays): the single run's own code. A step in which atoms only
 cross is decided for all its runs at once: the crossings are bracketed and refined by the
 single run's regula falsi (Anderson-Bjorck), vectorized over all (trajectory, atom) pairs, and
@@ -33,13 +33,17 @@ import numpy as np
 from scipy import integrate
 
 from ...ir.nodes import Op
-from .. import instants
-from ..engine import Simulator, _integration_failure, _Run
+from .. import chain, messages
+from ..dense import on_floats
+from ..engine import Simulator
 from ..instants import INNER_WEIGHTS as _INNER_WEIGHTS
 from ..instants import INTERIOR as _INTERIOR
 from ..options import SimOptions
 from ..result import Event, Status
-from .jumps import JumpsMixin, _dense_at
+from ..run_state import RunState
+from ..scan import at_end
+from .batch import Chain, Part
+from .jumps import JumpsMixin
 from .vcode import VectorCodeGenerator
 
 _DOP = integrate.DOP853
@@ -77,7 +81,7 @@ def _combine(coefficients: np.ndarray, K: np.ndarray) -> np.ndarray:
 
 
 def _ends(g_old, r_old, g_new, r_new) -> list:
-    """Per run (column), the atoms and rates at a step's ends as instants.first_instant takes
+    """Per run (column), the atoms and rates at a step's ends as scan.first_instant takes
     them (rates None where one is not finite, as instants.safe_rates)."""
     ok_old = np.isfinite(r_old).all(axis=0).tolist()
     ok_new = np.isfinite(r_new).all(axis=0).tolist()
@@ -150,15 +154,15 @@ class _Lockstep(JumpsMixin):
         param_names = sim.codegen.param_names
         self.P = np.ascontiguousarray(params.T, dtype=float)  # (p, m)
         shared_codes: dict[tuple, dict] = {}
-        self.runs: list[_Run] = []
+        self.runs: list[RunState] = []
         for i in range(m):
-            run = _Run(
+            run = RunState(
                 sim,
                 dict(zip(var_names, initial[i].tolist())),
                 dict(zip(param_names, params[i].tolist())),
                 self.options,
                 self.until,
-                None,
+                index=i,
             )
             run.codes = shared_codes.setdefault(run.param_values, {})
             self.runs.append(run)
@@ -178,12 +182,9 @@ class _Lockstep(JumpsMixin):
         self.status: list[Status | None] = [None] * m
         self.messages = [""] * m
         self.var_names = var_names
-        self.events: list[list[Event]] = [[] for _ in range(m)]
         self.final_t = np.zeros(m)
         self.final_y = self.Y.copy()
-        self._boundary: dict = {}
-        self._resets: dict = {}
-        self._targets: dict = {}
+        self.chain = Chain(self)  # the ensemble as a batch of arrays, for the rules of chain
         self._scan: dict = {}  # per mode vector: scan_setup
         self._flags: dict = {}  # per mode vector: instants.crossing_flags per pattern of hits (crossing_flags)
 
@@ -267,7 +268,7 @@ class _Lockstep(JumpsMixin):
         rows = np.arange(self.m)
         start = self.mode_id(self.sim.initial_modes)
         no_flags = np.zeros((len(self.vcg.code(self.mode_list[start]).atom_ops), self.m), dtype=bool)
-        self.settle(rows, np.zeros(self.m), self.Y.copy(), start, no_flags, no_flags)
+        chain.settle(self.chain, self.chain.standing(rows, np.zeros(self.m), self.Y.copy(), start, (no_flags, no_flags)))
         while True:
             idx = np.flatnonzero(self.live)
             if not len(idx):
@@ -330,15 +331,8 @@ class _Lockstep(JumpsMixin):
             for i in rows[over].tolist():
                 run = self.runs[i]
                 run.modes = self.mode_list[g]
-                self.finish(
-                    i,
-                    Status.INTEGRATION,
-                    f"more than {self.options.max_steps} integrator steps by t = {self.T[i]:.6g} in {run.mode_text()}; "
-                    f"the solution may blow up, or the system is stiff (try --method Radau or BDF)",
-                    self.T[i],
-                    self.Y[:, i],
-                    g,
-                )
+                stop = messages.too_many_steps(self.options.max_steps, self.T[i], run.mode_text())
+                self.finish(i, stop.status, stop.message, self.T[i], self.Y[:, i], g)
             keep = ~over
             acc, rows = acc[keep], rows[keep]
             if not len(rows):
@@ -434,14 +428,15 @@ class _Lockstep(JumpsMixin):
                 finished[quiet[handled]] = False
         done_at = finished & self.live[rows]
         if k and done_at.any():
-            # the single run's look a hair past the end time (instants.at_end)
+            # the single run's look a hair past the end time (scan.at_end)
             done_at[
                 np.flatnonzero(done_at)[self.reaches_at_end(code, g, rows[done_at], acc[done_at], t, t_new, y, y_new, K, h, p)]
             ] = False
         done = rows[done_at]
         if len(done):
             self.live[done] = False
-            self.loop_head(done, self.T[done], self.Y[:, done], self.mode_ids[done])
+            none = np.zeros((0, len(done)), dtype=bool)
+            chain.loop_head(self.chain, Part(done, self.T[done], self.Y[:, done], g, g, none), jumped=False)
 
     def reaches_at_end(self, code, g: int, rows, cols, t, t_new, y, y_new, K, h, p) -> np.ndarray:
         """instants.at_end for runs ``rows`` (columns ``cols`` of the step's arrays) whose step
@@ -449,7 +444,7 @@ class _Lockstep(JumpsMixin):
         over arrays first: a run whose atoms, 1000 rounding units past the end, all keep their
         tracked signs and stand clear of 0 by far more than the last bits in which the
         vectorized atoms may differ from the scalar ones, is left; the others are decided by
-        instants.at_end itself. Returns which of ``rows`` stopped at an instant."""
+        scan.at_end itself. Returns which of ``rows`` stopped at an instant."""
         k = len(code.atom_ops)
         with np.errstate(all="ignore"):
             F = self.dense_coefficients(code, t[cols], y[:, cols], y_new[:, cols], K[:, :, cols], h[cols], p[:, cols])
@@ -469,10 +464,10 @@ class _Lockstep(JumpsMixin):
             run = self.runs[i]
             run.modes = self.mode_list[g]
             scalar = run.code()
-            state_at = _dense_at(float(t[cols[q]]), float(h[cols[q]]), y[:, cols[q]].tolist(), F[:, :, q])
+            state_at = on_floats(float(t[cols[q]]), float(h[cols[q]]), y[:, cols[q]].tolist(), F[:, :, q])
             mask = sum(w for w, b in zip(weights, self.mask[:k, i].tolist()) if b)
             with np.errstate(all="ignore"):
-                decision = instants.at_end(
+                decision = at_end(
                     run, scalar, state_at, float(t[cols[q]]), float(t_end[q]), mask, self.options.rtol, self.options.atol
                 )
             if decision is not None:
@@ -487,18 +482,10 @@ class _Lockstep(JumpsMixin):
         g = int(self.mode_ids[i])
         run.modes = self.mode_list[g]
         if too_small:
-            message = _integration_failure("Required step size is less than spacing between numbers.", t, run.mode_text())
-            self.finish(i, Status.INTEGRATION, message, t, self.Y[:, i], g)
+            stop = messages.integration_failure(messages.STEP_TOO_SMALL, t, run.mode_text())
         else:
-            self.finish(
-                i,
-                Status.NON_FINITE,
-                f"a value became infinite or NaN between t = {t:.6g} and t = {t_new:.6g} in {run.mode_text()} "
-                f"(last finite state: {run.state_text(self.Y[:, i])}); the solution may blow up",
-                t,
-                self.Y[:, i],
-                g,
-            )
+            stop = messages.not_finite(t, t_new, run.mode_text(), run.state_text(self.Y[:, i]))
+        self.finish(i, stop.status, stop.message, t, self.Y[:, i], g)
 
     # ------------------------------------------------------------ events
 
@@ -506,7 +493,7 @@ class _Lockstep(JumpsMixin):
         """The single run's look at a step whose ends show no crossing, for many runs: a first look
         at the atoms at the step's inner instants on the cubic Hermite interpolant of its ends
         (``first_look``, and ``instants.turns`` with the rates at the ends); the runs where it
-        finds anything are decided by ``instants.first_instant`` on the step's dense output
+        finds anything are decided by ``scan.first_instant`` on the step's dense output
         (``delegate``). Returns which of ``rows`` stopped at an instant.
 
         ``cols``: the columns of these runs in the step's arrays (``t``, ``y``, ``y_new``, ``h``,
@@ -762,7 +749,7 @@ class _Lockstep(JumpsMixin):
             modes=tuple(modes),
             status=tuple(s if s is not None else Status.COMPLETED for s in self.status),
             messages=tuple(self.messages),
-            events=tuple(tuple(ev) for ev in self.events),
+            events=tuple(tuple(run.events) for run in self.runs),
             initial_modes=tuple(sim.mode_names[a][m] for a, m in enumerate(sim.initial_modes)),
             uncertain=tuple(tuple(run.uncertain) for run in self.runs),
         )
