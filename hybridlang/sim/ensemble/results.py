@@ -1,0 +1,115 @@
+"""What an ensemble returns (``EnsembleResult``: the final states, statuses, events of many runs),
+how results of parts are joined (``concatenate``), how starts are drawn (``sample_initial``), and
+the fallback for methods the lockstep does not vectorize (``per_run``: the single run on each).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..options import SimOptions
+from ..result import Event, Status
+
+
+@dataclass(frozen=True)
+class EnsembleResult:
+    """Final states of an ensemble; row i of every array is trajectory i."""
+
+    variables: tuple[str, ...]
+    parameters: tuple[str, ...]
+    automata: tuple[str, ...]
+    initial: np.ndarray  # (N, variables)
+    params: np.ndarray  # (N, parameters)
+    time: np.ndarray  # (N,) final time
+    final: np.ndarray  # (N, variables) final state
+    modes: tuple[tuple[str, ...], ...]  # final mode of each automaton
+    status: tuple[Status, ...]
+    messages: tuple[str, ...]
+    events: tuple[tuple[Event, ...], ...]
+    initial_modes: tuple[str, ...]
+    # per trajectory, the instants floating point could not decide (Run.uncertain)
+    uncertain: tuple[tuple[tuple[float, str], ...], ...] = ()
+
+    def __len__(self) -> int:
+        return len(self.status)
+
+    @property
+    def ok(self) -> np.ndarray:
+        return np.array([s.ok for s in self.status], dtype=bool)
+
+    def mode_sequence(self, i: int, automaton: str) -> tuple[str, ...]:
+        """The modes ``automaton`` visited in trajectory ``i``, in order."""
+        seq = [self.initial_modes[self.automata.index(automaton)]]
+        seq.extend(e.target for e in self.events[i] if e.automaton == automaton)
+        return tuple(seq)
+
+    def values(self, name: str) -> np.ndarray:
+        return self.final[:, self.variables.index(name)]
+
+
+def per_run(sim, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float) -> EnsembleResult:
+    """The fallback for methods other than DOP853: the single-run simulator on each trajectory."""
+    var_names = [v.name for v in sim.system.variables]
+    param_names = sim.codegen.param_names
+    opts = replace(options, dt=0.0)
+    runs = [
+        sim.run(dict(zip(var_names, initial[i].tolist())), dict(zip(param_names, params[i].tolist())), opts, until=until)
+        for i in range(len(initial))
+    ]
+    return EnsembleResult(
+        variables=tuple(var_names),
+        parameters=tuple(param_names),
+        automata=sim.automata,
+        initial=initial,
+        params=params,
+        time=np.array([r.time for r in runs]),
+        final=np.array([[r.values[v] for v in var_names] for r in runs]).reshape(len(runs), len(var_names)),
+        modes=tuple(tuple(r.modes[a] for a in sim.automata) for r in runs),
+        status=tuple(r.status for r in runs),
+        messages=tuple(r.message for r in runs),
+        events=tuple(r.events for r in runs),
+        initial_modes=tuple(sim.mode_names[a][m] for a, m in enumerate(sim.initial_modes)),
+        uncertain=tuple(r.uncertain for r in runs),
+    )
+
+
+def concatenate(parts: list[EnsembleResult]) -> EnsembleResult:
+    first = parts[0]
+    return EnsembleResult(
+        variables=first.variables,
+        parameters=first.parameters,
+        automata=first.automata,
+        initial=np.concatenate([r.initial for r in parts]),
+        params=np.concatenate([r.params for r in parts]),
+        time=np.concatenate([r.time for r in parts]),
+        final=np.concatenate([r.final for r in parts]),
+        modes=sum((r.modes for r in parts), ()),
+        status=sum((r.status for r in parts), ()),
+        messages=sum((r.messages for r in parts), ()),
+        events=sum((r.events for r in parts), ()),
+        initial_modes=first.initial_modes,
+        uncertain=sum((r.uncertain for r in parts), ()),
+    )
+
+
+def sample_initial(system, n: int, seed: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """N initial states and parameter values drawn uniformly from the declared ranges (``in [a, b]``);
+    a variable or parameter without a range keeps its nominal value. Variables are drawn first,
+    in declaration order, then parameters."""
+    rng = np.random.default_rng(seed)
+    variables = system.variables
+    initial = np.empty((n, len(variables)))
+    for v in variables:
+        if v.initial_set is None:
+            initial[:, v.index] = v.nominal.value
+        else:
+            initial[:, v.index] = rng.uniform(v.initial_set.low.value, v.initial_set.high.value, n)
+    params = np.empty((n, len(system.parameters)))
+    for j, p in enumerate(system.parameters.values()):
+        if p.range is None:
+            params[:, j] = p.nominal.value
+        else:
+            params[:, j] = rng.uniform(p.range.low.value, p.range.high.value, n)
+    return initial, params
