@@ -123,7 +123,5 @@ class _Symbols(Symbols):
 
 
 class _Encoder(Encoder):
-    def _leaf(self, e: Expr) -> z3.ExprRef:
-        if e.op is Op.PI:
-            return self.symbols.pi
-        return super()._leaf(e)
+    def op_pi(self, e: Expr) -> z3.ExprRef:
+        return self.symbols.pi

@@ -58,10 +58,11 @@ from fractions import Fraction
 import z3
 
 from ...ir import polynomial
-from ...ir.nodes import COMPARISONS, Expr, Op, Property, PropertyKind, System, Type, apply, mode_test, transform, var, walk
+from ...ir.nodes import Expr, Op, Property, PropertyKind, System, apply, mode_test, transform, var, walk
 from ...ir.printer import to_source
 from ...ir.simplify import specialize
 from ...ir.symbolic import NotDifferentiable, lie_derivative
+from ...ir.walk import Memo
 from ..numeric.interval import DomainError, Interval, constant_enclosures, evaluate_interval, range_enclosure, value_enclosure
 from ..verdict import Bound, PropertyResult, Verdict
 from .bmc import ModeSpace
@@ -69,7 +70,6 @@ from .z3enc import Encoder, Symbols, Unsupported, is_static, lift_choices, mode_
 
 METHOD = "induction"
 QUERY_SLICE = 2.0  # seconds z3 may spend on one query before it counts as failed
-_TRIG = frozenset({Op.SIN, Op.COS})
 _CHOICES = frozenset({Op.ABS, Op.MIN, Op.MAX, Op.ITE})
 _TIME = "time"
 
@@ -107,6 +107,17 @@ class Atom:
     strict: bool
 
 
+# a comparison x op y as atoms: (of x - y rather than y - x, strict) for each
+_ATOMS = {
+    Op.GE: ((True, False),),
+    Op.GT: ((True, True),),
+    Op.LE: ((False, False),),
+    Op.LT: ((False, True),),
+    Op.EQ: ((True, False), (False, False)),
+    Op.NE: ((True, True), (False, True)),
+}
+
+
 def atoms(expr: Expr) -> list[Atom]:
     """The comparisons of an NNF condition as ``p >= 0`` / ``p > 0`` atoms (an equation is two
     closed atoms, a disequation two strict ones)."""
@@ -117,17 +128,11 @@ def atoms(expr: Expr) -> list[Atom]:
         if node.op in (Op.AND, Op.OR):
             stack.extend(node.args)
             continue
-        if node.op not in COMPARISONS:
+        if node.op not in _ATOMS:
             continue
         x, y = node.args
         up, down = apply(Op.SUB, x, y), apply(Op.SUB, y, x)
-        op = node.op
-        if op in (Op.GE, Op.GT):
-            out.append(Atom(up, op is Op.GT))
-        elif op in (Op.LE, Op.LT):
-            out.append(Atom(down, op is Op.LT))
-        else:
-            out += [Atom(up, op is Op.NE), Atom(down, op is Op.NE)]
+        out += [Atom(up if upward else down, strict) for upward, strict in _ATOMS[node.op]]
     return out
 
 
@@ -141,24 +146,16 @@ class Recast:
         self.args: dict[Expr, tuple[str, str]] = {}  # argument -> (sine name, cosine name)
 
     def __call__(self, expr: Expr) -> Expr:
-        memo: dict[int, Expr] = {}
+        return _Recasting(self).walk(expr)
 
-        def go(e: Expr) -> Expr:
-            if id(e) in memo:
-                return memo[id(e)]
-            args = tuple(go(a) for a in e.args)
-            out = e if all(a is b for a, b in zip(args, e.args)) else Expr(e.op, args, e.payload, e.type)
-            if out.op in _TRIG and not is_static(out.args[0]):
-                arg = out.args[0]
-                if arg not in self.args:
-                    text = to_source(arg)
-                    self.args[arg] = (f"sin({text})", f"cos({text})")
-                sine, cosine = self.args[arg]
-                out = var(sine if out.op is Op.SIN else cosine)
-            memo[id(e)] = out
-            return out
-
-        return go(expr)
+    def name(self, trig: Expr) -> str:
+        """The state standing for ``trig`` (sin or cos of a changing argument), registered once."""
+        arg = trig.args[0]
+        if arg not in self.args:
+            text = to_source(arg)
+            self.args[arg] = (f"sin({text})", f"cos({text})")
+        sine, cosine = self.args[arg]
+        return sine if trig.op is Op.SIN else cosine
 
     @property
     def names(self) -> list[str]:
@@ -172,6 +169,28 @@ class Recast:
             out[sine] = apply(Op.MUL, var(cosine), rate)
             out[cosine] = apply(Op.NEG, apply(Op.MUL, var(sine), rate))
         return {n: e for n, e in out.items() if n not in flows}
+
+
+class _Recasting(Memo[Expr]):
+    """One expression rebuilt bottom-up, each sin / cos of a changing argument a state of ``recast``."""
+
+    def __init__(self, recast: Recast):
+        self.recast = recast
+
+    def rebuilt(self, e: Expr) -> Expr:
+        args = tuple(self(a) for a in e.args)
+        return e if all(a is b for a, b in zip(args, e.args)) else Expr(e.op, args, e.payload, e.type)
+
+    op_num = op_bool = op_pi = op_time = op_var = op_param = op_const = op_let = op_mode = rebuilt
+    op_add = op_sub = op_mul = op_div = op_pow = op_neg = op_abs = op_min = op_max = rebuilt
+    op_tan = op_asin = op_acos = op_atan = op_atan2 = op_sqrt = op_exp = op_log = rebuilt
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = op_not = op_and = op_or = op_implies = op_ite = rebuilt
+
+    def trig(self, e: Expr) -> Expr:
+        out = self.rebuilt(e)
+        return out if is_static(out.args[0]) else var(self.recast.name(out))
+
+    op_sin = op_cos = trig
 
 
 # ---------------------------------------------------------------- z3 encoding
@@ -193,28 +212,15 @@ class _Symbols(Symbols):
 class _Encoder(Encoder):
     """The exact encoder, plus pi and transcendental functions of constants as enclosed reals."""
 
-    def _leaf(self, e: Expr) -> z3.ExprRef:
-        if e.op is Op.PI:
+    def op_pi(self, e: Expr) -> z3.ExprRef:
+        return self.symbols.enclose(e)
+
+    def transcendental(self, e: Expr) -> z3.ExprRef:
+        if is_static(e):
             return self.symbols.enclose(e)
-        return super()._leaf(e)
+        return Encoder.transcendental(self, e)
 
-    def encode(self, expr: Expr) -> z3.ExprRef:
-        memo: dict[int, z3.ExprRef] = {}
-
-        def go(e: Expr) -> z3.ExprRef:
-            key = id(e)
-            if key not in memo:
-                if e.op not in _CHOICES and e.type is Type.REAL and e.args and is_static(e) and _transcendental(e):
-                    memo[key] = self.symbols.enclose(e)
-                else:
-                    memo[key] = self._leaf(e) if not e.args else self.apply(e, [go(a) for a in e.args])
-            return memo[key]
-
-        return go(expr)
-
-
-def _transcendental(e: Expr) -> bool:
-    return e.op in (Op.SIN, Op.COS, Op.TAN, Op.ASIN, Op.ACOS, Op.ATAN, Op.ATAN2, Op.EXP, Op.LOG)
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = op_exp = op_log = transcendental
 
 
 # ---------------------------------------------------------------- the proof
@@ -365,7 +371,7 @@ class Prover:
                 box[v.name] = range_enclosure(v.initial_set, self.consts)
         for arg, (sine, cosine) in self.recast.args.items():
             around = evaluate_interval(arg, variables=box, params=self.param_box, consts=self.consts, time=Interval(0))
-            out += _within(terms[sine], _trig(around, Op.SIN)) + _within(terms[cosine], _trig(around, Op.COS))
+            out += _within(terms[sine], _on_unit(around.sin())) + _within(terms[cosine], _on_unit(around.cos()))
         return terms, out
 
     def check_init(self, conjuncts: list[Conjunct]) -> list[_Failure]:
@@ -409,7 +415,7 @@ class Prover:
             extra.append(s * s + c * c == 1)
             if is_static(new_arg):
                 around = evaluate_interval(new_arg, params=self.param_box, consts=self.consts)
-                extra += _within(s, _trig(around, Op.SIN)) + _within(c, _trig(around, Op.COS))
+                extra += _within(s, _on_unit(around.sin())) + _within(c, _on_unit(around.cos()))
             post[sine], post[cosine] = s, c
         return post, extra
 
@@ -508,9 +514,9 @@ def _within(term: z3.ArithRef, iv: Interval) -> list[z3.BoolRef]:
     return [term >= rational(Fraction(iv.lo)), term <= rational(Fraction(iv.hi))]
 
 
-def _trig(iv: Interval, op: Op) -> Interval:
-    out = iv.sin() if op is Op.SIN else iv.cos()
-    return Interval(max(out.lo, -1.0), min(out.hi, 1.0))
+def _on_unit(iv: Interval) -> Interval:
+    """An enclosure of a sine or cosine, clipped to [-1, 1]."""
+    return Interval(max(iv.lo, -1.0), min(iv.hi, 1.0))
 
 
 def _origins(conjuncts: list[Conjunct]) -> str:

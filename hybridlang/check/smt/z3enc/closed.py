@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 
 import z3
 
 from ....ir.nodes import Expr, Op, System, walk
+from ....ir.walk import Walker
 from .expressions import Encoder, NotPolynomial, Symbols, is_static
 from .polynomials import Poly, coefficient, rational
 
+_MOVING = (Op.VAR, Op.TIME)
 
-class PolyEncoder:
+
+class PolyEncoder(Walker[Poly]):
     """IR expression -> ``Poly``, given each variable's polynomial and the time's (t0 + tau).
 
     Subexpressions that read no variable and no time are encoded by ``encoder`` as constant
@@ -22,54 +25,92 @@ class PolyEncoder:
         self.encoder = encoder
         self.variables = variables
         self.time = time
+        self._memo: dict[int, Poly] | None = None  # one per ``poly``
 
     def poly(self, expr: Expr) -> Poly:
-        memo: dict[int, Poly] = {}
+        outer, self._memo = self._memo, {}
+        try:
+            return self(self.encoder.system.inline(expr))
+        finally:
+            self._memo = outer
 
-        def go(e: Expr) -> Poly:
-            key = id(e)
-            if key not in memo:
-                memo[key] = self._node(e, go)
-            return memo[key]
+    def __call__(self, e: Expr) -> Poly:
+        memo = self._memo
+        if memo is None:  # called directly, not from ``poly``: a walk of its own
+            return self.poly(e)
+        key = id(e)
+        if key not in memo:
+            moves = any(n.op in _MOVING for n in walk(e))
+            memo[key] = Walker.__call__(self, e) if moves else self.constant(e)
+        return memo[key]
 
-        return go(self.encoder.system.inline(expr))
+    def _args(self, e: Expr) -> list[Poly]:
+        return [self(a) for a in e.args]
 
-    def _node(self, e: Expr, go: Callable[[Expr], Poly]) -> Poly:
-        op = e.op
-        if op is Op.VAR:
-            return self.variables[e.payload]  # type: ignore[index]
-        if op is Op.TIME:
-            return self.time
-        if all(n.op not in (Op.VAR, Op.TIME) for n in walk(e)):
-            return Poly.constant(self.encoder.encode(e))
-        if op is Op.ITE:  # a condition constant along the segment chooses coefficient-wise
-            c = go(e.args[0]).trimmed()
-            if c.degree != 0:
-                raise NotPolynomial("if-then-else on a condition that changes with time")
-            x, y = go(e.args[1]), go(e.args[2])
-            n = max(len(x.coeffs), len(y.coeffs))
-            return Poly(tuple(z3.If(c.coeffs[0], coefficient(x, k), coefficient(y, k)) for k in range(n)))
-        args = [go(a) for a in e.args]
-        if op is Op.ADD:
-            return args[0] + args[1]
-        if op is Op.SUB:
-            return args[0] - args[1]
-        if op is Op.MUL:
-            return args[0] * args[1]
-        if op is Op.NEG:
-            return -args[0]
-        if op is Op.DIV and is_static(e.args[1]):
+    def constant(self, e: Expr) -> Poly:
+        """A subexpression that reads no variable and no time: one constant coefficient."""
+        return Poly.constant(self.encoder.encode(e))
+
+    op_num = op_bool = op_pi = op_param = op_const = op_let = op_mode = constant
+
+    def op_var(self, e: Expr) -> Poly:
+        return self.variables[e.payload]  # type: ignore[index]
+
+    def op_time(self, e: Expr) -> Poly:
+        return self.time
+
+    def op_ite(self, e: Expr) -> Poly:
+        """A condition constant along the segment chooses coefficient-wise."""
+        c = self(e.args[0]).trimmed()
+        if c.degree != 0:
+            raise NotPolynomial("if-then-else on a condition that changes with time")
+        x, y = self(e.args[1]), self(e.args[2])
+        n = max(len(x.coeffs), len(y.coeffs))
+        return Poly(tuple(z3.If(c.coeffs[0], coefficient(x, k), coefficient(y, k)) for k in range(n)))
+
+    def op_add(self, e: Expr) -> Poly:
+        x, y = self._args(e)
+        return x + y
+
+    def op_sub(self, e: Expr) -> Poly:
+        x, y = self._args(e)
+        return x - y
+
+    def op_mul(self, e: Expr) -> Poly:
+        x, y = self._args(e)
+        return x * y
+
+    def op_neg(self, e: Expr) -> Poly:
+        (x,) = self._args(e)
+        return -x
+
+    def op_div(self, e: Expr) -> Poly:
+        args = self._args(e)
+        if is_static(e.args[1]):
             return self._divide(e, args)
-        if op is Op.POW:
-            k = self.encoder._exponent(e.args[1])
-            out = Poly.constant(rational(1))
-            for _ in range(k):
-                out = out * args[0]
-            return out
+        return self._of_constants(e, args)
+
+    def op_pow(self, e: Expr) -> Poly:
+        base, _ = self._args(e)
+        k = self.encoder.exponent(e.args[1])
+        out = Poly.constant(rational(1))
+        for _ in range(k):
+            out = out * base
+        return out
+
+    def of_constants(self, e: Expr) -> Poly:
+        """Any other operator: only of arguments constant in tau (then the encoder's term)."""
+        return self._of_constants(e, self._args(e))
+
+    op_sqrt = op_abs = op_min = op_max = of_constants
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = op_exp = op_log = of_constants
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = op_not = op_and = op_or = op_implies = of_constants
+
+    def _of_constants(self, e: Expr, args: list[Poly]) -> Poly:
         trimmed = [a.trimmed() for a in args]
         if all(a.degree == 0 for a in trimmed):
             return Poly.constant(self.encoder.apply(e, [a.coeffs[0] for a in trimmed]))
-        raise NotPolynomial(f"{op.value} of a quantity that changes with time is not a polynomial in time")
+        raise NotPolynomial(f"{e.op.value} of a quantity that changes with time is not a polynomial in time")
 
     def _divide(self, e: Expr, args: list[Poly]) -> Poly:
         divisor = args[1].coeffs[0]

@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import itertools
-from collections.abc import Mapping
+import operator
+from collections.abc import Callable, Mapping
 from fractions import Fraction
 
 import z3
 
 from ....errors import InternalError
 from ....ir import exact
-from ....ir.nodes import COMPARISONS, Expr, Op, System, Type, walk
+from ....ir.nodes import Expr, Op, System, Type, walk
+from ....ir.walk import Walker, refuse
 from .polynomials import Poly, Root, rational, roots
 
-_TRANSCENDENTAL = frozenset({Op.SIN, Op.COS, Op.TAN, Op.ASIN, Op.ACOS, Op.ATAN, Op.ATAN2, Op.EXP, Op.LOG})
 _CHANGING = frozenset({Op.VAR, Op.TIME, Op.MODE, Op.LET})
 MAX_POWER = exact.MAX_POWER
 
@@ -89,8 +90,14 @@ class Symbols:
 ModeValue = str | z3.ArithRef  # a mode name, or a z3 integer: the index of the mode in its automaton
 
 
-class Encoder:
-    """Encodes IR expressions over given z3 terms; one instance per (state, time, modes)."""
+class Encoder(Walker[z3.ExprRef]):
+    """Encodes IR expressions over given z3 terms; one instance per (state, time, modes).
+
+    A walker with one memo per ``encode`` (re-entrant: a let's definition is encoded by a nested
+    ``encode``). ``apply`` gives one node's term from given terms of its arguments: ``PolyEncoder``
+    encodes an operator of coefficients that way. Arguments are encoded before a node is checked,
+    so of two refusals the innermost is the one reported.
+    """
 
     def __init__(
         self,
@@ -106,6 +113,7 @@ class Encoder:
         self.time = time
         self.modes = modes or {}
         self._lets: dict[str, z3.ExprRef] = {}
+        self._memo: dict[int, z3.ExprRef] | None = None  # one per walk (see ``_walk``)
 
     def real(self, expr: Expr) -> z3.ArithRef:
         if expr.type is not Type.REAL:
@@ -118,46 +126,67 @@ class Encoder:
         return self.encode(expr)  # type: ignore[return-value]
 
     def encode(self, expr: Expr) -> z3.ExprRef:
-        memo: dict[int, z3.ExprRef] = {}
+        return self._walk(expr, {})
 
-        def go(e: Expr) -> z3.ExprRef:
-            key = id(e)
-            if key not in memo:
-                memo[key] = self._leaf(e) if not e.args else self.apply(e, [go(a) for a in e.args])
-            return memo[key]
+    def apply(self, e: Expr, a: list) -> z3.ExprRef:
+        """The z3 term of node ``e`` applied to the given argument terms ``a`` (in place of e.args')."""
+        return self._walk(e, {id(x): term for x, term in zip(e.args, a)})
 
-        return go(expr)
+    def _walk(self, e: Expr, memo: dict[int, z3.ExprRef] | None) -> z3.ExprRef:
+        outer, self._memo = self._memo, memo
+        try:
+            return self(e)
+        finally:
+            self._memo = outer
 
-    def _leaf(self, e: Expr) -> z3.ExprRef:
-        op = e.op
-        if op is Op.NUM:
-            return rational(e.payload)  # type: ignore[arg-type]
-        if op is Op.BOOL:
-            return z3.BoolVal(bool(e.payload))
-        if op is Op.PI:
-            raise Unsupported("pi is transcendental: z3's real arithmetic cannot state it exactly")
-        if op is Op.TIME:
-            if self.time is None:
-                raise InternalError("time is not available in this encoding")
-            return self.time
-        if op is Op.VAR:
-            return self._lookup(self.variables, e.payload, "variable")
-        if op is Op.PARAM:
-            return self._lookup(self.symbols.params, e.payload, "parameter")
-        if op is Op.CONST:
-            return self.symbols.constant(e.payload)  # type: ignore[arg-type]
-        if op is Op.LET:
-            name = e.payload
-            if name not in self._lets:
-                self._lets[name] = self.encode(self.system.lets[name].expr)  # type: ignore[index]
-            return self._lets[name]  # type: ignore[index]
-        if op is Op.MODE:
-            automaton, mode = e.payload  # type: ignore[misc]
-            current = self._lookup(self.modes, automaton, "automaton")
-            if isinstance(current, str):
-                return z3.BoolVal(current == mode)
-            return current == self.system.automaton(automaton).mode_names.index(mode)
-        raise InternalError(f"z3enc: unhandled leaf {op}")
+    def __call__(self, e: Expr) -> z3.ExprRef:
+        memo = self._memo
+        if memo is None:  # called directly, not from ``encode``: a walk of its own
+            return self.encode(e)
+        key = id(e)
+        if key not in memo:
+            memo[key] = Walker.__call__(self, e)
+        return memo[key]
+
+    def _args(self, e: Expr) -> list[z3.ExprRef]:
+        return [self(a) for a in e.args]
+
+    # ------------------------------------------------------------ leaves
+
+    def op_num(self, e: Expr) -> z3.ExprRef:
+        return rational(e.payload)  # type: ignore[arg-type]
+
+    def op_bool(self, e: Expr) -> z3.ExprRef:
+        return z3.BoolVal(bool(e.payload))
+
+    op_pi = refuse(Unsupported, "pi is transcendental: z3's real arithmetic cannot state it exactly")
+
+    def op_time(self, e: Expr) -> z3.ExprRef:
+        if self.time is None:
+            raise InternalError("time is not available in this encoding")
+        return self.time
+
+    def op_var(self, e: Expr) -> z3.ExprRef:
+        return self._lookup(self.variables, e.payload, "variable")
+
+    def op_param(self, e: Expr) -> z3.ExprRef:
+        return self._lookup(self.symbols.params, e.payload, "parameter")
+
+    def op_const(self, e: Expr) -> z3.ExprRef:
+        return self.symbols.constant(e.payload)  # type: ignore[arg-type]
+
+    def op_let(self, e: Expr) -> z3.ExprRef:
+        name = e.payload
+        if name not in self._lets:
+            self._lets[name] = self.encode(self.system.lets[name].expr)  # type: ignore[index]
+        return self._lets[name]  # type: ignore[index]
+
+    def op_mode(self, e: Expr) -> z3.ExprRef:
+        automaton, mode = e.payload  # type: ignore[misc]
+        current = self._lookup(self.modes, automaton, "automaton")
+        if isinstance(current, str):
+            return z3.BoolVal(current == mode)
+        return current == self.system.automaton(automaton).mode_names.index(mode)
 
     @staticmethod
     def _lookup(table: Mapping, name, what: str):
@@ -166,51 +195,62 @@ class Encoder:
         except KeyError:
             raise InternalError(f"z3enc: no term for {what} {name!r}") from None
 
-    def apply(self, e: Expr, a: list) -> z3.ExprRef:
-        """The z3 term of node ``e`` applied to the encoded arguments ``a``."""
-        op = e.op
-        if op is Op.ADD:
-            return a[0] + a[1]
-        if op is Op.SUB:
-            return a[0] - a[1]
-        if op is Op.MUL:
-            return a[0] * a[1]
-        if op is Op.NEG:
-            return -a[0]
-        if op is Op.DIV:
-            if not is_static(e.args[1]):
-                raise Unsupported("division by a quantity that changes during a run")
-            self.symbols.require(a[1] != 0, "a divisor is not zero")
-            return a[0] / a[1]
-        if op is Op.POW:
-            return power(a[0], self._exponent(e.args[1]))
-        if op is Op.SQRT:
-            if not is_static(e.args[0]):
-                raise Unsupported("sqrt of a quantity that changes during a run")
-            return self.symbols.sqrt(e.args[0], a[0])
-        if op is Op.ABS:
-            return z3.If(a[0] >= 0, a[0], -a[0])
-        if op is Op.MIN:
-            return z3.If(a[0] <= a[1], a[0], a[1])
-        if op is Op.MAX:
-            return z3.If(a[0] >= a[1], a[0], a[1])
-        if op in _TRANSCENDENTAL:
-            raise Unsupported(f"{op.value} is transcendental: z3's real arithmetic cannot state it exactly")
-        if op in COMPARISONS:
-            return compare(op, a[0], a[1])
-        if op is Op.NOT:
-            return z3.Not(a[0])
-        if op is Op.AND:
-            return z3.And(a[0], a[1])
-        if op is Op.OR:
-            return z3.Or(a[0], a[1])
-        if op is Op.IMPLIES:
-            return z3.Implies(a[0], a[1])
-        if op is Op.ITE:
-            return z3.If(a[0], a[1], a[2])
-        raise InternalError(f"z3enc: unhandled operator {op}")
+    # ------------------------------------------------------------ arithmetic
 
-    def _exponent(self, expr: Expr) -> int:
+    def op_add(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        return x + y
+
+    def op_sub(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        return x - y
+
+    def op_mul(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        return x * y
+
+    def op_neg(self, e: Expr) -> z3.ExprRef:
+        (x,) = self._args(e)
+        return -x
+
+    def op_div(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        if not is_static(e.args[1]):
+            raise Unsupported("division by a quantity that changes during a run")
+        self.symbols.require(y != 0, "a divisor is not zero")
+        return x / y
+
+    def op_pow(self, e: Expr) -> z3.ExprRef:
+        base, _ = self._args(e)
+        return power(base, self.exponent(e.args[1]))
+
+    def op_sqrt(self, e: Expr) -> z3.ExprRef:
+        (x,) = self._args(e)
+        if not is_static(e.args[0]):
+            raise Unsupported("sqrt of a quantity that changes during a run")
+        return self.symbols.sqrt(e.args[0], x)
+
+    def op_abs(self, e: Expr) -> z3.ExprRef:
+        (x,) = self._args(e)
+        return z3.If(x >= 0, x, -x)
+
+    def op_min(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        return z3.If(x <= y, x, y)
+
+    def op_max(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        return z3.If(x >= y, x, y)
+
+    def transcendental(self, e: Expr) -> z3.ExprRef:
+        """Refused, after the arguments (their own refusal, if any, is the one reported)."""
+        self._args(e)
+        raise Unsupported(f"{e.op.value} is transcendental: z3's real arithmetic cannot state it exactly")
+
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = op_exp = op_log = transcendental
+
+    def exponent(self, expr: Expr) -> int:
+        """The value of an exponent: a fixed integer 0..MAX_POWER, or ``Unsupported``."""
         if not is_static(expr):
             raise Unsupported("an exponent that changes during a run")
         k = exact_value(expr, self.system)
@@ -218,21 +258,52 @@ class Encoder:
             raise Unsupported(f"^ {k}: only integer exponents 0..{MAX_POWER} are supported")
         return int(k)
 
+    # ------------------------------------------------------------ comparisons and logic
+
+    def comparison(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        return _COMPARE[e.op](x, y)
+
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = comparison
+
+    def op_not(self, e: Expr) -> z3.ExprRef:
+        (x,) = self._args(e)
+        return z3.Not(x)
+
+    def op_and(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        return z3.And(x, y)
+
+    def op_or(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        return z3.Or(x, y)
+
+    def op_implies(self, e: Expr) -> z3.ExprRef:
+        x, y = self._args(e)
+        return z3.Implies(x, y)
+
+    def op_ite(self, e: Expr) -> z3.ExprRef:
+        c, x, y = self._args(e)
+        return z3.If(c, x, y)
+
+
+_COMPARE: dict[Op, Callable[[object, object], z3.BoolRef]] = {
+    Op.LT: operator.lt,
+    Op.LE: operator.le,
+    Op.GT: operator.gt,
+    Op.GE: operator.ge,
+    Op.EQ: operator.eq,
+    Op.NE: operator.ne,
+}
+
 
 def compare(op: Op, x, y) -> z3.BoolRef:
-    if op is Op.LT:
-        return x < y
-    if op is Op.LE:
-        return x <= y
-    if op is Op.GT:
-        return x > y
-    if op is Op.GE:
-        return x >= y
-    if op is Op.EQ:
-        return x == y
-    if op is Op.NE:
-        return x != y
-    raise InternalError(f"not a comparison: {op}")
+    """``x op y`` for a comparison operator (z3 terms, or a term and a number)."""
+    try:
+        relation = _COMPARE[op]
+    except KeyError:
+        raise InternalError(f"not a comparison: {op}") from None
+    return relation(x, y)
 
 
 def power(base, k: int):

@@ -8,11 +8,14 @@ from dataclasses import dataclass
 
 import z3
 
-from ....ir.nodes import COMPARISONS, Expr, Op, walk
+from ....ir.nodes import Expr, Op, walk
+from ....ir.walk import Walker, refuse
 from .closed import PolyEncoder
 from .expressions import NotPolynomial, Symbols, compare
 from .polynomials import Poly, Root, poly_key
 from .rewrites import lift_choices
+
+_MOVING = (Op.VAR, Op.TIME)
 
 
 @dataclass(frozen=True)
@@ -30,27 +33,47 @@ class Node:
 Cond = z3.BoolRef | Atom | Node  # a z3 bool: constant along the segment
 
 
+class _Condition(Walker[Cond]):
+    """A boolean expression (choices lifted) as a condition on tau: atoms are polynomial signs."""
+
+    def __init__(self, polys: PolyEncoder):
+        self.polys = polys
+
+    def __call__(self, e: Expr) -> Cond:
+        if not any(n.op in _MOVING for n in walk(e)):
+            return self.polys.encoder.boolean(e)  # constant along the segment
+        return Walker.__call__(self, e)
+
+    def atom(self, e: Expr) -> Cond:
+        x, y = e.args
+        return Atom(e.op, (self.polys.poly(x) - self.polys.poly(y)).trimmed())
+
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = atom
+
+    def op_not(self, e: Expr) -> Cond:
+        return Node(Op.NOT, (self(e.args[0]),))
+
+    def junction(self, e: Expr) -> Cond:
+        return Node(e.op, (self(e.args[0]), self(e.args[1])))
+
+    op_and = op_or = junction
+
+    def op_implies(self, e: Expr) -> Cond:
+        return Node(Op.OR, (Node(Op.NOT, (self(e.args[0]),)), self(e.args[1])))
+
+    def op_ite(self, e: Expr) -> Cond:
+        c = self(e.args[0])
+        return Node(Op.OR, (Node(Op.AND, (c, self(e.args[1]))), Node(Op.AND, (Node(Op.NOT, (c,)), self(e.args[2])))))
+
+    _not_a_condition = refuse(NotPolynomial, "{op} in a condition")
+    op_num = op_bool = op_pi = op_time = op_var = op_param = op_const = op_let = op_mode = _not_a_condition
+    op_add = op_sub = op_mul = op_div = op_pow = op_neg = op_abs = op_min = op_max = _not_a_condition
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = op_sqrt = op_exp = op_log = _not_a_condition
+
+
 def condition(expr: Expr, polys: PolyEncoder) -> Cond:
     """A boolean expression as a condition on tau (choices lifted out of its comparisons)."""
-
-    def go(e: Expr) -> Cond:
-        if all(n.op not in (Op.VAR, Op.TIME) for n in walk(e)):
-            return polys.encoder.boolean(e)
-        op, a = e.op, e.args
-        if op in COMPARISONS:
-            return Atom(op, (polys.poly(a[0]) - polys.poly(a[1])).trimmed())
-        if op is Op.NOT:
-            return Node(Op.NOT, (go(a[0]),))
-        if op in (Op.AND, Op.OR):
-            return Node(op, (go(a[0]), go(a[1])))
-        if op is Op.IMPLIES:
-            return Node(Op.OR, (Node(Op.NOT, (go(a[0]),)), go(a[1])))
-        if op is Op.ITE:
-            c = go(a[0])
-            return Node(Op.OR, (Node(Op.AND, (c, go(a[1]))), Node(Op.AND, (Node(Op.NOT, (c,)), go(a[2])))))
-        raise NotPolynomial(f"{op.value} in a condition")
-
-    return go(lift_choices(polys.encoder.system.inline(expr)))
+    return _Condition(polys)(lift_choices(polys.encoder.system.inline(expr)))
 
 
 def holds_at(cond: Cond, point) -> z3.BoolRef:
