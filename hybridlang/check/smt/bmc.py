@@ -36,56 +36,48 @@ after the simulator replays it (``_confirm``). If it does not, the query is re-s
 violation by a margin of 1e-3, then 1e-6, then excluding the jump sequences tried (z3 may order
 simultaneous jumps unlike the simulator), then deeper; no replay by ``max_jumps``: ``unknown``,
 "counterexample not confirmed by simulation" (never a proof: a violation was found).
+
+Modules: ``unrolling`` (the formulas of runs with n jumps), ``solving`` (what a property asks,
+one query on fresh solvers), ``replay`` (z3's model as a run, replayed in the simulator); this
+one holds the mode space, the search over the number of jumps and the entry point.
 """
 
 from __future__ import annotations
 
-import itertools
 import time as clock
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
 from fractions import Fraction
 
-import numpy as np
 import z3
 
-from ...ir.nodes import Expr, Jump, Op, Property, PropertyKind, System, apply, conjunction, walk
-from ...sim.result import Status
-from ..falsify.monitor import Trace, monitor, monitor_trace
+from ...ir.nodes import Expr, Jump, Property, PropertyKind, System
 from ..subject import Subject
 from ..verdict import Bound, Counterexample, PropertyResult, Verdict
-from .z3enc import (
-    Cond,
-    Encoder,
-    Node,
-    NotPolynomial,
-    Poly,
-    PolyEncoder,
-    Symbols,
-    Unsupported,
-    atoms_of,
-    closed_form,
-    condition,
-    exists_in,
-    holds_at,
-    holds_right_of,
-    poly_key,
-    relaxed,
-    with_margin,
-)
+from .replay import CONFIRM_MARGIN, Candidate, candidate, confirm, jumps_text
+from .solving import FIRST_SLICE, LEMMA_SETS, Budget, query_of
+from .unrolling import Unrolling
+from .z3enc import NotPolynomial, Symbols, Unsupported, closed_form
 
 METHOD = "bmc"
 NO_CLOSED_FORM = "flows have no polynomial closed form"
 MAX_MODE_VECTORS = 4096
 MARGINS = (Fraction(1, 1000), Fraction(1, 10**6))  # re-asked violations: by these margins
 SEQUENCE_RETRIES = 3  # then this many times with the jump sequences tried so far excluded
-# Redundant lemmas (true of every run of the system): z3's nonlinear solver is much faster
-# with some of them on some queries and slower on others, so the attempts of a query vary them.
-ROOT_LEMMA = "dwell at a root"  # a jump after a positive dwell happens at a root of its guard's atoms
-CLOSURE_LEMMA = "invariant at the end"  # what holds on [0, d) holds at d in its relaxation
-LEMMA_SETS = ((ROOT_LEMMA,), (ROOT_LEMMA, CLOSURE_LEMMA), (), (CLOSURE_LEMMA,))
-CONFIRM_MARGIN = 1e-6  # a replayed violation or hit must clear CONFIRM_MARGIN * scale (see _confirm)
-FIRST_SLICE = 0.5  # seconds: the first time slice of a query (see _Budget.solve)
+# the redundant lemmas of the queries: unrolling.LemmaKind; the sets of them tried: solving.LEMMA_SETS
+__all__ = [
+    "CONFIRM_MARGIN",
+    "FIRST_SLICE",
+    "LEMMA_SETS",
+    "MARGINS",
+    "MAX_MODE_VECTORS",
+    "METHOD",
+    "NO_CLOSED_FORM",
+    "SEQUENCE_RETRIES",
+    "ModeSpace",
+    "Unrolling",
+    "check_bmc",
+    "closed_form_obstacle",
+]
 
 
 # ---------------------------------------------------------------- the discrete structure
@@ -154,293 +146,7 @@ def closed_form_obstacle(system: System) -> str | None:
     return None
 
 
-# ---------------------------------------------------------------- the unrolling (pure: builds formulas)
-
-
-@dataclass
-class Segment:
-    """The z3 symbols of one segment of a run: it starts after jump i - 1 and ends with jump i."""
-
-    state: dict[str, z3.ArithRef]  # at its start
-    start: z3.ArithRef  # global time at its start
-    dwell: z3.ArithRef
-    mode: z3.ArithRef  # index into ModeSpace.vectors
-    jump: z3.ArithRef  # the jump that ends it: an id into ModeSpace.jumps
-    end: dict[str, z3.ArithRef]  # the state at its end, before the jump
-
-
-@dataclass
-class _Flow:
-    """One segment under one mode vector: the closed form and the conditions along it."""
-
-    polys: dict[str, Poly]
-    along: PolyEncoder  # expressions as polynomials in tau along the segment
-    jumps: list[tuple[int, Jump, int, Cond]]  # (jump id, jump, target vector, its guard along the segment)
-    guards: Cond  # some jump's guard holds
-    invariant: Cond  # all invariants hold
-    constraints: list[z3.BoolRef]  # the end state, urgency, invariants on [0, d)
-    changes: Callable[[Expr], bool]  # does an expression change along the segment?
-
-
-class Unrolling:
-    """The constraints of runs with n jumps. ``keep`` holds on every jump segment's closed interval."""
-
-    def __init__(self, system: System, keep: Expr, bound: Expr | None):
-        self.system = system
-        self.space = ModeSpace(system)
-        self.symbols = Symbols(system, {p: z3.Real(f"param.{p}") for p in system.parameters})
-        self.consts = Encoder(self.symbols)
-        self.keep = keep
-        self.bound = self.consts.real(bound) if bound is not None else None
-        self.segments: list[Segment] = []
-        self._flows: dict[tuple[int, int], _Flow] = {}
-        self._keeps: dict[tuple[int, int, int], tuple[Expr, z3.BoolRef]] = {}  # the Expr keeps its id alive
-        self._side_taken = 0
-        self.lemmas: list[tuple[str, z3.BoolRef]] = []  # (kind, lemma): see LEMMA_SETS
-
-    # -------------------------------------------------------- symbols
-
-    def segment(self, i: int) -> Segment:
-        while len(self.segments) <= i:
-            n = len(self.segments)
-            names = self.system.variable_names
-            self.segments.append(
-                Segment(
-                    state={v: z3.Real(f"{v}@{n}") for v in names},
-                    start=z3.RealVal(0) if n == 0 else z3.Real(f"time@{n}"),
-                    dwell=z3.Real(f"dwell@{n}"),
-                    mode=z3.Int(f"modes@{n}"),
-                    jump=z3.Int(f"jump@{n}"),
-                    end={v: z3.Real(f"{v}@{n}.end") for v in names},
-                )
-            )
-        return self.segments[i]
-
-    def take_side(self) -> list[z3.BoolRef]:
-        """The defining constraints of fresh terms created so far (assert them permanently)."""
-        out = self.symbols.side[self._side_taken :]
-        self._side_taken = len(self.symbols.side)
-        return out
-
-    # -------------------------------------------------------- the start
-
-    def initial(self) -> list[z3.BoolRef]:
-        out = self.parameter_ranges()
-        seg = self.segment(0)
-        for v in self.system.variables:
-            out += self._within(seg.state[v.name], v.initial_set, v.nominal.expr)
-        out += [seg.mode == 0]
-        return out
-
-    def _within(self, term, interval, nominal: Expr) -> list[z3.BoolRef]:
-        if interval is None:
-            return [term == self.consts.real(nominal)]
-        return [term >= self.consts.real(interval.low.expr), term <= self.consts.real(interval.high.expr)]
-
-    def parameter_ranges(self) -> list[z3.BoolRef]:
-        out = []
-        for p in self.system.parameters.values():
-            out += self._within(self.symbols.params[p.name], p.range, p.nominal.expr)
-        return out
-
-    # -------------------------------------------------------- one segment under one mode vector
-
-    def flow(self, i: int, k: int) -> _Flow:
-        """Segment i under mode vector k (cached: the violation query and the jump step share it)."""
-        key = (i, k)
-        if key not in self._flows:
-            self._flows[key] = self._build_flow(i, k)
-        return self._flows[key]
-
-    def _build_flow(self, i: int, k: int) -> _Flow:
-        seg = self.segment(i)
-        modes = self.space.modes(k)
-        polys = closed_form(self.symbols, modes, seg.state, seg.start)
-        start = Encoder(self.symbols, variables=seg.state, time=seg.start, modes=modes)
-        along = PolyEncoder(start, polys, Poly((seg.start, z3.RealVal(1))))
-        jumps = [(jid, jump, target, condition(jump.guard.expr, along)) for jid, jump, target in self.space.successors(k)]
-        invariants = [c.expr for a in self.system.automata for c in a.mode(modes[a.name]).invariants]
-        guards = Node(Op.OR, tuple(g for *_, g in jumps)) if jumps else z3.BoolVal(False)
-        invariant = condition(conjunction(invariants), along)
-        d = seg.dwell
-        end = self.at_end(i, k)
-        moving = {v for v, p in polys.items() if p.degree > 0}
-
-        def changes(e: Expr) -> bool:
-            return any(n.op is Op.TIME or (n.op is Op.VAR and n.payload in moving) for n in walk(self.system.inline(e)))
-
-        constraints = [d >= 0, *(seg.end[v] == p.at(d) for v, p in polys.items())]
-        if jumps:
-            constraints.append(z3.Not(exists_in(guards, d, self.symbols, closed=False)))
-        if invariants:
-            constraints.append(z3.Not(exists_in(Node(Op.NOT, (invariant,)), d, self.symbols, closed=False)))
-            at_end = end.boolean(relaxed(self.system.inline(conjunction(invariants)), changes))
-            self.lemmas.append((CLOSURE_LEMMA, z3.Implies(z3.And(seg.mode == k, d > 0), at_end)))
-        return _Flow(polys, along, jumps, guards, invariant, constraints, changes)
-
-    def keeps(self, i: int, k: int, expr: Expr) -> z3.BoolRef:
-        """``expr`` holds at every tau in [0, d_i] of segment i under vector k."""
-        key = (i, k, id(expr))
-        if key not in self._keeps:
-            bad = condition(apply(Op.NOT, expr), self.flow(i, k).along)
-            self._keeps[key] = (expr, z3.Not(exists_in(bad, self.segment(i).dwell, self.symbols, closed=True)))
-        return self._keeps[key][1]
-
-    def at_end(self, i: int, k: int) -> Encoder:
-        seg = self.segment(i)
-        return Encoder(self.symbols, variables=seg.end, time=seg.start + seg.dwell, modes=self.space.modes(k))
-
-    # -------------------------------------------------------- whole steps
-
-    def jump_step(self, i: int) -> list[z3.BoolRef]:
-        """Segment i flows, keeps ``keep``, and ends with one of its modes' jumps into segment i + 1.
-
-        A jump may be taken at d when its guard's relaxation holds there (atoms that change along
-        the segment made weak, their ``!=`` dropped): a closed superset of "the guard holds at d or
-        just after d", the instants the simulator takes it.
-        """
-        seg, nxt = self.segment(i), self.segment(i + 1)
-        d = seg.dwell
-        out = [nxt.start == seg.start + d]
-        if self.bound is not None:
-            out.append(nxt.start <= self.bound)
-        cases = []
-        for k in sorted(self.space.at_depth(i)):
-            flow, end = self.flow(i, k), self.at_end(i, k)
-            choices = []
-            for jid, jump, target, guard in flow.jumps:
-                new = dict(jump.resets)
-                values = [nxt.state[v] == (end.real(new[v]) if v in new else seg.end[v]) for v in self.system.variable_names]
-                enabled = end.boolean(relaxed(self.system.inline(jump.guard.expr), flow.changes))
-                choices.append(z3.And(seg.jump == jid, enabled, nxt.mode == target, *values))
-                at_root = self._at_a_root(d, guard)
-                if at_root is not None:
-                    self.lemmas.append((ROOT_LEMMA, z3.Implies(z3.And(seg.mode == k, seg.jump == jid, d > 0), at_root)))
-            body = flow.constraints + [self.keeps(i, k, self.keep), _any(choices)]
-            cases.append(z3.And(seg.mode == k, *body))
-        out.append(_any(cases))
-        return out
-
-    def _at_a_root(self, d: z3.ArithRef, guard: Cond) -> z3.BoolRef | None:
-        """d is a root of one of the guard's atoms (None: an atom of degree > 2).
-
-        True of every jump after a positive dwell: between roots every atom keeps its sign, so a
-        guard false on [0, d) that holds at d or just after it has an atom vanishing at d. It pins
-        the dwell for z3.
-        """
-        at = []
-        for atom in atoms_of(guard):
-            found = self.symbols.roots(atom.poly, poly_key(atom.poly))
-            if found is None:
-                return None
-            at += [z3.And(r.exists, d == r.value) for r in found]
-        return _any(at)
-
-    def final_point(self, n: int, target: Expr) -> list[z3.BoolRef]:
-        """Segment n flows for d_n and ``target`` holds at its end, at global time <= the bound."""
-        seg = self.segment(n)
-        cases = []
-        for k in sorted(self.space.at_depth(n)):
-            cases.append(z3.And(seg.mode == k, *self.flow(n, k).constraints, self.at_end(n, k).boolean(target)))
-        out = [_any(cases)]
-        if self.bound is not None:
-            out.append(seg.start + seg.dwell <= self.bound)
-        return out
-
-    def final_never(self, n: int, never: Expr) -> list[z3.BoolRef]:
-        """Segment n keeps ``never`` on [0, d_n] and the run ends: at the bound, or by blocking."""
-        seg = self.segment(n)
-        end_time = seg.start + seg.dwell
-        cases = []
-        for k in sorted(self.space.at_depth(n)):
-            f = self.flow(n, k)
-            d = seg.dwell
-            no_jump_at = z3.Not(holds_at(f.guards, d))
-            at_bound = z3.And(end_time == self.bound, no_jump_at)
-            blocks = z3.And(
-                end_time < self.bound,
-                no_jump_at,
-                z3.Not(holds_right_of(f.guards, d)),
-                z3.Or(z3.Not(holds_at(f.invariant, d)), z3.Not(holds_right_of(f.invariant, d))),
-            )
-            cases.append(z3.And(seg.mode == k, *f.constraints, self.keeps(n, k, never), z3.Or(at_bound, blocks)))
-        return [_any(cases)]
-
-
-def _any(items: list[z3.BoolRef]) -> z3.BoolRef:
-    return z3.Or(*items) if items else z3.BoolVal(False)
-
-
 # ---------------------------------------------------------------- the search
-
-
-@dataclass
-class _Query:
-    """What one property asks of the unrolling."""
-
-    kind: PropertyKind
-    keep: Expr  # holds along every jump segment of a run that still counts
-    target: Expr | None  # always / reachable: the state to reach at the end
-    never: Expr | None  # eventually: what the last segment keeps
-
-
-def _query(system: System, prop: Property, margin: Fraction | None = None) -> _Query:
-    p = system.inline(prop.condition.expr)
-    if prop.kind is PropertyKind.ALWAYS:
-        bad = apply(Op.NOT, p)
-        return _Query(prop.kind, p, with_margin(bad, margin) if margin else bad, None)
-    if prop.kind is PropertyKind.REACHABLE:
-        return _Query(prop.kind, apply(Op.NOT, p), with_margin(p, margin) if margin else p, None)
-    never = apply(Op.NOT, p)
-    never = with_margin(never, margin) if margin else never
-    return _Query(prop.kind, never, None, never)
-
-
-@dataclass
-class _Answer:
-    verdict: z3.CheckSatResult
-    model: z3.ModelRef | None
-    reason: str  # z3's reason for unknown
-
-
-@dataclass
-class _Budget:
-    """The time left, and a log of every query: (jumps, what, answer, z3 seconds)."""
-
-    deadline: float
-    log: list = field(default_factory=list)
-
-    def solve(self, constraints: list[z3.BoolRef], what: str, depth: int, lemmas=()) -> _Answer:
-        """One query, on fresh solvers: z3's non-incremental tactics (nlsat for nonlinear
-        arithmetic) are much faster here than its incremental core. nlsat's running time varies
-        wildly with its random seed and with redundant lemmas, so the query is retried with new
-        seeds and lemma sets on doubling time slices (0.5 s, 1 s, 2 s, ...) until an answer or the
-        deadline. ``lemmas``: (kind, lemma) pairs, each true of every run of the system."""
-        started = clock.monotonic()
-        answer: _Answer = _Answer(z3.unknown, None, "out of time")
-        for seed in itertools.count():
-            left = self.deadline - clock.monotonic()
-            if left <= 0:
-                break
-            kinds = LEMMA_SETS[seed % len(LEMMA_SETS)]
-            solver = z3.Solver()
-            solver.set("random_seed", seed)
-            solver.set("timeout", max(1, int(min(left, FIRST_SLICE * 2**seed) * 1000)))
-            solver.add(constraints)
-            solver.add([lemma for kind, lemma in lemmas if kind in kinds])
-            verdict = solver.check()
-            if verdict != z3.unknown:
-                answer = _Answer(verdict, solver.model() if verdict == z3.sat else None, "")
-                break
-            answer = _Answer(verdict, None, solver.reason_unknown())
-            if answer.reason not in ("timeout", "canceled"):
-                break  # incomplete for this query: another seed will not help
-        self.log.append((depth, what, str(answer.verdict), round(clock.monotonic() - started, 4)))
-        return answer
-
-    @property
-    def z3_seconds(self) -> float:
-        return sum(entry[3] for entry in self.log)
 
 
 def check_bmc(subject: Subject, prop: Property, *, max_jumps: int, timeout_s: float) -> PropertyResult:
@@ -450,11 +156,13 @@ def check_bmc(subject: Subject, prop: Property, *, max_jumps: int, timeout_s: fl
     if max_jumps < 0:
         raise ValueError("max_jumps must be >= 0")
     started = clock.monotonic()
-    budget = _Budget(started + timeout_s)
+    budget = Budget(started + timeout_s)
     bound_value = prop.within if prop.within is not None else system.horizon
     horizon = bound_value.value if bound_value is not None else None
 
-    def result(verdict: Verdict, reason: str, *, bound: Bound | None = None, cex=None, **details) -> PropertyResult:
+    def result(
+        verdict: Verdict, reason: str, *, bound: Bound | None = None, cex: Counterexample | None = None, **details: object
+    ) -> PropertyResult:
         details.setdefault("z3_seconds", round(budget.z3_seconds, 4))
         details.setdefault("queries", budget.log)
         return PropertyResult(
@@ -488,21 +196,27 @@ _WHILE = {
     PropertyKind.REACHABLE: "while it is not reached",
     PropertyKind.EVENTUALLY: "while it has not held",
 }
+_FOUND = {PropertyKind.ALWAYS: "fails", PropertyKind.REACHABLE: "is reached", PropertyKind.EVENTUALLY: "never holds"}
 
 
-def _jumps(n: int) -> str:
-    return f"{n} jump" if n == 1 else f"{n} jumps"
-
-
-def _search(subject, prop, bound_expr, horizon, max_jumps, budget, result) -> PropertyResult:
+def _search(
+    subject: Subject,
+    prop: Property,
+    bound_expr: Expr | None,
+    horizon: float | None,
+    max_jumps: int,
+    budget: Budget,
+    result: Callable[..., PropertyResult],
+) -> PropertyResult:
+    """Runs with 0, 1, 2, ... jumps: a violation (replayed), or the jump bound closing the proof."""
     system = subject.system
-    query = _query(system, prop)
-    unroll = Unrolling(system, query.keep, bound_expr)
+    query = query_of(system, prop)
+    unroll = Unrolling(system, ModeSpace(system), query.keep, bound_expr)
     runs = unroll.initial()  # runs with n jumps so far (each jump segment keeping query.keep)
-    unconfirmed: _Candidate | None = None  # z3's first run that the simulator did not reproduce
+    unconfirmed: Candidate | None = None  # z3's first run that the simulator did not reproduce
     what = "witness" if prop.kind is PropertyKind.REACHABLE else "violation"
     for n in range(max_jumps + 1):
-        final = unroll.final_point(n, query.target) if query.never is None else unroll.final_never(n, query.never)
+        final = query.final(unroll, n)
         runs += unroll.take_side()
         answer = budget.solve(runs + final, what, n, unroll.lemmas)
         if answer.verdict == z3.unknown:
@@ -511,8 +225,7 @@ def _search(subject, prop, bound_expr, horizon, max_jumps, budget, result) -> Pr
             found, confirmed = _counterexample(subject, prop, unroll, answer.model, n, bound_expr, horizon, budget)
             if confirmed is not None:
                 verdict = Verdict.WITNESSED if prop.kind is PropertyKind.REACHABLE else Verdict.VIOLATED
-                words = {"always": "fails", "reachable": "is reached", "eventually": "never holds"}[prop.kind.value]
-                reason = f"a run with {_jumps(n)}: the property {words} at t = {confirmed.time:.6g} (replayed in the simulator)"
+                reason = f"a run with {jumps_text(n)}: the property {_FOUND[prop.kind]} at t = {confirmed.time:.6g} (replayed in the simulator)"
                 return result(verdict, reason, bound=Bound(horizon, n), cex=confirmed, depth=n)
             unconfirmed = unconfirmed or found  # no proof any more: look deeper for a replayable run
         runs += unroll.jump_step(n) + unroll.take_side()
@@ -528,20 +241,20 @@ def _search(subject, prop, bound_expr, horizon, max_jumps, budget, result) -> Pr
             verdict = Verdict.UNREACHABLE if prop.kind is PropertyKind.REACHABLE else Verdict.PROVED
             within = f"t <= {horizon:g}" if horizon is not None else "all time"
             what = "reaches" if prop.kind is PropertyKind.REACHABLE else "violates"
-            reason = f"no run {what} it ({within}), and no run makes more than {_jumps(n)} {_WHILE[prop.kind]}"
+            reason = f"no run {what} it ({within}), and no run makes more than {jumps_text(n)} {_WHILE[prop.kind]}"
             return result(verdict, reason, bound=Bound(horizon, None), max_jumps_within_bound=n)
     if unconfirmed is not None:
         return result(Verdict.UNKNOWN, "counterexample not confirmed by simulation", **_note(unconfirmed))
-    return result(Verdict.UNKNOWN, f"bound reached: no {what} with <= {_jumps(max_jumps)}, and runs with more jumps exist")
+    return result(Verdict.UNKNOWN, f"bound reached: no {what} with <= {jumps_text(max_jumps)}, and runs with more jumps exist")
 
 
-def _note(found: _Candidate | None) -> dict:
+def _note(found: Candidate | None) -> dict[str, object]:
     if found is None:
         return {}
     return {"unconfirmed": {"initial": found.initial, "params": found.params, "events": found.events, "time": found.time}}
 
 
-def _failed_obligation(unroll: Unrolling, budget: _Budget) -> str | None:
+def _failed_obligation(unroll: Unrolling, budget: Budget) -> str | None:
     """A side condition (non-zero divisor, non-negative sqrt argument) that some parameter value breaks."""
     for cond, text in unroll.symbols.obligations:
         answer = budget.solve(unroll.parameter_ranges() + unroll.symbols.side + [z3.Not(cond)], "obligation", -1)
@@ -554,47 +267,22 @@ def _failed_obligation(unroll: Unrolling, budget: _Budget) -> str | None:
 # ---------------------------------------------------------------- counterexamples
 
 
-@dataclass(frozen=True)
-class _Candidate:
-    initial: dict[str, float]
-    params: dict[str, float]
-    events: tuple[tuple[float, str, str, str], ...]
-    time: float  # where the property fails (always), is hit (reachable); the run's end (eventually)
-    jumps: tuple[int, ...]
-
-
-def _float(model: z3.ModelRef, term) -> float:
-    value = model.eval(term, model_completion=True)
-    if z3.is_rational_value(value):
-        return float(value.as_fraction())
-    if z3.is_algebraic_value(value):
-        return float(value.approx(20).as_fraction())
-    raise ValueError(f"no numeric value for {term}: {value}")
-
-
-def _candidate(model: z3.ModelRef, unroll: Unrolling, n: int) -> _Candidate:
-    system, space = unroll.system, unroll.space
-    seg0 = unroll.segment(0)
-    initial = {v: _float(model, seg0.state[v]) for v in system.variable_names}
-    params = {p: _float(model, t) for p, t in unroll.symbols.params.items()}
-    events, jumps = [], []
-    for i in range(n):
-        seg = unroll.segment(i)
-        jid = model.eval(seg.jump, model_completion=True).as_long()
-        ai, jump = space.jumps[jid]
-        events.append((_float(model, seg.start + seg.dwell), space.automata[ai], jump.source, jump.target))
-        jumps.append(jid)
-    last = unroll.segment(n)
-    return _Candidate(initial, params, tuple(events), _float(model, last.start + last.dwell), tuple(jumps))
-
-
-def _counterexample(subject, prop, unroll, model, n, bound_expr, horizon, budget) -> tuple[_Candidate, Counterexample | None]:
+def _counterexample(
+    subject: Subject,
+    prop: Property,
+    unroll: Unrolling,
+    model: z3.ModelRef,
+    n: int,
+    bound_expr: Expr | None,
+    horizon: float | None,
+    budget: Budget,
+) -> tuple[Candidate, Counterexample | None]:
     """z3's run and its replay (None: not confirmed). If the simulator does not confirm it, ask
     again with a margin on the property (rounding), then also excluding the jump sequences tried
     so far (z3 may order simultaneous jumps differently from the simulator)."""
-    tried = [_candidate(model, unroll, n)]
+    tried = [candidate(model, unroll, n)]
     system = subject.system
-    confirmed = _confirm(subject, prop, tried[0], horizon)
+    confirmed = confirm(subject, prop, tried[0], horizon)
     retries = [(m, False) for m in MARGINS] + [(MARGINS[-1], True)] * SEQUENCE_RETRIES
     for margin, exclude in retries:
         if confirmed is not None:
@@ -604,86 +292,29 @@ def _counterexample(subject, prop, unroll, model, n, bound_expr, horizon, budget
         if again is None:
             continue
         tried.append(again)
-        confirmed = _confirm(subject, prop, again, horizon)
+        confirmed = confirm(subject, prop, again, horizon)
     return tried[0], confirmed
 
 
-def _solve_depth(system, prop, n, bound_expr, budget, *, margin, excluded=()) -> _Candidate | None:
+def _solve_depth(
+    system: System,
+    prop: Property,
+    n: int,
+    bound_expr: Expr | None,
+    budget: Budget,
+    *,
+    margin: Fraction,
+    excluded: Sequence[tuple[int, ...]] = (),
+) -> Candidate | None:
     """A fresh query at exactly n jumps whose violation holds with a margin (a robust witness),
     avoiding the ``excluded`` jump sequences."""
-    query = _query(system, prop, margin)
-    unroll = Unrolling(system, query.keep, bound_expr)
+    query = query_of(system, prop, margin)
+    unroll = Unrolling(system, ModeSpace(system), query.keep, bound_expr)
     runs = unroll.initial()
     for i in range(n):
         runs += unroll.jump_step(i)
-    final = unroll.final_point(n, query.target) if query.never is None else unroll.final_never(n, query.never)
+    final = query.final(unroll, n)
     for jumps in excluded:
         runs.append(z3.Or(*(unroll.segment(i).jump != j for i, j in enumerate(jumps))) if jumps else z3.BoolVal(False))
     answer = budget.solve(runs + final + unroll.take_side(), f"margin {margin}", n, unroll.lemmas)
-    return _candidate(answer.model, unroll, n) if answer.verdict == z3.sat else None
-
-
-def _confirm(subject: Subject, prop: Property, found: _Candidate, horizon: float | None) -> Counterexample | None:
-    """Replay ``found`` in the simulator; the counterexample if the property fails there too.
-
-    The simulator must see the failure (the hit, for reachable) in floats, and either take z3's
-    jumps at z3's times -- then the replay is z3's run, on which the failure is exact -- or show
-    it by a margin that rounding and the integration tolerance cannot explain (as the falsifier:
-    ``CONFIRM_MARGIN`` times the largest comparison operand). For eventually, where the replay is
-    only sampled, the jumps must always match.
-    """
-    model = subject
-    system = subject.system
-    if prop.kind is PropertyKind.EVENTUALLY:
-        until = float(horizon)  # type: ignore[arg-type]
-        run = model.simulate(set=found.initial, params=found.params, until=until, dt=until / 4000)
-        if run.status not in (Status.COMPLETED, Status.AT_REST, Status.INVARIANT):
-            return None  # Zeno, blow-up: not the run z3 found
-        outcome = monitor(run, prop, system, until)
-        if outcome.holds or not _same_jumps(found, run, prefix=False):
-            return None
-        return _record(prop, found, run, until, float(outcome.time), outcome.robustness)
-    t = found.time
-    delta = 1e-6 * max(1.0, abs(t))
-    for until in (t, t + delta):
-        run = model.simulate(set=found.initial, params=found.params, until=until, dt=0)
-        trace = Trace.from_run(run, system)
-        if run.status is Status.AT_REST and run.time < t:
-            trace = trace.extended(np.array([t]))  # nothing changes any more: the last state holds
-        trace = trace.select(np.abs(trace.time - t) <= delta)
-        if not len(trace):
-            continue
-        outcome = monitor_trace(trace, prop, t + delta)
-        margin = CONFIRM_MARGIN * outcome.scale
-        if prop.kind is PropertyKind.REACHABLE:
-            seen, robust = outcome.holds, outcome.robustness >= margin
-        else:
-            seen, robust = not outcome.holds, outcome.robustness < -margin
-        if seen and (robust or _same_jumps(found, run, prefix=True)):
-            return _record(prop, found, run, until, float(outcome.time), outcome.robustness)
-    return None
-
-
-def _same_jumps(found: _Candidate, run, *, prefix: bool) -> bool:
-    """The replay takes z3's jumps, in order, each within 1e-6 (relative) of z3's time."""
-    replayed = [(e.time, e.automaton, e.source, e.target) for e in run.events]
-    if prefix:
-        replayed = replayed[: len(found.events)]
-    if len(replayed) != len(found.events):
-        return False
-    return all(a[1:] == b[1:] and abs(a[0] - b[0]) <= 1e-6 * (1 + abs(a[0])) for a, b in zip(found.events, replayed, strict=True))
-
-
-def _record(prop, found: _Candidate, run, until: float, at: float, rob: float) -> Counterexample:
-    events = tuple((e.time, e.automaton, e.source, e.target) for e in run.events if e.time <= at + 1e-9 * (1 + abs(at)))
-    return Counterexample(
-        property=prop.name,
-        kind=prop.kind.value,
-        initial=dict(found.initial),
-        params=dict(found.params),
-        until=until,
-        time=at,
-        events=events,
-        robustness=rob,
-        explanation=f"bmc: z3 found a run with {_jumps(len(found.events))}; the simulator reproduces it ({run.status.value})",
-    )
+    return candidate(answer.model, unroll, n) if answer.verdict == z3.sat else None

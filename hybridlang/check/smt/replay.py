@@ -1,0 +1,142 @@
+"""bmc's counterexamples: z3's model as a candidate run, and its replay in the simulator."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import z3
+
+from ...ir.nodes import Property, PropertyKind
+from ...sim.result import Status
+from ..falsify.monitor import Outcome, Trace, monitor, monitor_trace
+from ..subject import Subject
+from ..verdict import Counterexample
+from .unrolling import Unrolling
+
+CONFIRM_MARGIN = 1e-6  # a replayed violation or hit must clear CONFIRM_MARGIN * scale (see confirm)
+
+
+class Event(NamedTuple):
+    """A jump of a candidate run."""
+
+    time: float
+    automaton: str
+    source: str
+    target: str
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A run z3 found: its start, parameters, jumps and the time of interest."""
+
+    initial: dict[str, float]
+    params: dict[str, float]
+    events: tuple[Event, ...]
+    time: float  # where the property fails (always), is hit (reachable); the run's end (eventually)
+    jumps: tuple[int, ...]
+
+
+def _float(model: z3.ModelRef, term) -> float:
+    value = model.eval(term, model_completion=True)
+    if z3.is_rational_value(value):
+        return float(value.as_fraction())
+    if z3.is_algebraic_value(value):
+        return float(value.approx(20).as_fraction())
+    raise ValueError(f"no numeric value for {term}: {value}")
+
+
+def candidate(model: z3.ModelRef, unroll: Unrolling, n: int) -> Candidate:
+    system, space = unroll.system, unroll.space
+    seg0 = unroll.segment(0)
+    initial = {v: _float(model, seg0.state[v]) for v in system.variable_names}
+    params = {p: _float(model, t) for p, t in unroll.symbols.params.items()}
+    events: list[Event] = []
+    jumps: list[int] = []
+    for i in range(n):
+        seg = unroll.segment(i)
+        jid = model.eval(seg.jump, model_completion=True).as_long()
+        ai, jump = space.jumps[jid]
+        events.append(Event(_float(model, seg.start + seg.dwell), space.automata[ai], jump.source, jump.target))
+        jumps.append(jid)
+    last = unroll.segment(n)
+    return Candidate(initial, params, tuple(events), _float(model, last.start + last.dwell), tuple(jumps))
+
+
+def confirm(subject: Subject, prop: Property, found: Candidate, horizon: float | None) -> Counterexample | None:
+    """Replay ``found`` in the simulator; the counterexample if the property fails there too.
+
+    The simulator must see the failure (the hit, for reachable) in floats, and either take z3's
+    jumps at z3's times -- then the replay is z3's run, on which the failure is exact -- or show
+    it by a margin that rounding and the integration tolerance cannot explain (as the falsifier:
+    ``CONFIRM_MARGIN`` times the largest comparison operand). For eventually, where the replay is
+    only sampled, the jumps must always match.
+    """
+    model = subject
+    system = subject.system
+    if prop.kind is PropertyKind.EVENTUALLY:
+        assert horizon is not None  # eventually has a time bound (check_bmc)
+        until = float(horizon)
+        run = model.simulate(set=found.initial, params=found.params, until=until, dt=until / 4000)
+        if run.status not in (Status.COMPLETED, Status.AT_REST, Status.INVARIANT):
+            return None  # Zeno, blow-up: not the run z3 found
+        outcome = monitor(run, prop, system, until)
+        if outcome.holds or not _same_jumps(found, run, prefix=False):
+            return None
+        return _record(prop, found, run, until, _time(outcome), outcome.robustness)
+    t = found.time
+    delta = 1e-6 * max(1.0, abs(t))
+    for until in (t, t + delta):
+        run = model.simulate(set=found.initial, params=found.params, until=until, dt=0)
+        trace = Trace.from_run(run, system)
+        if run.status is Status.AT_REST and run.time < t:
+            trace = trace.extended(np.array([t]))  # nothing changes any more: the last state holds
+        trace = trace.select(np.abs(trace.time - t) <= delta)
+        if not len(trace):
+            continue
+        outcome = monitor_trace(trace, prop, t + delta)
+        margin = CONFIRM_MARGIN * outcome.scale
+        if prop.kind is PropertyKind.REACHABLE:
+            seen, robust = outcome.holds, outcome.robustness >= margin
+        else:
+            seen, robust = not outcome.holds, outcome.robustness < -margin
+        if seen and (robust or _same_jumps(found, run, prefix=True)):
+            return _record(prop, found, run, until, _time(outcome), outcome.robustness)
+    return None
+
+
+def jumps_text(n: int) -> str:
+    """ "1 jump", "2 jumps"."""
+    return f"{n} jump" if n == 1 else f"{n} jumps"
+
+
+def _time(outcome: Outcome) -> float:
+    """Where a replay fails (or hits): set whenever it does."""
+    assert outcome.time is not None
+    return float(outcome.time)
+
+
+def _same_jumps(found: Candidate, run, *, prefix: bool) -> bool:
+    """The replay takes z3's jumps, in order, each within 1e-6 (relative) of z3's time."""
+    replayed = [(e.time, e.automaton, e.source, e.target) for e in run.events]
+    if prefix:
+        replayed = replayed[: len(found.events)]
+    if len(replayed) != len(found.events):
+        return False
+    return all(a[1:] == b[1:] and abs(a[0] - b[0]) <= 1e-6 * (1 + abs(a[0])) for a, b in zip(found.events, replayed, strict=True))
+
+
+def _record(prop, found: Candidate, run, until: float, at: float, rob: float) -> Counterexample:
+    events = tuple((e.time, e.automaton, e.source, e.target) for e in run.events if e.time <= at + 1e-9 * (1 + abs(at)))
+    return Counterexample(
+        property=prop.name,
+        kind=prop.kind.value,
+        initial=dict(found.initial),
+        params=dict(found.params),
+        until=until,
+        time=at,
+        events=events,
+        robustness=rob,
+        explanation=f"bmc: z3 found a run with {jumps_text(len(found.events))}; the simulator reproduces it ({run.status.value})",
+    )
