@@ -123,5 +123,7 @@ class _Symbols(Symbols):
 
 
 class _Encoder(Encoder):
+    symbols: _Symbols
+
     def op_pi(self, e: Expr) -> z3.ExprRef:
         return self.symbols.pi

@@ -22,6 +22,7 @@ from .z3enc import Encoder, Symbols, Unsupported, is_static, mode_flows, rationa
 QUERY_SLICE = 2.0  # seconds z3 may spend on one query before it counts as failed
 _CHOICES = frozenset({Op.ABS, Op.MIN, Op.MAX, Op.ITE})
 _TIME = "time"
+_NONZERO: polynomial.Poly = {(): Fraction(1)}  # a remainder that is not zero
 
 
 # ---------------------------------------------------------------- z3 encoding
@@ -42,6 +43,8 @@ class EnclosedSymbols(Symbols):
 
 class EnclosingEncoder(Encoder):
     """The exact encoder, plus pi and transcendental functions of constants as enclosed reals."""
+
+    symbols: EnclosedSymbols
 
     def op_pi(self, e: Expr) -> z3.ExprRef:
         return self.symbols.enclose(e)
@@ -201,7 +204,7 @@ class Prover:
                 out += [term >= consts.real(v.initial_set.low.expr), term <= consts.real(v.initial_set.high.expr)]
                 box[v.name] = range_enclosure(v.initial_set, self.consts)
         for arg, (sine, cosine) in self.recast.args.items():
-            around = evaluate_interval(arg, variables=box, params=self.param_box, consts=self.consts, time=Interval(0))
+            around = _real(evaluate_interval(arg, variables=box, params=self.param_box, consts=self.consts, time=Interval(0)))
             out += _within(terms[sine], _on_unit(around.sin())) + _within(terms[cosine], _on_unit(around.cos()))
         return terms, out
 
@@ -243,11 +246,11 @@ class Prover:
         for arg, (sine, cosine) in self.recast.args.items():
             if not ({n.payload for n in walk(arg) if n.op is Op.VAR} & resets.keys()):
                 continue
-            new_arg = transform(arg, lambda n: resets.get(n.payload) if n.op is Op.VAR else None)
+            new_arg = transform(arg, lambda n: resets.get(n.name) if n.op is Op.VAR else None)
             s, c = self.symbols.fresh("sin"), self.symbols.fresh("cos")
             extra.append(s * s + c * c == 1)
             if is_static(new_arg):
-                around = evaluate_interval(new_arg, params=self.param_box, consts=self.consts)
+                around = _real(evaluate_interval(new_arg, params=self.param_box, consts=self.consts))
                 extra += _within(s, _on_unit(around.sin())) + _within(c, _on_unit(around.cos()))
             post[sine], post[cosine] = s, c
         return post, extra
@@ -327,7 +330,7 @@ class Prover:
         exact = polynomial.exact_constants(self.system)
         try:
             pp = polynomial.from_expr(p, exact)
-            _, rest = polynomial.divide(polynomial.from_expr(rate, exact), pp) if pp else ({}, {1: 1})
+            _, rest = polynomial.divide(polynomial.from_expr(rate, exact), pp) if pp else ({}, _NONZERO)
         except polynomial.NotAPolynomial:
             return False
         return not rest
@@ -345,6 +348,12 @@ class Prover:
 
 def _within(term: z3.ArithRef, iv: Interval) -> list[z3.BoolRef]:
     return [term >= rational(Fraction(iv.lo)), term <= rational(Fraction(iv.hi))]
+
+
+def _real(iv: Interval | bool | None) -> Interval:
+    """The enclosure of a real expression (a sin / cos argument is real)."""
+    assert isinstance(iv, Interval)
+    return iv
 
 
 def _on_unit(iv: Interval) -> Interval:

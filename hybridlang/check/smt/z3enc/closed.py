@@ -152,8 +152,8 @@ def closed_form(
             where = ", ".join(f"{a}.{m}" for a, m in modes.items())
             raise NotPolynomial(f"in {where} the flows of {' -> '.join(cycle)} depend on each other")
         visiting.append(name)
-        for dep in sorted(n.payload for n in walk(flows[name]) if n.op is Op.VAR):
-            solve(dep)  # type: ignore[arg-type]
+        for dep in sorted(n.name for n in walk(flows[name]) if n.op is Op.VAR):
+            solve(dep)
         derivative = PolyEncoder(encoder, out, time).poly(flows[name])
         visiting.pop()
         out[name] = (Poly.constant(start[name]) + derivative.integral()).trimmed()

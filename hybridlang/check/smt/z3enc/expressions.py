@@ -6,6 +6,7 @@ import itertools
 import operator
 from collections.abc import Callable, Mapping
 from fractions import Fraction
+from typing import Any, TypeAlias, cast
 
 import z3
 
@@ -87,7 +88,7 @@ class Symbols:
         return self._roots[arg_expr]
 
 
-ModeValue = str | z3.ArithRef  # a mode name, or a z3 integer: the index of the mode in its automaton
+ModeValue: TypeAlias = "str | z3.ArithRef"  # a mode name, or a z3 integer: the index of the mode in its automaton
 
 
 class Encoder(Walker[z3.ExprRef]):
@@ -118,12 +119,12 @@ class Encoder(Walker[z3.ExprRef]):
     def real(self, expr: Expr) -> z3.ArithRef:
         if expr.type is not Type.REAL:
             raise InternalError(f"expected a real expression, got {expr!r}")
-        return self.encode(expr)  # type: ignore[return-value]
+        return self.encode(expr)
 
     def boolean(self, expr: Expr) -> z3.BoolRef:
         if expr.type is not Type.BOOL:
             raise InternalError(f"expected a boolean expression, got {expr!r}")
-        return self.encode(expr)  # type: ignore[return-value]
+        return self.encode(expr)
 
     def encode(self, expr: Expr) -> z3.ExprRef:
         return self._walk(expr, {})
@@ -182,7 +183,7 @@ class Encoder(Walker[z3.ExprRef]):
         return self._lets[name]  # type: ignore[index]
 
     def op_mode(self, e: Expr) -> z3.ExprRef:
-        automaton, mode = e.payload  # type: ignore[misc]
+        automaton, mode = cast("tuple[str, str]", e.payload)
         current = self._lookup(self.modes, automaton, "automaton")
         if isinstance(current, str):
             return z3.BoolVal(current == mode)
@@ -287,7 +288,7 @@ class Encoder(Walker[z3.ExprRef]):
         return z3.If(c, x, y)
 
 
-_COMPARE: dict[Op, Callable[[object, object], z3.BoolRef]] = {
+_COMPARE: dict[Op, Callable[[Any, Any], z3.BoolRef]] = {
     Op.LT: operator.lt,
     Op.LE: operator.le,
     Op.GT: operator.gt,

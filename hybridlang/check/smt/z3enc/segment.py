@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeAlias
 
 import z3
 
@@ -30,7 +31,7 @@ class Node:
     args: tuple
 
 
-Cond = z3.BoolRef | Atom | Node  # a z3 bool: constant along the segment
+Cond: TypeAlias = "z3.BoolRef | Atom | Node"  # a z3 bool: constant along the segment
 
 
 class _Condition(Walker[Cond]):
