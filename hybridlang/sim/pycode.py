@@ -18,8 +18,8 @@ from typing import ClassVar
 
 from ..errors import InternalError
 from ..ir.evaluate import power
-from ..ir.nodes import COMPARISONS, Expr, Jump, Op, System, apply, num, symbols, walk
-from ..ir.simplify import specialize
+from ..ir.modes import ModeGraph, ModeJump, specialise
+from ..ir.nodes import COMPARISONS, Expr, Op, System, apply, num, symbols, walk
 from ..ir.walk import Walker, refuse
 
 _PY_FUNCTIONS = {
@@ -277,14 +277,9 @@ Body = Callable[[PythonEmitter], list[str]]
 # ---------------------------------------------------------------- records
 
 
-@dataclass(frozen=True)
-class JumpRef:
-    """A jump enabled by the vector code: which automaton, which IR jump, the target mode index."""
-
-    automaton: int
-    jump: Jump
-    target: int
-    reset_vars: tuple[int, ...]
+# a jump enabled by the vector code: which automaton, which IR jump, the target mode index and
+# the variables its resets assign (the IR's record of a jump out of a mode vector)
+JumpRef = ModeJump
 
 
 @dataclass(frozen=True)
@@ -460,6 +455,7 @@ class CodeGenerator:
         self.param_names = tuple(system.parameters)
         self.param_index = {p: i for i, p in enumerate(self.param_names)}
         self.consts = {c.name: c.value.value for c in system.constants.values()}
+        self.graph = ModeGraph(system)
         self._compiled: dict[tuple[int, ...], CompiledModes] = {}
         self._inlined: dict[int, Expr] = {}
 
@@ -477,65 +473,27 @@ class CodeGenerator:
 
     def parts(self, modes: tuple[int, ...]) -> ModeParts:
         """The specialized IR of a mode vector: flows, guards, invariants, resets and atoms."""
-        system = self.system
-        names = {a.name: a.modes[m].name for a, m in zip(system.automata, modes)}
-
-        def spec(e: Expr) -> Expr:
-            return specialize(self._inline(e), names, self.consts)
-
-        derivs = self._flows(modes, spec)
-        jumps, guards, reset_exprs = self._jumps(modes, spec)
-        invariants, invariant_texts = self._invariants(modes, spec)
+        special = specialise(self.graph, modes, self.consts, inline=self._inline)
+        derivs: list[Expr] = [num(0)] * len(self.system.variables)
+        for var_name, flow in special.flows.items():
+            derivs[self.var_index[var_name]] = flow
+        jumps = tuple(s.leaving for s in special.jumps)
+        guards = tuple(s.guard for s in special.jumps)
+        reset_exprs = tuple(tuple((self.var_index[v], e) for v, e in s.resets) for s in special.jumps)
+        invariants = tuple(inv.expr for inv in special.invariants)
         atoms = _atoms(guards + invariants)
-        time_dependent = any(any(x.op is Op.TIME for x in walk(c)) for c in guards + invariants + derivs)
+        time_dependent = any(any(x.op is Op.TIME for x in walk(c)) for c in guards + invariants + tuple(derivs))
         return ModeParts(
-            derivs=derivs,
+            derivs=tuple(derivs),
             jumps=jumps,
             guards=guards,
             reset_exprs=reset_exprs,
             invariants=invariants,
-            invariant_texts=invariant_texts,
+            invariant_texts=tuple(inv.text for inv in special.invariants),
             atoms=atoms,
-            rates=tuple(_atom_rates(atoms, derivs, system)),
+            rates=tuple(_atom_rates(atoms, derivs, self.system)),
             time_dependent=time_dependent,
         )
-
-    def _flows(self, modes: tuple[int, ...], spec: Callable[[Expr], Expr]) -> tuple[Expr, ...]:
-        """Each variable's derivative, from the current mode of the automaton that owns its flows."""
-        derivs: list[Expr] = [num(0)] * len(self.system.variables)
-        for a, m in zip(self.system.automata, modes):
-            for var_name, flow in a.modes[m].flows.items():
-                derivs[self.var_index[var_name]] = spec(flow)
-        return tuple(derivs)
-
-    def _jumps(
-        self, modes: tuple[int, ...], spec: Callable[[Expr], Expr]
-    ) -> tuple[tuple[JumpRef, ...], tuple[Expr, ...], tuple[tuple[tuple[int, Expr], ...], ...]]:
-        """The jumps that can fire in this combination of modes (priority order), their guards
-        and resets."""
-        jumps: list[JumpRef] = []
-        guards: list[Expr] = []
-        reset_exprs: list[tuple[tuple[int, Expr], ...]] = []
-        for ai, (a, m) in enumerate(zip(self.system.automata, modes)):
-            for j in a.modes[m].jumps:
-                g = spec(j.guard.expr)
-                if g.op is Op.BOOL and not g.payload:
-                    continue  # can never fire in this combination of modes
-                rs = tuple((self.var_index[v], spec(e)) for v, e in j.resets)
-                jumps.append(JumpRef(ai, j, a.mode_names.index(j.target), tuple(i for i, _ in rs)))
-                guards.append(g)
-                reset_exprs.append(rs)
-        return tuple(jumps), tuple(guards), tuple(reset_exprs)
-
-    def _invariants(self, modes: tuple[int, ...], spec: Callable[[Expr], Expr]) -> tuple[tuple[Expr, ...], tuple[str, ...]]:
-        invariants: list[Expr] = []
-        texts: list[str] = []
-        for a, m in zip(self.system.automata, modes):
-            mode = a.modes[m]
-            for inv in mode.invariants:
-                invariants.append(spec(inv.expr))
-                texts.append(f"'{inv.text}' of {a.name}.{mode.name}")
-        return tuple(invariants), tuple(texts)
 
     def _build(self, modes: tuple[int, ...]) -> CompiledModes:
         p = self.parts(modes)

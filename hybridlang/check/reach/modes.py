@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ...ir.nodes import Expr, Jump, Op, System
+from ...ir.modes import ModeGraph, specialise
+from ...ir.nodes import Expr, Jump, System
 from ...ir.rest import may_rest
 from ...ir.simplify import specialize
 
@@ -50,12 +51,13 @@ class ModeVectors:
 
     def __init__(self, system: System, conditions: list[Expr], consts: dict[str, float]):
         self.system = system
+        self.graph = ModeGraph(system)
         self.conditions = conditions  # the properties' conditions (inlined)
         self.consts = consts  # each constant's midpoint
         self._cache: dict[tuple[int, ...], ModeVector] = {}
 
     def initial(self) -> tuple[int, ...]:
-        return tuple(a.mode_names.index(a.initial) for a in self.system.automata)
+        return self.graph.initial().modes
 
     def __getitem__(self, modes: tuple[int, ...]) -> ModeVector:
         vector = self._cache.get(modes)
@@ -64,32 +66,17 @@ class ModeVectors:
         return vector
 
     def text(self, modes: tuple[int, ...]) -> str:
-        return ", ".join(f"{a.name}.{a.modes[m].name}" for a, m in zip(self.system.automata, modes))
+        return self.graph.vector(modes).text
 
     def _specialise(self, modes: tuple[int, ...]) -> ModeVector:
         system = self.system
-        names = {a.name: a.modes[m].name for a, m in zip(system.automata, modes)}
-
-        def spec(e: Expr) -> Expr:
-            return specialize(system.inline(e), names, self.consts, fold_numbers=False)
-
-        flows: dict[str, Expr] = {}
-        jumps: list[Transition] = []
-        invariants: list[Expr] = []
-        for ai, (a, m) in enumerate(zip(system.automata, modes)):
-            mode = a.modes[m]
-            for var, e in mode.flows.items():
-                flows[var] = spec(e)
-            for inv in mode.invariants:
-                invariants.append(spec(inv.expr))
-            for j in mode.jumps:
-                g = spec(j.guard.expr)
-                if g.op is Op.BOOL and not g.payload:
-                    continue
-                resets = tuple((v, spec(e)) for v, e in j.resets)
-                jumps.append(Transition(ai, j, a.mode_names.index(j.target), g, resets))
-        conditions = tuple(spec(c) for c in self.conditions)
+        vector = self.graph.vector(modes)
+        special = specialise(self.graph, modes, self.consts, fold_numbers=False)
+        flows = special.flows
+        jumps = tuple(Transition(s.leaving.automaton, s.leaving.jump, s.leaving.target, s.guard, s.resets) for s in special.jumps)
+        invariants = tuple(inv.expr for inv in special.invariants)
+        conditions = tuple(specialize(system.inline(c), vector.names, self.consts, fold_numbers=False) for c in self.conditions)
         # may_rest: the combination can be at rest only if nothing reads time and the flows are
         # Lipschitz (rest.py); at_rest then needs every flow exactly zero on the region
-        rest_possible = may_rest(flows.values(), [t.guard for t in jumps] + invariants)
-        return ModeVector(modes, names, self.text(modes), flows, tuple(jumps), tuple(invariants), conditions, rest_possible)
+        rest_possible = may_rest(flows.values(), [t.guard for t in jumps] + list(invariants))
+        return ModeVector(modes, dict(vector.names), vector.text, flows, jumps, invariants, conditions, rest_possible)

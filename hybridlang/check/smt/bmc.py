@@ -49,7 +49,8 @@ from fractions import Fraction
 import numpy as np
 import z3
 
-from ...ir.nodes import Expr, Jump, Op, Property, PropertyKind, System, apply, conjunction, walk
+from ...ir.modes import ModeGraph, Numbering, Step, TooManyVectors
+from ...ir.nodes import Expr, Jump, Mode, Op, Property, PropertyKind, System, apply, conjunction, walk
 from ...sim.result import Status
 from ..falsify.monitor import Trace, monitor, monitor_trace
 from ..subject import Subject
@@ -92,51 +93,44 @@ FIRST_SLICE = 0.5  # seconds: the first time slice of a query (see _Budget.solve
 
 
 class ModeSpace:
-    """The combinations of modes the jump graph can reach (guards ignored), numbered on discovery."""
+    """The combinations of modes the jump graph can reach (guards ignored), numbered on discovery
+    (``ir.modes.Numbering``): vector 0 is the initial one; jump ids are positions in ``jumps``."""
 
     def __init__(self, system: System):
         self.system = system
         self.automata = tuple(a.name for a in system.automata)
-        self.jumps: tuple[tuple[int, Jump], ...] = tuple(
-            (ai, j) for ai, a in enumerate(system.automata) for m in a.modes for j in m.jumps
-        )
-        initial = tuple(a.initial for a in system.automata)
-        self.vectors: list[tuple[str, ...]] = [initial]
-        self.index = {initial: 0}
-        self.by_depth: list[set[int]] = [{0}]
+        self.numbering = Numbering(ModeGraph(system), cap=MAX_MODE_VECTORS)
+        self.jumps: tuple[tuple[int, Jump], ...] = tuple((j.automaton, j.jump) for j in self.numbering.graph.jumps)
 
     def modes(self, k: int) -> dict[str, str]:
-        return dict(zip(self.automata, self.vectors[k], strict=True))
+        return dict(self.numbering.vectors[k].names)
 
-    def successors(self, k: int) -> list[tuple[int, Jump, int]]:
+    def text(self, k: int) -> str:
+        """Vector k for messages: "automaton.mode, ..."."""
+        return self.numbering.vectors[k].text
+
+    def current(self, k: int) -> tuple[Mode, ...]:
+        """The IR's current mode of each automaton in vector k."""
+        return self.numbering.graph.current(self.numbering.vectors[k].modes)
+
+    def successors(self, k: int) -> list[Step]:
         """(jump id, jump, index of the target vector) for every jump of vector k's modes."""
-        out = []
-        vector = self.vectors[k]
-        for jid, (ai, jump) in enumerate(self.jumps):
-            if vector[ai] != jump.source:
-                continue
-            target = vector[:ai] + (jump.target,) + vector[ai + 1 :]
-            if target not in self.index:
-                if len(self.vectors) >= MAX_MODE_VECTORS:
-                    raise Unsupported(f"more than {MAX_MODE_VECTORS} combinations of modes")
-                self.index[target] = len(self.vectors)
-                self.vectors.append(target)
-            out.append((jid, jump, self.index[target]))
-        return out
+        try:
+            return self.numbering.steps(k)
+        except TooManyVectors as exc:
+            raise Unsupported(str(exc)) from None
 
     def at_depth(self, n: int) -> set[int]:
-        while len(self.by_depth) <= n:
-            self.by_depth.append({t for k in self.by_depth[-1] for _, _, t in self.successors(k)})
-        return self.by_depth[n]
+        try:
+            return self.numbering.at_depth(n)
+        except TooManyVectors as exc:
+            raise Unsupported(str(exc)) from None
 
     def all_reachable(self) -> list[int]:
-        seen, todo = {0}, [0]
-        while todo:
-            for _, _, t in self.successors(todo.pop()):
-                if t not in seen:
-                    seen.add(t)
-                    todo.append(t)
-        return sorted(seen)
+        try:
+            return self.numbering.reachable()
+        except TooManyVectors as exc:
+            raise Unsupported(str(exc)) from None
 
 
 def closed_form_obstacle(system: System) -> str | None:

@@ -265,9 +265,7 @@ class Prover:
             }
         # recasting the guards, invariants and resets may add arguments; gather them all first
         for k in self.vectors:
-            modes = self.space.modes(k)
-            for automaton in system.automata:
-                mode = automaton.mode(modes[automaton.name])
+            for mode in self.space.current(k):
                 for inv in mode.invariants:
                     self.recast(system.inline(inv.expr))
                 for jump in mode.jumps:
@@ -419,13 +417,11 @@ class Prover:
             pending = self.unestablished(conjuncts, k)
             for c in pending:
                 if id(c) not in failed:
-                    failed[id(c)] = _Failure(c, f"the flow in {_modes_text(self.space.modes(k))}")
+                    failed[id(c)] = _Failure(c, f"the flow in {self.space.text(k)}")
         return list(failed.values())
 
     def unestablished(self, conjuncts: list[Conjunct], k: int) -> list[Conjunct]:
         """The conjuncts that the differential cut chain cannot establish in mode vector k."""
-        system = self.system
-        modes = self.space.modes(k)
         flows = dict(self.flows[k])
         state = self.state
         try:
@@ -437,8 +433,7 @@ class Prover:
         enc = self.encoder(terms, k)
         domain = self.facts(terms)
         guards = []
-        for automaton in system.automata:
-            mode = automaton.mode(modes[automaton.name])
+        for mode in self.space.current(k):
             for inv in mode.invariants:
                 domain.append(enc.boolean(relaxed(self.condition(inv.expr, k))))
             guards += [self.condition(j.guard.expr, k) for j in mode.jumps]
@@ -500,7 +495,7 @@ class Prover:
             enc = self.encoder(terms, k)
             assume = self.facts(terms) + [enc.boolean(self.condition(c.expr, k)) for c in conjuncts]
             if not self.valid(assume, enc.boolean(self.condition(goal, k))):
-                return _modes_text(self.space.modes(k))
+                return self.space.text(k)
         return None
 
 
@@ -530,10 +525,6 @@ def _origins(conjuncts: list[Conjunct]) -> str:
     if modes:
         parts.append(f"{modes} mode invariant{'s' if modes != 1 else ''}")
     return ", ".join(parts) or "none"
-
-
-def _modes_text(modes: Mapping[str, str]) -> str:
-    return ", ".join(f"{a}.{m}" for a, m in modes.items())
 
 
 # ---------------------------------------------------------------- entry point
