@@ -3,7 +3,8 @@
 Reach follows the system one mode combination at a time: the flows, the jumps that may leave
 it, the invariants and the properties' conditions, each with its mode tests decided and the
 constants at their midpoints (``ir.simplify.specialize``: a constant's exact value is kept by
-the evaluator, the midpoint only settles tests on it).
+the evaluator, the midpoint only settles tests on it). The vectors, their jumps in priority order
+and the specialisation are ``ir.modes``'; this adds the properties' conditions and the rest test.
 """
 
 from __future__ import annotations
