@@ -14,6 +14,7 @@ from typing import NamedTuple, Protocol
 
 import z3
 
+from ...ir.modes import Step
 from ...ir.nodes import Expr, Jump, Op, System, apply, conjunction, walk
 from .z3enc import (
     Cond,
@@ -41,7 +42,7 @@ class ModeVectors(Protocol):
 
     def modes(self, k: int) -> dict[str, str]: ...
 
-    def successors(self, k: int) -> list[tuple[int, Jump, int]]: ...
+    def successors(self, k: int) -> list[Step]: ...
 
     def at_depth(self, n: int) -> set[int]: ...
 
