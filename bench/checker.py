@@ -38,7 +38,13 @@ def verdicts(spec: str, repeats: int, jobs: int = 1) -> dict:
         "repeats": repeats,
         "jobs": jobs,
         "properties": [
-            {"name": r.name, "verdict": r.verdict.value, "method": r.method, "seconds": median(per[r.name]), "reason": r.reason}
+            {
+                "name": r.name,
+                "verdict": r.verdict.value,
+                "method": r.method.value,
+                "seconds": median(per[r.name]),
+                "reason": r.reason,
+            }
             for r in results
         ],
     }

@@ -95,7 +95,7 @@ def check(hybridlang, root: Path, case: dict, repeats: int) -> dict:
         {
             "name": r.name,
             "verdict": r.verdict.value,
-            "method": r.method,
+            "method": getattr(r.method, "value", r.method),  # a str before the Method enum
             "seconds": [run[i].seconds for run in runs],
             "evidence": _evidence(r),
         }

@@ -13,7 +13,7 @@ class OutputError(Exception):
     """An output file could not be written (missing folder, no permission, refused path)."""
 
 
-def atomic_write(path: str | os.PathLike[str], write: Callable[[IO[bytes]], None]) -> None:
+def atomic_write(path: str | os.PathLike[str], write: Callable[[IO[bytes]], object]) -> None:
     """Call ``write`` with a binary file object; on success the result replaces ``path`` atomically.
 
     On any failure (including KeyboardInterrupt) the temporary file is removed and ``path`` is

@@ -16,7 +16,7 @@ import sys
 import threading
 import time
 import traceback
-from typing import TextIO
+from typing import NoReturn, TextIO
 
 from . import __version__
 from .atomic import OutputError, atomic_write_text
@@ -66,7 +66,7 @@ def _float(text: str) -> float:
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (the usage is one --help away)."""
 
-    def error(self, message: str):  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         usage = self.format_usage() if self.prog == "hybridlang" else ""
         self.exit(EXIT_USAGE, f"{usage}{self.prog}: error: {message} (see {self.prog} --help)\n")
 
@@ -256,11 +256,11 @@ def _time_limit(seconds: float | None):
 def so_far(model, names: list[str] | None, decided: dict, method: str, reason: str) -> list:
     """One result per selected property: its verdict if reached, else unknown with ``reason``."""
     from .check.orchestrate import property_bound, select
-    from .check.verdict import Bound, PropertyResult, Verdict
+    from .check.verdict import Bound, Method, PropertyResult, Verdict
 
     return [
         decided.get(p.name)
-        or PropertyResult(p.name, p.kind.value, Verdict.UNKNOWN, Bound(property_bound(model, p)), method, 0.0, reason)
+        or PropertyResult(p.name, p.kind, Verdict.UNKNOWN, Bound(property_bound(model, p)), Method(method), 0.0, reason)
         for p in select(model, names)
     ]
 

@@ -967,13 +967,13 @@ def wrong_verdicts(inst: Instance, results, model=None) -> dict[str, str]:
             continue
         verdict = r.verdict.value
         if verdict != "unknown" and verdict != truth:
-            wrong[r.name] = f"gave {verdict} by {r.method}, truth {truth}: {r.reason[:200]}"
+            wrong[r.name] = f"gave {verdict} by {r.method.value}, truth {truth}: {r.reason[:200]}"
         elif verdict == truth and r.name in inst.not_forever and r.bound.time is None:
-            wrong[r.name] = f"gave {verdict} for all time by {r.method}, true only up to its bound: {r.reason[:200]}"
+            wrong[r.name] = f"gave {verdict} for all time by {r.method.value}, true only up to its bound: {r.reason[:200]}"
         elif verdict == truth and r.counterexample is not None and model is not None:
             bad = _not_evidence(inst, r, model)
             if bad:
-                wrong[r.name] = f"gave {verdict} by {r.method} with a run that is not evidence: {bad}"
+                wrong[r.name] = f"gave {verdict} by {r.method.value} with a run that is not evidence: {bad}"
     return wrong
 
 

@@ -32,7 +32,7 @@ from hybridlang.check.smt.z3enc import (
     exists_in,
     rational,
 )
-from hybridlang.check.verdict import Verdict
+from hybridlang.check.verdict import Method, Verdict
 from hybridlang.ir import nodes as ir
 
 SPECS = Path(__file__).parent / "specs_bmc"
@@ -213,7 +213,7 @@ CASES = [
 def test_verdicts_match_the_hand_derived_truth(spec, prop, verdict):
     r = result(spec, prop)
     assert r.verdict is verdict, r.reason
-    assert r.method == "bmc"
+    assert r.method is Method.BMC
     if verdict in DECIDED_FOR_ALL:
         # the jump closure: every run has finitely many jumps by T, so no jump limit on the bound
         assert (

@@ -17,9 +17,11 @@ import z3
 from cli_run import ROOT, assert_clean
 
 import hybridlang
-from hybridlang.check import orchestrate as engine
+from hybridlang.check import methods
 from hybridlang.check.options import CheckOptions
 from hybridlang.check.orchestrate import check_model
+from hybridlang.check.smt.bmc import check_bmc
+from hybridlang.check.verdict import Bound, Method, PropertyResult, Verdict
 from hybridlang.cli import run as cli_run
 
 TWO = """system Two
@@ -52,15 +54,17 @@ def cli(*args) -> tuple[int, str, str]:
 def two(tmp_path, monkeypatch):
     (tmp_path / "two.ha").write_text(TWO)
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(engine, "_bmc_module", lambda: None)  # so 'good' goes on to reach
-    monkeypatch.setattr(engine, "check_induction", _no_induction)
+    monkeypatch.setattr(methods, "check_bmc", _no_bmc)  # so 'good' goes on to reach
+    monkeypatch.setattr(methods, "check_induction", _no_induction)
     return tmp_path
 
 
 def _no_induction(system, prop, **kwargs):
-    from hybridlang.check.verdict import Bound, PropertyResult, Verdict
+    return PropertyResult(prop.name, prop.kind, Verdict.UNKNOWN, Bound(None), Method.INDUCTION, 0.0, "induction: off here")
 
-    return PropertyResult(prop.name, prop.kind.value, Verdict.UNKNOWN, Bound(None), "induction", 0.0, "induction: off here")
+
+def _no_bmc(subject, prop, **kwargs):
+    return PropertyResult(prop.name, prop.kind, Verdict.UNKNOWN, Bound(None), Method.BMC, 0.0, "off here")
 
 
 def table_rows(out: str) -> dict[str, str]:
@@ -76,7 +80,7 @@ def test_ctrl_c_prints_the_verdicts_so_far_and_exits_130(two, monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(engine, "reach_properties", interrupted)
+    monkeypatch.setattr(methods, "reach_properties", interrupted)
     rc, out, err = cli("check", "two.ha", "--json", "v.json")
     assert rc == 130
     assert table_rows(out) == {"bad": "violated", "good": "unknown"}
@@ -121,7 +125,7 @@ def test_the_total_timeout_reports_what_was_decided(two, monkeypatch):
     def slow(*args, **kwargs):
         time.sleep(30)
 
-    monkeypatch.setattr(engine, "reach_properties", slow)
+    monkeypatch.setattr(methods, "reach_properties", slow)
     started = time.monotonic()
     rc, out, _ = cli("check", "two.ha", "--total-timeout", "1.5", "--json", "v.json")
     assert time.monotonic() - started < 25  # a hang guard, not a timing claim
@@ -148,7 +152,7 @@ def test_z3_answering_unknown_gives_unknown_with_its_reason(monkeypatch):
 
 
 def test_z3_failing_gives_unknown_not_a_crash(two, monkeypatch):
-    monkeypatch.setattr(engine, "_bmc_module", lambda: __import__("hybridlang.check.smt.bmc", fromlist=["x"]))
+    monkeypatch.setattr(methods, "check_bmc", check_bmc)
 
     def broken(self, *a):
         raise z3.Z3Exception("out of memory")
@@ -174,7 +178,7 @@ def _answers(results):
             (
                 r.name,
                 r.verdict.value,
-                r.method,
+                r.method.value,
                 str(r.bound),
                 None if cex is None else (cex.initial, cex.params, cex.time, cex.events),
             )

@@ -326,7 +326,19 @@ def run_task(task: Task, *, jobs: int = 1, cross: bool = True, samples: int = 0,
             status = classify(e, verdict)
             if method != "auto" and status in (UNDECIDED, OK_UNKNOWN, OK_DECIDED):
                 status = OK  # a single method may leave a property open; it must only never contradict the truth
-            row = Row(task.name, r.name, r.kind, e.text, verdict, str(r.bound), r.method, r.seconds, status, r.reason, run=method)
+            row = Row(
+                task.name,
+                r.name,
+                r.kind.value,
+                e.text,
+                verdict,
+                str(r.bound),
+                r.method.value,
+                r.seconds,
+                status,
+                r.reason,
+                run=method,
+            )
             if r.counterexample is not None:
                 ev = r.counterexample.evidence
                 row.evidence = f"{ev.method}: t in [{ev.time[0]:.6g}, {ev.time[1]:.6g}]" if ev is not None else "none"

@@ -1,17 +1,23 @@
-"""Frozen, self-validating options of a check."""
+"""Frozen, self-validating options of a check, with the budgets of each method."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ..errors import OptionError
+from .verdict import Method
 
-METHODS = ("auto", "falsify", "induction", "bmc", "reach")
+METHODS = tuple(m.value for m in Method)
 
 
 @dataclass(frozen=True, kw_only=True)
 class CheckOptions:
-    method: str = "auto"
+    """``method``: a ``Method`` or its name. ``timeout`` (seconds per property, for each method)
+    replaces the default budgets of the searches (falsification, bmc) and caps those of
+    induction and of validation, which are limits of their own (the ``*_budget`` properties)."""
+
+    method: Method = Method.AUTO
     seed: int = 0
     jobs: int = 1
     timeout: float | None = None  # seconds per property (None: no limit)
@@ -20,10 +26,18 @@ class CheckOptions:
     order: int | None = None  # Taylor model order (None: by the number of uncertain values, reach.auto_order)
     step: float = 0.05  # initial flowpipe step
     max_boxes: int = 32  # initial-set boxes after splitting
+    refine_boxes: int = 4  # boxes of reach's second pass, at the next Taylor model order
+    # the budgets of the methods, in seconds per property
+    falsify_seconds: float = 120.0  # the falsification search, when no timeout is given
+    bmc_seconds: float = 60.0  # bounded model checking, when no timeout is given
+    induction_seconds: float = 30.0  # at most: an inductive proof is quick or not found
+    validation_seconds: float = 180.0  # at most, to validate one counterexample (the PD robot over 16 s takes about a minute)
 
     def __post_init__(self) -> None:
-        if self.method not in METHODS:
-            raise OptionError(f"unknown method {self.method!r}; choose one of {', '.join(METHODS)}")
+        if not isinstance(self.method, Method):
+            if self.method not in METHODS:
+                raise OptionError(f"unknown method {self.method!r}; choose one of {', '.join(METHODS)}")
+            object.__setattr__(self, "method", Method(self.method))
         if self.jobs < 1:
             raise OptionError("--jobs must be at least 1")
         if self.timeout is not None and not self.timeout > 0:
@@ -32,5 +46,25 @@ class CheckOptions:
             raise OptionError("the Taylor model order must be between 1 and 10")
         if not self.step > 0:
             raise OptionError("the flowpipe step must be positive")
-        if self.falsify_runs < 0 or self.bmc_jumps < 0 or self.max_boxes < 1:
+        if self.falsify_runs < 0 or self.bmc_jumps < 0 or self.max_boxes < 1 or self.refine_boxes < 1:
             raise OptionError("falsification runs, BMC jumps and boxes must be non-negative (boxes >= 1)")
+        for name in ("falsify_seconds", "induction_seconds", "bmc_seconds", "validation_seconds"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise OptionError(f"{name} must be a positive number of seconds")
+
+    @property
+    def falsify_budget(self) -> float:
+        return self.timeout or self.falsify_seconds
+
+    @property
+    def bmc_budget(self) -> float:
+        return self.timeout or self.bmc_seconds
+
+    @property
+    def induction_budget(self) -> float:
+        return min(self.timeout or self.induction_seconds, self.induction_seconds)
+
+    @property
+    def validation_budget(self) -> float:
+        return min(self.timeout or self.validation_seconds, self.validation_seconds)

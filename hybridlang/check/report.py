@@ -12,7 +12,7 @@ from .verdict import PropertyResult, Verdict
 def format_table(results: Sequence[PropertyResult]) -> str:
     rows = [("property", "kind", "verdict", "bound", "method", "seconds")]
     for r in results:
-        rows.append((r.name, r.kind, r.verdict.value, str(r.bound), r.method, f"{r.seconds:.2f}"))
+        rows.append((r.name, r.kind.value, r.verdict.value, str(r.bound), r.method.value, f"{r.seconds:.2f}"))
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     lines = [
         "  ".join(cell.ljust(w) if i != 5 else cell.rjust(w) for i, (cell, w) in enumerate(zip(row, widths))) for row in rows
@@ -34,10 +34,10 @@ def results_to_json(results: Sequence[PropertyResult], cex_paths: dict[str, str]
         out.append(
             {
                 "name": r.name,
-                "kind": r.kind,
+                "kind": r.kind.value,
                 "verdict": r.verdict.value,
                 "bound": {"text": str(r.bound), "time": r.bound.time, "jumps": r.bound.jumps},
-                "method": r.method,
+                "method": r.method.value,
                 "seconds": round(r.seconds, 4) if math.isfinite(r.seconds) else None,
                 "reason": r.reason,
                 "counterexample": cex_paths.get(r.name),

@@ -11,6 +11,8 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 
+from ..ir.nodes import PropertyKind
+
 
 class Verdict(enum.Enum):
     PROVED = "proved"  # always / eventually: holds on every run
@@ -22,6 +24,16 @@ class Verdict(enum.Enum):
     @property
     def decided(self) -> bool:
         return self is not Verdict.UNKNOWN
+
+
+class Method(enum.Enum):
+    """A checking method (``auto``: the orchestration's plan of the others, orchestrate.py)."""
+
+    AUTO = "auto"
+    FALSIFY = "falsify"
+    INDUCTION = "induction"
+    BMC = "bmc"
+    REACH = "reach"
 
 
 @dataclass(frozen=True)
@@ -77,10 +89,10 @@ class Counterexample:
 @dataclass(frozen=True)
 class PropertyResult:
     name: str
-    kind: str
+    kind: PropertyKind
     verdict: Verdict
     bound: Bound
-    method: str  # the method that decided (or the last one tried)
+    method: Method  # the method that decided (for unknown: the one asked for)
     seconds: float
     reason: str = ""  # for unknown: why; for decided verdicts: a one-line summary
     counterexample: Counterexample | None = None

@@ -53,7 +53,7 @@ from ...ir.nodes import Expr, Jump, Op, Property, PropertyKind, System, apply, c
 from ...sim.result import Status
 from ..falsify.monitor import Trace, monitor, monitor_trace
 from ..subject import Subject
-from ..verdict import Bound, Counterexample, PropertyResult, Verdict
+from ..verdict import Bound, Counterexample, Method, PropertyResult, Verdict
 from .z3enc import (
     Cond,
     Encoder,
@@ -74,7 +74,7 @@ from .z3enc import (
     with_margin,
 )
 
-METHOD = "bmc"
+METHOD = Method.BMC
 NO_CLOSED_FORM = "flows have no polynomial closed form"
 MAX_MODE_VECTORS = 4096
 MARGINS = (Fraction(1, 1000), Fraction(1, 10**6))  # re-asked violations: by these margins
@@ -459,7 +459,7 @@ def check_bmc(subject: Subject, prop: Property, *, max_jumps: int, timeout_s: fl
         details.setdefault("queries", budget.log)
         return PropertyResult(
             prop.name,
-            prop.kind.value,
+            prop.kind,
             verdict,
             bound or Bound(horizon, max_jumps),
             METHOD,

@@ -63,11 +63,11 @@ from ...ir.printer import to_source
 from ...ir.simplify import specialize
 from ...ir.symbolic import NotDifferentiable, lie_derivative
 from ..numeric.interval import DomainError, Interval, constant_enclosures, evaluate_interval, range_enclosure, value_enclosure
-from ..verdict import Bound, PropertyResult, Verdict
+from ..verdict import Bound, Method, PropertyResult, Verdict
 from .bmc import ModeSpace
 from .z3enc import Encoder, Symbols, Unsupported, is_static, lift_choices, mode_flows, normal_form, rational, relaxed
 
-METHOD = "induction"
+METHOD = Method.INDUCTION
 QUERY_SLICE = 2.0  # seconds z3 may spend on one query before it counts as failed
 _TRIG = frozenset({Op.SIN, Op.COS})
 _CHOICES = frozenset({Op.ABS, Op.MIN, Op.MAX, Op.ITE})
@@ -550,7 +550,7 @@ def check_induction(system: System, prop: Property, *, timeout_s: float = 30.0) 
             else {"queries": stats.queries, "z3_unknown": stats.unknown, "z3_seconds": round(stats.z3_seconds, 4)}
         )
         return PropertyResult(
-            prop.name, prop.kind.value, verdict, Bound(None), METHOD, clock.monotonic() - started, reason, None, details
+            prop.name, prop.kind, verdict, Bound(None), METHOD, clock.monotonic() - started, reason, None, details
         )
 
     if prop.kind is PropertyKind.EVENTUALLY:

@@ -1,0 +1,242 @@
+"""The checking methods as objects: each ``decide(state)`` tries the properties still open.
+
+A method reads the check's shared ``CheckState`` (state.py): the subject, the options
+with their budgets, and what is decided so far. It records a verdict with ``state.decide`` only
+with its evidence (a validated run for violated / witnessed, a sound proof for proved /
+unreachable), and otherwise says why it could not decide with ``state.note``; the time it
+spends on a property is charged to that property (``state.timed``).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, replace
+from typing import Protocol
+
+from ..ir.nodes import Property, PropertyKind
+from .evidence.validate import validate
+from .falsify.monitor import monitor
+from .falsify.search import falsify_search, sample_interval
+from .numeric.tmeval import Unsupported
+from .reach.boxes import ReachSummary, reach_properties
+from .reach.dimensions import constant_enclosures, uncertain_dimensions
+from .reach.options import ReachOptions, auto_order
+from .reach.properties import PropertyGoal
+from .smt.bmc import check_bmc
+from .smt.induction import check_induction
+from .state import CheckState, property_bound
+from .subject import Subject
+from .verdict import Bound, Counterexample, Method, Verdict
+
+FAIL = {
+    PropertyKind.ALWAYS: Verdict.VIOLATED,
+    PropertyKind.EVENTUALLY: Verdict.VIOLATED,
+    PropertyKind.REACHABLE: Verdict.WITNESSED,
+}
+HOLD = {
+    PropertyKind.ALWAYS: Verdict.PROVED,
+    PropertyKind.EVENTUALLY: Verdict.PROVED,
+    PropertyKind.REACHABLE: Verdict.UNREACHABLE,
+}
+
+
+class CheckMethod(Protocol):
+    @property
+    def method(self) -> Method: ...
+
+    def decide(self, state: CheckState) -> None: ...
+
+
+# ---------------------------------------------------------------- falsification
+
+
+@dataclass(frozen=True)
+class Falsification:
+    """A search for a run that breaks the property (or hits it), reported only once
+    ``evidence/validate.py`` has shown the run real, independently of the simulator.
+    ``runs``: the search's budget of simulations; ``final``: say so when none was found."""
+
+    runs: int
+    final: bool
+    method: Method = Method.FALSIFY
+
+    def decide(self, state: CheckState) -> None:
+        for prop in state.open():
+            if prop.name in state.unvalidated:
+                continue
+            with state.timed(prop):
+                search = falsify_search(
+                    state.subject,
+                    prop,
+                    budget_runs=max(1, self.runs),
+                    seed=state.options.seed,
+                    deadline_s=state.options.falsify_budget,
+                    accept=state.validators[prop.name],
+                )
+            cex = search.counterexample
+            if cex is not None:
+                state.decide(prop, FAIL[prop.kind], Bound(cex.time), self.method, validated_text(cex), cex)
+            elif search.rejected:
+                if search.stopped_by == "unvalidated":
+                    state.unvalidated.add(prop.name)
+                count = len(search.rejected)
+                state.note(
+                    prop,
+                    f"falsify: {count} counterexample{'s' if count != 1 else ''} found by simulation but not validated "
+                    f"({search.rejected[0]})",
+                )
+            elif self.final:
+                state.note(prop, f"falsify: no counterexample in {search.runs} run{'s' if search.runs != 1 else ''}")
+
+
+# ---------------------------------------------------------------- induction
+
+
+@dataclass(frozen=True)
+class Induction:
+    """An inductive invariant: a proof of an ``always`` or ``reachable`` property for all time."""
+
+    explicit: bool  # the method asked for: say why an eventually property is not tried
+    method: Method = Method.INDUCTION
+
+    def decide(self, state: CheckState) -> None:
+        for prop in state.open():
+            if prop.kind is PropertyKind.EVENTUALLY:
+                if self.explicit:
+                    state.note(prop, "induction: proves only always and reachable properties")
+                continue
+            with state.timed(prop):
+                result = check_induction(state.subject.system, prop, timeout_s=state.options.induction_budget)
+            if result.verdict.decided:
+                state.record(replace(result, seconds=state.spent[prop.name]))
+            else:
+                state.note(prop, result.reason)
+
+
+# ---------------------------------------------------------------- bounded model checking
+
+
+@dataclass(frozen=True)
+class BoundedModelChecking:
+    """Exact bounded model checking where every flow has a polynomial closed form; a
+    counterexample z3 finds is validated like a simulated one before it is reported."""
+
+    method: Method = Method.BMC
+
+    def decide(self, state: CheckState) -> None:
+        options = state.options
+        for prop in state.open():
+            with state.timed(prop):
+                result = check_bmc(state.subject, prop, max_jumps=options.bmc_jumps, timeout_s=options.bmc_budget)
+            if result.verdict.decided and result.counterexample is not None:
+                cex = as_replayed(state.subject, prop, result.counterexample)
+                check = validate(state.subject.system, prop, cex, targets=(cex.time,), seconds=options.validation_budget)
+                state.spent[prop.name] += check.seconds
+                if check.evidence is None:
+                    state.note(prop, f"bmc: a counterexample found by z3 but not validated ({check.reason})")
+                    continue
+                cex = replace(cex, evidence=check.evidence)
+                result = replace(result, counterexample=cex, reason=validated_text(cex))
+            if result.verdict.decided:
+                state.record(replace(result, seconds=state.spent[prop.name]))
+            else:
+                state.note(prop, f"bmc: {result.reason}")
+
+
+# ---------------------------------------------------------------- reachability
+
+
+@dataclass(frozen=True)
+class Reachability:
+    """Taylor-model flowpipes over the initial set, one pass for every open property; what it
+    leaves open, once more at the next order over at most ``refine_boxes`` boxes (unless an
+    order was asked for)."""
+
+    method: Method = Method.REACH
+
+    def decide(self, state: CheckState) -> None:
+        subject, options = state.subject, state.options
+        todo = state.open()
+        if not todo:
+            return
+        deadline = _time.perf_counter() + options.timeout * len(todo) if options.timeout else None
+        passes = [(options.order, options.max_boxes)]
+        if options.order is None:
+            first = auto_order(len(uncertain_dimensions(subject.system, constant_enclosures(subject.system))[0]))
+            passes.append((first + 1, min(options.max_boxes, options.refine_boxes)))
+        for k, (order, max_boxes) in enumerate(passes):
+            todo = state.open()
+            if not todo or (k > 0 and deadline is not None and _time.perf_counter() > deadline):
+                break
+            goals = [
+                PropertyGoal(p.name, p.kind, subject.system.inline(p.condition.expr), property_bound(subject, p)) for p in todo
+            ]
+            summary = reach_or_unsupported(
+                subject.system,
+                goals,
+                max(property_bound(subject, p) for p in todo),
+                options=ReachOptions(order=order, step=options.step),
+                max_boxes=max_boxes,
+                jobs=options.jobs,
+                deadline=deadline,
+            )
+            self._record(state, todo, summary, k, order)
+
+    def _record(self, state: CheckState, todo: list[Property], summary: ReachSummary, k: int, order: int | None) -> None:
+        share = summary.seconds / len(todo)
+        label = "reach" if k == 0 else f"reach at order {order}"
+        for prop in todo:
+            state.spent[prop.name] += share
+            if not summary.decided[prop.name]:
+                state.note(prop, f"{label}: {summary.reasons[prop.name]}")
+                continue
+            forever = summary.all_rest and prop.within is None and prop.kind is not PropertyKind.EVENTUALLY
+            bound = Bound(None) if forever else Bound(property_bound(state.subject, prop))
+            boxes = f"{summary.boxes} box{'es' if summary.boxes != 1 else ''}"
+            at = "" if k == 0 else f", order {order}"
+            state.decide(
+                prop,
+                HOLD[prop.kind],
+                bound,
+                self.method,
+                f"Taylor-model flowpipes over the initial set ({boxes}{at}, {share:.2f} s each property's share)",
+            )
+
+
+def reach_or_unsupported(system, goals: list[PropertyGoal], horizon: float, **kwargs) -> ReachSummary:
+    """reach_properties, with an operator the Taylor models lack (atan, ...) as an undecided
+    outcome for every property instead of an exception that ends the whole check."""
+    started = _time.perf_counter()
+    try:
+        return reach_properties(system, goals, horizon, **kwargs)
+    except Unsupported as exc:
+        names = [g.name for g in goals]
+        return ReachSummary(
+            {n: False for n in names}, {n: f"not supported: {exc}" for n in names}, 0, False, _time.perf_counter() - started
+        )
+
+
+# ---------------------------------------------------------------- counterexamples
+
+
+def as_replayed(subject: Subject, prop: Property, cex: Counterexample) -> Counterexample:
+    """The counterexample as ``simulate --replay`` will see it: the run's own first failing (or
+    hitting) instant, jumps and explanation, instead of the instant a solver happened to pick."""
+    run = subject.simulate(set=cex.initial, params=cex.params, until=cex.until, dt=sample_interval(cex.until))
+    outcome = monitor(run, prop, subject.system, cex.until)
+    confirmed = outcome.holds if prop.kind is PropertyKind.REACHABLE else not outcome.holds
+    if not confirmed or outcome.time is None:
+        return cex
+    return replace(
+        cex,
+        time=float(outcome.time),
+        robustness=float(outcome.robustness),
+        explanation=outcome.explanation,
+        events=tuple((float(e.time), e.automaton, e.source, e.target) for e in run.events),
+    )
+
+
+def validated_text(cex: Counterexample) -> str:
+    assert cex.evidence is not None  # a counterexample is reported only with its evidence
+    t0, t1 = cex.evidence.time
+    return f"{cex.explanation} (validated by an enclosure of the run: t in [{t0:.6g}, {t1:.6g}])"

@@ -1,0 +1,83 @@
+"""The state of one check in progress (orchestrate.py): what every method (methods.py) reads
+and records: the subject, the options, the properties, the verdicts so far, the reasons each
+method gave, the time spent per property."""
+
+from __future__ import annotations
+
+import contextlib
+import time as _time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+from ..ir.nodes import Property
+from .evidence.validate import Validator
+from .options import CheckOptions
+from .subject import Subject
+from .verdict import Bound, Counterexample, Method, PropertyResult, Verdict
+
+
+def property_bound(subject: Subject, prop: Property) -> float:
+    return prop.within.value if prop.within is not None else subject.default_until()
+
+
+@dataclass
+class CheckState:
+    """One check in progress: what every method reads and records."""
+
+    subject: Subject
+    options: CheckOptions
+    props: list[Property]
+    results: dict[str, PropertyResult]  # decided so far, by property name
+    notes: dict[str, list[str]] = field(default_factory=dict)  # why each method could not decide
+    spent: dict[str, float] = field(default_factory=dict)  # seconds per property
+    validators: dict[str, Validator] = field(default_factory=dict)  # one per property, shared by the searches
+    unvalidated: set[str] = field(default_factory=set)  # properties whose search gave up on runs it could not validate
+
+    def __post_init__(self) -> None:
+        for p in self.props:
+            self.notes.setdefault(p.name, [])
+            self.spent.setdefault(p.name, 0.0)
+            if p.name not in self.validators:
+                self.validators[p.name] = Validator(self.subject.system, p, seconds=self.options.validation_budget)
+
+    def open(self) -> list[Property]:
+        return [p for p in self.props if p.name not in self.results]
+
+    @contextlib.contextmanager
+    def timed(self, prop: Property) -> Iterator[None]:
+        started = _time.perf_counter()
+        try:
+            yield
+        finally:
+            self.spent[prop.name] += _time.perf_counter() - started
+
+    def note(self, prop: Property, text: str) -> None:
+        self.notes[prop.name].append(text)
+
+    def record(self, result: PropertyResult) -> None:
+        self.results[result.name] = result
+
+    def decide(
+        self,
+        prop: Property,
+        verdict: Verdict,
+        bound: Bound,
+        method: Method,
+        summary: str,
+        counterexample: Counterexample | None = None,
+    ) -> None:
+        self.record(PropertyResult(prop.name, prop.kind, verdict, bound, method, self.spent[prop.name], summary, counterexample))
+
+    def result(self, prop: Property) -> PropertyResult:
+        """The property's verdict, or unknown with every method's reason."""
+        if prop.name in self.results:
+            return self.results[prop.name]
+        return PropertyResult(
+            prop.name,
+            prop.kind,
+            Verdict.UNKNOWN,
+            Bound(property_bound(self.subject, prop)),
+            self.options.method,
+            self.spent[prop.name],
+            "; ".join(self.notes[prop.name]) or "no method decided it",
+        )
