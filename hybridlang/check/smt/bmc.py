@@ -53,13 +53,13 @@ import z3
 from ...ir.modes import ModeGraph, Numbering, Step, TooManyVectors
 from ...ir.nodes import Expr, Jump, Mode, Property, PropertyKind, System
 from ..subject import Subject
-from ..verdict import Bound, Counterexample, PropertyResult, Verdict
+from ..verdict import Bound, Counterexample, Method, PropertyResult, Verdict
 from .replay import CONFIRM_MARGIN, Candidate, candidate, confirm, jumps_text
 from .solving import FIRST_SLICE, LEMMA_SETS, Budget, query_of
 from .unrolling import Unrolling
 from .z3enc import NotPolynomial, Symbols, Unsupported, closed_form
 
-METHOD = "bmc"
+METHOD = Method.BMC
 NO_CLOSED_FORM = "flows have no polynomial closed form"
 MAX_MODE_VECTORS = 4096
 MARGINS = (Fraction(1, 1000), Fraction(1, 10**6))  # re-asked violations: by these margins
@@ -161,7 +161,7 @@ def check_bmc(subject: Subject, prop: Property, *, max_jumps: int, timeout_s: fl
         details.setdefault("queries", budget.log)
         return PropertyResult(
             prop.name,
-            prop.kind.value,
+            prop.kind,
             verdict,
             bound or Bound(horizon, max_jumps),
             METHOD,

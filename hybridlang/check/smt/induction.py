@@ -55,12 +55,12 @@ import time as clock
 from ...ir.nodes import Expr, Op, Property, PropertyKind, System, apply, mode_test
 from ...ir.symbolic import NotDifferentiable
 from ..numeric.interval import DomainError
-from ..verdict import Bound, PropertyResult, Verdict
+from ..verdict import Bound, Method, PropertyResult, Verdict
 from .conjuncts import Atom, Conjunct, Recast, atoms, split_conjuncts
 from .prover import QUERY_SLICE, Failure, Out, Prover, Stats
 from .z3enc import Unsupported
 
-METHOD = "induction"
+METHOD = Method.INDUCTION
 # Modules: ``conjuncts`` (the candidate's conjuncts and atoms, the sin / cos recast), ``prover``
 # (the z3 checks: init, jumps, flows); this one assembles the proof and its verdict.
 __all__ = ["METHOD", "QUERY_SLICE", "Atom", "Conjunct", "Prover", "Recast", "atoms", "check_induction", "split_conjuncts"]
@@ -80,7 +80,7 @@ def check_induction(system: System, prop: Property, *, timeout_s: float = 30.0) 
             else {"queries": stats.queries, "z3_unknown": stats.unknown, "z3_seconds": round(stats.z3_seconds, 4)}
         )
         return PropertyResult(
-            prop.name, prop.kind.value, verdict, Bound(None), METHOD, clock.monotonic() - started, reason, None, details
+            prop.name, prop.kind, verdict, Bound(None), METHOD, clock.monotonic() - started, reason, None, details
         )
 
     if prop.kind is PropertyKind.EVENTUALLY:
