@@ -1,0 +1,136 @@
+"""Automata: modes, flows, invariants, jumps and resets, and who may write which variable."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from ...errors import Span
+from ...ir import nodes as ir
+from ...ir.nodes import Expr, Type
+from .. import ast
+from .expressions import Expressions
+from .names import Context, SymbolKind, span, suggest
+
+
+@dataclass
+class _FlowOwners:
+    """Which automaton gives each variable its flows, and where it first did."""
+
+    owner: dict[str, str] = field(default_factory=dict)
+    span: dict[str, Span] = field(default_factory=dict)
+
+
+class Automata(Expressions):
+    """Compiling the automata of a spec (after its names, constants and lets)."""
+
+    def _automata(self, variables: tuple[ir.Variable, ...]) -> tuple[tuple[ir.Automaton, ...], dict[str, str]]:
+        known_vars = {v.name: v for v in variables}
+        owners = _FlowOwners()
+        out = []
+        for name, decl in self.automata.items():
+            automaton = self._automaton(name, decl, known_vars, owners)
+            if automaton is not None:
+                out.append(automaton)
+        return tuple(out), owners.owner
+
+    def _automaton(
+        self, name: str, decl: ast.Automaton, known_vars: Mapping[str, ir.Variable], owners: _FlowOwners
+    ) -> ir.Automaton | None:
+        initials = [m for m in decl.modes if m.initial]
+        if not decl.modes:
+            self.diag.error(decl.name.span, f"automaton {name!r} has no modes")
+            return None
+        if not initials:
+            self.diag.error(decl.name.span, f"automaton {name!r} has no initial mode (mark one 'initial mode')")
+        for extra in initials[1:]:
+            self.diag.error(extra.name.span, f"automaton {name!r} has several initial modes ({initials[0].name.name!r} is one)")
+        mode_names = {m.name.name for m in decl.modes}
+        modes = []
+        for mode in decl.modes:
+            flows = self._flows(mode, name, known_vars, owners)
+            invariants = self._invariants(mode)
+            jumps = [j for j in (self._jump(jump, mode, name, mode_names, known_vars) for jump in mode.jumps) if j is not None]
+            modes.append(ir.Mode(mode.name.name, flows, invariants, tuple(jumps), mode.span))
+        owned = tuple(v.name.name for v in decl.variables)
+        initial = initials[0].name.name if initials else decl.modes[0].name.name
+        return ir.Automaton(name, tuple(modes), initial, owned, decl.span)
+
+    def _flows(
+        self, mode: ast.Mode, automaton: str, known_vars: Mapping[str, ir.Variable], owners: _FlowOwners
+    ) -> dict[str, Expr]:
+        flows: dict[str, Expr] = {}
+        for flow in mode.flows:
+            target = self._writable(flow.variable, automaton, "give a flow to", known_vars)
+            if target is None:
+                continue
+            if target in flows:
+                self.diag.error(flow.variable.span, f"two flows for {target!r} in mode {mode.name.name!r}")
+                continue
+            owner = owners.owner.get(target)
+            if owner is not None and owner != automaton:
+                self.diag.error(
+                    flow.variable.span,
+                    f"{target!r} already gets its flows from automaton {owner!r} (at {owners.span[target]}); a variable's flows come from one automaton",
+                )
+                continue
+            owners.owner[target] = automaton
+            owners.span.setdefault(target, flow.variable.span)
+            expr = self.expr(flow.value, Context(f"the flow of {target!r}"), Type.REAL)
+            if expr is not None:
+                flows[target] = expr
+        return flows
+
+    def _invariants(self, mode: ast.Mode) -> tuple[ir.Condition, ...]:
+        invariants = []
+        for inv in mode.invariants:
+            expr = self.expr(inv.condition, Context("an invariant"), Type.BOOL)
+            if expr is not None:
+                invariants.append(ir.Condition(expr, span(inv.condition)))
+        return tuple(invariants)
+
+    def _jump(
+        self, jump: ast.Jump, mode: ast.Mode, automaton: str, mode_names: set[str], known_vars: Mapping[str, ir.Variable]
+    ) -> ir.Jump | None:
+        if jump.target.name not in mode_names:
+            self.diag.error(
+                jump.target.span,
+                f"jump to unknown mode {jump.target.name!r} of automaton {automaton!r}{suggest(jump.target.name, mode_names)}",
+            )
+            return None
+        if jump.guard is None:
+            guard = ir.Condition(ir.TRUE, jump.target.span)
+        else:
+            g = self.expr(jump.guard, Context("a guard"), Type.BOOL)
+            guard = ir.Condition(g if g is not None else ir.FALSE, span(jump.guard))
+        resets = self._resets(jump, automaton, known_vars)
+        return ir.Jump(automaton, mode.name.name, jump.target.name, guard, tuple(resets.items()), jump.span)
+
+    def _resets(self, jump: ast.Jump, automaton: str, known_vars: Mapping[str, ir.Variable]) -> dict[str, Expr]:
+        resets: dict[str, Expr] = {}
+        for reset in jump.resets:
+            target = self._writable(reset.variable, automaton, "reset", known_vars)
+            if target is None:
+                continue
+            if target in resets:
+                self.diag.error(reset.variable.span, f"{target!r} is reset twice in one jump")
+                continue
+            expr = self.expr(reset.value, Context(f"the reset of {target!r}"), Type.REAL)
+            if expr is not None:
+                resets[target] = expr
+        return resets
+
+    def _writable(self, name: ast.Name, automaton: str, verb: str, known_vars: Mapping[str, ir.Variable]) -> str | None:
+        sym = self.symbols.get(name.name)
+        if sym is None:
+            self.diag.error(name.span, f"cannot {verb} {name.name!r}: no such variable{suggest(name.name, known_vars)}")
+            return None
+        if sym.kind is not SymbolKind.VAR:
+            self.diag.error(name.span, f"cannot {verb} {sym.kind.value} {name.name!r}: only variables change")
+            return None
+        if sym.owner is not None and sym.owner != automaton:
+            self.diag.error(
+                name.span, f"cannot {verb} {name.name!r} in automaton {automaton!r}: it belongs to automaton {sym.owner!r}"
+            )
+            return None
+        return name.name if name.name in known_vars else None

@@ -1,0 +1,214 @@
+"""AST -> IR: the entry point, and the parts of the System outside the automata (constants,
+parameters, variables and their initial sets, the horizon, properties, scenarios, invariants).
+
+Every error found is collected (``Diagnostics``) so a user sees all problems of a spec at once;
+the IR is built only from a spec with none. The stages: ``names`` (declarations), ``expressions``
+(typing, lets), ``automata`` (modes, flows, jumps), this module (the rest, in this order).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ...ir import nodes as ir
+from ...ir.evaluate import EvaluationError, evaluate
+from ...ir.nodes import Op, Type
+from .. import ast
+from ..loader import Loaded
+from .automata import Automata
+from .names import Context, Declarations, SymbolKind, span
+
+
+class Compiler(Automata):
+    """One spec's compilation: ``compile`` returns the System or raises every error at once."""
+
+    # ------------------------------------------------------------ entry point
+
+    def compile(self) -> ir.System:
+        for file in self.loaded.files:
+            self.diag.items.extend(file.module.problems)
+        decls = self.loaded.declarations
+        name = self._system_name()
+        self._declare(decls)
+        constants = self._constants(decls)
+        parameters = self._parameters(decls)
+        variables = self._variables(decls)
+        self._lets()
+        automata, flow_owner = self._automata(variables)
+        horizon = self._horizon(decls)
+        properties = self._properties(decls, horizon)
+        scenarios = self._scenarios(decls)
+        invariants = self._invariant_decls(decls)
+        self.diag.raise_if_any()
+        lets = {n: ir.Let(n, self._let_expr(n), self.symbols[n].span) for n in self.let_order}
+        return ir.System(
+            name=name,
+            horizon=horizon,
+            constants=constants,
+            parameters=parameters,
+            variables=variables,
+            lets=lets,
+            automata=automata,
+            properties=properties,
+            scenarios=scenarios,
+            invariants=invariants,
+            flow_owner=flow_owner,
+            files=tuple(str(f.path) for f in self.loaded.files),
+        )
+
+    def _let_expr(self, name: str) -> ir.Expr:
+        expr = self.let_exprs[name]
+        assert expr is not None, f"let {name!r} is in let_order but unresolved"
+        return expr
+
+    # ------------------------------------------------------------ constants, parameters, variables
+
+    def _constants(self, decls: Declarations) -> dict[str, ir.Constant]:
+        out: dict[str, ir.Constant] = {}
+        for decl, _ in decls:
+            if not isinstance(decl, ast.Const) or self.symbols.get(decl.name.name, None) is None:
+                continue
+            if self.symbols[decl.name.name].decl is not decl:
+                continue
+            value = self._constant_value(decl.value, f"constant {decl.name.name!r}")
+            if value is not None:
+                out[decl.name.name] = ir.Constant(decl.name.name, value, decl.span)
+                self.const_values[decl.name.name] = value.value
+            else:
+                self.const_values[decl.name.name] = math.nan
+            self.const_order.append(decl.name.name)
+        return out
+
+    def _constant_value(self, node: ast.Expr, what: str) -> ir.Value | None:
+        expr = self.expr(node, Context(what, constant=True, allow_time=False), Type.REAL)
+        if expr is None:
+            return None
+        try:
+            value = float(evaluate(expr, consts=self.const_values))
+        except EvaluationError as exc:
+            self.diag.error(span(node), f"{what} has no value: {exc}")
+            return None
+        if not math.isfinite(value):
+            self.diag.error(span(node), f"{what} is not a finite number")
+            return None
+        return ir.Value(expr, value)
+
+    def _interval(self, rng: ast.Range | None, what: str) -> ir.Interval | None:
+        if rng is None:
+            return None
+        low = self._constant_value(rng.low, f"the lower bound of {what}")
+        high = self._constant_value(rng.high, f"the upper bound of {what}")
+        if low is None or high is None:
+            return None
+        if low.value > high.value:
+            self.diag.error(rng.span, f"empty range for {what}: {low.value:g} > {high.value:g}")
+            return None
+        return ir.Interval(low, high)
+
+    def _nominal(self, decl: ast.Param | ast.Var, what: str) -> tuple[ir.Value | None, ir.Interval | None]:
+        rng = self._interval(decl.range, what)
+        if decl.value is not None:
+            nominal = self._constant_value(decl.value, f"the value of {what}")
+            if nominal is not None and rng is not None and not (rng.low.value <= nominal.value <= rng.high.value):
+                self.diag.error(
+                    span(decl.value),
+                    f"the value {nominal.value:g} of {what} is outside its range [{rng.low.value:g}, {rng.high.value:g}]",
+                )
+            return nominal, rng
+        if rng is None:
+            return None, None
+        mid = ir.apply(Op.DIV, ir.apply(Op.ADD, rng.low.expr, rng.high.expr), ir.num(2))
+        return ir.Value(mid, (rng.low.value + rng.high.value) / 2), rng
+
+    def _parameters(self, decls: Declarations) -> dict[str, ir.Parameter]:
+        out: dict[str, ir.Parameter] = {}
+        for decl, _ in decls:
+            if isinstance(decl, ast.Param) and self.symbols[decl.name.name].decl is decl:
+                nominal, rng = self._nominal(decl, f"parameter {decl.name.name!r}")
+                if nominal is not None:
+                    out[decl.name.name] = ir.Parameter(decl.name.name, nominal, rng, decl.span)
+        return out
+
+    def _variables(self, decls: Declarations) -> tuple[ir.Variable, ...]:
+        found: list[tuple[ast.Var, str | None]] = []
+        for decl, _ in decls:
+            if isinstance(decl, ast.Var):
+                found.append((decl, None))
+            elif isinstance(decl, ast.Automaton):
+                found.extend((v, decl.name.name) for v in decl.variables)
+        out: list[ir.Variable] = []
+        for var, owner in found:
+            if self.symbols[var.name.name].decl is not var:
+                continue
+            if var.value is None and var.range is None:
+                self.diag.error(var.span, f"variable {var.name.name!r} needs an initial value ('= VALUE') or set ('in [LO, HI]')")
+                continue
+            nominal, rng = self._nominal(var, f"variable {var.name.name!r}")
+            if nominal is not None:
+                out.append(ir.Variable(var.name.name, len(out), owner, nominal, rng, var.span))
+        return tuple(out)
+
+    # ------------------------------------------------------------ the rest
+
+    def _horizon(self, decls: Declarations) -> ir.Value | None:
+        for decl, _ in decls:
+            if isinstance(decl, ast.Horizon):
+                value = self._constant_value(decl.value, "the horizon")
+                if value is not None and value.value <= 0:
+                    self.diag.error(span(decl.value), f"the horizon must be positive (it is {value.value:g})")
+                    return None
+                return value
+        return None
+
+    def _properties(self, decls: Declarations, horizon: ir.Value | None) -> tuple[ir.Property, ...]:
+        out = []
+        for decl, _ in decls:
+            if not isinstance(decl, ast.Property):
+                continue
+            expr = self.expr(decl.condition, Context(f"property {decl.name.name!r}"), Type.BOOL)
+            within = None
+            if decl.within is not None:
+                within = self._constant_value(decl.within, f"the bound of property {decl.name.name!r}")
+                if within is not None and within.value < 0:
+                    self.diag.error(span(decl.within), "the time bound of a property cannot be negative")
+            if expr is not None:
+                kind = ir.PropertyKind(decl.kind)
+                out.append(ir.Property(decl.name.name, kind, ir.Condition(expr, span(decl.condition)), within, decl.span))
+        return tuple(out)
+
+    def _scenarios(self, decls: Declarations) -> dict[str, ir.Scenario]:
+        out: dict[str, ir.Scenario] = {}
+        for decl, _ in decls:
+            if not isinstance(decl, ast.Scenario) or decl.name.name in out:
+                continue
+            values: dict[str, ir.Value] = {}
+            for a in decl.assignments:
+                sym = self.symbols.get(a.name.name)
+                if sym is None or sym.kind not in (SymbolKind.VAR, SymbolKind.PARAM):
+                    kind = f"{sym.kind.value} " if sym else ""
+                    self.diag.error(a.name.span, f"a scenario sets variables and parameters; {kind}{a.name.name!r} is neither")
+                    continue
+                if a.name.name in values:
+                    self.diag.error(a.name.span, f"{a.name.name!r} is set twice in scenario {decl.name.name!r}")
+                    continue
+                value = self._constant_value(a.value, f"{a.name.name!r} in scenario {decl.name.name!r}")
+                if value is not None:
+                    values[a.name.name] = value
+            out[decl.name.name] = ir.Scenario(decl.name.name, values, decl.span)
+        return out
+
+    def _invariant_decls(self, decls: Declarations) -> tuple[tuple[str, ir.Condition], ...]:
+        out = []
+        for decl, _ in decls:
+            if isinstance(decl, ast.InvariantDecl):
+                expr = self.expr(decl.condition, Context(f"invariant {decl.name.name!r}"), Type.BOOL)
+                if expr is not None:
+                    out.append((decl.name.name, ir.Condition(expr, span(decl.condition))))
+        return tuple(out)
+
+
+def compile_loaded(loaded: Loaded) -> ir.System:
+    return Compiler(loaded).compile()
+
+
+__all__ = ["Compiler", "compile_loaded"]
