@@ -32,6 +32,7 @@ WALKER_MODULES = (
     "hybridlang.ir.symbolic",
     "hybridlang.sim.pycode",
     "hybridlang.sim.ensemble.vcode",
+    "hybridlang.check.falsify.monitor",
 )
 
 # the bases themselves (Walker, Memo) define no rules: they are not backends

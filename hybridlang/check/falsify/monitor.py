@@ -25,49 +25,22 @@ uses T / 2000) to find it precisely.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from fractions import Fraction
+from typing import cast
 
 import numpy as np
 
 from ...errors import InternalError
-from ...ir.nodes import COMPARISONS, Expr, Op, Property, PropertyKind, System, Type
+from ...ir.nodes import Expr, Op, Property, PropertyKind, System, Type
 from ...ir.printer import to_source
+from ...ir.walk import Memo, Walker
 from ...sim.result import Run, Status
 
 BIG = 1e12  # the margin of a mode test or a boolean constant: larger than any physical margin
 TINY = float(np.nextafter(0.0, -1.0))  # the margin of a false condition at a tie (a negative subnormal)
 
-_REAL_UNARY = {
-    Op.SIN: np.sin,
-    Op.COS: np.cos,
-    Op.TAN: np.tan,
-    Op.ASIN: np.arcsin,
-    Op.ACOS: np.arccos,
-    Op.ATAN: np.arctan,
-    Op.SQRT: np.sqrt,
-    Op.EXP: np.exp,
-    Op.LOG: np.log,
-    Op.ABS: np.abs,
-    Op.NEG: np.negative,
-}
-_REAL_BINARY = {
-    Op.ADD: np.add,
-    Op.SUB: np.subtract,
-    Op.MUL: np.multiply,
-    Op.DIV: np.divide,
-    Op.POW: np.power,
-    Op.ATAN2: np.arctan2,
-    Op.MIN: np.minimum,
-    Op.MAX: np.maximum,
-}
-_COMPARE = {
-    Op.LT: np.less,
-    Op.LE: np.less_equal,
-    Op.GT: np.greater,
-    Op.GE: np.greater_equal,
-    Op.EQ: np.equal,
-    Op.NE: np.not_equal,
-}
 _SYMBOL = {Op.LT: "<", Op.LE: "<=", Op.GT: ">", Op.GE: ">=", Op.EQ: "==", Op.NE: "!="}
 _NEGATED = {Op.LT: ">=", Op.LE: ">", Op.GT: "<=", Op.GE: "<", Op.EQ: "!=", Op.NE: "=="}
 
@@ -126,167 +99,293 @@ class Trace:
         return ", ".join(f"{a}.{m[k]}" for a, m in self.modes.items())
 
 
-class _Walker:
-    """Evaluates expressions over one trace; results are memoized per node and per let."""
+# ---------------------------------------------------------------- the walkers over one trace
+
+Array = np.ndarray
+_ValueRule = Callable[["_Values", Expr], Array]
+
+
+def _unary(fn: Callable[[Array], Array]) -> _ValueRule:
+    def rule(self: _Values, e: Expr) -> Array:
+        return fn(self(e.args[0]))
+
+    return rule
+
+
+def _binary(fn: Callable[[Array, Array], Array]) -> _ValueRule:
+    def rule(self: _Values, e: Expr) -> Array:
+        return fn(self(e.args[0]), self(e.args[1]))
+
+    return rule
+
+
+class _Values(Memo[Array]):
+    """Each expression at every sample of one trace: floats (NaN: no real value) or booleans.
+
+    One memo for the walker's life (it walks one trace); the roots it is given are kept alive, so
+    the ids of their nodes (and of the lets' definitions, held by the system) stay unique.
+    """
 
     def __init__(self, trace: Trace):
         self.trace = trace
         self.system = trace.system
         self.n = len(trace)
-        self._values: dict[int, np.ndarray] = {}
-        self._robust: dict[int, np.ndarray] = {}
-        self._let_values: dict[str, np.ndarray] = {}
-        self._let_robust: dict[str, np.ndarray] = {}
-        self._keep: list[Expr] = []  # keep memoized nodes alive so their ids stay unique
-        self.scale = 1.0  # the largest finite comparison operand seen
+        self._memo: dict[int, Array] = {}
+        self._keep: list[Expr] = []
 
-    def full(self, x, dtype=float) -> np.ndarray:
+    def value(self, e: Expr) -> Array:
+        self._keep.append(e)
+        with np.errstate(all="ignore"):
+            return self(e)
+
+    def full(self, x: float | bool, dtype: type = float) -> Array:
         return np.full(self.n, x, dtype=dtype)
 
-    # ------------------------------------------------------------ values
+    # leaves
+    def op_num(self, e: Expr) -> Array:
+        return self.full(float(cast(Fraction, e.payload)))
 
-    def value(self, e: Expr) -> np.ndarray:
-        key = id(e)
-        out = self._values.get(key)
-        if out is None:
-            with np.errstate(all="ignore"):
-                out = self._value(e)
-            self._values[key] = out
-            self._keep.append(e)
-        return out
+    def op_bool(self, e: Expr) -> Array:
+        return self.full(bool(e.payload), bool)
 
-    def _value(self, e: Expr) -> np.ndarray:
-        op = e.op
-        t = self.trace
-        if op is Op.NUM:
-            return self.full(float(e.payload))
-        if op is Op.BOOL:
-            return self.full(bool(e.payload), bool)
-        if op is Op.PI:
-            return self.full(math.pi)
-        if op is Op.TIME:
-            return t.time
-        if op is Op.VAR:
-            return t.values[:, t.index[e.payload]]
-        if op is Op.PARAM:
-            return self.full(float(t.params[e.payload]))
-        if op is Op.CONST:
-            return self.full(self.system.constants[e.payload].value.value)
-        if op is Op.LET:
-            name = e.payload
-            if name not in self._let_values:
-                self._let_values[name] = self.value(self.system.lets[name].expr)
-            return self._let_values[name]
-        if op is Op.MODE:
-            automaton, mode = e.payload
-            return np.asarray(t.modes[automaton] == mode, dtype=bool)
-        if op in _REAL_UNARY:
-            return _REAL_UNARY[op](self.value(e.args[0]))
-        if op in _REAL_BINARY:
-            a, b = self.value(e.args[0]), self.value(e.args[1])
-            if op is Op.POW:
-                return _power(a, b)
-            return _REAL_BINARY[op](a, b)
-        if op in _COMPARE:
-            return _COMPARE[op](self.value(e.args[0]), self.value(e.args[1]))
-        if op is Op.NOT:
-            return ~self.value(e.args[0])
-        if op is Op.AND:
-            return self.value(e.args[0]) & self.value(e.args[1])
-        if op is Op.OR:
-            return self.value(e.args[0]) | self.value(e.args[1])
-        if op is Op.IMPLIES:
-            return ~self.value(e.args[0]) | self.value(e.args[1])
-        if op is Op.ITE:
-            return np.where(self.value(e.args[0]), self.value(e.args[1]), self.value(e.args[2]))
-        raise InternalError(f"monitor: unhandled operator {op}")
+    def op_pi(self, e: Expr) -> Array:
+        return self.full(math.pi)
 
-    # ------------------------------------------------------------ robustness
+    def op_time(self, e: Expr) -> Array:
+        return self.trace.time
 
-    def robust(self, e: Expr) -> np.ndarray:
-        key = id(e)
-        out = self._robust.get(key)
-        if out is None:
-            with np.errstate(all="ignore"):
-                raw = self._robust_raw(e)
-                raw = np.nan_to_num(np.asarray(raw, dtype=float), nan=-BIG, posinf=BIG, neginf=-BIG)
-                truth = self.value(e)
-                out = np.clip(np.where(truth, np.maximum(raw, 0.0), np.minimum(raw, TINY)), -BIG, BIG)
-            self._robust[key] = out
-            self._keep.append(e)
-        return out
+    def op_var(self, e: Expr) -> Array:
+        return self.trace.values[:, self.trace.index[str(e.payload)]]
 
-    def _robust_raw(self, e: Expr) -> np.ndarray:
-        op = e.op
+    def op_param(self, e: Expr) -> Array:
+        return self.full(float(self.trace.params[str(e.payload)]))
+
+    def op_const(self, e: Expr) -> Array:
+        return self.full(self.system.constants[str(e.payload)].value.value)
+
+    def op_let(self, e: Expr) -> Array:
+        return self(self.system.lets[str(e.payload)].expr)
+
+    def op_mode(self, e: Expr) -> Array:
+        automaton, mode = cast("tuple[str, str]", e.payload)
+        return np.asarray(self.trace.modes[automaton] == mode, dtype=bool)
+
+    # arithmetic and functions
+    op_neg = _unary(np.negative)
+    op_sin = _unary(np.sin)
+    op_cos = _unary(np.cos)
+    op_tan = _unary(np.tan)
+    op_asin = _unary(np.arcsin)
+    op_acos = _unary(np.arccos)
+    op_atan = _unary(np.arctan)
+    op_sqrt = _unary(np.sqrt)
+    op_exp = _unary(np.exp)
+    op_log = _unary(np.log)
+    op_abs = _unary(np.abs)
+    op_add = _binary(np.add)
+    op_sub = _binary(np.subtract)
+    op_mul = _binary(np.multiply)
+    op_div = _binary(np.divide)
+    op_atan2 = _binary(np.arctan2)
+    op_min = _binary(np.minimum)
+    op_max = _binary(np.maximum)
+
+    def op_pow(self, e: Expr) -> Array:
+        return _power(self(e.args[0]), self(e.args[1]))
+
+    # comparisons (with NaN: false) and logic
+    op_lt = _binary(np.less)
+    op_le = _binary(np.less_equal)
+    op_gt = _binary(np.greater)
+    op_ge = _binary(np.greater_equal)
+    op_eq = _binary(np.equal)
+    op_ne = _binary(np.not_equal)
+
+    def op_not(self, e: Expr) -> Array:
+        return ~self(e.args[0])
+
+    def op_and(self, e: Expr) -> Array:
+        return self(e.args[0]) & self(e.args[1])
+
+    def op_or(self, e: Expr) -> Array:
+        return self(e.args[0]) | self(e.args[1])
+
+    def op_implies(self, e: Expr) -> Array:
+        return ~self(e.args[0]) | self(e.args[1])
+
+    def op_ite(self, e: Expr) -> Array:
+        return np.where(self(e.args[0]), self(e.args[1]), self(e.args[2]))
+
+
+_RobustRule = Callable[["_Robustness", Expr], Array]
+
+
+def _margin(fn: Callable[[Array, Array], Array]) -> _RobustRule:
+    """The rule of a comparison whose raw margin is ``fn(a, b)``; it also widens the scale."""
+
+    def rule(self: _Robustness, e: Expr) -> Array:
+        a, b = self.values(e.args[0]), self.values(e.args[1])
+        finite = np.concatenate([np.abs(a[np.isfinite(a)]), np.abs(b[np.isfinite(b)])])
+        if len(finite):
+            self.scale = max(self.scale, float(finite.max()))
+        return self._tie(e, fn(a, b))
+
+    return rule
+
+
+class _Robustness(Memo[Array]):
+    """The robustness of each condition at every sample of one trace (the module docstring).
+
+    Every rule ties its raw margin to the condition's truth (``_tie``); a real expression has no
+    robustness (an internal error: properties are conditions).
+    """
+
+    def __init__(self, values: _Values):
+        self.values = values
+        self.system = values.system
+        self._memo: dict[int, Array] = {}
+        self.scale = 1.0  # the largest finite comparison operand seen
+
+    def robust(self, e: Expr) -> Array:
+        self.values._keep.append(e)
+        with np.errstate(all="ignore"):
+            return self(e)
+
+    def _tie(self, e: Expr, raw: Array) -> Array:
+        """``raw`` with NaN and infinities bounded, >= 0 where ``e`` holds and < 0 where not."""
+        raw = np.nan_to_num(np.asarray(raw, dtype=float), nan=-BIG, posinf=BIG, neginf=-BIG)
+        truth = self.values(e)
+        return np.clip(np.where(truth, np.maximum(raw, 0.0), np.minimum(raw, TINY)), -BIG, BIG)
+
+    def _condition(self, e: Expr) -> None:
         if e.type is not Type.BOOL:
             raise InternalError(f"robustness of a real expression {to_source(e)}")
-        if op in (Op.BOOL, Op.MODE):
-            return np.where(self.value(e), BIG, -BIG)
-        if op is Op.LET:
-            name = e.payload
-            if name not in self._let_robust:
-                self._let_robust[name] = self.robust(self.system.lets[name].expr)
-            return self._let_robust[name]
-        if op in COMPARISONS:
-            a, b = self.value(e.args[0]), self.value(e.args[1])
-            finite = np.concatenate([np.abs(a[np.isfinite(a)]), np.abs(b[np.isfinite(b)])])
-            if len(finite):
-                self.scale = max(self.scale, float(finite.max()))
-            if op in (Op.LT, Op.LE):
-                return b - a
-            if op in (Op.GT, Op.GE):
-                return a - b
-            if op is Op.EQ:
-                return -np.abs(a - b)
-            return np.abs(a - b)
-        if op is Op.NOT:
-            return -self.robust(e.args[0])
-        if op is Op.AND:
-            return np.minimum(self.robust(e.args[0]), self.robust(e.args[1]))
-        if op is Op.OR:
-            return np.maximum(self.robust(e.args[0]), self.robust(e.args[1]))
-        if op is Op.IMPLIES:
-            return np.maximum(-self.robust(e.args[0]), self.robust(e.args[1]))
-        if op is Op.ITE:
-            return np.where(self.value(e.args[0]), self.robust(e.args[1]), self.robust(e.args[2]))
-        raise InternalError(f"monitor: no robustness for operator {op}")
 
-    # ------------------------------------------------------------ explanations
+    def _real(self, e: Expr) -> Array:
+        """Refused: the operators that only build reals."""
+        raise InternalError(f"robustness of a real expression {to_source(e)}")
+
+    op_num = op_pi = op_time = op_var = op_param = op_const = _real
+    op_add = op_sub = op_mul = op_div = op_pow = op_neg = _real
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = _real
+    op_sqrt = op_exp = op_log = op_abs = op_min = op_max = _real
+
+    def _extreme(self, e: Expr) -> Array:
+        return self._tie(e, np.where(self.values(e), BIG, -BIG))
+
+    op_bool = op_mode = _extreme
+
+    def op_let(self, e: Expr) -> Array:
+        self._condition(e)
+        return self._tie(e, self(self.system.lets[str(e.payload)].expr))
+
+    op_lt = _margin(lambda a, b: b - a)
+    op_le = _margin(lambda a, b: b - a)
+    op_gt = _margin(lambda a, b: a - b)
+    op_ge = _margin(lambda a, b: a - b)
+    op_eq = _margin(lambda a, b: -np.abs(a - b))
+    op_ne = _margin(lambda a, b: np.abs(a - b))
+
+    def op_not(self, e: Expr) -> Array:
+        return self._tie(e, -self(e.args[0]))
+
+    def op_and(self, e: Expr) -> Array:
+        return self._tie(e, np.minimum(self(e.args[0]), self(e.args[1])))
+
+    def op_or(self, e: Expr) -> Array:
+        return self._tie(e, np.maximum(self(e.args[0]), self(e.args[1])))
+
+    def op_implies(self, e: Expr) -> Array:
+        return self._tie(e, np.maximum(-self(e.args[0]), self(e.args[1])))
+
+    def op_ite(self, e: Expr) -> Array:
+        self._condition(e)
+        return self._tie(e, np.where(self.values(e.args[0]), self(e.args[1]), self(e.args[2])))
+
+
+class _Why(Walker[str]):
+    """Why a condition has its value at sample ``k``: the decisive comparison or mode test.
+
+    A real expression (or an operator without a decisive part) explains itself by its text."""
+
+    def __init__(self, values: _Values, robustness: _Robustness, k: int):
+        self.values = values
+        self.robustness = robustness
+        self.system = values.system
+        self.k = k
+
+    def _value(self, e: Expr) -> Array:
+        return self.values.value(e)
+
+    def _text(self, e: Expr) -> str:
+        return to_source(e)
+
+    op_num = op_pi = op_time = op_var = op_param = op_const = _text
+    op_add = op_sub = op_mul = op_div = op_pow = op_neg = _text
+    op_sin = op_cos = op_tan = op_asin = op_acos = op_atan = op_atan2 = _text
+    op_sqrt = op_exp = op_log = op_abs = op_min = op_max = _text
+
+    def op_let(self, e: Expr) -> str:
+        return self(self.system.lets[str(e.payload)].expr)
+
+    def op_not(self, e: Expr) -> str:
+        return self(e.args[0])
+
+    def op_and(self, e: Expr) -> str:
+        r0, r1 = self.robustness.robust(e.args[0])[self.k], self.robustness.robust(e.args[1])[self.k]
+        return self(e.args[0] if r0 <= r1 else e.args[1])
+
+    def op_or(self, e: Expr) -> str:
+        r0, r1 = self.robustness.robust(e.args[0])[self.k], self.robustness.robust(e.args[1])[self.k]
+        return self(e.args[0] if r0 >= r1 else e.args[1])
+
+    def op_implies(self, e: Expr) -> str:
+        a, b = e.args
+        if self._value(e)[self.k]:
+            return self(b) if self._value(b)[self.k] else self(a)
+        return f"{self(a)} and {self(b)}"
+
+    def op_ite(self, e: Expr) -> str:
+        return self(e.args[1] if self._value(e.args[0])[self.k] else e.args[2])
+
+    def op_mode(self, e: Expr) -> str:
+        automaton, mode = cast("tuple[str, str]", e.payload)
+        actual = self.values.trace.modes[automaton][self.k]
+        return f"{automaton}.{mode}" if actual == mode else f"not {automaton}.{mode} ({automaton} is in {actual})"
+
+    def op_bool(self, e: Expr) -> str:
+        return "true" if e.payload else "false"
+
+    def _comparison(self, e: Expr) -> str:
+        a, b = e.args
+        va, vb = self._value(a)[self.k], self._value(b)[self.k]
+        sym = _SYMBOL[e.op] if self._value(e)[self.k] else _NEGATED[e.op]
+        left = f"{to_source(a)} = {va:.6g}" if _varies(a) else f"{va:.6g}"
+        right = f"{to_source(b)} = {vb:.6g}" if _varies(b) else f"{vb:.6g}"
+        return f"{left} {sym} {right}"
+
+    op_lt = op_le = op_gt = op_ge = op_eq = op_ne = _comparison
+
+
+class _Monitor:
+    """The walkers over one trace, sharing their memos: values, robustness, explanations."""
+
+    def __init__(self, trace: Trace):
+        self.values = _Values(trace)
+        self.robustness = _Robustness(self.values)
+
+    @property
+    def scale(self) -> float:
+        return self.robustness.scale
+
+    def value(self, e: Expr) -> Array:
+        return self.values.value(e)
+
+    def robust(self, e: Expr) -> Array:
+        return self.robustness.robust(e)
 
     def why(self, e: Expr, k: int) -> str:
-        """Why condition ``e`` has its value at sample ``k``: the decisive comparison or mode test."""
-        op = e.op
-        if op is Op.LET:
-            return self.why(self.system.lets[e.payload].expr, k)
-        if op is Op.NOT:
-            return self.why(e.args[0], k)
-        if op is Op.AND:
-            r0, r1 = self.robust(e.args[0])[k], self.robust(e.args[1])[k]
-            return self.why(e.args[0] if r0 <= r1 else e.args[1], k)
-        if op is Op.OR:
-            r0, r1 = self.robust(e.args[0])[k], self.robust(e.args[1])[k]
-            return self.why(e.args[0] if r0 >= r1 else e.args[1], k)
-        if op is Op.IMPLIES:
-            a, b = e.args
-            if self.value(e)[k]:
-                return self.why(b, k) if self.value(b)[k] else self.why(a, k)
-            return f"{self.why(a, k)} and {self.why(b, k)}"
-        if op is Op.ITE:
-            return self.why(e.args[1] if self.value(e.args[0])[k] else e.args[2], k)
-        if op is Op.MODE:
-            automaton, mode = e.payload
-            actual = self.trace.modes[automaton][k]
-            return f"{automaton}.{mode}" if actual == mode else f"not {automaton}.{mode} ({automaton} is in {actual})"
-        if op is Op.BOOL:
-            return "true" if e.payload else "false"
-        if op in COMPARISONS:
-            a, b = e.args
-            va, vb = self.value(a)[k], self.value(b)[k]
-            sym = _SYMBOL[op] if self.value(e)[k] else _NEGATED[op]
-            left = f"{to_source(a)} = {va:.6g}" if _varies(a) else f"{va:.6g}"
-            right = f"{to_source(b)} = {vb:.6g}" if _varies(b) else f"{vb:.6g}"
-            return f"{left} {sym} {right}"
-        return to_source(e)
+        return _Why(self.values, self.robustness, k)(e)
 
 
 def _varies(e: Expr) -> bool:
@@ -315,12 +414,12 @@ def _power(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def values(expr: Expr, trace: Trace) -> np.ndarray:
     """``expr`` at every sample of ``trace``: floats (NaN where no real value) or booleans."""
-    return _Walker(trace).value(expr)
+    return _Monitor(trace).value(expr)
 
 
 def robustness(expr: Expr, trace: Trace) -> np.ndarray:
     """The robustness of condition ``expr`` at every sample: < 0 exactly where it is false."""
-    return _Walker(trace).robust(expr)
+    return _Monitor(trace).robust(expr)
 
 
 @dataclass(frozen=True)
@@ -376,7 +475,7 @@ def monitor_trace(
     trace: Trace, prop: Property, end: float, *, stopped: bool = False, stop_time: float | None = None, stop_text: str = ""
 ) -> Outcome:
     """``prop`` on the samples of ``trace`` (already cut at T = ``end``)."""
-    walker = _Walker(trace)
+    walker = _Monitor(trace)
     expr = prop.condition.expr
     if not len(trace):
         raise InternalError("monitor: a run without samples")
@@ -405,6 +504,8 @@ def monitor_trace(
     k = int(np.argmax(r))
     closest = f"closest at t = {trace.time[k]:.6g}: {walker.why(expr, k)} in {trace.mode_text(k)}"
     if kind is PropertyKind.EVENTUALLY and stopped:
+        if stop_time is None:
+            raise InternalError("monitor: a stopped run without the time it stopped")
         t = float(stop_time)
         text = f"the run stopped at t = {t:.6g} before the property held ({stop_text}); {closest}"
         return Outcome(kind, False, t, rob, end, k, walker.scale, stopped, text)
