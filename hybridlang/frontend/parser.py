@@ -208,49 +208,58 @@ def _balance_chains(tree: lark.Tree) -> None:
                 continue
             chain = _chain(child)
             if chain is not None:
-                node.children[i] = _balanced(chain, child.meta)
+                node.children[i] = _balanced(*chain, child.meta)
             stack.append(node.children[i])  # its terms may hold chains too (its own spine is short)
 
 
-def _chain_kind(node) -> str | None:
+def _chain_kind(node: lark.Tree | Token) -> str | None:
     if not (isinstance(node, lark.Tree) and node.data == "binary"):
         return None
     op = node.children[1]
+    if not isinstance(op, Token):
+        return None
     if op.type == "ADD_OP":
         return "add"
     return "mul" if str(op) == "*" else None
 
 
-def _chain(node: lark.Tree) -> list[tuple[Token | None, lark.Tree]] | None:
-    """The (operator, term) list of a long chain rooted at ``node``, or None."""
+_Chain = tuple[lark.Tree, list[tuple[Token, lark.Tree]]]
+
+
+def _chain(node: lark.Tree) -> _Chain | None:
+    """The first term and the (operator, term) list of a long chain rooted at ``node``, or None."""
     kind = _chain_kind(node)
     if kind is None:
         return None
-    items: list[tuple[Token | None, lark.Tree]] = []
-    cur = node
+    items: list[tuple[Token, lark.Tree | Token]] = []
+    cur: lark.Tree | Token = node
     while _chain_kind(cur) == kind:
-        items.append((cur.children[1], cur.children[2]))
+        assert isinstance(cur, lark.Tree)  # _chain_kind: a binary tree with an operator token
+        op = cur.children[1]
+        assert isinstance(op, Token)
+        items.append((op, cur.children[2]))
         cur = cur.children[0]
-    items.append((None, cur))
-    if len(items) <= BALANCE_FROM or not all(isinstance(t, lark.Tree) for _, t in items):
+    if len(items) + 1 <= BALANCE_FROM or not isinstance(cur, lark.Tree):
         return None
-    items.reverse()
-    return items
+    rest = [(op, t) for op, t in reversed(items) if isinstance(t, lark.Tree)]
+    if len(rest) != len(items):
+        return None
+    return cur, rest
 
 
-def _balanced(items: list[tuple[Token | None, lark.Tree]], meta) -> lark.Tree:
-    """A balanced tree of ``items`` (the first has no operator; the others are applied in turn)."""
-    if len(items) == 1:
-        return items[0][1]
-    half = len(items) // 2
-    left = _balanced(items[:half], meta)
-    (op, first), rest = items[half], items[half + 1 :]
+def _balanced(first: lark.Tree, rest: list[tuple[Token, lark.Tree]], meta) -> lark.Tree:
+    """A balanced tree of ``first`` and the terms of ``rest``, each applied with its operator in turn."""
+    if not rest:
+        return first
+    half = (len(rest) + 1) // 2
+    left = _balanced(first, rest[: half - 1], meta)
+    (op, middle), after = rest[half - 1], rest[half:]
     if str(op) == "-":  # x - (y op' z ...): the operators after y flip
-        rest = [
+        after = [
             (Token(o.type, "+" if str(o) == "-" else "-", start_pos=o.start_pos, line=o.line, column=o.column), t)
-            for o, t in rest
+            for o, t in after
         ]
-    right = _balanced([(None, first), *rest], meta)
+    right = _balanced(middle, after, meta)
     return lark.Tree("binary", [left, op, right], meta)
 
 
@@ -271,7 +280,7 @@ def _check_nesting(tree: lark.Tree, source: SourceFile) -> None:
             if depth > MAX_NESTING:
                 errors.append(Diagnostic(Span(source, child.meta.start_pos, child.meta.end_pos), nesting_message(depth)))
     if errors:
-        errors.sort(key=lambda d: d.span.start)
+        errors.sort(key=lambda d: d.span.start if d.span is not None else 0)
         raise SpecError(errors)
 
 
@@ -358,7 +367,7 @@ def _syntax_error(exc: UnexpectedInput, source: SourceFile, friendly: dict[str, 
         end = start + max(1, len(str(tok))) if tok.type != "_NL" else start + 1
         return Diagnostic(Span(source, start, end), f"unexpected {what}" + _expected(accepts, friendly))
     if isinstance(exc, UnexpectedCharacters):
-        pos = exc.pos_in_stream
+        pos = exc.pos_in_stream if exc.pos_in_stream is not None else 0
         char = source.text[pos] if pos < len(source.text) else ""
         return Diagnostic(Span(source, pos, pos + 1), f"unexpected character {char!r}" + _expected(exc.allowed, friendly))
     if isinstance(exc, UnexpectedEOF):
@@ -390,7 +399,8 @@ class _Builder(Transformer):
         return Span(self.source, meta.start_pos, meta.end_pos)
 
     def _tok_span(self, tok: Token) -> Span:
-        return Span(self.source, tok.start_pos, tok.end_pos)
+        start = tok.start_pos if tok.start_pos is not None else 0
+        return Span(self.source, start, tok.end_pos if tok.end_pos is not None else start)
 
     def _name(self, tok: Token) -> ast.Name:
         span = self._tok_span(tok)

@@ -11,6 +11,7 @@ import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO, Any
 
 import numpy as np
 from matplotlib import colormaps
@@ -27,7 +28,7 @@ FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
 MAX_PANELS = 8  # variable panels in the time layout; the rest share the last one
 RUN_STYLES = ("-", "--", ":", "-.")
 RUN_MARKERS = ("o", "s", "^", "D", "v", "P", "h", "<", ">")
-FAIL = {"marker": "X", "color": "red", "markersize": 11, "markeredgecolor": "darkred", "zorder": 6}
+FAIL: dict[str, Any] = {"marker": "X", "color": "red", "markersize": 11, "markeredgecolor": "darkred", "zorder": 6}
 
 
 @dataclass
@@ -63,7 +64,11 @@ def plot_runs(
     fig.suptitle(title or _default_title(runs, ctx, plane), fontsize=14)
     buffer = io.BytesIO()
     fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
-    atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
+
+    def write(handle: IO[bytes]) -> None:
+        handle.write(buffer.getvalue())
+
+    atomic_write(path, write)
 
 
 def _context(runs: Sequence[Run], automata: Mapping[str, Sequence[str]]) -> _Context:
@@ -74,11 +79,17 @@ def _context(runs: Sequence[Run], automata: Mapping[str, Sequence[str]]) -> _Con
             known.extend(m for m in dict.fromkeys(run.samples.mode_of(name)) if m not in known)
     colours = {}
     for name, names in modes.items():
-        palette = colormaps["tab10" if len(names) <= 10 else "tab20"].colors
+        palette = _palette("tab10" if len(names) <= 10 else "tab20")
         colours[name] = {m: palette[i % len(palette)] for i, m in enumerate(names)}
     stepped = [name for name, names in modes.items() if len(names) > 1]
-    chosen = "Controller" if "Controller" in modes else (stepped or list(modes) or [None])[0]
+    chosen = "Controller" if "Controller" in modes else (stepped[0] if stepped else next(iter(modes), None))
     return _Context(modes, colours, chosen, stepped)
+
+
+def _palette(name: str) -> Sequence[tuple[float, float, float]]:
+    """The colours of a qualitative colormap (``tab10``, ``tab20``)."""
+    # matplotlib's stubs say Colormap, which has no colours; these two are ListedColormaps of RGB
+    return colormaps[name].colors  # type: ignore[attr-defined]
 
 
 def _label(run: Run) -> str:
@@ -119,7 +130,7 @@ def _draw_coloured(ax: Axes, run: Run, xs: np.ndarray, ys: np.ndarray, ctx: _Con
     """Plot ys against xs piecewise, coloured by the chosen automaton's mode; resets dotted grey."""
     time = run.samples.time
     modes = run.samples.mode_of(ctx.chosen) if ctx.chosen in run.samples.automata else [""] * len(time)
-    colours = ctx.colours.get(ctx.chosen, {})
+    colours = ctx.colours.get(ctx.chosen, {}) if ctx.chosen is not None else {}
     for mode, a, b in _stretches(time, modes):
         ax.plot(xs[a : b + 1], ys[a : b + 1], color=colours.get(mode, "black"), ls=style, lw=2)
     for k in np.flatnonzero(np.diff(time) == 0):
@@ -296,7 +307,7 @@ def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
     ratios = [2.0] * len(groups) + [max(1.0, 0.5 * len(ctx.modes[a])) for a in ctx.stepped]
     grid = fig.add_gridspec(max(len(ratios), 1), 1, height_ratios=ratios or [1])
     axes: list[Axes] = []
-    palette = colormaps["tab10"].colors
+    palette = _palette("tab10")
     for row, group in enumerate(groups):
         ax = fig.add_subplot(grid[row], sharex=axes[0] if axes else None)
         _draw_bands(ax, runs[0], ctx)

@@ -137,7 +137,7 @@ def validate_enclosure(
         return Validation(None, f"the enclosure failed: {exc}", _time.perf_counter() - started)
     elapsed = _time.perf_counter() - started
     if not outcome.decided[prop.name]:
-        timed_out = _time.perf_counter() > options.deadline
+        timed_out = options.deadline is not None and _time.perf_counter() > options.deadline
         return Validation(None, outcome.reasons[prop.name] or "the enclosure did not decide it", elapsed, timed_out)
     return Validation(_evidence(system, prop, dual, bound, start_text), "", elapsed)
 

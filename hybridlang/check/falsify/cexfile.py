@@ -290,8 +290,8 @@ def check_replay(model: Subject, cex: Counterexample, run: Run, options: SimOpti
     verb = "reached" if prop.kind is PropertyKind.REACHABLE else "violated"
     if not failed:
         problems.append(f"property {prop.name} is not {verb} ({outcome.explanation})")
-    elif abs(outcome.time - cex.time) > tol:
-        problems.append(f"property {prop.name} is {verb} at t = {outcome.time:.6g}, recorded t = {cex.time:.6g}")
+    elif abs(outcome.instant - cex.time) > tol:
+        problems.append(f"property {prop.name} is {verb} at t = {outcome.instant:.6g}, recorded t = {cex.time:.6g}")
     if problems:
         return False, "replay does NOT reproduce: " + "; ".join(problems)
     jumps = f"the {len(got)} recorded jumps" if len(got) != 1 else "the recorded jump"

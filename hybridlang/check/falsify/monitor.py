@@ -448,6 +448,13 @@ class Outcome:
     def __iter__(self):
         return iter((self.holds, self.time, self.robustness))
 
+    @property
+    def instant(self) -> float:
+        """``time`` where the outcome has one (a failure, or a reachable hit); else an internal error."""
+        if self.time is None:
+            raise InternalError(f"monitor: a {self.kind.value} outcome without an instant ({self.explanation})")
+        return self.time
+
 
 def bound_of(prop: Property, until: float) -> float:
     """T: the property's ``within`` if it has one, else ``until``."""

@@ -325,7 +325,7 @@ def _counterexample(prop: Property, run: Run, outcome: Outcome, until: float) ->
         initial={k: float(v) for k, v in run.initial.items()},
         params={k: float(v) for k, v in run.params.items()},
         until=float(until),
-        time=float(outcome.time),
+        time=float(outcome.instant),
         events=tuple((float(e.time), e.automaton, e.source, e.target) for e in run.events),
         robustness=float(outcome.robustness),
         explanation=outcome.explanation,
