@@ -9,7 +9,7 @@ from __future__ import annotations
 import difflib
 import enum
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ...errors import Diagnostics, Span
 from ...ir.nodes import Expr, Type
@@ -43,7 +43,7 @@ _SYMBOL_KINDS: dict[type, SymbolKind] = {
 Declared = ast.Const | ast.Param | ast.Var | ast.Let | ast.Automaton
 
 
-@dataclass
+@dataclass(frozen=True)
 class Symbol:
     kind: SymbolKind
     span: Span
@@ -51,13 +51,13 @@ class Symbol:
     owner: str | None = None  # automaton that declared it (vars and lets)
 
 
+@dataclass(frozen=True)
 class Context:
     """What an expression may refer to where it stands."""
 
-    def __init__(self, what: str, *, constant: bool = False, allow_time: bool = True):
-        self.what = what  # e.g. "constant 'T_on'", for messages
-        self.constant = constant
-        self.allow_time = allow_time
+    what: str  # e.g. "constant 'T_on'", for messages
+    constant: bool = field(default=False, kw_only=True)  # only constants (and no mode tests)
+    allow_time: bool = field(default=True, kw_only=True)
 
 
 class Scope:
