@@ -12,7 +12,9 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-PACKAGE = Path(__file__).resolve().parent.parent / "hybridlang"
+from paths import ROOT
+
+PACKAGE = ROOT / "hybridlang"
 
 # stage -> the stages (or single modules) it may import, besides itself
 ALLOWED = {

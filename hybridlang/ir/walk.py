@@ -3,7 +3,7 @@
 Every backend over expressions (evaluation, printing, derivatives, three-valued logic, the
 generated Python and numpy code, intervals, Taylor models, z3, the run monitor) is a walker.
 Dispatch is a table built once per class from its ``op_*`` methods, so adding an operator to
-``Op`` means one method per backend, and ``tests/test_walkers.py`` names every walker that lacks
+``Op`` means one method per backend, and ``tests/ir/test_walkers.py`` names every walker that lacks
 one. A walker that cannot give an operator a meaning says so with ``refuse`` (a method that
 raises the backend's own "unsupported" error), never by falling through.
 
@@ -46,7 +46,7 @@ class Walker(Generic[R]):
 
     @classmethod
     def missing(cls) -> frozenset[Op]:
-        """The operators this walker has no method for (tests/test_walkers.py wants none)."""
+        """The operators this walker has no method for (tests/ir/test_walkers.py wants none)."""
         return frozenset(op for op in Op if op not in cls._rules)
 
     def __call__(self, e: Expr) -> R:

@@ -5,8 +5,9 @@ many runs at once, on the same values (the same element-wise operations). A run 
 cannot clear is handed to the one-run rules (``scan.first_instant``).
 
 These screens are kept vectorized: they run after every step of every run, where a call per run
-would cost what the ensemble exists to save; ``tests/test_ensemble_rules.py`` checks them
-against the one-run functions on random steps.
+would cost what the ensemble exists to save; ``tests/sim/test_ensemble.py`` and the soundness
+fuzzer (``tests/check/test_soundness.py``) check the ensemble's runs, jump for jump, against
+single runs of the same starts.
 """
 
 from __future__ import annotations

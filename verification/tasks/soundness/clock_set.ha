@@ -1,4 +1,4 @@
-# Soundness task (issue 11), family clock_set of tests/soundness_systems.py: a clock from an
+# Soundness task (issue 11), family clock_set of tests/support/soundness_systems.py: a clock from an
 # initial set, properties tightened 1e-3 past and short of the true event times and maximum.
 #
 # x' = 2 from x0 in [0, 0.5]; A -> B when x >= 2, then x is frozen (B has no flow).

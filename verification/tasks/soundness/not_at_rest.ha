@@ -1,12 +1,12 @@
 # Soundness task (issue 11), family not_at_rest: flows that are 0 at t = 0 but depend on time,
 # so the system is NOT at rest. Today `reach` takes the max/min/let forms for a run at rest and
-# proves false properties (tests/SOUNDNESS_FINDINGS.md, W1); its manifest entry is commented
+# proves false properties (tests/check/SOUNDNESS_FINDINGS.md, W1); its manifest entry is commented
 # out at the end of verification/manifest.toml until that is fixed.
 #
 # x1' = max(0, time - 1), x2' = -min(0, 1 - time) and x3' = r with let r = max(0, time - 1):
 # each is (t - 1)^2 / 2 from t = 1 on (0 before); x(4) = 4.5, x = 1 at t = 1 + sqrt 2 = 2.4142.
 # (The form x' = if time >= 1 then 1 else 0 is decided right today, and reach leaves every
-# property of a spec with it open, so it is not here: tests/soundness_systems.py covers it.)
+# property of a spec with it open, so it is not here: tests/support/soundness_systems.py covers it.)
 system SoundNotAtRest
 horizon 4
 

@@ -1,6 +1,6 @@
 # Soundness task (issue 11), families clock_point and touch: guards that hold at one instant
 # only. Today the simulator steps over them, and falsify reports its runs as counterexamples of
-# TRUE properties (tests/SOUNDNESS_FINDINGS.md, W2); the manifest entry is commented out at the
+# TRUE properties (tests/check/SOUNDNESS_FINDINGS.md, W2); the manifest entry is commented out at the
 # end of verification/manifest.toml until that is fixed.
 #
 # P: x' = 1 from 0; jump B when x >= 1 and x <= 1: true at t = 1 only; taken then (urgent); x

@@ -20,7 +20,7 @@ real arguments in the argument intervals. The rounding policy that makes this tr
   libm result is exact by definition stay exact: ``exp(0) = 1, log(1) = 0, sin(0) = tan(0) =
   asin(0) = atan(0) = 0, cos(0) = 1, acos(1) = 0, atan2(0, x > 0) = 0``. Results are clamped to
   the function's range (``[-1, 1]`` for sin and cos, ``exp >= 0``, enclosures of ``+-pi/2``...).
-  ``tests/test_interval.py`` checks the libm budget against mpmath on this platform.
+  ``tests/check/test_interval.py`` checks the libm budget against mpmath on this platform.
 * ``sin``/``cos``/``tan`` find the extrema (and poles) inside the argument by locating the
   multiples of ``pi/2`` with an enclosure of pi; a multiple that might lie inside counts as
   inside. Arguments spanning a full period (or so huge that the enclosure of ``x / (pi/2)``

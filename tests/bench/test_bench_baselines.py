@@ -6,15 +6,15 @@ from __future__ import annotations
 
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import ROOT
 
 import hybridlang
 
-ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+
 
 from bench import frontend, single  # noqa: E402
 from bench.baselines import ball, parking  # noqa: E402

@@ -7,17 +7,17 @@ survive sampled simulations; properties tightened just past their true bound are
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import ROOT
 
 import hybridlang
 from hybridlang.check.numeric.taylor import TM, basis, compose_time, tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
 from hybridlang.check.reach.flowpipe import step
 from hybridlang.check.verdict import Verdict
 
-SPECS = Path(__file__).resolve().parents[1] / "specs"
+SPECS = ROOT / "specs"
 SLACK = 1e-13  # float evaluation of the polynomial at a test point
 
 
@@ -325,7 +325,7 @@ def _sampled_parking_runs(model, count: int, seed: int, rest_by: float | None = 
     return worst_x, max_phi
 
 
-VERIFICATION = Path(__file__).resolve().parents[1] / "verification"
+VERIFICATION = ROOT / "verification"
 
 
 def test_van_der_pol_is_proved_safe_and_no_run_sampled_outside_the_initial_set_refutes_it():

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import ROOT
 
 import hybridlang
 from hybridlang import cli
@@ -24,7 +25,7 @@ from hybridlang.check.falsify.cexfile import CounterexampleFileError, read_count
 from hybridlang.check.falsify.search import falsify, falsify_search
 from hybridlang.check.verdict import Counterexample
 
-SPECS = Path(__file__).resolve().parent.parent / "specs"
+SPECS = ROOT / "specs"
 PARKS = "abs(x - 14) <= 0.25"
 
 

@@ -9,17 +9,13 @@ from __future__ import annotations
 
 import math
 from functools import cache
-from pathlib import Path
 
 import numpy as np
+import paper_geometry as geo  # tests/support (tests/conftest.py puts it on sys.path)
 import pytest
+from paths import ROOT
 
-try:
-    from . import paper_geometry as geo
-except ImportError:  # tests/ is not a package: pytest puts it on sys.path
-    import paper_geometry as geo
-
-SPECS = Path(__file__).parents[1] / "specs"
+SPECS = ROOT / "specs"
 SCENARIOS = tuple(geo.FOLLOWING_SCENARIOS)  # Pa, Pb, Pc
 TOL = 1e-6  # ideal variants against the closed forms
 

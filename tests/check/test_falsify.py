@@ -7,17 +7,17 @@ evaluator (``hybridlang.ir.evaluate``) at every sample, and corners of boxes com
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import ROOT
 
 import hybridlang
 from hybridlang.check.falsify.monitor import Trace, monitor, robustness, values
 from hybridlang.check.falsify.search import falsify, falsify_search, sample_interval
 from hybridlang.ir.evaluate import EvaluationError, evaluate
 
-SPECS = Path(__file__).resolve().parent.parent / "specs"
+SPECS = ROOT / "specs"
 
 
 def prop(model, name):

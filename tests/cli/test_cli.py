@@ -20,8 +20,9 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
-SPECS = Path(__file__).resolve().parents[1] / "specs"
+SPECS = ROOT / "specs"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 EVENT_KEYS = {"time", "automaton", "from", "to"}
 

@@ -4,19 +4,16 @@ Each task of the manifest is one test: its properties are checked with method au
 task's single-method cross-checks), every verdict must equal the truth derived in the spec (or
 be unknown where the manifest says unknown-ok), and every counterexample must replay in the
 simulator. The fast tasks run by default (about 40 s on 2 cores); the others are marked slow
-and run with ``-m slow`` or ``HYBRIDLANG_SLOW=1``. The last tests cover the harness itself.
+and run with ``-m slow`` or ``HYBRIDLANG_SLOW=1`` (tests/conftest.py). The last tests cover the harness itself.
 """
 
 from __future__ import annotations
 
 import importlib.util
-import os
 import sys
-from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
 
 
 def _load_runner():
@@ -29,10 +26,6 @@ def _load_runner():
 
 campaign = _load_runner()
 TASKS = campaign.load_manifest()
-
-
-def _slow_enabled(config) -> bool:
-    return os.environ.get("HYBRIDLANG_SLOW") == "1" or "slow" in (config.getoption("markexpr", "") or "")
 
 
 def _param(task):
@@ -51,9 +44,8 @@ def _explain(rows) -> str:
 
 
 @pytest.mark.parametrize("task", [_param(t) for t in TASKS])
-def test_campaign_task(task, request):
-    if not task.fast and not _slow_enabled(request.config):
-        pytest.skip("slow task: run with -m slow or HYBRIDLANG_SLOW=1")
+def test_campaign_task(task):
+    # a slow task carries the slow marker (tests/conftest.py skips it unless asked for)
     rows, _wall = campaign.run_task(task, jobs=1, cross=True, samples=50, log=lambda *_: None)
     auto = [r for r in rows if r.run == "auto"]
     assert all(r.sampled >= 1 for r in auto if r.verdict in ("proved", "unreachable"))

@@ -11,10 +11,10 @@ import dataclasses
 import functools
 import zlib
 from fractions import Fraction
-from pathlib import Path
 
 import pytest
 import z3
+from paths import ROOT, SUPPORT
 from sampling import corners_and_random
 
 import hybridlang
@@ -35,7 +35,7 @@ from hybridlang.check.smt.z3enc import (
 from hybridlang.check.verdict import Method, Verdict
 from hybridlang.ir import nodes as ir
 
-SPECS = Path(__file__).parent / "specs_bmc"
+SPECS = SUPPORT / "specs_bmc"
 DECIDED_FOR_ALL = (Verdict.PROVED, Verdict.UNREACHABLE)
 
 
@@ -421,7 +421,7 @@ def test_eventually_needs_a_bound():
 def test_shared_variable_with_mode_dependent_flow():
     # docs/examples/tank.ha: level rises at 1 while the valve is open, falls at 1 while closed,
     # switching at 3 and 1: it stays in [1, 3] exactly
-    text = (Path(__file__).parent.parent / "docs" / "examples" / "tank.ha").read_text()
+    text = (ROOT / "docs" / "examples" / "tank.ha").read_text()
     assert (
         check_text(text + "\nproperty exact: always level >= 1 and level <= 3\n", "exact", max_jumps=12).verdict is Verdict.PROVED
     )

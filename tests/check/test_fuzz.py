@@ -24,12 +24,12 @@ import pytest
 from fuzz_specs import mutations, networks, tokens
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 
 import hybridlang
 from hybridlang import SpecError
 from hybridlang.cli import run as cli_run
 
-ROOT = Path(__file__).resolve().parents[1]
 CI = settings(max_examples=25, deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
 LONG = settings(max_examples=600, deadline=None, database=None, suppress_health_check=list(HealthCheck))
 HANG_SECONDS = 20

@@ -7,8 +7,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from paths import ROOT
+
 sys.path.insert(0, str(ROOT))
+
 
 from bench import versus  # noqa: E402
 from bench.versus import NEW, OLD, CheckCase, Timing, Version  # noqa: E402

@@ -10,17 +10,16 @@ from __future__ import annotations
 import io
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import ROOT
 
 import hybridlang
 from hybridlang.cli import run as cli_run
 from hybridlang.sim.ensemble.lockstep import sample_initial
 from hybridlang.sim.result import Status
 
-ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
 EXAMPLES = ROOT / "docs" / "examples"
 BENCH_SPECS = ROOT / "bench" / "specs"

@@ -8,7 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
 
 
 def hl(*args, cwd: Path, timeout: float = 120, rc: int | None = None, env: dict | None = None) -> subprocess.CompletedProcess:

@@ -11,12 +11,12 @@ import math
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
 import hybridlang
 from hybridlang.check.evidence.exactrun import validate_exact
 from hybridlang.check.verdict import Counterexample
 
-ROOT = Path(__file__).resolve().parent.parent
 TASKS = ROOT / "verification" / "tasks"
 
 

@@ -8,15 +8,15 @@ import io
 import json
 import os
 import re
-from pathlib import Path
 
 import pytest
 from cli_run import hl
+from paths import ROOT
 
 from hybridlang import atomic
 from hybridlang.cli import run as cli_run
 
-PACKAGE = Path(__file__).resolve().parents[1] / "hybridlang"
+PACKAGE = ROOT / "hybridlang"
 SPEC = """system Clock
 horizon 2
 var x = 0 in [0, 0.5]

@@ -1,5 +1,5 @@
 """Import errors through the real command line: each is exit 2 with a located message at the
-import statement, never a traceback or a hang. (tests/test_imports.py covers the same cases
+import statement, never a traceback or a hang. (tests/frontend/test_imports.py covers the same cases
 in-process, with the path policy; this file checks what a user sees.)"""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The soundness fuzzer (issue 11: every verdict is evidence).
 
-tests/soundness_systems.py draws small hybrid systems whose truth is known from closed forms;
+tests/support/soundness_systems.py draws small hybrid systems whose truth is known from closed forms;
 each instance is checked with every method (falsify, bmc, induction, reach, auto). A decided
 verdict that contradicts the truth fails; ``unknown`` is always allowed. So does a proof "for all
 time" of a property true only up to its bound, and a counterexample or witness that is not
@@ -12,7 +12,7 @@ Wrong verdicts of today's code are listed in KNOWN_WRONG (by family, variant and
 properties that come out wrong) and their tests are strict expected failures that raise
 ``KnownWrongVerdict``: a wrong verdict on a property not listed is a real failure, and a listed
 case that comes out right makes the strict xfail fail, so that it is removed from the list.
-tests/SOUNDNESS_FINDINGS.md gives a minimal spec, the command, the verdict and the truth of each.
+tests/check/SOUNDNESS_FINDINGS.md gives a minimal spec, the command, the verdict and the truth of each.
 
 The default run checks DEFAULT_COUNT instances per family (DEFAULT_COUNTS for the slower ones; seed 0); ``-m fuzz`` checks
 FUZZ_COUNT per family for the seed in HYBRIDLANG_SOUNDNESS_SEED (default 1), where the known
@@ -58,7 +58,7 @@ def _known(
 # W1 (reach took a flow that is 0 now but reads time for a system at rest) and W2 (falsify
 # reported simulated runs that stepped over a guard holding at one instant) are fixed: the rest
 # rule of hybridlang/ir/rest.py and the validated counterexamples of check/evidence/validate.py. See
-# tests/SOUNDNESS_FINDINGS.md. No wrong verdict is known today.
+# tests/check/SOUNDNESS_FINDINGS.md. No wrong verdict is known today.
 
 # simulator: (family, variant) -> (why the jump instants are off today, strict); not strict where
 # it depends on the draw
@@ -243,7 +243,7 @@ def test_touch_literals_are_exact():
 
 
 # ---------------------------------------------------------------- the minimal specs of the findings
-# (tests/SOUNDNESS_FINDINGS.md): fixed constants; the methods that were wrong on each before the
+# (tests/check/SOUNDNESS_FINDINGS.md): fixed constants; the methods that were wrong on each before the
 # fixes are the last field
 
 MINIMAL = {

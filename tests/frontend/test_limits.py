@@ -327,9 +327,7 @@ def test_ten_thousand_modes():
 
 
 @pytest.mark.slow
-def test_a_hundred_thousand_modes(tmp_path, request):
-    if os.environ.get("HYBRIDLANG_SLOW") != "1" and "slow" not in (request.config.getoption("markexpr", "") or ""):
-        pytest.skip("about 40 s and 1 GB: run with -m slow or HYBRIDLANG_SLOW=1")
+def test_a_hundred_thousand_modes(tmp_path):  # about 40 s and 1 GB
     (tmp_path / "modes.ha").write_text(many_modes(100_000))
     proc = _run_limited(["simulate", "modes.ha", "--until", "3.5", "--dt", "0"], tmp_path, megabytes=2500, timeout=300)
     assert proc.returncode == 0, proc.stderr

@@ -10,9 +10,9 @@ over a long horizon.
 from __future__ import annotations
 
 import zlib
-from pathlib import Path
 
 import pytest
+from paths import ROOT
 from sampling import corners_and_random
 
 import hybridlang
@@ -21,7 +21,7 @@ from hybridlang.check.smt.induction import atoms, check_induction, split_conjunc
 from hybridlang.check.verdict import Verdict
 from hybridlang.ir.nodes import Op
 
-TASKS = Path(__file__).parent.parent / "verification" / "tasks"
+TASKS = ROOT / "verification" / "tasks"
 DECIDED = (Verdict.PROVED, Verdict.UNREACHABLE)
 
 
