@@ -59,7 +59,8 @@ def evaluate(
     time: float = 0.0,
 ) -> Value:
     """Evaluate ``expr``; raises ``EvaluationError`` where a real value does not exist."""
-    return Evaluator(variables, params, consts, lets, modes, time).walk(expr)
+    # an absent mapping is an empty one: reading a name from it is the caller's bug (``_leaf``)
+    return Evaluator(variables or {}, params or {}, consts or {}, lets or {}, modes or {}, time).walk(expr)
 
 
 def _leaf(read: Callable[[Evaluator, Expr], Value]) -> Callable[[Evaluator, Expr], Value]:
@@ -102,34 +103,34 @@ def _real_function(op: Op) -> Callable[[Evaluator, Expr], Value]:
 class Evaluator(Memo[Value]):
     """Floats and booleans of one assignment of the symbols; each shared node once, each let once."""
 
-    variables: Mapping[str, float] | None
-    params: Mapping[str, float] | None
-    consts: Mapping[str, float] | None
-    lets: Mapping[str, Expr] | None
-    modes: Mapping[str, str] | None
+    variables: Mapping[str, float]
+    params: Mapping[str, float]
+    consts: Mapping[str, float]
+    lets: Mapping[str, Expr]
+    modes: Mapping[str, str]
     time: float
     let_values: dict[str, Value] = field(default_factory=dict, init=False)
 
     # ------------------------------------------------------------ leaves
 
-    op_num = _leaf(lambda self, e: float(e.payload))
+    op_num = _leaf(lambda self, e: float(e.number))
     op_bool = _leaf(lambda self, e: bool(e.payload))
     op_pi = _leaf(lambda self, e: math.pi)
     op_time = _leaf(lambda self, e: self.time)
-    op_var = _leaf(lambda self, e: self.variables[e.payload])
-    op_param = _leaf(lambda self, e: self.params[e.payload])
-    op_const = _leaf(lambda self, e: self.consts[e.payload])
+    op_var = _leaf(lambda self, e: self.variables[e.name])
+    op_param = _leaf(lambda self, e: self.params[e.name])
+    op_const = _leaf(lambda self, e: self.consts[e.name])
 
     @_leaf
     def op_let(self, e: Expr) -> Value:
-        name = e.payload
+        name = e.name
         if name not in self.let_values:
             self.let_values[name] = self(self.lets[name])
         return self.let_values[name]
 
     @_leaf
     def op_mode(self, e: Expr) -> Value:
-        automaton, mode = e.payload
+        automaton, mode = e.mode_ref
         return self.modes[automaton] == mode
 
     # ------------------------------------------------------------ logic: short-circuit, as Python's

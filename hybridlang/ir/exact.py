@@ -39,10 +39,10 @@ class ExactValue(Walker[Fraction]):
         self.system = system
 
     def op_num(self, e: Expr) -> Fraction:
-        return Fraction(e.payload)  # type: ignore[arg-type]
+        return Fraction(e.number)
 
     def op_const(self, e: Expr) -> Fraction:
-        return self(self.system.constants[e.payload].value.expr)  # type: ignore[index]
+        return self(self.system.constants[e.name].value.expr)
 
     def op_neg(self, e: Expr) -> Fraction:
         return -self(e.args[0])

@@ -127,9 +127,27 @@ class Expr:
 
     @property
     def name(self) -> str:
-        if self.op not in (Op.VAR, Op.PARAM, Op.CONST, Op.LET):
+        """The name of a ``var``, ``param``, ``const`` or ``let`` leaf."""
+        payload = self.payload
+        if self.op not in (Op.VAR, Op.PARAM, Op.CONST, Op.LET) or not isinstance(payload, str):
             raise InternalError(f"{self.op} has no name")
-        return self.payload  # type: ignore[return-value]
+        return payload
+
+    @property
+    def number(self) -> Fraction | float:
+        """The value of a ``num`` leaf: exact, or a float the simulator's simplifier folded."""
+        payload = self.payload
+        if self.op is not Op.NUM or not isinstance(payload, (Fraction, float)):
+            raise InternalError(f"{self.op} has no number")
+        return payload
+
+    @property
+    def mode_ref(self) -> tuple[str, str]:
+        """The ``(automaton, mode)`` of a mode test."""
+        payload = self.payload
+        if self.op is not Op.MODE or not isinstance(payload, tuple):
+            raise InternalError(f"{self.op} is not a mode test")
+        return payload
 
     def __repr__(self) -> str:
         """Structural (``printer.to_source`` gives the .ha text): Expr(add, Expr(var 'x'), Expr(num 1))."""
@@ -403,7 +421,7 @@ class System:
         def leaf(node: Expr) -> Expr | None:
             if node.op is not Op.LET:
                 return None
-            name = node.payload
+            name = node.name
             if name not in cache:
                 cache[name] = self.inline(self.lets[name].expr)
             return cache[name]

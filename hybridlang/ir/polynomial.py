@@ -79,20 +79,20 @@ class PolynomialOf(Walker[Poly]):
         self.exact = exact
 
     def op_num(self, e: Expr) -> Poly:
-        return constant(Fraction(e.payload))  # type: ignore[arg-type]
+        return constant(Fraction(e.number))
 
     def op_var(self, e: Expr) -> Poly:
-        return _symbol("var", e.payload)  # type: ignore[arg-type]
+        return _symbol("var", e.name)
 
     def op_param(self, e: Expr) -> Poly:
-        return _symbol("param", e.payload)  # type: ignore[arg-type]
+        return _symbol("param", e.name)
 
     def op_time(self, e: Expr) -> Poly:
         return _symbol("time", "")
 
     def op_const(self, e: Expr) -> Poly:
         q = self.exact(e)
-        return constant(q) if q is not None else _symbol("const", e.payload)  # type: ignore[arg-type]
+        return constant(q) if q is not None else _symbol("const", e.name)
 
     def op_neg(self, e: Expr) -> Poly:
         return add({}, self(e.args[0]), -1)

@@ -71,7 +71,7 @@ class Printer(Memo[Printed]):
         return f"({text})" if prec < context else text
 
     def op_num(self, e: Expr) -> Printed:
-        text = number_text(e.payload)  # type: ignore[arg-type]
+        text = number_text(e.number)
         return text, 0 if text.startswith("-") else _ATOMIC  # -1 is wrapped wherever an operator binds it
 
     def op_bool(self, e: Expr) -> Printed:
@@ -89,7 +89,7 @@ class Printer(Memo[Printed]):
     op_var = op_param = op_const = op_let = name
 
     def op_mode(self, e: Expr) -> Printed:
-        automaton, mode = e.payload  # type: ignore[misc]
+        automaton, mode = e.mode_ref
         return f"{automaton}.{mode}", _ATOMIC
 
     def call(self, e: Expr) -> Printed:

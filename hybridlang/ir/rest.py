@@ -20,6 +20,7 @@ This module decides 1 and 3 on the IR; 2 is the caller's, on its own arithmetic.
 from __future__ import annotations
 
 from collections.abc import Iterable
+from fractions import Fraction
 
 from .nodes import Expr, Op, walk
 from .walk import Memo
@@ -59,7 +60,7 @@ class Lipschitz(Memo[bool]):
 
     def op_pow(self, e: Expr) -> bool:
         exponent = e.args[1]
-        if exponent.op is not Op.NUM or exponent.payload.denominator != 1:  # type: ignore[union-attr]
+        if exponent.op is not Op.NUM or Fraction(exponent.number).denominator != 1:
             return False  # x^(1/2) is sqrt; a changing exponent is not Lipschitz either in general
         return self.smooth(e)
 

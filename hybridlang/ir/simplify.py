@@ -42,7 +42,7 @@ class Specializer(Memo[Expr]):
     op_num = op_bool = op_pi = op_time = op_var = op_param = op_const = op_let = leaf
 
     def op_mode(self, e: Expr) -> Expr:
-        automaton, mode = e.payload  # type: ignore[misc]
+        automaton, mode = e.mode_ref
         return boolean(self.modes[automaton] == mode)
 
     def connective(self, e: Expr, unit: bool) -> Expr:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from fractions import Fraction
 
 from .nodes import Expr, Op, apply, num
 from .walk import Memo, refuse
@@ -35,7 +36,7 @@ def _mul(a: Expr, b: Expr) -> Expr:
 
 def _neg(a: Expr) -> Expr:
     if a.op is Op.NUM:
-        return num(-a.payload)  # type: ignore[operator]
+        return num(-Fraction(a.number))
     return apply(Op.NEG, a)
 
 
@@ -91,10 +92,10 @@ class Derivative(Memo[Expr]):
     def op_pow(self, e: Expr) -> Expr:
         base, exponent = e.args
         if exponent.op is Op.NUM:
-            k = exponent.payload
+            k = Fraction(exponent.number)
             if k == 0:
                 return ZERO
-            return _mul(_mul(num(k), apply(Op.POW, base, num(k - 1))), self(base))  # type: ignore[operator]
+            return _mul(_mul(num(k), apply(Op.POW, base, num(k - 1))), self(base))
         if _is_zero(self(exponent)):
             return _mul(_mul(exponent, apply(Op.POW, base, apply(Op.SUB, exponent, ONE))), self(base))
         raise NotDifferentiable("a power whose exponent changes")

@@ -151,9 +151,10 @@ def flow_jacobian(A: IMat | Scaled | Averaged, h: float, *, order: int = 24) -> 
     k(t1)..k(tk) M(t1)..M(tk), each in [lo^k, hi^k] [M]^k, so it lies in h^k / k! [lo^k, hi^k] [M]^k.
     For ``Averaged``: the first term, the integral of A(t) over the step, is ``first``; the
     others are bounded by [A] as above."""
-    first = None
+    first: IMat | None = None
     if isinstance(A, Averaged):
-        A, first = A.A, A.first
+        first = A.first
+        A = A.A
     if isinstance(A, Scaled):
         if not 0.0 <= A.lo <= A.hi:
             return None

@@ -66,7 +66,7 @@ def imul(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
     if a == (0.0, 0.0) or b == (0.0, 0.0):
         return 0.0, 0.0
     a0, a1, b0, b1 = float(a[0]), float(a[1]), float(b[0]), float(b[1])  # (Python floats overflow to inf quietly)
-    products = (a0 * b0, a0 * b1, a1 * b0, a1 * b1)
+    products: tuple[float, ...] = (a0 * b0, a0 * b1, a1 * b0, a1 * b1)
     products = tuple(0.0 if math.isnan(p) else p for p in products)  # 0 * inf inside a product
     return _down(min(products)), _up(max(products))
 

@@ -56,16 +56,16 @@ class TMEvaluator(Memo[TM]):
     # ------------------------------------------------------------ leaves
 
     def op_num(self, e: Expr) -> TM:
-        return self.constant(*fraction_enclosure(Fraction(e.payload)))  # type: ignore[arg-type]
+        return self.constant(*fraction_enclosure(Fraction(e.number)))
 
     def op_pi(self, e: Expr) -> TM:
         return self.constant(*PI_ENCLOSURE)
 
     def op_const(self, e: Expr) -> TM:
-        return self.constant(*self.consts[e.payload])  # type: ignore[index]
+        return self.constant(*self.consts[e.name])
 
     def op_var(self, e: Expr) -> TM:
-        return self.env[e.payload]  # type: ignore[index]
+        return self.env[e.name]
 
     op_param = op_var
 
@@ -205,8 +205,8 @@ class TMEvaluator(Memo[TM]):
         return self._checked(tm_reciprocal, den, "division")
 
     def _power(self, base: TM, exponent: Expr) -> TM:
-        if exponent.op is Op.NUM and Fraction(exponent.payload).denominator == 1:  # type: ignore[arg-type]
-            n = int(Fraction(exponent.payload))  # type: ignore[arg-type]
+        if exponent.op is Op.NUM and Fraction(exponent.number).denominator == 1:
+            n = int(Fraction(exponent.number))
             if n >= 0:
                 return base.power(n)
             return self._reciprocal(base.power(-n))

@@ -17,7 +17,7 @@ import math
 
 from ...ir.nodes import Expr, Op
 from ...ir.symbolic import NotDifferentiable, derivative
-from ..numeric.interval import DomainError, Interval, evaluate_interval
+from ..numeric.interval import DomainError, Interval, enclose_real
 from ..numeric.taylor import TM
 from .branch import Branch
 from .conditions import is_static
@@ -95,14 +95,14 @@ class GatheredCrossing(Strategy):
         time = Interval(float(t_lo), float(t_hi))
         box = [Interval(float(a), float(b)) for a, b in zip(lo, hi)]
         try:
-            c = [evaluate_interval(slopes[n], params=params, consts=consts, time=time) for n in names]
+            c = [enclose_real(slopes[n], params=params, consts=consts, time=time) for n in names]
             for _ in range(2):
                 for i, name in enumerate(names):
                     if c[i].contains(0.0):
                         continue
                     others = {n: box[k] for k, n in enumerate(names)}
                     others[name] = Interval(0.0)
-                    rest = evaluate_interval(g_expr, variables=others, params=params, consts=consts, time=time)
+                    rest = enclose_real(g_expr, variables=others, params=params, consts=consts, time=time)
                     narrowed = box[i].intersect(-rest / c[i])
                     if narrowed is None:  # no state of the box is on the surface: keep the box
                         return lo, hi

@@ -3,8 +3,9 @@
 ``core``: the ``Interval`` type, its arithmetic and elementary functions, and the rounding policy
 that makes every result contain the exact real one (its docstring is the statement of
 soundness); ``rounding``: directed rounding of single floats; ``truth``: three-valued
-comparisons; ``walker``: an IR expression enclosed over a box (``evaluate_interval``);
-``constants``: enclosures of a system's constants and constant expressions.
+comparisons; ``walker``: an IR expression enclosed over a box (``evaluate_interval``, and
+``enclose_real`` typed for a real expression); ``constants``: enclosures of a system's constants
+and constant expressions.
 """
 
 from ....ir.kleene import and3, not3, or3
@@ -29,7 +30,7 @@ from .truth import (
     possibly_le,
     possibly_lt,
 )
-from .walker import evaluate_interval
+from .walker import enclose_real, evaluate_interval
 
 __all__ = [
     "DomainError",
@@ -49,6 +50,7 @@ __all__ = [
     "certainly_lt",
     "constant_enclosures",
     "eq",
+    "enclose_real",
     "evaluate_interval",
     "from_fraction",
     "ge",

@@ -51,13 +51,13 @@ class _ExactValue(Memo["Fraction | bool | None"]):
         self.exact = exact
 
     def op_num(self, e: Expr) -> Fraction:
-        return Fraction(e.payload)  # type: ignore[arg-type]
+        return Fraction(e.number)
 
     def op_bool(self, e: Expr) -> bool:
         return bool(e.payload)
 
     def op_const(self, e: Expr) -> Fraction | None:
-        return self.exact.get(e.payload)  # type: ignore[arg-type]
+        return self.exact.get(e.name)
 
     def op_ite(self, e: Expr) -> Fraction | bool | None:
         c = self(e.args[0])

@@ -166,8 +166,8 @@ class Interval:
     # ------------------------------------------------------------ basics
 
     @classmethod
-    def from_fraction(cls, q: Rational) -> Interval:
-        """The tightest interval of floats around the exact rational ``q``."""
+    def from_fraction(cls, q: Rational | float) -> Interval:
+        """The tightest interval of floats around the exact rational ``q`` (a float is one)."""
         return _make(*rational_bounds(q))
 
     def __repr__(self) -> str:
@@ -230,7 +230,7 @@ class Interval:
             return self.lo <= x.lo and x.hi <= self.hi
         if isinstance(x, float) and not math.isfinite(x):
             return False
-        return self.lo <= x <= self.hi
+        return self.lo <= x <= self.hi  # type: ignore[operator]  # typeshed: numbers.Real has no __ge__
 
     def __contains__(self, x: object) -> bool:
         return self.contains(x)  # type: ignore[arg-type]
@@ -445,11 +445,11 @@ HALF_PI = _make(PI.lo / 2, PI.hi / 2)  # halving is exact
 def _coerce(x: Interval | float | Rational) -> Interval:
     if isinstance(x, Interval):
         return x
-    return Interval(x)  # type: ignore[arg-type]
+    return Interval(x)
 
 
-def from_fraction(q: Rational) -> Interval:
-    """The tightest interval of floats around the exact rational ``q``."""
+def from_fraction(q: Rational | float) -> Interval:
+    """The tightest interval of floats around the exact rational ``q`` (a float is one)."""
     return _make(*rational_bounds(q))
 
 

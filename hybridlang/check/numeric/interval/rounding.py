@@ -142,8 +142,8 @@ def pow_bound(a: float, n: int, down: bool) -> float:
     return result
 
 
-def rational_bounds(q: Rational) -> tuple[float, float]:
-    """The tightest floats ``lo <= q <= hi`` around an exact rational."""
+def rational_bounds(q: Rational | float) -> tuple[float, float]:
+    """The tightest floats ``lo <= q <= hi`` around an exact rational (a float is one)."""
     q = Fraction(q)
     try:
         f = float(q)

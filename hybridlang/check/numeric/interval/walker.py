@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Collection, Mapping
 from numbers import Rational
+from typing import TYPE_CHECKING, Literal
 
 from ....errors import InternalError
 from ....ir.kleene import and3, not3, or3
 from ....ir.nodes import Expr, Type
 from ....ir.walk import Memo
-from .core import PI, DomainError, Interval, PartialDomainError, atan2, from_fraction, hull
+from .core import PI, DomainError, Interval, OnPartial, PartialDomainError, atan2, from_fraction, hull
 from .truth import Truth, eq, ge, gt, le, lt, ne
+
+Point = Interval | float | Rational  # a leaf's value: an Interval, or an exact point
 
 
 def _as_interval(x: object, what: str) -> Interval:
@@ -24,9 +28,9 @@ def _as_interval(x: object, what: str) -> Interval:
 def evaluate_interval(
     expr: Expr,
     *,
-    variables: Mapping[str, Interval] | None = None,
-    params: Mapping[str, Interval] | None = None,
-    consts: Mapping[str, Interval] | None = None,
+    variables: Mapping[str, Point] | None = None,
+    params: Mapping[str, Point] | None = None,
+    consts: Mapping[str, Point] | None = None,
     lets: Mapping[str, Expr] | None = None,
     modes: Mapping[str, str | Collection[str]] | None = None,
     time: Interval | None = None,
@@ -54,7 +58,29 @@ def evaluate_interval(
     return walker.walk(expr)
 
 
-_FAILED = object()  # a branch that certainly fails wherever it is taken
+def enclose_real(
+    expr: Expr,
+    *,
+    variables: Mapping[str, Point] | None = None,
+    params: Mapping[str, Point] | None = None,
+    consts: Mapping[str, Point] | None = None,
+    lets: Mapping[str, Expr] | None = None,
+    modes: Mapping[str, str | Collection[str]] | None = None,
+    time: Interval | None = None,
+    possible_failures: list[str] | None = None,
+) -> Interval:
+    """``evaluate_interval`` of a real expression (``expr.type`` is ``Type.REAL``): its Interval."""
+    walker = IntervalWalker(
+        variables=variables, params=params, consts=consts, lets=lets, modes=modes, time=time, possible_failures=possible_failures
+    )
+    return walker.walk_real(expr)
+
+
+class _Failed(enum.Enum):
+    FAILED = "failed"
+
+
+_FAILED = _Failed.FAILED  # a branch that certainly fails wherever it is taken
 
 
 def _no_value(e: Expr) -> InternalError:
@@ -69,34 +95,49 @@ class IntervalWalker(Memo["Interval | Truth"]):
     interval operations raise ``PartialDomainError``, a list's ``append`` records it.
     """
 
+    if TYPE_CHECKING:
+        # The IR is typed (``Expr.type``): a real node's value is an Interval, a boolean node's a
+        # Truth. ``real`` and ``truth`` are the walker's own call ``self(e)`` under those precise
+        # types, ``walk_real`` is ``walk`` of a real expression: the same methods at run time.
+        def real(self, e: Expr) -> Interval: ...
+
+        def truth(self, e: Expr) -> Truth: ...
+
+        def walk_real(self, e: Expr) -> Interval: ...
+
+    else:
+        real = truth = Memo.__call__
+        walk_real = Memo.walk
+
     def __init__(
         self,
         *,
-        variables: Mapping[str, Interval] | None = None,
-        params: Mapping[str, Interval] | None = None,
-        consts: Mapping[str, Interval] | None = None,
+        variables: Mapping[str, Point] | None = None,
+        params: Mapping[str, Point] | None = None,
+        consts: Mapping[str, Point] | None = None,
         lets: Mapping[str, Expr] | None = None,
         modes: Mapping[str, str | Collection[str]] | None = None,
         time: Interval | None = None,
         possible_failures: list[str] | None = None,
     ):
-        self.variables = variables
-        self.params = params
-        self.consts = consts
-        self.lets = lets
-        self.modes = modes
+        # an absent mapping is an empty one: reading a name from it is the caller's bug
+        self.variables: Mapping[str, Point] = {} if variables is None else variables
+        self.params: Mapping[str, Point] = {} if params is None else params
+        self.consts: Mapping[str, Point] = {} if consts is None else consts
+        self.lets: Mapping[str, Expr] = {} if lets is None else lets
+        self.modes: Mapping[str, str | Collection[str]] = {} if modes is None else modes
         self.time = time
-        self.on_partial = None if possible_failures is None else possible_failures.append
+        self.on_partial: OnPartial = None if possible_failures is None else possible_failures.append
 
     def partial(self, message: str) -> None:
         if self.on_partial is None:
             raise PartialDomainError(message)
         self.on_partial(message)
 
-    def conditional(self, e: Expr, condition: str):
-        """Value of ``e`` evaluated only where ``condition`` holds (unknown on the box)."""
+    def conditional(self, e: Expr, condition: str) -> Truth | Literal[_Failed.FAILED]:
+        """Value of the boolean ``e`` evaluated only where ``condition`` holds (unknown on the box)."""
         try:
-            return self(e)
+            return self.truth(e)
         except DomainError as exc:
             if not exc.certain:
                 raise
@@ -105,54 +146,54 @@ class IntervalWalker(Memo["Interval | Truth"]):
 
     # ------------------------------------------------------------ leaves
 
-    def op_num(self, e: Expr):
+    def op_num(self, e: Expr) -> Interval:
         try:
-            return from_fraction(e.payload)  # type: ignore[arg-type]
+            return from_fraction(e.number)
         except (KeyError, TypeError):
             raise _no_value(e) from None
 
-    def op_bool(self, e: Expr):
+    def op_bool(self, e: Expr) -> Truth:
         return bool(e.payload)
 
-    def op_pi(self, e: Expr):
+    def op_pi(self, e: Expr) -> Interval:
         return PI
 
-    def op_time(self, e: Expr):
+    def op_time(self, e: Expr) -> Interval:
         if self.time is None:
             raise _no_value(e)
         return _as_interval(self.time, "the time")
 
-    def op_var(self, e: Expr):
+    def op_var(self, e: Expr) -> Interval:
         try:
-            value = self.variables[e.payload]  # type: ignore[index]
+            value = self.variables[e.name]
         except (KeyError, TypeError):
             raise _no_value(e) from None
         return value if isinstance(value, Interval) else _as_interval(value, f"variable {e.payload!r}")
 
-    def op_param(self, e: Expr):
+    def op_param(self, e: Expr) -> Interval:
         try:
-            value = self.params[e.payload]  # type: ignore[index]
+            value = self.params[e.name]
         except (KeyError, TypeError):
             raise _no_value(e) from None
         return value if isinstance(value, Interval) else _as_interval(value, f"parameter {e.payload!r}")
 
-    def op_const(self, e: Expr):
+    def op_const(self, e: Expr) -> Interval:
         try:
-            value = self.consts[e.payload]  # type: ignore[index]
+            value = self.consts[e.name]
         except (KeyError, TypeError):
             raise _no_value(e) from None
         return value if isinstance(value, Interval) else _as_interval(value, f"constant {e.payload!r}")
 
-    def op_let(self, e: Expr):
+    def op_let(self, e: Expr) -> Interval | Truth:
         try:
-            return self(self.lets[e.payload])  # type: ignore[index]
+            return self(self.lets[e.name])
         except (KeyError, TypeError):
             raise _no_value(e) from None
 
-    def op_mode(self, e: Expr):
+    def op_mode(self, e: Expr) -> Truth:
         try:
-            automaton, mode = e.payload  # type: ignore[misc]
-            current = self.modes[automaton]  # type: ignore[index]
+            automaton, mode = e.mode_ref
+            current = self.modes[automaton]
             if isinstance(current, str):
                 return current == mode
             if mode not in current:
@@ -163,44 +204,44 @@ class IntervalWalker(Memo["Interval | Truth"]):
 
     # ------------------------------------------------------------ logic: the second operand only where it matters
 
-    def op_and(self, e: Expr):
-        a = self(e.args[0])
+    def op_and(self, e: Expr) -> Truth:
+        a = self.truth(e.args[0])
         if a is False:
             return False
         if a is True:
-            return self(e.args[1])
+            return self.truth(e.args[1])
         b = self.conditional(e.args[1], "the left side of 'and' holds")
         return False if b is _FAILED else and3(a, b)
 
-    def op_or(self, e: Expr):
-        a = self(e.args[0])
+    def op_or(self, e: Expr) -> Truth:
+        a = self.truth(e.args[0])
         if a is True:
             return True
         if a is False:
-            return self(e.args[1])
+            return self.truth(e.args[1])
         b = self.conditional(e.args[1], "the left side of 'or' fails")
         return True if b is _FAILED else or3(a, b)
 
-    def op_implies(self, e: Expr):
-        a = self(e.args[0])
+    def op_implies(self, e: Expr) -> Truth:
+        a = self.truth(e.args[0])
         if a is False:
             return True
         if a is True:
-            return self(e.args[1])
+            return self.truth(e.args[1])
         b = self.conditional(e.args[1], "the premise of 'implies' holds")
         return True if b is _FAILED else or3(None, b)
 
-    def op_not(self, e: Expr):
-        return not3(self(e.args[0]))
+    def op_not(self, e: Expr) -> Truth:
+        return not3(self.truth(e.args[0]))
 
-    def op_ite(self, e: Expr):
-        c = self(e.args[0])
+    def op_ite(self, e: Expr) -> Interval | Truth:
+        c = self.truth(e.args[0])
         if c is True:
             return self(e.args[1])
         if c is False:
             return self(e.args[2])
         failures: list[DomainError] = []
-        branches = []
+        branches: list[Interval | Truth] = []
         for branch in e.args[1:]:
             try:
                 branches.append(self(branch))
@@ -216,100 +257,101 @@ class IntervalWalker(Memo["Interval | Truth"]):
         t, f = branches
         if e.type is Type.BOOL:
             return t if t == f else None
+        assert isinstance(t, Interval) and isinstance(f, Interval)  # a real 'if': real branches
         return hull(t, f)
 
     # ------------------------------------------------------------ arithmetic and comparisons
 
-    def op_add(self, e: Expr):
+    def op_add(self, e: Expr) -> Interval:
         a, b = e.args
-        return self(a) + self(b)
+        return self.real(a) + self.real(b)
 
-    def op_sub(self, e: Expr):
+    def op_sub(self, e: Expr) -> Interval:
         a, b = e.args
-        return self(a) - self(b)
+        return self.real(a) - self.real(b)
 
-    def op_mul(self, e: Expr):
+    def op_mul(self, e: Expr) -> Interval:
         a, b = e.args
-        x, y = self(a), self(b)
+        x, y = self.real(a), self.real(b)
         if a is b or a == b:
             return x.sqr()  # the same real twice: x * x >= 0
         return x * y
 
-    def op_div(self, e: Expr):
+    def op_div(self, e: Expr) -> Interval:
         a, b = e.args
-        return self(a).div(self(b), on_partial=self.on_partial)
+        return self.real(a).div(self.real(b), on_partial=self.on_partial)
 
-    def op_pow(self, e: Expr):
+    def op_pow(self, e: Expr) -> Interval:
         a, b = e.args
-        return self(a).pow(self(b), on_partial=self.on_partial)
+        return self.real(a).pow(self.real(b), on_partial=self.on_partial)
 
-    def op_neg(self, e: Expr):
-        return -self(e.args[0])
+    def op_neg(self, e: Expr) -> Interval:
+        return -self.real(e.args[0])
 
-    def op_lt(self, e: Expr):
+    def op_lt(self, e: Expr) -> Truth:
         a, b = e.args
-        return lt(self(a), self(b))
+        return lt(self.real(a), self.real(b))
 
-    def op_le(self, e: Expr):
+    def op_le(self, e: Expr) -> Truth:
         a, b = e.args
-        return le(self(a), self(b))
+        return le(self.real(a), self.real(b))
 
-    def op_gt(self, e: Expr):
+    def op_gt(self, e: Expr) -> Truth:
         a, b = e.args
-        return gt(self(a), self(b))
+        return gt(self.real(a), self.real(b))
 
-    def op_ge(self, e: Expr):
+    def op_ge(self, e: Expr) -> Truth:
         a, b = e.args
-        return ge(self(a), self(b))
+        return ge(self.real(a), self.real(b))
 
-    def op_eq(self, e: Expr):
+    def op_eq(self, e: Expr) -> Truth:
         a, b = e.args
-        return eq(self(a), self(b))
+        return eq(self.real(a), self.real(b))
 
-    def op_ne(self, e: Expr):
+    def op_ne(self, e: Expr) -> Truth:
         a, b = e.args
-        return ne(self(a), self(b))
+        return ne(self.real(a), self.real(b))
 
     # ------------------------------------------------------------ functions
 
-    def op_sin(self, e: Expr):
-        return self(e.args[0]).sin()
+    def op_sin(self, e: Expr) -> Interval:
+        return self.real(e.args[0]).sin()
 
-    def op_cos(self, e: Expr):
-        return self(e.args[0]).cos()
+    def op_cos(self, e: Expr) -> Interval:
+        return self.real(e.args[0]).cos()
 
-    def op_tan(self, e: Expr):
-        return self(e.args[0]).tan(on_partial=self.on_partial)
+    def op_tan(self, e: Expr) -> Interval:
+        return self.real(e.args[0]).tan(on_partial=self.on_partial)
 
-    def op_asin(self, e: Expr):
-        return self(e.args[0]).asin(on_partial=self.on_partial)
+    def op_asin(self, e: Expr) -> Interval:
+        return self.real(e.args[0]).asin(on_partial=self.on_partial)
 
-    def op_acos(self, e: Expr):
-        return self(e.args[0]).acos(on_partial=self.on_partial)
+    def op_acos(self, e: Expr) -> Interval:
+        return self.real(e.args[0]).acos(on_partial=self.on_partial)
 
-    def op_atan(self, e: Expr):
-        return self(e.args[0]).atan()
+    def op_atan(self, e: Expr) -> Interval:
+        return self.real(e.args[0]).atan()
 
-    def op_atan2(self, e: Expr):
+    def op_atan2(self, e: Expr) -> Interval:
         a, b = e.args
-        return atan2(self(a), self(b))
+        return atan2(self.real(a), self.real(b))
 
-    def op_sqrt(self, e: Expr):
-        return self(e.args[0]).sqrt(on_partial=self.on_partial)
+    def op_sqrt(self, e: Expr) -> Interval:
+        return self.real(e.args[0]).sqrt(on_partial=self.on_partial)
 
-    def op_exp(self, e: Expr):
-        return self(e.args[0]).exp()
+    def op_exp(self, e: Expr) -> Interval:
+        return self.real(e.args[0]).exp()
 
-    def op_log(self, e: Expr):
-        return self(e.args[0]).log(on_partial=self.on_partial)
+    def op_log(self, e: Expr) -> Interval:
+        return self.real(e.args[0]).log(on_partial=self.on_partial)
 
-    def op_abs(self, e: Expr):
-        return abs(self(e.args[0]))
+    def op_abs(self, e: Expr) -> Interval:
+        return abs(self.real(e.args[0]))
 
-    def op_min(self, e: Expr):
+    def op_min(self, e: Expr) -> Interval:
         a, b = e.args
-        return self(a).minimum(self(b))
+        return self.real(a).minimum(self.real(b))
 
-    def op_max(self, e: Expr):
+    def op_max(self, e: Expr) -> Interval:
         a, b = e.args
-        return self(a).maximum(self(b))
+        return self.real(a).maximum(self.real(b))
