@@ -143,7 +143,10 @@ class Averaged:
         return self.A.norm_inf()
 
 
-def flow_jacobian(A: IMat | Scaled | Averaged, h: float, *, order: int = 24) -> IMat | None:
+JacobianEnclosure = IMat | Scaled | Averaged  # what encloses df/dx over a step's tube
+
+
+def flow_jacobian(A: JacobianEnclosure, h: float, *, order: int = 24) -> IMat | None:
     """An enclosure of Phi(h) for Phi' = A(t) Phi, Phi(0) = I, A(t) in [A] (None if h ||A|| is
     too large for the series to be bounded at this order).
 

@@ -14,7 +14,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from ..numeric.lohner import Deviation, IMat, flow_jacobian
+from ..numeric.lohner import Deviation, IMat, JacobianEnclosure, flow_jacobian
 from ..numeric.taylor import TM
 from .flowpipe import Step
 from .flowpipe import step as flow_step
@@ -35,7 +35,7 @@ def carry(
     st: Step,
     field,
     time_at: Callable[[float], TM],
-    jacobian: Callable[[list[TM]], IMat | None],
+    jacobian: Callable[[list[TM]], JacobianEnclosure | None],
     *,
     above: float,
     rate: float,
@@ -68,10 +68,12 @@ def carry(
     phi = flow_jacobian(A, st.h) if A is not None else None
     moved = None
     if phi is not None:
+        assert core_step is not None  # phi needs A, A the core's step
         local = IMat.from_bounds([x.rem[0] for x in core_step.end], [x.rem[1] for x in core_step.end])
         moved = deviation.advance(phi, local)
     if moved is None:
         return Carried(list(st.end), None, math.inf, 1)
+    assert core_step is not None and A is not None  # moved needs phi
     box = moved.hull()
     lo, hi = box.lo, box.hi
     keep = set(fixed)

@@ -7,7 +7,8 @@ holds the Jacobian at every point the runs of the step can be at.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,7 +21,31 @@ from ..numeric.tmeval import Unsupported
 from .conditions import is_static
 from .evaluation import Evaluation, interval_of
 
-Entry = tuple[int, int, Expr]  # (i, j, d f_i / d x_j), nonzero
+
+class Entry(NamedTuple):
+    """A nonzero entry of a flow's Jacobian: d f_i / d x_j."""
+
+    i: int
+    j: int
+    derivative: Expr
+
+
+def _nonzero_entries(names: Sequence[str], flows: Mapping[str, Expr]) -> list[Entry] | None:
+    """The nonzero entries of the Jacobian of ``flows`` over the variables ``names``, row by row;
+    None if one has no symbolic derivative."""
+    entries: list[Entry] = []
+    for i, name in enumerate(names):
+        e = flows.get(name)
+        if e is None:
+            continue
+        for j, wrt in enumerate(names):
+            try:
+                d = derivative(e, Op.VAR, wrt)
+            except NotDifferentiable:
+                return None
+            if not (d.op is Op.NUM and d.payload == 0):
+                entries.append(Entry(i, j, d))
+    return entries
 
 
 class Jacobians:
@@ -34,22 +59,7 @@ class Jacobians:
     def entries(self, modes: tuple[int, ...], flows: dict[str, Expr]) -> list[Entry] | None:
         """The nonzero entries (i, j, d f_i / d x_j) of the flow's Jacobian, or None."""
         if modes not in self._entries:
-            entries = []
-            for i, name in enumerate(self.var_names):
-                e = flows.get(name)
-                if e is None:
-                    continue
-                for j, wrt in enumerate(self.var_names):
-                    try:
-                        d = derivative(e, Op.VAR, wrt)
-                    except NotDifferentiable:
-                        entries = None
-                        break
-                    if not (d.op is Op.NUM and d.payload == 0):
-                        entries.append((i, j, d))
-                if entries is None:
-                    break
-            self._entries[modes] = entries
+            self._entries[modes] = _nonzero_entries(self.var_names, flows)
         return self._entries[modes]
 
     def params(self) -> dict[str, Interval]:

@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 
-from ..numeric.lohner import IMat
+from ..numeric.lohner import JacobianEnclosure
 from ..numeric.taylor import TM, tm_reciprocal
 from ..numeric.tmeval import Unsupported
 from .carry import carry
@@ -69,7 +69,7 @@ def to_surface(
     time_at: Callable[[float], TM],
     on_step: Callable[[Step], None],
     *,
-    jacobian: Callable[[list[TM]], IMat | None] | None = None,
+    jacobian: Callable[[list[TM]], JacobianEnclosure | None] | None = None,
     fixed: Sequence[int] = (),
     lohner_above: float = 1e-10,
     lohner_rate: float = 5.0,
