@@ -20,14 +20,14 @@ raises the backend's own "unsupported" error), never by falling through.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import ClassVar, Generic, TypeVar
+from typing import Any, ClassVar, Generic, TypeVar
 
 from ..errors import InternalError
 from .nodes import Expr, Op
 
 R = TypeVar("R")
 
-Rule = Callable[["Walker", Expr], object]
+Rule = Callable[[Any, Expr], Any]  # an op_ method of a Walker subclass (its own R: a ClassVar cannot say so)
 
 
 def method_name(op: Op) -> str:
@@ -54,7 +54,7 @@ class Walker(Generic[R]):
             rule = self._rules[e.op]
         except KeyError:
             raise InternalError(f"{type(self).__name__} has no rule for the operator {e.op.value!r}") from None
-        return rule(self, e)  # type: ignore[return-value]
+        return rule(self, e)
 
 
 class Memo(Walker[R]):

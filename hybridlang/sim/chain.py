@@ -47,56 +47,56 @@ class Batch(Protocol[Part]):
     options: SimOptions
     until: float
 
-    def by_modes(self, parts: list) -> list:
+    def by_modes(self, parts: list[Part]) -> list[Part]:
         """The runs of ``parts`` regrouped by mode vector (the parts of one step of the chain)."""
 
-    def first_enabled(self, part, first: bool):
+    def first_enabled(self, part: Part, first: bool):
         """Per run, the first enabled jump in declaration order, or -1: with the instant's flags
         (``first``: the chain has not jumped yet), else with the boundary truths."""
 
-    def first_violated(self, part, first: bool):
+    def first_violated(self, part: Part, first: bool):
         """Per run, the first invariant that fails, or -1, with the flags ``first_enabled`` used."""
 
-    def by_choice(self, part, choice) -> Iterable[tuple[int, object]]:
+    def by_choice(self, part: Part, choice) -> Iterable[tuple[int, Part]]:
         """The runs of ``part`` by their choice: (jump index or -1, the part that chose it)."""
 
-    def reset(self, part, j: int):
+    def reset(self, part: Part, j: int):
         """Per run, the state after jump j's reset (of the pre-jump state)."""
 
     def not_finite(self, values):
         """Per run, whether a state has a value that is not finite."""
 
-    def take_jump(self, part, j: int, new):
+    def take_jump(self, part: Part, j: int, new) -> Part:
         """Jump j for every run of ``part``, to the states ``new``: the event, the target modes,
         and the boundary without the quantities the reset changes. Returns the part after it."""
 
-    def note_jump_instants(self, part):
+    def note_jump_instants(self, part: Part) -> Part | None:
         """Each run's chain that jumped is one jump instant more (``RunState.note_jump_instant``);
         a Zeno run ends. Returns the part without those, or None."""
 
-    def invariant_text(self, part, k: int) -> str: ...
+    def invariant_text(self, part: Part, k: int) -> str: ...
 
-    def at_rest(self, part):
+    def at_rest(self, part: Part):
         """Per run, whether its flow is at rest: no flow mentions time, every derivative is 0."""
 
-    def times(self, part):
+    def times(self, part: Part):
         """Per run, its instant."""
 
-    def each(self, part, where=None) -> Iterable[tuple[RunState, int]]:
+    def each(self, part: Part, where=None) -> Iterable[tuple[RunState, int]]:
         """The runs of ``part`` (where ``where`` holds), each with its modes, time and state set
         (``RunState.t``, ``y``), and its position in the part (for ``pick``)."""
 
     def pick(self, values, c: int):
         """The value of the run at position ``c`` of a part."""
 
-    def without(self, part, where, *values):
+    def without(self, part: Part, where, *values):
         """The part (and per-run ``values``) without the runs where ``where`` holds: a tuple
         whose first item is None when no run is left."""
 
     def end(self, run: RunState, stop: messages.Stop) -> None:
         """The run ends (the single run raises ``stop``)."""
 
-    def start_segments(self, part, jumped: bool) -> None:
+    def start_segments(self, part: Part, jumped: bool) -> None:
         """A new integration segment for each run; ``jumped``: whether its chain jumped (its
         boundary then decides the atoms it starts with)."""
 

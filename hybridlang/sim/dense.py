@@ -55,7 +55,7 @@ class Hermite:
         return self._combine(*GRID_WEIGHTS)
 
 
-def hermite_inner(reads: tuple[int, ...], h: float, y0: list, f0: list, y1: list, f1: list) -> list[list]:
+def hermite_inner(reads: tuple[int, ...], h: float, y0: list, f0: list, y1: list, f1: list) -> list[Values]:
     """Hermite(t0, y0, f0, t0 + h, y1, f1).grid() at the inner instants, for the variables
     ``reads`` (the others as in y1), from the ends as floats: the same operations in the same
     order as the interpolant's numpy evaluation, so the same values."""

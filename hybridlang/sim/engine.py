@@ -56,6 +56,8 @@ class _Refine(Exception):
 class Simulator:
     """Runs one system; the generated code of each visited combination of modes is cached."""
 
+    _vector_code: object  # the ensemble's vectorized code of it, once generated (set by ensemble.lockstep)
+
     def __init__(self, system: System):
         self.system = system
         self.codegen = CodeGenerator(system)
@@ -118,6 +120,8 @@ class Simulator:
 
 class _Run(RunState):
     """One simulation while it runs: its state, its samples, its integration segments."""
+
+    y: np.ndarray  # the state, from the start
 
     def __init__(self, sim: Simulator, initial, params, options: SimOptions, until: float, scenario):
         super().__init__(sim, initial, params, options, until, scenario)
@@ -239,6 +243,7 @@ class _Run(RunState):
                 if has_rates and (not look or opts.method in EXPLICIT_METHODS):
                     ends_new, g_new = (y_new.tolist(), solver.f.tolist()), code.atoms(t_new, y_new)
                     if g_old is None:
+                        assert f_old is not None  # an explicit method: not looking is for DOP853 only
                         g_old, ends_old = code.atoms(t_old, self.y), (self.y.tolist(), f_old.tolist())
                     scan = inner_turns(code, t_old, t_new, g_old, g_new, ends_old, ends_new, r_old, r_new)
                     look = look or scan

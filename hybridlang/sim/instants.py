@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -210,7 +211,7 @@ def boundary_truths(exprs, zeros: set) -> tuple:
     return tuple(out)
 
 
-class Context:
+class Context(Protocol):
     """What the rules need from a run (``engine._Run`` provides it)."""
 
     def atom_exprs(self, code) -> tuple: ...
@@ -358,12 +359,12 @@ def crossing_flags(ops: tuple, mask: int, hits: tuple) -> tuple[tuple, tuple]:
     0 as it stood before its crossing (it leaves the set where it holds), and just before the
     instant no guard held and every invariant did. The single run's ``crossings`` and the
     ensemble's (tabulated per pattern of hits, ``ensemble_jumps``) both take their flags here."""
-    after = [None] * len(ops)
-    at = [None] * len(ops)
+    after_list: list[bool | None] = [None] * len(ops)
+    at: list[bool | None] = [None] * len(ops)
     for i in hits:
-        after[i] = after_value(ops[i], bool(mask >> i & 1))
+        after_list[i] = after_value(ops[i], bool(mask >> i & 1))
         at[i] = AT_ZERO[ops[i]]
-    after = tuple(after)
+    after = tuple(after_list)
     if any(AT_ZERO[ops[i]] != off_boundary_truth(ops[i], bool(mask >> i & 1)) for i in hits):
         return after, tuple(at)
     return after, after

@@ -13,6 +13,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import NamedTuple
 
+import numpy as np
+
 from . import zeno
 from .instants import MAX_UNCERTAIN
 from .options import SimOptions
@@ -60,7 +62,7 @@ class RunState:
         self.codes: dict[tuple[int, ...], ModeCode] = {}  # the generated code per visited mode vector
         self.modes: tuple[int, ...] = sim.initial_modes
         self.t = 0.0
-        self.y = None
+        self.y: np.ndarray | None = None  # the state (an ensemble sets it where a rule reads it)
         self.events: list = []  # result.Event
         self.jump_times = zeno.JumpTimes()  # chattering and accumulating jump times
         self.uncertain: list[tuple[float, str]] = []  # instants floating point could not decide

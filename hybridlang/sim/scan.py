@@ -11,6 +11,7 @@ towards 0 to ``first_instant``, run by run, on the dense output it computed.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from .crossing import first_crossings
 from .instants import AT_ZERO, EPS, INTERIOR, Decision, off_boundary_truth, safe_rates, time_tol, value_tol
@@ -110,7 +111,7 @@ def first_instant(
 
     ``scan``: look at the inner instants and the atoms' extrema (False: only the ends, as for a
     step in which no atom turns, or the look a hair past the end time)."""
-    points = []  # (t, probed state or None, touch atoms)
+    points: list[tuple[float, Any, tuple[int, ...]]] = []  # (t, probed state or None, touch atoms)
     if scan and t1 > t0:
         h = t1 - t0
         ts = [t0 + f * h for f in INTERIOR]
@@ -139,7 +140,7 @@ def first_instant(
             m = code.monitor(t, y)
             if m < 0:
                 continue  # not finite there: left to the step's ends
-        touches = ()
+        touches: tuple[int, ...] = ()
         if ext:
             k = ext[0]
             g = code.atoms(t, y)[k]
@@ -228,13 +229,13 @@ def touch(ctx, code, t: float, y, mask: int, touches: tuple):
     and invariants with those atoms on their boundary; uncertain when that differs from the
     decision with them off it."""
     n = len(code.atom_ops)
-    at = [None] * n
-    off = [None] * n
+    at_list: list[bool | None] = [None] * n
+    off_list: list[bool | None] = [None] * n
     for k in touches:
         op = code.atom_ops[k]
-        at[k] = AT_ZERO[op]
-        off[k] = off_boundary_truth(op, bool(mask >> k & 1))
-    at, off = tuple(at), tuple(off)
+        at_list[k] = AT_ZERO[op]
+        off_list[k] = off_boundary_truth(op, bool(mask >> k & 1))
+    at, off = tuple(at_list), tuple(off_list)
     try:
         j_at, v_at = code.enabled(t, y, at), code.violated(t, y, at)
         j_off, v_off = code.enabled(t, y, off), code.violated(t, y, off)

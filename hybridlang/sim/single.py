@@ -63,6 +63,7 @@ class Chain:
             return code.enabled(run.t, run.y, self.boundary_flags(code, part.zeros))
         if part.after is None:
             return code.enabled(run.t, run.y, no_force(len(code.atom_ops)))
+        assert part.at is not None  # a decision's flags: both or neither
         return instants.first_enabled(code.enabled, run.t, run.y, part.after, part.at)
 
     def first_violated(self, part: Standing, first: bool) -> int:
@@ -72,6 +73,7 @@ class Chain:
             return code.violated(run.t, run.y, self.boundary_flags(code, part.zeros))
         if part.after is None:
             return code.violated(run.t, run.y, no_force(len(code.atom_ops)))
+        assert part.at is not None  # a decision's flags: both or neither
         return instants.first_violated(code.violated, run.t, run.y, part.after, part.at)
 
     def boundary_flags(self, code, zeros: set) -> tuple:

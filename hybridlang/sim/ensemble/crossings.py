@@ -8,6 +8,8 @@ in the batch) or per (run, atom) pair.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from ...ir.nodes import Op
@@ -30,6 +32,7 @@ class At:
     the state there once evaluated (``y``)."""
 
     __slots__ = ("positions", "t", "y")
+    y: np.ndarray | None
 
     def __init__(self, positions: np.ndarray, t: np.ndarray):
         self.positions, self.t, self.y = positions, t, None
@@ -161,6 +164,7 @@ class Crossings:
         if not found.any():
             return None, pending
         HF, FV, HFa, FVa, need = flags
+        assert at.y is not None  # evaluated by enabled_or_violated
         decided = Decided(
             at.positions[found],
             at.t[found],
@@ -186,16 +190,20 @@ def flags_by_pattern(memo: dict, code, hits: np.ndarray, befores: np.ndarray):
     HF, FV = np.zeros((k, m), dtype=bool), np.zeros((k, m), dtype=bool)
     HFa, FVa = np.zeros((k, m), dtype=bool), np.zeros((k, m), dtype=bool)
     need = np.zeros(m, dtype=bool)
-    groups: dict[tuple[int, int], list[int]] = {}
+    groups: Mapping[tuple[int, int], np.ndarray | list[int]]  # the runs (columns) of each pattern
     if k <= 62:
         keys = np.stack([np.asarray(hits, dtype=np.int64), np.asarray(befores, dtype=np.int64)])
         patterns, inverse = np.unique(keys, axis=1, return_inverse=True)
         inverse = inverse.reshape(-1)
+        by_array: dict[tuple[int, int], np.ndarray] = {}
         for j, key in enumerate(patterns.T.tolist()):
-            groups[tuple(key)] = np.flatnonzero(inverse == j)
+            by_array[tuple(key)] = np.flatnonzero(inverse == j)
+        groups = by_array
     else:  # more atoms than an int64 has bits: Python integers
+        by_list: dict[tuple[int, int], list[int]] = {}
         for c, key in enumerate(zip(np.asarray(hits).tolist(), np.asarray(befores).tolist())):
-            groups.setdefault((int(key[0]), int(key[1])), []).append(c)
+            by_list.setdefault((int(key[0]), int(key[1])), []).append(c)
+        groups = by_list
     for (hit_bits, before_bits), cols in groups.items():
         flags = table.get((hit_bits, before_bits))
         if flags is None:

@@ -33,9 +33,10 @@ class FirstLook:
         self.n = n
         self._setup: dict = {}
 
-    def first_look(self, code, cols, times, y, y_new, K, h, p, ymag, mask, g_old, g_new) -> np.ndarray:
+    def first_look(self, code, cols, times, y, y_new, K, h, p, ymag, mask, g_old, g_new) -> tuple[np.ndarray, np.ndarray]:
         """scan_interior's first look, on the cubic Hermite interpolant: which runs it looks at
-        again on the exact dense output. ``times``: the inner instants (instants, runs).
+        again on the exact dense output, and the atoms at the inner instants. ``times``: the
+        inner instants (instants, runs).
 
         Only the variables the atoms read are interpolated, at the four instants in one array
         (the same element-wise operations as one instant at a time, so the same values), and the

@@ -15,8 +15,10 @@ choose, float literals and operators; no text of a spec reaches it.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import functools
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -58,30 +60,33 @@ class NumpyEmitter(PythonEmitter):
     ATOM_TRUTH = "_np.where(HF[{k}], FV[{k}], {test})"
 
 
+VectorFunction = Callable[..., np.ndarray]  # generated: (t, Y, P, ...) -> an array with a column per run
+
+
 @dataclass(frozen=True)
 class VectorCode:
     """The vectorized flow and atoms of one combination of modes."""
 
     modes: tuple[int, ...]
-    rhs: object  # rhs(t, Y, P) -> (n, m)
-    atoms: object  # atoms(t, Y, P) -> (k, m)
+    rhs: VectorFunction  # rhs(t, Y, P) -> (n, m)
+    atoms: VectorFunction  # atoms(t, Y, P) -> (k, m)
     atom_ops: tuple[Op, ...]
     source: str
     # guards(t, Y, P, HF, FV) -> (m,) the first enabled jump or -1; violated(...) -> the first
     # invariant that fails or -1. Atom k takes FV[k] where HF[k] (the engine's crossing and
     # boundary flags), else (lhs - rhs) op 0.
-    guards: object = None
-    violated: object = None
-    resets: tuple = ()  # reset_j(t, Y, P) -> (n, m) the state after jump j
+    guards: VectorFunction
+    violated: VectorFunction
+    rates: VectorFunction  # rates(t, Y, P) -> (k, m): each atom's derivative along the flow (0 where it has none)
+    scales: VectorFunction  # scales(t, Y, P) -> (k, m): each atom's max(|lhs|, |rhs|) (codegen's scales)
+    resets: tuple[VectorFunction, ...] = ()  # reset_j(t, Y, P) -> (n, m) the state after jump j
     atom_sides: tuple = ()  # (lhs, rhs) of each atom
     reset_vars: tuple = ()  # the variables each jump resets
     jumps: tuple = ()  # codegen.JumpRef of each jump
     invariant_texts: tuple = ()
     time_dependent: bool = False
     atom_reads: tuple = ()  # the variables (indices) the atoms read; atoms(t, Y, P) reads only these rows of Y
-    rates: object = None  # rates(t, Y, P) -> (k, m): each atom's derivative along the flow (0 where it has none)
     rate_ok: tuple = ()  # which atoms have a rate
-    scales: object = None  # scales(t, Y, P) -> (k, m): each atom's max(|lhs|, |rhs|) (codegen's scales)
     atom_exact: tuple = ()  # which atoms read no variable
 
 
@@ -103,7 +108,7 @@ class VectorCodeGenerator:
         cg = self.codegen
         parts = cg.parts(modes)
         source = _VectorSource(cg, parts).text()
-        namespace = {"_np": np, "__builtins__": {}}
+        namespace: dict[str, Any] = {"_np": np, "__builtins__": {}}  # the generated functions land here
         exec(compile(source, "<hybridlang vectorized>", "exec"), namespace)  # our source alone
         atoms = parts.atoms
         return VectorCode(
@@ -160,7 +165,7 @@ class _VectorSource(ModeSource):
             ),
         ]
         for j, rs in enumerate(p.reset_exprs):
-            out.append(self.define(f"reset{j}(t, Y, P)", [e for _, e in rs], lambda em, rs=rs: self.reset(em, rs)))
+            out.append(self.define(f"reset{j}(t, Y, P)", [e for _, e in rs], functools.partial(self.reset, rs=rs)))
         return out
 
     def rhs(self, em: PythonEmitter) -> list[str]:
