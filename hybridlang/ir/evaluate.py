@@ -60,7 +60,14 @@ def evaluate(
 ) -> Value:
     """Evaluate ``expr``; raises ``EvaluationError`` where a real value does not exist."""
     # an absent mapping is an empty one: reading a name from it is the caller's bug (``_leaf``)
-    return Evaluator(variables or {}, params or {}, consts or {}, lets or {}, modes or {}, time).walk(expr)
+    return Evaluator(
+        {} if variables is None else variables,
+        {} if params is None else params,
+        {} if consts is None else consts,
+        {} if lets is None else lets,
+        {} if modes is None else modes,
+        time,
+    ).walk(expr)
 
 
 def _leaf(read: Callable[[Evaluator, Expr], Value]) -> Callable[[Evaluator, Expr], Value]:
