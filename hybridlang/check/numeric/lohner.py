@@ -143,7 +143,10 @@ class Averaged:
         return self.A.norm_inf()
 
 
-def flow_jacobian(A: IMat | Scaled | Averaged, h: float, *, order: int = 24) -> IMat | None:
+JacobianEnclosure = IMat | Scaled | Averaged  # what encloses df/dx over a step's tube
+
+
+def flow_jacobian(A: JacobianEnclosure, h: float, *, order: int = 24) -> IMat | None:
     """An enclosure of Phi(h) for Phi' = A(t) Phi, Phi(0) = I, A(t) in [A] (None if h ||A|| is
     too large for the series to be bounded at this order).
 
@@ -151,9 +154,10 @@ def flow_jacobian(A: IMat | Scaled | Averaged, h: float, *, order: int = 24) -> 
     k(t1)..k(tk) M(t1)..M(tk), each in [lo^k, hi^k] [M]^k, so it lies in h^k / k! [lo^k, hi^k] [M]^k.
     For ``Averaged``: the first term, the integral of A(t) over the step, is ``first``; the
     others are bounded by [A] as above."""
-    first = None
+    first: IMat | None = None
     if isinstance(A, Averaged):
-        A, first = A.A, A.first
+        first = A.first
+        A = A.A
     if isinstance(A, Scaled):
         if not 0.0 <= A.lo <= A.hi:
             return None
