@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from ..errors import InternalError
 from ..ir.evaluate import power
@@ -322,11 +322,12 @@ class ModeCode:
     """Everything the simulator runs while the automata are in one combination of modes."""
 
     modes: tuple[int, ...]
-    rhs: object
-    atoms: object
-    monitor: object
-    enabled: object
-    violated: object
+    # the generated functions (their signatures in CodeGenerator.mode_code's source)
+    rhs: Callable[..., Any]  # rhs(t, y): the derivatives
+    atoms: Callable[..., Any]  # atoms(t, y): each atom's lhs - rhs
+    monitor: Callable[..., Any]  # monitor(t, y): the atoms' truths as a bit mask
+    enabled: Callable[..., Any]  # enabled(t, y, f): the first enabled jump, or -1
+    violated: Callable[..., Any]  # violated(t, y, f): the first violated invariant, or -1
     resets: tuple
     jumps: tuple[JumpRef, ...]
     atom_ops: tuple[Op, ...]
@@ -334,8 +335,8 @@ class ModeCode:
     time_dependent: bool  # a flow, guard or invariant mentions time
     source: str
     atom_reads: tuple[int, ...] = ()  # the variables (indices) the atoms read
-    rates: object = None  # rates(t, y): each atom's d/dt along the flow (its Lie derivative)
-    scales: object = None  # scales(t, y): per atom max(|lhs|, |rhs|)
+    rates: Callable[..., Any] | None = None  # rates(t, y): each atom's d/dt along the flow (its Lie derivative)
+    scales: Callable[..., Any] | None = None  # scales(t, y): per atom max(|lhs|, |rhs|)
     rate_ok: tuple[bool, ...] = ()  # which atoms have a rate (the others: abs, min, max, if, ...)
     atom_exact: tuple[bool, ...] = ()  # which atoms read no variable (only time and parameters)
     rate_reads: tuple[int, ...] = ()  # the variables (indices) the rates read
@@ -407,8 +408,11 @@ class _ScalarSource(ModeSource):
             self.define("violated(t, y, f)", self.atom_roots, lambda em: self.first(em, p.invariants, "not {}")),
         ]
         for j, rs in enumerate(p.reset_exprs):
-            out.append(self.define(f"reset{j}(t, y)", [e for _, e in rs], lambda em, rs=rs: self.reset(em, rs)))
+            out.append(self.define(f"reset{j}(t, y)", [e for _, e in rs], self.reset_body(rs)))
         return out
+
+    def reset_body(self, rs: Sequence[tuple[int, Expr]]) -> Body:
+        return lambda em: self.reset(em, rs)
 
     def rhs(self, em: PythonEmitter) -> list[str]:
         return [f"return [{', '.join(em(d) for d in self.parts.derivs)}]" if self.n else "return []"]
@@ -498,7 +502,7 @@ class CodeGenerator:
     def _build(self, modes: tuple[int, ...]) -> CompiledModes:
         p = self.parts(modes)
         source = _ScalarSource(self, p).text()
-        namespace = dict(_NAMESPACE)
+        namespace: dict[str, Any] = dict(_NAMESPACE)
         code = compile(source, "<hybridlang generated>", "exec")
         exec(code, namespace)  # the source is ours alone: see the module docstring
         return CompiledModes(
