@@ -1,6 +1,7 @@
 """The rules of an instant: where, inside one integrator step, a guard starts to hold or an
-invariant stops holding. The single-run simulator (``engine``) and the ensemble (``ensemble``,
-``ensemble_jumps``) both decide their instants here.
+invariant stops holding. The single-run simulator (``engine``, ``single``, ``scan``) and the
+ensemble (``ensemble.lockstep``, ``ensemble.batch``, ``ensemble.crossings``) both decide their
+instants here.
 
 Every comparison of a current guard or invariant is an *atom* g = lhs - rhs, tracked by one
 boolean (``track``). Inside a step, on the step's dense output:
@@ -172,8 +173,8 @@ class Decision:
 # met there still stand exactly on their boundary: every atom of the next modes comparing the
 # same two quantities (either way round) is evaluated with lhs - rhs = 0, until a reset changes
 # a variable they read. The single run keeps the set of those pairs of sides; the ensemble
-# keeps the same rule as tables over its mode vectors (ensemble_jumps.boundary_table and
-# reset_table), built from these predicates.
+# keeps the same rule as tables over its mode vectors (ensemble.batch's boundary_table),
+# built from these predicates.
 
 
 def sides(atom) -> tuple:
@@ -358,7 +359,7 @@ def crossing_flags(ops: tuple, mask: int, hits: tuple) -> tuple[tuple, tuple]:
     (0: ``AT_ZERO``). ``at is after`` when the instant adds nothing: each crossing atom stands at
     0 as it stood before its crossing (it leaves the set where it holds), and just before the
     instant no guard held and every invariant did. The single run's ``crossings`` and the
-    ensemble's (tabulated per pattern of hits, ``ensemble_jumps``) both take their flags here."""
+    ensemble's (tabulated per pattern of hits, ``ensemble.crossings``) both take their flags here."""
     after_list: list[bool | None] = [None] * len(ops)
     at: list[bool | None] = [None] * len(ops)
     for i in hits:
