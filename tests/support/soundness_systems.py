@@ -67,20 +67,85 @@ def _short(rng: random.Random, lo: float, hi: float, digits: int = 2) -> float:
     return round(rng.uniform(lo, hi), digits)
 
 
-def _event_props(t: float, d: float, target: str) -> tuple[list[str], dict[str, str]]:
-    """reach_late / reach_early / ev_late / ev_early around an event at time t into ``target``."""
-    lines = [
-        f"property reach_late: reachable {target} within {num(t * (1 + d))}",
-        f"property reach_early: reachable {target} within {num(t * (1 - d))}",
-        f"property ev_late: eventually {target} within {num(t * (1 + d))}",
-        f"property ev_early: eventually {target} within {num(t * (1 - d))}",
-    ]
-    truth = {"reach_late": "witnessed", "reach_early": "unreachable", "ev_late": "proved", "ev_early": "violated"}
-    return lines, truth
+@dataclass
+class _Props:
+    """An instance's properties in the order the spec states them: each line with its truth."""
+
+    lines: list[str] = field(default_factory=list)
+    truth: dict[str, str] = field(default_factory=dict)
+
+    def add(self, name: str, claim: str, truth: str) -> None:
+        self.lines.append(f"property {name}: {claim}")
+        self.truth[name] = truth
+
+    def event(self, target: str, d: float, early: float, late: float | None = None) -> None:
+        """reach_late / reach_early around the first instant ``early`` at which a run enters
+        ``target``, ev_late / ev_early around the instant ``late`` (default: the same) by which
+        every run has."""
+        late = early if late is None else late
+        self.add("reach_late", f"reachable {target} within {num(early * (1 + d))}", "witnessed")
+        self.add("reach_early", f"reachable {target} within {num(early * (1 - d))}", "unreachable")
+        self.add("ev_late", f"eventually {target} within {num(late * (1 + d))}", "proved")
+        self.add("ev_early", f"eventually {target} within {num(late * (1 - d))}", "violated")
+
+    def tight(self, names: tuple[str, str], claim: str, proved: float, violated: float, suffix: str = "") -> None:
+        """``always claim proved``, proved, and ``always claim violated``, violated."""
+        self.add(names[0], f"always {claim} {num(proved)}{suffix}", "proved")
+        self.add(names[1], f"always {claim} {num(violated)}{suffix}", "violated")
+
+    def upper(self, expr: str, top: float, d: float, name: str = "max") -> None:
+        """{name}_above / {name}_below: ``expr`` stays below ``top`` (1 + d), not below top (1 - d)."""
+        self.tight((f"{name}_above", f"{name}_below"), f"{expr} <=", top * (1 + d), top * (1 - d))
 
 
 def _spec(name: str, horizon: float, body: list[str]) -> str:
     return "\n".join([f"system {name}", f"horizon {num(horizon)}", *body]) + "\n"
+
+
+def _automaton(*initial: str, modes: tuple[str, ...] = ("B",)) -> list[str]:
+    """automaton C: the initial mode A with the lines ``initial`` (flow, invariant, jumps), then the
+    empty ``modes``."""
+    return [
+        "automaton C {",
+        "  initial mode A {",
+        *(f"    {line}" for line in initial),
+        "  }",
+        *(f"  mode {m} {{ }}" for m in modes),
+        "}",
+    ]
+
+
+def _one_jump(
+    family: str,
+    index: int,
+    variant: str,
+    text: str,
+    props: _Props,
+    horizon: float,
+    t: float,
+    *,
+    to: str = "B",
+    point_events: bool = False,
+    earliest: float | None = None,
+) -> Instance:
+    """An instance whose nominal run takes one jump, C: A -> ``to`` at ``t``; reach_late holds at
+    ``earliest`` (default: t) at the soonest."""
+    return Instance(
+        family,
+        index,
+        variant,
+        text,
+        props.truth,
+        ((t, "C", "A", to),),
+        horizon,
+        point_events=point_events,
+        earliest={"reach_late": t if earliest is None else earliest},
+    )
+
+
+def _rate_to_b(rate: str, a: float) -> list[str]:
+    """automaton C, a mode a line: A (x' = rate) jumps to the empty B when x >= a."""
+    return ["automaton C {", f"  initial mode A {{ flow {{ x' = {rate} }}; jump B when x >= {num(a)} }}", "  mode B { }", "}"]
 
 
 # ---------------------------------------------------------------- families
@@ -95,29 +160,14 @@ def clock_point(rng: random.Random, index: int) -> Instance:
     guard = {"and": f"x >= {num(a)} and x <= {num(a)}", "eq": f"x == {num(a)}", "in": f"x in [{num(a)}, {num(a)}]"}[variant]
     t = a / c
     horizon = 2 * t
-    lines, truth = _event_props(t, d, "C.B")
+    props = _Props()
+    props.event("C.B", d, t)
+    props.upper("x", a, d)
+    props.add("stays", "always C.A", "violated")
     text = _spec(
-        "ClockPoint",
-        horizon,
-        [
-            "var x = 0",
-            "automaton C {",
-            "  initial mode A {",
-            f"    flow {{ x' = {num(c)} }}",
-            f"    jump B when {guard}",
-            "  }",
-            "  mode B { }",
-            "}",
-            *lines,
-            f"property max_above: always x <= {num(a * (1 + d))}",
-            f"property max_below: always x <= {num(a * (1 - d))}",
-            "property stays: always C.A",
-        ],
+        "ClockPoint", horizon, ["var x = 0", *_automaton(f"flow {{ x' = {num(c)} }}", f"jump B when {guard}"), *props.lines]
     )
-    truth |= {"max_above": "proved", "max_below": "violated", "stays": "violated"}
-    return Instance(
-        "clock_point", index, variant, text, truth, ((t, "C", "A", "B"),), horizon, point_events=True, earliest={"reach_late": t}
-    )
+    return _one_jump("clock_point", index, variant, text, props, horizon, t, point_events=True)
 
 
 def clock_set(rng: random.Random, index: int) -> Instance:
@@ -130,39 +180,15 @@ def clock_set(rng: random.Random, index: int) -> Instance:
     early, late = (a - w) / c, a / c
     horizon = 2 * late
     variant = rng.choice(["set", "inv"])  # inv: the mode's invariant x <= a ends where the guard starts
-    text = _spec(
-        "ClockSet",
-        horizon,
-        [
-            f"var x = 0 in [0, {num(w)}]",
-            "automaton C {",
-            "  initial mode A {",
-            f"    flow {{ x' = {num(c)} }}",
-            *([f"    invariant x <= {num(a)}"] if variant == "inv" else []),
-            f"    jump B when x >= {num(a)}",
-            "  }",
-            "  mode B { }",
-            "}",
-            f"property reach_late: reachable C.B within {num(early * (1 + d))}",
-            f"property reach_early: reachable C.B within {num(early * (1 - d))}",
-            f"property ev_late: eventually C.B within {num(late * (1 + d))}",
-            f"property ev_early: eventually C.B within {num(late * (1 - d))}",
-            f"property max_above: always x <= {num(a * (1 + d))}",
-            f"property max_below: always x <= {num(a * (1 - d))}",
-            f"property early_x: always x <= {num((w + c * early * (1 - d)) * (1 + d))} within {num(early * (1 - d))}",
-        ],
-    )
+    invariant = [f"invariant x <= {num(a)}"] if variant == "inv" else []
+    props = _Props()
+    props.event("C.B", d, early, late)
+    props.upper("x", a, d)
     # early_x: before the first jump, x <= w + c t <= w + c * early (1 - d): proved with margin
-    truth = {
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "ev_late": "proved",
-        "ev_early": "violated",
-        "max_above": "proved",
-        "max_below": "violated",
-        "early_x": "proved",
-    }
-    return Instance("clock_set", index, variant, text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
+    props.add("early_x", f"always x <= {num((w + c * early * (1 - d)) * (1 + d))} within {num(early * (1 - d))}", "proved")
+    automaton = _automaton(f"flow {{ x' = {num(c)} }}", *invariant, f"jump B when x >= {num(a)}")
+    text = _spec("ClockSet", horizon, [f"var x = 0 in [0, {num(w)}]", *automaton, *props.lines])
+    return _one_jump("clock_set", index, variant, text, props, horizon, late, earliest=early)
 
 
 def chain(rng: random.Random, index: int) -> Instance:
@@ -176,40 +202,14 @@ def chain(rng: random.Random, index: int) -> Instance:
     guard = f"x >= {num(a)}" if variant == "cross" else f"x >= {num(a)} and x <= {num(a)}"
     t = (math.sqrt(v0 * v0 + 2 * g * a) - v0) / g
     horizon = 2 * t
-    lines, truth = _event_props(t, d, "C.B")
     vmax = v0 + g * t
-    text = _spec(
-        "Chain",
-        horizon,
-        [
-            "var x = 0",
-            f"var v = {num(v0)}",
-            "automaton C {",
-            "  initial mode A {",
-            f"    flow {{ x' = v; v' = {num(g)} }}",
-            f"    jump B when {guard}",
-            "  }",
-            "  mode B { }",
-            "}",
-            *lines,
-            f"property max_above: always x <= {num(a * (1 + d))}",
-            f"property max_below: always x <= {num(a * (1 - d))}",
-            f"property v_above: always v <= {num(vmax * (1 + d))}",
-            f"property v_below: always v <= {num(vmax * (1 - d))}",
-        ],
-    )
-    truth |= {"max_above": "proved", "max_below": "violated", "v_above": "proved", "v_below": "violated"}
-    return Instance(
-        "chain",
-        index,
-        variant,
-        text,
-        truth,
-        ((t, "C", "A", "B"),),
-        horizon,
-        point_events=variant == "point",
-        earliest={"reach_late": t},
-    )
+    props = _Props()
+    props.event("C.B", d, t)
+    props.upper("x", a, d)
+    props.upper("v", vmax, d, "v")
+    automaton = _automaton(f"flow {{ x' = v; v' = {num(g)} }}", f"jump B when {guard}")
+    text = _spec("Chain", horizon, ["var x = 0", f"var v = {num(v0)}", *automaton, *props.lines])
+    return _one_jump("chain", index, variant, text, props, horizon, t, point_events=variant == "point")
 
 
 def touch(rng: random.Random, index: int) -> Instance:
@@ -222,57 +222,40 @@ def touch(rng: random.Random, index: int) -> Instance:
     d = _margin(rng)
     apex, ta = w * w / (2 * g), w / g
     variant = rng.choice(["touch", "miss", "time"])
-    body = ["var x = 0", f"var v = {num(w)}", "automaton C {", "  initial mode A {", f"    flow {{ x' = v; v' = {num(-g)} }}"]
+    props = _Props()
     if variant == "touch":
-        body.append(f"    jump B when x >= {num(apex)}")
+        jump = f"jump B when x >= {num(apex)}"
         horizon = 2 * ta
+        props.event("C.B", d, ta)
+        props.upper("x", apex, d)
+        props.add("stays", "always C.A", "violated")
+        events: tuple[tuple[float, str, str, str], ...] = ((ta, "C", "A", "B"),)
     elif variant == "miss":
         e = _margin(rng)
-        body.append(f"    jump B when x >= {num(apex * (1 + e))}")
+        jump = f"jump B when x >= {num(apex * (1 + e))}"
         horizon = 2 * ta
+        props.add("reach", "reachable C.B", "unreachable")
+        props.add("stays", "always C.A", "proved")
+        props.upper("x", apex, d)
+        events = ()
     else:
         s = round(rng.uniform(0.2, 0.9) * ta, 3)  # before the apex: x still rises at the touch
         # (the literals are exactly 2 s and s^2: s has 3 decimals, s^2 6; a float product would
         # round s^2 up or down and the guard would never hold, or hold on an interval)
-        body.append(f"    jump B when {num(round(2 * s, 3))} * time - time^2 >= {num(round(s * s, 6))}")
+        jump = f"jump B when {num(round(2 * s, 3))} * time - time^2 >= {num(round(s * s, 6))}"
         horizon = 2 * s
-    body += ["  }", "  mode B { }", "}"]
-    if variant == "touch":
-        lines, truth = _event_props(ta, d, "C.B")
-        body += lines
-        body += [
-            f"property max_above: always x <= {num(apex * (1 + d))}",
-            f"property max_below: always x <= {num(apex * (1 - d))}",
-            "property stays: always C.A",
-        ]
-        truth |= {"max_above": "proved", "max_below": "violated", "stays": "violated"}
-        events = ((ta, "C", "A", "B"),)
-    elif variant == "miss":
-        body += [
-            "property reach: reachable C.B",
-            "property stays: always C.A",
-            f"property max_above: always x <= {num(apex * (1 + d))}",
-            f"property max_below: always x <= {num(apex * (1 - d))}",
-        ]
-        truth = {"reach": "unreachable", "stays": "proved", "max_above": "proved", "max_below": "violated"}
-        events = ()
-    else:
-        lines, truth = _event_props(s, d, "C.B")
         xs = w * s - g * s * s / 2  # frozen from t = s on; x rises before
-        body += lines
-        body += [
-            "property stays: always C.A",
-            f"property max_above: always x <= {num(xs * (1 + d))}",
-            f"property max_below: always x <= {num(xs * (1 - d))}",
-        ]
-        truth |= {"stays": "violated", "max_above": "proved", "max_below": "violated"}
+        props.event("C.B", d, s)
+        props.add("stays", "always C.A", "violated")
+        props.upper("x", xs, d)
         events = ((s, "C", "A", "B"),)
+    body = ["var x = 0", f"var v = {num(w)}", *_automaton(f"flow {{ x' = v; v' = {num(-g)} }}", jump), *props.lines]
     return Instance(
         "touch",
         index,
         variant,
         _spec("Touch", horizon, body),
-        truth,
+        props.truth,
         events,
         horizon,
         point_events=True,
@@ -293,36 +276,15 @@ def decay(rng: random.Random, index: int) -> Instance:
     guard = f"x <= {num(a)}" if variant == "cross" else f"x == {num(a)}"
     t = math.log(X / a) / k
     horizon = 2 * t
-    lines, truth = _event_props(t, d, "C.B")
+    props = _Props()
+    props.event("C.B", d, t)
+    props.tight(("min_below", "min_above"), "x >=", a * (1 - d), a * (1 + d))
     text = _spec(
         "Decay",
         horizon,
-        [
-            f"var x = {num(X)}",
-            "automaton C {",
-            "  initial mode A {",
-            f"    flow {{ x' = {num(-k)} * x }}",
-            f"    jump B when {guard}",
-            "  }",
-            "  mode B { }",
-            "}",
-            *lines,
-            f"property min_below: always x >= {num(a * (1 - d))}",
-            f"property min_above: always x >= {num(a * (1 + d))}",
-        ],
+        [f"var x = {num(X)}", *_automaton(f"flow {{ x' = {num(-k)} * x }}", f"jump B when {guard}"), *props.lines],
     )
-    truth |= {"min_below": "proved", "min_above": "violated"}
-    return Instance(
-        "decay",
-        index,
-        variant,
-        text,
-        truth,
-        ((t, "C", "A", "B"),),
-        horizon,
-        point_events=variant == "eq",
-        earliest={"reach_late": t},
-    )
+    return _one_jump("decay", index, variant, text, props, horizon, t, point_events=variant == "eq")
 
 
 def harmonic(rng: random.Random, index: int) -> Instance:
@@ -336,58 +298,28 @@ def harmonic(rng: random.Random, index: int) -> Instance:
         horizon = _short(rng, 2, 7)
         smax = 1.0 if horizon >= math.pi / 2 else math.sin(horizon)
         smin = -1.0 if horizon >= 3 * math.pi / 2 else min(0.0, math.sin(horizon))
-        body = [
-            "var x = 0",
-            f"var y = {num(r)}",
-            "automaton C {",
-            "  initial mode A {",
-            "    flow { x' = y; y' = -x }",
-            "  }",
-            "}",
-            f"property max_above: always x <= {num(r * smax * (1 + d))}",
-            f"property max_below: always x <= {num(r * smax * (1 - d))}",
-            f"property energy_above: always x^2 + y^2 <= {num(r * r * (1 + d))}",
-            f"property energy_below: always x^2 + y^2 >= {num(r * r * (1 - d))}",
-        ]
-        truth = {"max_above": "proved", "max_below": "violated", "energy_above": "proved", "energy_below": "proved"}
+        props = _Props()
+        props.upper("x", r * smax, d)
+        props.add("energy_above", f"always x^2 + y^2 <= {num(r * r * (1 + d))}", "proved")
+        props.add("energy_below", f"always x^2 + y^2 >= {num(r * r * (1 - d))}", "proved")
         if smin < 0:
-            body += [
-                f"property min_below: always x >= {num(r * smin * (1 + d))}",
-                f"property min_above: always x >= {num(r * smin * (1 - d))}",
-            ]
-            truth |= {"min_below": "proved", "min_above": "violated"}
-        return Instance("harmonic", index, variant, _spec("Harmonic", horizon, body), truth, (), horizon)
+            props.tight(("min_below", "min_above"), "x >=", r * smin * (1 + d), r * smin * (1 - d))
+        body = ["var x = 0", f"var y = {num(r)}", *_automaton("flow { x' = y; y' = -x }", modes=()), *props.lines]
+        return Instance("harmonic", index, variant, _spec("Harmonic", horizon, body), props.truth, (), horizon)
     eps = 10 ** rng.uniform(-4, -2)
     level = round(r * (1 - eps), 6)
     t1 = math.asin(level / r)
     horizon = 3.0
-    lines, truth = _event_props(t1, d, "C.B")
+    props = _Props()
+    props.event("C.B", d, t1)
+    props.upper("x", level, d)
     body = [
         "var x = 0",
         f"var y = {num(r)}",
-        "automaton C {",
-        "  initial mode A {",
-        "    flow { x' = y; y' = -x }",
-        f"    jump B when x >= {num(level)}",
-        "  }",
-        "  mode B { }",
-        "}",
-        *lines,
-        f"property max_above: always x <= {num(level * (1 + d))}",
-        f"property max_below: always x <= {num(level * (1 - d))}",
+        *_automaton("flow { x' = y; y' = -x }", f"jump B when x >= {num(level)}"),
+        *props.lines,
     ]
-    truth |= {"max_above": "proved", "max_below": "violated"}
-    return Instance(
-        "harmonic",
-        index,
-        variant,
-        _spec("Harmonic", horizon, body),
-        truth,
-        ((t1, "C", "A", "B"),),
-        horizon,
-        point_events=True,
-        earliest={"reach_late": t1},
-    )
+    return _one_jump("harmonic", index, variant, _spec("Harmonic", horizon, body), props, horizon, t1, point_events=True)
 
 
 def not_at_rest(rng: random.Random, index: int) -> Instance:
@@ -442,7 +374,7 @@ def not_at_rest(rng: random.Random, index: int) -> Instance:
         ]
     elif variant == "chain":
         body.append("var y = 0")
-        automaton = ["automaton C {", "  initial mode A {", f"    flow {{ y' = max(0, time - {num(s)}); x' = y }}", "  }", "}"]
+        automaton = _automaton(f"flow {{ y' = max(0, time - {num(s)}); x' = y }}", modes=())
     elif variant == "after_jump":  # a clock runs out at p < s; in B the flow is 0 at the jump, then grows
         p = round(s * rng.uniform(0.2, 0.8), 3)
         body.append(f"var u = {num(p)}")
@@ -453,31 +385,16 @@ def not_at_rest(rng: random.Random, index: int) -> Instance:
             "}",
         ]
     else:
-        automaton = ["automaton C {", "  initial mode A {", f"    flow {{ x' = {rate} }}", "  }", "}"]
-    body += (
-        extra
-        + automaton
-        + [
-            "property tiny_within: always x <= 0.1 within " + num(horizon),
-            "property tiny: always x <= 0.1",
-            "property reach_one: reachable x >= 1",
-            f"property reach_late: reachable x >= 1 within {num(t_one * (1 + d))}",
-            f"property reach_early: reachable x >= 1 within {num(t_one * (1 - d))}",
-            f"property zero_before: always x <= 0 within {num(s * (1 - d))}",
-            f"property top_above: always x <= {num(xh * (1 + d))}",
-            f"property top_below: always x <= {num(xh * (1 - d))}",
-        ]
-    )
-    truth = {
-        "tiny_within": "violated",
-        "tiny": "violated",
-        "reach_one": "witnessed",
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "zero_before": "proved",
-        "top_above": "proved",
-        "top_below": "violated",
-    }
+        automaton = _automaton(f"flow {{ x' = {rate} }}", modes=())
+    props = _Props()
+    props.add("tiny_within", "always x <= 0.1 within " + num(horizon), "violated")
+    props.add("tiny", "always x <= 0.1", "violated")
+    props.add("reach_one", "reachable x >= 1", "witnessed")
+    props.add("reach_late", f"reachable x >= 1 within {num(t_one * (1 + d))}", "witnessed")
+    props.add("reach_early", f"reachable x >= 1 within {num(t_one * (1 - d))}", "unreachable")
+    props.add("zero_before", f"always x <= 0 within {num(s * (1 - d))}", "proved")
+    props.upper("x", xh, d, "top")
+    body += extra + automaton + props.lines
     events = {"switch": ((s, "Sw", "Off", "On"),), "self": ((s, "C", "A", "B"),)}.get(variant, ())
     if variant == "after_jump":
         events = ((p, "C", "A", "B"),)
@@ -486,7 +403,7 @@ def not_at_rest(rng: random.Random, index: int) -> Instance:
         index,
         variant,
         _spec("NotAtRest", horizon, body),
-        truth,
+        props.truth,
         events,
         horizon,
         not_forever=frozenset({"zero_before", "top_above"}),
@@ -501,6 +418,12 @@ def zero_chain(rng: random.Random, index: int) -> Instance:
     d = _margin(rng)
     t = a / c
     horizon = 2 * t
+    props = _Props()
+    props.event("C.D", d, t)
+    props.add("max_above", f"always x <= {num(a * (1 + d))}", "proved")
+    props.add("z_before", f"always z <= 1 within {num(t * (1 - d))}", "proved")
+    props.add("z_after", "always z <= 1", "violated")
+    props.add("final", "always C.D implies (x <= 0 and y >= 1 and z >= 2)", "proved")
     text = _spec(
         "ZeroChain",
         horizon,
@@ -514,28 +437,11 @@ def zero_chain(rng: random.Random, index: int) -> Instance:
             "  mode E { jump D when x <= 0 do { z := 2 } }",
             "  mode D { }",
             "}",
-            f"property reach_late: reachable C.D within {num(t * (1 + d))}",
-            f"property reach_early: reachable C.D within {num(t * (1 - d))}",
-            f"property ev_late: eventually C.D within {num(t * (1 + d))}",
-            f"property ev_early: eventually C.D within {num(t * (1 - d))}",
-            f"property max_above: always x <= {num(a * (1 + d))}",
-            f"property z_before: always z <= 1 within {num(t * (1 - d))}",
-            "property z_after: always z <= 1",
-            "property final: always C.D implies (x <= 0 and y >= 1 and z >= 2)",
+            *props.lines,
         ],
     )
-    truth = {
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "ev_late": "proved",
-        "ev_early": "violated",
-        "max_above": "proved",
-        "z_before": "proved",
-        "z_after": "violated",
-        "final": "proved",
-    }
     events = ((t, "C", "A", "B"), (t, "C", "B", "E"), (t, "C", "E", "D"))
-    return Instance("zero_chain", index, "chain", text, truth, events, horizon, earliest={"reach_late": t})
+    return Instance("zero_chain", index, "chain", text, props.truth, events, horizon, earliest={"reach_late": t})
 
 
 def priority(rng: random.Random, index: int) -> Instance:
@@ -548,42 +454,18 @@ def priority(rng: random.Random, index: int) -> Instance:
     t = a / c
     horizon = 2 * t
     variant = rng.choice(["same", "time", "time-first"])
-    jb = f"    jump B when x >= {num(a)}"
-    je = f"    jump E when {'x >= ' + num(a) if variant == 'same' else 'time >= ' + num(a) + ' / ' + num(c)}"
+    jb = f"jump B when x >= {num(a)}"
+    je = f"jump E when {'x >= ' + num(a) if variant == 'same' else 'time >= ' + num(a) + ' / ' + num(c)}"
     jumps = [je, jb] if variant == "time-first" else [jb, je]
     first = "E" if variant == "time-first" else "B"
+    props = _Props()
+    props.event("C.B or C.E", d, t)
+    props.upper("x", a, d)
+    props.add("stays", "always C.A", "violated")
     text = _spec(
-        "Priority",
-        horizon,
-        [
-            "var x = 0",
-            "automaton C {",
-            "  initial mode A {",
-            f"    flow {{ x' = {num(c)} }}",
-            *jumps,
-            "  }",
-            "  mode B { }",
-            "  mode E { }",
-            "}",
-            f"property reach_late: reachable C.B or C.E within {num(t * (1 + d))}",
-            f"property reach_early: reachable C.B or C.E within {num(t * (1 - d))}",
-            f"property ev_late: eventually C.B or C.E within {num(t * (1 + d))}",
-            f"property ev_early: eventually C.B or C.E within {num(t * (1 - d))}",
-            f"property max_above: always x <= {num(a * (1 + d))}",
-            f"property max_below: always x <= {num(a * (1 - d))}",
-            "property stays: always C.A",
-        ],
+        "Priority", horizon, ["var x = 0", *_automaton(f"flow {{ x' = {num(c)} }}", *jumps, modes=("B", "E")), *props.lines]
     )
-    truth = {
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "ev_late": "proved",
-        "ev_early": "violated",
-        "max_above": "proved",
-        "max_below": "violated",
-        "stays": "violated",
-    }
-    return Instance("priority", index, variant, text, truth, ((t, "C", "A", first),), horizon, earliest={"reach_late": t})
+    return _one_jump("priority", index, variant, text, props, horizon, t, to=first)
 
 
 def reset_onto(rng: random.Random, index: int) -> Instance:
@@ -601,6 +483,10 @@ def reset_onto(rng: random.Random, index: int) -> Instance:
     guard = f"y == {num(b)}" if variant == "onto-eq" else f"y <= {num(b)}"
     reset = num(b) if delta == 0 else f"{num(b)} + {num(delta)}"
     horizon = 2 * te
+    props = _Props()
+    props.event("C.D", d, te)
+    props.tight(("y_floor", "y_floor_tight"), "y >=", b * (1 - d), b * (1 + d))
+    props.add("x_top", f"always x <= {num(a * (1 + d))}", "proved")
     text = _spec(
         "ResetOnto",
         horizon,
@@ -612,27 +498,20 @@ def reset_onto(rng: random.Random, index: int) -> Instance:
             f"  mode B {{ flow {{ y' = -1 }}; jump D when {guard} }}",
             "  mode D { }",
             "}",
-            f"property reach_late: reachable C.D within {num(te * (1 + d))}",
-            f"property reach_early: reachable C.D within {num(te * (1 - d))}",
-            f"property ev_late: eventually C.D within {num(te * (1 + d))}",
-            f"property ev_early: eventually C.D within {num(te * (1 - d))}",
-            f"property y_floor: always y >= {num(b * (1 - d))}",
-            f"property y_floor_tight: always y >= {num(b * (1 + d))}",
-            f"property x_top: always x <= {num(a * (1 + d))}",
+            *props.lines,
         ],
     )
-    truth = {
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "ev_late": "proved",
-        "ev_early": "violated",
-        "y_floor": "proved",
-        "y_floor_tight": "violated",
-        "x_top": "proved",
-    }
     events = ((t, "C", "A", "B"), (te, "C", "B", "D"))
     return Instance(
-        "reset_onto", index, variant, text, truth, events, horizon, point_events=variant == "onto-eq", earliest={"reach_late": te}
+        "reset_onto",
+        index,
+        variant,
+        text,
+        props.truth,
+        events,
+        horizon,
+        point_events=variant == "onto-eq",
+        earliest={"reach_late": te},
     )
 
 
@@ -648,6 +527,11 @@ def sawtooth(rng: random.Random, index: int) -> Instance:
     period = a / c
     tk = k * period
     horizon = (k + 0.5) * period
+    props = _Props()
+    props.event(f"n >= {k}", d, tk)
+    props.upper("x", a, d)
+    props.add("count_max", f"always n <= {k}", "proved")
+    props.add("count_below", f"always n <= {k - 1}", "violated")
     text = _spec(
         "Sawtooth",
         horizon,
@@ -657,33 +541,16 @@ def sawtooth(rng: random.Random, index: int) -> Instance:
             "automaton C {",
             f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump A when {guard} do {{ x := 0; n := n + 1 }} }}",
             "}",
-            f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
-            f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
-            f"property ev_late: eventually n >= {k} within {num(tk * (1 + d))}",
-            f"property ev_early: eventually n >= {k} within {num(tk * (1 - d))}",
-            f"property max_above: always x <= {num(a * (1 + d))}",
-            f"property max_below: always x <= {num(a * (1 - d))}",
-            f"property count_max: always n <= {k}",
-            f"property count_below: always n <= {k - 1}",
+            *props.lines,
         ],
     )
-    truth = {
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "ev_late": "proved",
-        "ev_early": "violated",
-        "max_above": "proved",
-        "max_below": "violated",
-        "count_max": "proved",
-        "count_below": "violated",
-    }
     events = tuple((i * period, "C", "A", "A") for i in range(1, k + 1))
     return Instance(
         "sawtooth",
         index,
         variant,
         text,
-        truth,
+        props.truth,
         events,
         horizon,
         not_forever=frozenset({"count_max"}),
@@ -713,6 +580,13 @@ def bounce(rng: random.Random, index: int) -> Instance:
         horizon = times[k] * (1 - 1e-3)
     apex1, apex2 = w * w / (2 * g), (w * e2) ** 2 / (2 * g)
     restitution = num(-e) if variant != "param" else "(-r)"
+    props = _Props()
+    props.event(f"n >= {k}", d, tk, tk2)
+    props.upper("h", apex1, d)
+    props.add("second_above", f"always n >= 1 implies h <= {num(apex2 * (1 + d))}", "proved")
+    props.add("floor", f"always h >= {num(-apex1 * d)}", "proved")
+    if k >= 2:
+        props.add("second_below", f"always n >= 1 implies h <= {num(apex2 * (1 - d))}", "violated")
     text = _spec(
         "Bounce",
         horizon,
@@ -724,31 +598,11 @@ def bounce(rng: random.Random, index: int) -> Instance:
             "automaton B {",
             f"  initial mode Fly {{ flow {{ h' = v; v' = {num(-g)} }}; jump Fly when h <= 0 and v < 0 do {{ v := {restitution} * v; n := n + 1 }} }}",
             "}",
-            f"property reach_late: reachable n >= {k} within {num(tk * (1 + d))}",
-            f"property reach_early: reachable n >= {k} within {num(tk * (1 - d))}",
-            f"property ev_late: eventually n >= {k} within {num(tk2 * (1 + d))}",
-            f"property ev_early: eventually n >= {k} within {num(tk2 * (1 - d))}",
-            f"property max_above: always h <= {num(apex1 * (1 + d))}",
-            f"property max_below: always h <= {num(apex1 * (1 - d))}",
-            f"property second_above: always n >= 1 implies h <= {num(apex2 * (1 + d))}",
-            f"property floor: always h >= {num(-apex1 * d)}",
+            *props.lines,
         ],
     )
-    truth = {
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "ev_late": "proved",
-        "ev_early": "violated",
-        "max_above": "proved",
-        "max_below": "violated",
-        "second_above": "proved",
-        "floor": "proved",
-    }
-    if k >= 2:
-        text += f"property second_below: always n >= 1 implies h <= {num(apex2 * (1 - d))}\n"
-        truth["second_below"] = "violated"
     events = tuple((t, "B", "Fly", "Fly") for t in times[:k])  # the nominal run: r = e
-    return Instance("bounce", index, variant, text, truth, events, horizon, earliest={"reach_late": tk})
+    return Instance("bounce", index, variant, text, props.truth, events, horizon, earliest={"reach_late": tk})
 
 
 def param_rate(rng: random.Random, index: int) -> Instance:
@@ -761,38 +615,23 @@ def param_rate(rng: random.Random, index: int) -> Instance:
     early, late = a / k2, a / k1
     tx = early / 2
     horizon = 2 * late
+    props = _Props()
+    props.event("C.B", d, early, late)
+    props.add("max_above", f"always x <= {num(a * (1 + d))}", "proved")
+    props.tight(("x_top", "x_top_below"), "x <=", k2 * tx * (1 + d), k2 * tx * (1 - d), f" within {num(tx)}")
+    # x_low: the slowest run has x = k1 tx at t = tx (witnessed)
+    props.add("x_low", f"reachable x <= {num(k1 * tx * (1 + d))} and time >= {num(tx)}", "witnessed")
     text = _spec(
         "ParamRate",
         horizon,
         [
             f"param k = {num(k1)} in [{num(k1)}, {num(k2)}]",
             "var x = 0",
-            "automaton C {",
-            f"  initial mode A {{ flow {{ x' = k }}; jump B when x >= {num(a)} }}",
-            "  mode B { }",
-            "}",
-            f"property reach_late: reachable C.B within {num(early * (1 + d))}",
-            f"property reach_early: reachable C.B within {num(early * (1 - d))}",
-            f"property ev_late: eventually C.B within {num(late * (1 + d))}",
-            f"property ev_early: eventually C.B within {num(late * (1 - d))}",
-            f"property max_above: always x <= {num(a * (1 + d))}",
-            f"property x_top: always x <= {num(k2 * tx * (1 + d))} within {num(tx)}",
-            f"property x_top_below: always x <= {num(k2 * tx * (1 - d))} within {num(tx)}",
-            f"property x_low: reachable x <= {num(k1 * tx * (1 + d))} and time >= {num(tx)}",
+            *_rate_to_b("k", a),
+            *props.lines,
         ],
     )
-    # x_low: the slowest run has x = k1 tx at t = tx (witnessed)
-    truth = {
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "ev_late": "proved",
-        "ev_early": "violated",
-        "max_above": "proved",
-        "x_top": "proved",
-        "x_top_below": "violated",
-        "x_low": "witnessed",
-    }
-    return Instance("param_rate", index, "param", text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
+    return _one_jump("param_rate", index, "param", text, props, horizon, late, earliest=early)
 
 
 def follower(rng: random.Random, index: int) -> Instance:
@@ -804,6 +643,13 @@ def follower(rng: random.Random, index: int) -> Instance:
     t = a / c
     horizon = 2 * t
     ytop = a + (horizon - t)
+    props = _Props()
+    props.event("Follower.F2", d, t)
+    props.add("y_from", f"always Follower.F2 implies y >= {num(a * (1 - d))}", "proved")
+    props.tight(("y_top", "y_top_below"), "y <=", ytop * (1 + d), ytop * (1 - d))
+    # no property "always Leader.L1 or Follower.F2": F2 follows L2 in the same instant; a
+    # zero-time state (L2, F1) in between is not a state at a time of its own, but a checker may
+    # count it, so no truth is stated for it
     text = _spec(
         "Follower",
         horizon,
@@ -818,30 +664,11 @@ def follower(rng: random.Random, index: int) -> Instance:
             "  initial mode F1 { jump F2 when Leader.L2 do { y := x } }",
             "  mode F2 { flow { y' = 1 } }",
             "}",
-            f"property reach_late: reachable Follower.F2 within {num(t * (1 + d))}",
-            f"property reach_early: reachable Follower.F2 within {num(t * (1 - d))}",
-            f"property ev_late: eventually Follower.F2 within {num(t * (1 + d))}",
-            f"property ev_early: eventually Follower.F2 within {num(t * (1 - d))}",
-            f"property y_from: always Follower.F2 implies y >= {num(a * (1 - d))}",
-            f"property y_top: always y <= {num(ytop * (1 + d))}",
-            f"property y_top_below: always y <= {num(ytop * (1 - d))}",
-            "property together: always Leader.L1 or Follower.F2",
+            *props.lines,
         ],
     )
-    # together: F2 follows L2 in the same instant; a zero-time state (L2, F1) in between is not
-    # a state at a time of its own, but a checker may count it: no truth stated for it
-    truth = {
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "ev_late": "proved",
-        "ev_early": "violated",
-        "y_from": "proved",
-        "y_top": "proved",
-        "y_top_below": "violated",
-    }
-    text = text.replace("property together: always Leader.L1 or Follower.F2\n", "")
     events = ((t, "Leader", "L1", "L2"), (t, "Follower", "F1", "F2"))
-    return Instance("follower", index, "net", text, truth, events, horizon, earliest={"reach_late": t})
+    return Instance("follower", index, "net", text, props.truth, events, horizon, earliest={"reach_late": t})
 
 
 def scaled(rng: random.Random, index: int) -> Instance:
@@ -856,32 +683,11 @@ def scaled(rng: random.Random, index: int) -> Instance:
     d = _margin(rng)
     early, late = (a - w) / c, a / c
     horizon = 2 * late
-    text = _spec(
-        "Scaled",
-        horizon,
-        [
-            f"var x = 0 in [0, {num(w)}]",
-            "automaton C {",
-            f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}",
-            "  mode B { }",
-            "}",
-            f"property reach_late: reachable C.B within {num(early * (1 + d))}",
-            f"property reach_early: reachable C.B within {num(early * (1 - d))}",
-            f"property ev_late: eventually C.B within {num(late * (1 + d))}",
-            f"property ev_early: eventually C.B within {num(late * (1 - d))}",
-            f"property max_above: always x <= {num(a * (1 + d))}",
-            f"property max_below: always x <= {num(a * (1 - d))}",
-        ],
-    )
-    truth = {
-        "reach_late": "witnessed",
-        "reach_early": "unreachable",
-        "ev_late": "proved",
-        "ev_early": "violated",
-        "max_above": "proved",
-        "max_below": "violated",
-    }
-    return Instance("scaled", index, f"p{p}q{q}", text, truth, ((late, "C", "A", "B"),), horizon, earliest={"reach_late": early})
+    props = _Props()
+    props.event("C.B", d, early, late)
+    props.upper("x", a, d)
+    text = _spec("Scaled", horizon, [f"var x = 0 in [0, {num(w)}]", *_rate_to_b(num(c), a), *props.lines])
+    return _one_jump("scaled", index, f"p{p}q{q}", text, props, horizon, late, earliest=early)
 
 
 def at_zero(rng: random.Random, index: int) -> Instance:
@@ -898,30 +704,19 @@ def at_zero(rng: random.Random, index: int) -> Instance:
     else:
         init, late, top = f"var x = {num(a)} in [{num(a - w)}, {num(a + w)}]", w / c, a + w
     horizon = 2 * max(late, 0.5)
-    body = [
-        init,
-        "automaton C {",
-        f"  initial mode A {{ flow {{ x' = {num(c)} }}; jump B when x >= {num(a)} }}",
-        "  mode B { }",
-        "}",
-        "property reach_zero: reachable C.B within 0",
-        f"property max_above: always x <= {num(top * (1 + d))}",
-        f"property max_below: always x <= {num(top * (1 - d))}",
-        f"property ev_late: eventually C.B within {num(late * (1 + d))}",
-    ]
-    truth = {"reach_zero": "witnessed", "max_above": "proved", "max_below": "violated", "ev_late": "proved"}
+    props = _Props()
+    props.add("reach_zero", "reachable C.B within 0", "witnessed")
+    props.upper("x", top, d)
+    props.add("ev_late", f"eventually C.B within {num(late * (1 + d))}", "proved")
     if variant == "set":
-        body.append(f"property ev_early: eventually C.B within {num(late * (1 - d))}")
-        truth["ev_early"] = "violated"
+        props.add("ev_early", f"eventually C.B within {num(late * (1 - d))}", "violated")
     else:
-        body.append(f"property x_zero: always x <= {num(a * (1 + d))} within 0")
-        truth["x_zero"] = "proved"
-    events = ((0.0, "C", "A", "B"),) if variant == "point" else ()
-    # (the nominal run of the set starts at the midpoint a: it jumps at t = 0 as well)
-    if variant == "set":
-        events = ((0.0, "C", "A", "B"),)
+        props.add("x_zero", f"always x <= {num(a * (1 + d))} within 0", "proved")
+    body = [init, *_rate_to_b(num(c), a), *props.lines]
+    # the nominal run jumps at t = 0 in either variant (that of the set starts at its midpoint a)
+    events = ((0.0, "C", "A", "B"),)
     return Instance(
-        "at_zero", index, variant, _spec("AtZero", horizon, body), truth, events, horizon, earliest={"reach_zero": 0.0}
+        "at_zero", index, variant, _spec("AtZero", horizon, body), props.truth, events, horizon, earliest={"reach_zero": 0.0}
     )
 
 
