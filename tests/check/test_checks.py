@@ -41,61 +41,51 @@ def check(body: str, line: int, column: int, fragment: str) -> None:
 AUTO = "automaton A { initial mode M {} }\n"
 
 
-@pytest.mark.parametrize(
-    ("body", "line", "column", "fragment"),
-    [
-        ("let a = bb", 2, 9, "undefined name 'bb'"),
-        ("const speed = 1\nlet a = sped", 3, 9, "undefined name 'sped'; did you mean 'speed'?"),
-        ("var x = 0\nscenario s { x = y }", 3, 18, "undefined name 'y'"),
-        ("var x = 0\nautomaton A { initial mode M { flow { x' = q } } }", 3, 44, "undefined name 'q'"),
-        ("const c = d\nconst d = 1", 2, 11, "constant 'd' is used before it is declared (at t.ha:3:7)"),
-        (AUTO + "let a = A", 3, 9, "'A' is an automaton; test its mode with A.MODE"),
-        ("let a = A.M", 2, 9, "unknown automaton 'A'"),
-        ("var A = 1\nlet a = A.M", 3, 9, "unknown automaton 'A'"),
-        (AUTO + "let a = B.M", 3, 9, "unknown automaton 'B'"),
-        (AUTO + "let a = A.N", 3, 11, "automaton 'A' has no mode 'N'"),
-        ("automaton Ctrl { initial mode Idle {} }\nlet a = Ctrl.Idel", 3, 14, "has no mode 'Idel'; did you mean 'Idle'?"),
-        ("let a = foo(1)", 2, 9, "unknown function 'foo'"),
-        ("let a = sinn(1)", 2, 9, "unknown function 'sinn'; did you mean 'sin'?"),
-        ("let a = pi(1)", 2, 9, "unknown function 'pi'"),
-        ("let pi = 1", 2, 5, "'pi' is built in and cannot be declared"),
-        ("var time = 1", 2, 5, "'time' is built in and cannot be declared"),
-    ],
-)
-def test_name_errors(body, line, column, fragment):
-    check(body, line, column, fragment)
+NAME_ERRORS = [
+    ("let a = bb", 2, 9, "undefined name 'bb'"),
+    ("const speed = 1\nlet a = sped", 3, 9, "undefined name 'sped'; did you mean 'speed'?"),
+    ("var x = 0\nscenario s { x = y }", 3, 18, "undefined name 'y'"),
+    ("var x = 0\nautomaton A { initial mode M { flow { x' = q } } }", 3, 44, "undefined name 'q'"),
+    ("const c = d\nconst d = 1", 2, 11, "constant 'd' is used before it is declared (at t.ha:3:7)"),
+    (AUTO + "let a = A", 3, 9, "'A' is an automaton; test its mode with A.MODE"),
+    ("let a = A.M", 2, 9, "unknown automaton 'A'"),
+    ("var A = 1\nlet a = A.M", 3, 9, "unknown automaton 'A'"),
+    (AUTO + "let a = B.M", 3, 9, "unknown automaton 'B'"),
+    (AUTO + "let a = A.N", 3, 11, "automaton 'A' has no mode 'N'"),
+    ("automaton Ctrl { initial mode Idle {} }\nlet a = Ctrl.Idel", 3, 14, "has no mode 'Idel'; did you mean 'Idle'?"),
+    ("let a = foo(1)", 2, 9, "unknown function 'foo'"),
+    ("let a = sinn(1)", 2, 9, "unknown function 'sinn'; did you mean 'sin'?"),
+    ("let a = pi(1)", 2, 9, "unknown function 'pi'"),
+    ("let pi = 1", 2, 5, "'pi' is built in and cannot be declared"),
+    ("var time = 1", 2, 5, "'time' is built in and cannot be declared"),
+]
 
 
-@pytest.mark.parametrize(
-    ("body", "line", "column", "fragment"),
-    [
-        ("var x = 1\nvar x = 2", 3, 5, "duplicate name 'x' (already declared as var at t.ha:2:5)"),
-        ("let a = 1\nlet a = 2", 3, 5, "duplicate name 'a' (already declared as let at t.ha:2:5)"),
-        ("let a = 1\nvar a = 2", 3, 5, "duplicate name 'a' (already declared as let at t.ha:2:5)"),
-        ("const c = 1\nparam c = 2", 3, 7, "duplicate name 'c' (already declared as const at t.ha:2:7)"),
-        ("const c = 1\nautomaton A { var c = 1\n initial mode M {} }", 3, 19, "duplicate name 'c' (already declared as const"),
-        ("automaton x { initial mode M {} }\nvar x = 1", 3, 5, "duplicate name 'x' (already declared as automaton at t.ha:2:11)"),
-        (
-            "automaton A { initial mode M {} }\nautomaton A { initial mode M {} }",
-            3,
-            11,
-            "duplicate name 'A' (already declared as automaton",
-        ),
-        (
-            "automaton A { initial mode M {}\n mode M {} }",
-            3,
-            7,
-            "duplicate name 'M' (already declared as mode in automaton A at t.ha:2:28)",
-        ),
-        ("scenario s {}\nscenario s {}", 3, 10, "duplicate name 's' (already declared as scenario at t.ha:2:10)"),
-        ("property p: always true\nproperty p: always false", 3, 10, "duplicate name 'p' (already declared as property"),
-        ("invariant i: true\ninvariant i: true", 3, 11, "duplicate name 'i' (already declared as invariant"),
-        ("horizon 1\nhorizon 2", 3, 1, "duplicate horizon (first given at t.ha:2:1)"),
-        ("var x = 0\nscenario s { x = 1; x = 2 }", 3, 21, "'x' is set twice in scenario 's'"),
-    ],
-)
-def test_duplicate_names(body, line, column, fragment):
-    check(body, line, column, fragment)
+DUPLICATE_NAMES = [
+    ("var x = 1\nvar x = 2", 3, 5, "duplicate name 'x' (already declared as var at t.ha:2:5)"),
+    ("let a = 1\nlet a = 2", 3, 5, "duplicate name 'a' (already declared as let at t.ha:2:5)"),
+    ("let a = 1\nvar a = 2", 3, 5, "duplicate name 'a' (already declared as let at t.ha:2:5)"),
+    ("const c = 1\nparam c = 2", 3, 7, "duplicate name 'c' (already declared as const at t.ha:2:7)"),
+    ("const c = 1\nautomaton A { var c = 1\n initial mode M {} }", 3, 19, "duplicate name 'c' (already declared as const"),
+    ("automaton x { initial mode M {} }\nvar x = 1", 3, 5, "duplicate name 'x' (already declared as automaton at t.ha:2:11)"),
+    (
+        "automaton A { initial mode M {} }\nautomaton A { initial mode M {} }",
+        3,
+        11,
+        "duplicate name 'A' (already declared as automaton",
+    ),
+    (
+        "automaton A { initial mode M {}\n mode M {} }",
+        3,
+        7,
+        "duplicate name 'M' (already declared as mode in automaton A at t.ha:2:28)",
+    ),
+    ("scenario s {}\nscenario s {}", 3, 10, "duplicate name 's' (already declared as scenario at t.ha:2:10)"),
+    ("property p: always true\nproperty p: always false", 3, 10, "duplicate name 'p' (already declared as property"),
+    ("invariant i: true\ninvariant i: true", 3, 11, "duplicate name 'i' (already declared as invariant"),
+    ("horizon 1\nhorizon 2", 3, 1, "duplicate horizon (first given at t.ha:2:1)"),
+    ("var x = 0\nscenario s { x = 1; x = 2 }", 3, 21, "'x' is set twice in scenario 's'"),
+]
 
 
 # ---------------------------------------------------------------- flows, resets, modes
@@ -140,30 +130,25 @@ def test_variable_owned_by_another_automaton(template, verb, column):
     check(owner + template.replace("A", "B") % "u", 4, column, f"cannot {verb} 'u' in automaton 'B': it belongs to automaton 'A'")
 
 
-@pytest.mark.parametrize(
-    ("body", "line", "column", "fragment"),
-    [
-        ("var x = 0\n" + "automaton A { initial mode M { flow { x' = 1; x' = 2 } } }", 3, 47, "two flows for 'x' in mode 'M'"),
-        (
-            "var x = 0\n" + "automaton A { initial mode M { jump M do { x := 1; x := 2 } } }",
-            3,
-            52,
-            "'x' is reset twice in one jump",
-        ),
-        ("automaton A { initial mode M { jump N } }", 2, 37, "jump to unknown mode 'N' of automaton 'A'"),
-        (
-            "automaton A { initial mode On { jump Onn } }",
-            2,
-            38,
-            "jump to unknown mode 'Onn' of automaton 'A'; did you mean 'On'?",
-        ),
-        ("automaton A { mode M {} }", 2, 11, "automaton 'A' has no initial mode (mark one 'initial mode')"),
-        ("automaton A { initial mode M {}\n initial mode N {} }", 3, 15, "automaton 'A' has several initial modes ('M' is one)"),
-        ("automaton A { }", 2, 11, "automaton 'A' has no modes"),
-    ],
-)
-def test_automaton_structure(body, line, column, fragment):
-    check(body, line, column, fragment)
+AUTOMATON_STRUCTURE = [
+    ("var x = 0\n" + "automaton A { initial mode M { flow { x' = 1; x' = 2 } } }", 3, 47, "two flows for 'x' in mode 'M'"),
+    (
+        "var x = 0\n" + "automaton A { initial mode M { jump M do { x := 1; x := 2 } } }",
+        3,
+        52,
+        "'x' is reset twice in one jump",
+    ),
+    ("automaton A { initial mode M { jump N } }", 2, 37, "jump to unknown mode 'N' of automaton 'A'"),
+    (
+        "automaton A { initial mode On { jump Onn } }",
+        2,
+        38,
+        "jump to unknown mode 'Onn' of automaton 'A'; did you mean 'On'?",
+    ),
+    ("automaton A { mode M {} }", 2, 11, "automaton 'A' has no initial mode (mark one 'initial mode')"),
+    ("automaton A { initial mode M {}\n initial mode N {} }", 3, 15, "automaton 'A' has several initial modes ('M' is one)"),
+    ("automaton A { }", 2, 11, "automaton 'A' has no modes"),
+]
 
 
 def test_three_initial_modes_give_one_error_per_extra_mode():
@@ -175,51 +160,41 @@ def test_three_initial_modes_give_one_error_per_extra_mode():
 # ---------------------------------------------------------------- lets and constants
 
 
-@pytest.mark.parametrize(
-    ("body", "line", "column", "fragment"),
-    [
-        ("let a = a", 2, 5, "cyclic definition: a -> a"),
-        ("let a = b\nlet b = a", 3, 5, "cyclic definition: a -> b -> a"),
-        ("let a = b + b\nlet b = a", 3, 5, "cyclic definition: a -> b -> a"),  # reported once
-        ("let a = b\nlet b = c\nlet c = a", 4, 5, "cyclic definition: a -> b -> c -> a"),
-        ("automaton A { let a = b; let b = a; initial mode M {} }", 2, 30, "cyclic definition: a -> b -> a"),
-    ],
-)
-def test_cyclic_lets(body, line, column, fragment):
-    check(body, line, column, fragment)
+CYCLIC_LETS = [
+    ("let a = a", 2, 5, "cyclic definition: a -> a"),
+    ("let a = b\nlet b = a", 3, 5, "cyclic definition: a -> b -> a"),
+    ("let a = b + b\nlet b = a", 3, 5, "cyclic definition: a -> b -> a"),  # reported once
+    ("let a = b\nlet b = c\nlet c = a", 4, 5, "cyclic definition: a -> b -> c -> a"),
+    ("automaton A { let a = b; let b = a; initial mode M {} }", 2, 30, "cyclic definition: a -> b -> a"),
+]
 
 
-@pytest.mark.parametrize(
-    ("body", "line", "column", "fragment"),
-    [
-        ("var x = 0\nconst c = x", 3, 11, "constant 'c' must be a constant expression, but uses var 'x'"),
-        ("var x = 0\nconst c = 2 * (1 + x)", 3, 20, "constant 'c' must be a constant expression, but uses var 'x'"),
-        ("param p = 1\nconst c = p", 3, 11, "constant 'c' must be a constant expression, but uses param 'p'"),
-        ("let l = 1\nconst c = l", 3, 11, "constant 'c' must be a constant expression, but uses let 'l'"),
-        ("const c = time", 2, 11, "constant 'c' cannot depend on 'time'"),
-        (AUTO + "const c = if A.M then 1 else 2", 3, 14, "constant 'c' must be a constant expression, but tests a mode"),
-        ("var x = 0\nvar y = x", 3, 9, "the value of variable 'y' must be a constant expression, but uses var 'x'"),
-        ("var x = 0\nhorizon x", 3, 9, "the horizon must be a constant expression, but uses var 'x'"),
-        ("var x = 0\nproperty p: always x > 0 within x", 3, 33, "the bound of property 'p' must be a constant expression"),
-        (
-            "param k = 1\nscenario s { k = x }\nvar x = 1",
-            3,
-            18,
-            "'k' in scenario 's' must be a constant expression, but uses var 'x'",
-        ),
-        ("const c = 1/0", 2, 11, "constant 'c' has no value: division by zero"),
-        ("const c = log(-1)", 2, 11, "constant 'c' has no value: log of -1.0 is not defined"),
-        ("const c = 1e308 * 10", 2, 11, "constant 'c' is not a finite number"),
-        ("param k in [2, 1]", 2, 12, "empty range for parameter 'k': 2 > 1"),
-        ("var x = 5 in [0, 1]", 2, 9, "the value 5 of variable 'x' is outside its range [0, 1]"),
-        ("horizon -1", 2, 9, "the horizon must be positive (it is -1)"),
-        ("property p: always true within -1", 2, 32, "the time bound of a property cannot be negative"),
-        ("let l = 1\nscenario s { l = 2 }", 3, 14, "a scenario sets variables and parameters; let 'l' is neither"),
-        ("scenario s { q = 1 }", 2, 14, "a scenario sets variables and parameters; 'q' is neither"),
-    ],
-)
-def test_constant_expressions_and_values(body, line, column, fragment):
-    check(body, line, column, fragment)
+CONSTANT_EXPRESSIONS = [
+    ("var x = 0\nconst c = x", 3, 11, "constant 'c' must be a constant expression, but uses var 'x'"),
+    ("var x = 0\nconst c = 2 * (1 + x)", 3, 20, "constant 'c' must be a constant expression, but uses var 'x'"),
+    ("param p = 1\nconst c = p", 3, 11, "constant 'c' must be a constant expression, but uses param 'p'"),
+    ("let l = 1\nconst c = l", 3, 11, "constant 'c' must be a constant expression, but uses let 'l'"),
+    ("const c = time", 2, 11, "constant 'c' cannot depend on 'time'"),
+    (AUTO + "const c = if A.M then 1 else 2", 3, 14, "constant 'c' must be a constant expression, but tests a mode"),
+    ("var x = 0\nvar y = x", 3, 9, "the value of variable 'y' must be a constant expression, but uses var 'x'"),
+    ("var x = 0\nhorizon x", 3, 9, "the horizon must be a constant expression, but uses var 'x'"),
+    ("var x = 0\nproperty p: always x > 0 within x", 3, 33, "the bound of property 'p' must be a constant expression"),
+    (
+        "param k = 1\nscenario s { k = x }\nvar x = 1",
+        3,
+        18,
+        "'k' in scenario 's' must be a constant expression, but uses var 'x'",
+    ),
+    ("const c = 1/0", 2, 11, "constant 'c' has no value: division by zero"),
+    ("const c = log(-1)", 2, 11, "constant 'c' has no value: log of -1.0 is not defined"),
+    ("const c = 1e308 * 10", 2, 11, "constant 'c' is not a finite number"),
+    ("param k in [2, 1]", 2, 12, "empty range for parameter 'k': 2 > 1"),
+    ("var x = 5 in [0, 1]", 2, 9, "the value 5 of variable 'x' is outside its range [0, 1]"),
+    ("horizon -1", 2, 9, "the horizon must be positive (it is -1)"),
+    ("property p: always true within -1", 2, 32, "the time bound of a property cannot be negative"),
+    ("let l = 1\nscenario s { l = 2 }", 3, 14, "a scenario sets variables and parameters; let 'l' is neither"),
+    ("scenario s { q = 1 }", 2, 14, "a scenario sets variables and parameters; 'q' is neither"),
+]
 
 
 @pytest.mark.parametrize(
@@ -242,54 +217,71 @@ def test_wrong_argument_count(call, fragment):
 NUM, COND = "a number", "a condition (true or false)"
 
 
-@pytest.mark.parametrize(
-    ("body", "line", "column", "fragment"),
-    [
-        ("var x = 0\nautomaton A { initial mode M { jump M when x } }", 3, 44, f"a guard must be {COND}, but this is {NUM}"),
-        ("var x = 0\nautomaton A { initial mode M { jump M when 1 } }", 3, 44, f"a guard must be {COND}, but this is {NUM}"),
-        (
-            "var x = 0\nautomaton A { initial mode M { invariant x + 1 } }",
-            3,
-            42,
-            f"an invariant must be {COND}, but this is {NUM}",
-        ),
-        (
-            "var x = 0\nautomaton A { initial mode M { flow { x' = x > 1 } } }",
-            3,
-            44,
-            f"the flow of 'x' must be {NUM}, but this is {COND}",
-        ),
-        (
-            "var x = 0\nautomaton A { initial mode M { jump M do { x := x > 1 } } }",
-            3,
-            49,
-            f"the reset of 'x' must be {NUM}, but this is {COND}",
-        ),
-        ("var x = 0\nproperty p: always x", 3, 20, f"property 'p' must be {COND}, but this is {NUM}"),
-        ("invariant i: 3", 2, 14, f"invariant 'i' must be {COND}, but this is {NUM}"),
-        ("var y = true", 2, 9, f"the value of variable 'y' must be {NUM}, but this is {COND}"),
-        ("let a = (1 < 2) + 1", 2, 10, f"'+' needs {NUM} here, but this is {COND}"),
-        ("let a = 2 * (1 < 2)", 2, 14, f"'*' needs {NUM} here, but this is {COND}"),
-        ("let a = 1 < 2\nlet b = a + 1", 3, 9, f"'+' needs {NUM} here, but this is {COND}"),
-        ("let a = -(1 < 2)", 2, 11, f"'-' needs {NUM} here, but this is {COND}"),
-        ("let a = true ^ 2", 2, 9, f"'^' needs {NUM} here, but this is {COND}"),
-        ("let a = sin(1 < 2)", 2, 13, f"sin needs {NUM} here, but this is {COND}"),
-        ("let a = (1 < 2) in [0, 1]", 2, 10, f"'in' needs {NUM} here, but this is {COND}"),
-        ("let a = (1 < 2) < 3", 2, 10, f"'<' needs {NUM} here, but this is {COND}"),
-        ("let a = not 1", 2, 13, f"'not' needs {COND} here, but this is {NUM}"),
-        ("let a = 1 > 0 or 2", 2, 18, f"'or' needs {COND} here, but this is {NUM}"),
-        ("let a = 1 implies 1 > 0", 2, 9, f"'implies' needs {COND} here, but this is {NUM}"),
-        ("let a = if 1 then 1 else 2", 2, 12, f"'if' needs {COND} here, but this is {NUM}"),
-        ("let a = if 1 < 2 then 1 else 1 < 2", 2, 9, f"the branches of 'if' differ: {NUM} and {COND}"),
-        ("let a = if true then false else 0", 2, 9, f"the branches of 'if' differ: {COND} and {NUM}"),
-    ],
-)
-def test_type_errors(body, line, column, fragment):
-    check(body, line, column, fragment)
+TYPE_ERRORS = [
+    ("var x = 0\nautomaton A { initial mode M { jump M when x } }", 3, 44, f"a guard must be {COND}, but this is {NUM}"),
+    ("var x = 0\nautomaton A { initial mode M { jump M when 1 } }", 3, 44, f"a guard must be {COND}, but this is {NUM}"),
+    (
+        "var x = 0\nautomaton A { initial mode M { invariant x + 1 } }",
+        3,
+        42,
+        f"an invariant must be {COND}, but this is {NUM}",
+    ),
+    (
+        "var x = 0\nautomaton A { initial mode M { flow { x' = x > 1 } } }",
+        3,
+        44,
+        f"the flow of 'x' must be {NUM}, but this is {COND}",
+    ),
+    (
+        "var x = 0\nautomaton A { initial mode M { jump M do { x := x > 1 } } }",
+        3,
+        49,
+        f"the reset of 'x' must be {NUM}, but this is {COND}",
+    ),
+    ("var x = 0\nproperty p: always x", 3, 20, f"property 'p' must be {COND}, but this is {NUM}"),
+    ("invariant i: 3", 2, 14, f"invariant 'i' must be {COND}, but this is {NUM}"),
+    ("var y = true", 2, 9, f"the value of variable 'y' must be {NUM}, but this is {COND}"),
+    ("let a = (1 < 2) + 1", 2, 10, f"'+' needs {NUM} here, but this is {COND}"),
+    ("let a = 2 * (1 < 2)", 2, 14, f"'*' needs {NUM} here, but this is {COND}"),
+    ("let a = 1 < 2\nlet b = a + 1", 3, 9, f"'+' needs {NUM} here, but this is {COND}"),
+    ("let a = -(1 < 2)", 2, 11, f"'-' needs {NUM} here, but this is {COND}"),
+    ("let a = true ^ 2", 2, 9, f"'^' needs {NUM} here, but this is {COND}"),
+    ("let a = sin(1 < 2)", 2, 13, f"sin needs {NUM} here, but this is {COND}"),
+    ("let a = (1 < 2) in [0, 1]", 2, 10, f"'in' needs {NUM} here, but this is {COND}"),
+    ("let a = (1 < 2) < 3", 2, 10, f"'<' needs {NUM} here, but this is {COND}"),
+    ("let a = not 1", 2, 13, f"'not' needs {COND} here, but this is {NUM}"),
+    ("let a = 1 > 0 or 2", 2, 18, f"'or' needs {COND} here, but this is {NUM}"),
+    ("let a = 1 implies 1 > 0", 2, 9, f"'implies' needs {COND} here, but this is {NUM}"),
+    ("let a = if 1 then 1 else 2", 2, 12, f"'if' needs {COND} here, but this is {NUM}"),
+    ("let a = if 1 < 2 then 1 else 1 < 2", 2, 9, f"the branches of 'if' differ: {NUM} and {COND}"),
+    ("let a = if true then false else 0", 2, 9, f"the branches of 'if' differ: {COND} and {NUM}"),
+]
 
 
 def test_both_operands_of_a_logic_operator_are_checked():
     assert [(line, col) for line, col, _ in errors(H + "let a = 1 and 2")] == [(2, 9), (2, 15)]
+
+
+# ---------------------------------------------------------------- the tables above
+
+SPEC_ERRORS = {
+    "name": NAME_ERRORS,
+    "duplicate": DUPLICATE_NAMES,
+    "structure": AUTOMATON_STRUCTURE,
+    "cycle": CYCLIC_LETS,
+    "constant": CONSTANT_EXPRESSIONS,
+    "type": TYPE_ERRORS,
+}
+
+
+@pytest.mark.parametrize(
+    ("body", "line", "column", "fragment"),
+    [pytest.param(*case, id=f"{group}-{i}") for group, cases in SPEC_ERRORS.items() for i, case in enumerate(cases)],
+)
+def test_spec_error(body, line, column, fragment):
+    """(body, line, column, fragment) in each table: the spec H + body has one error, at (line,
+    column), whose message holds fragment."""
+    check(body, line, column, fragment)
 
 
 # ---------------------------------------------------------------- the file itself
