@@ -4,7 +4,6 @@ at once do not disturb each other."""
 
 from __future__ import annotations
 
-import io
 import json
 import os
 import signal
@@ -14,7 +13,7 @@ import time
 
 import pytest
 import z3
-from cli_run import ROOT, assert_clean
+from cli_run import ROOT, assert_clean, cli
 
 import hybridlang
 from hybridlang.check import methods
@@ -22,7 +21,6 @@ from hybridlang.check.options import CheckOptions
 from hybridlang.check.orchestrate import check_model
 from hybridlang.check.smt.bmc import check_bmc
 from hybridlang.check.verdict import Bound, Method, PropertyResult, Verdict
-from hybridlang.cli import run as cli_run
 
 TWO = """system Two
 horizon 2
@@ -41,13 +39,6 @@ automaton A { initial mode M { flow { x' = 0; y' = 0 } } }
 property corner_free: always not (x in [0.3, 0.34] and y in [-0.52, -0.5])
 """
 # violated only from a small patch of the initial box: found by the random search, not the corners
-
-
-def cli(*args) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    rc = cli_run([str(a) for a in args], out, err)
-    assert "Traceback" not in err.getvalue() and "internal error" not in err.getvalue(), err.getvalue()
-    return rc, out.getvalue(), err.getvalue()
 
 
 @pytest.fixture

@@ -86,9 +86,8 @@ def test_q_late_tightened_below_the_touch_is_refused():
     _refused(_validate(_model(text), "q_late", POINT_RUN, time=0.5))
 
 
-TOUCH = """
-system Touch
-horizon 2
+# x = t in P; the jump to Q (x frozen) when GUARD
+GUARDED = """horizon 2
 var x = 0
 automaton A {
   initial mode P {
@@ -97,8 +96,8 @@ automaton A {
   }
   mode Q { flow { x' = 0 } }
 }
-property below: always x <= BOUND within 2
 """
+TOUCH = "\nsystem Touch\n" + GUARDED + "property below: always x <= BOUND within 2\n"
 
 
 @pytest.mark.parametrize(
@@ -122,20 +121,7 @@ def test_a_guard_that_holds_at_one_instant_is_taken_there(guard, jump_at):
     _refused(_validate(tight, "below", [], time=1.5))
 
 
-MOVES = """
-system Moves
-horizon 2
-var x = 0
-automaton A {
-  initial mode P {
-    flow { x' = 1 }
-    jump Q when GUARD
-  }
-  mode Q { flow { x' = 0 } }
-}
-property moved: reachable A.Q within 2
-property below: always x <= 1.5 within 2
-"""
+MOVES = "\nsystem Moves\n" + GUARDED + "property moved: reachable A.Q within 2\nproperty below: always x <= 1.5 within 2\n"
 
 
 @pytest.mark.parametrize(

@@ -4,17 +4,15 @@ no temporary files left behind; refused and unwritable paths are clear usage err
 from __future__ import annotations
 
 import errno
-import io
 import json
 import os
 import re
 
 import pytest
-from cli_run import hl
+from cli_run import cli, cli_output, hl
 from paths import ROOT
 
 from hybridlang import atomic
-from hybridlang.cli import run as cli_run
 
 PACKAGE = ROOT / "hybridlang"
 SPEC = """system Clock
@@ -26,13 +24,6 @@ automaton A {
 }
 property late: always x <= 0.8
 """
-
-
-def cli(*args) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    rc = cli_run([str(a) for a in args], out, err)
-    assert "Traceback" not in err.getvalue() and "internal error" not in err.getvalue(), err.getvalue()
-    return rc, out.getvalue(), err.getvalue()
 
 
 @pytest.fixture
@@ -68,18 +59,13 @@ def test_an_interrupted_write_leaves_the_old_file_and_no_temporary(folder, monke
     (folder / target).write_text("old contents\n")
     before = set(os.listdir(folder)) | {f"cex/{n}" for n in os.listdir(folder / "cex")}
     interrupt_on_fsync(monkeypatch, exc)
-    code, _, err = cli_run_any(args)
+    code, _, err = cli_output(*args)
     assert code == rc, err
     if exc is OSError:
         assert f"hybridlang: error: cannot write {target}: No space left on device" in err
     assert (folder / target).read_text() == "old contents\n"
     after = set(os.listdir(folder)) | {f"cex/{n}" for n in os.listdir(folder / "cex")}
     assert after == before, "a temporary file was left behind"
-
-
-def cli_run_any(args):
-    out, err = io.StringIO(), io.StringIO()
-    return cli_run([str(a) for a in args], out, err), out.getvalue(), err.getvalue()
 
 
 @pytest.mark.parametrize(
@@ -91,7 +77,7 @@ def cli_run_any(args):
 )
 def test_an_interrupted_first_write_leaves_no_file(folder, monkeypatch, args, target):
     interrupt_on_fsync(monkeypatch)
-    code, _, _ = cli_run_any(args)
+    code, _, _ = cli_output(*args)
     assert code == 130 and not (folder / target).exists()
     assert not [n for n in os.listdir(folder) if n.endswith(".tmp")]
 

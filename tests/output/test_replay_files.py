@@ -4,12 +4,10 @@ mutation of a real one is replayed, or refused with a one-line usage error (exit
 from __future__ import annotations
 
 import copy
-import io
 import json
 
 import pytest
-
-from hybridlang.cli import run as cli_run
+from cli_run import cli_output as cli
 
 SPEC = """system Two
 horizon 2
@@ -17,12 +15,6 @@ var x = 1 in [0.5, 1.5]
 automaton A { initial mode M { flow { x' = 1 }; jump N when x >= 2.2 } mode N { flow { x' = 1 } } }
 property bad: always x <= 2.5
 """
-
-
-def cli(*args) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    rc = cli_run([str(a) for a in args], out, err)
-    return rc, out.getvalue(), err.getvalue()
 
 
 @pytest.fixture(scope="module")

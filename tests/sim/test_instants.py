@@ -420,12 +420,10 @@ def test_the_ensemble_with_different_initial_states_matches_each_single_run():
             assert single.events[0].time == pytest.approx(exact, abs=1e-6)
 
 
-def test_a_touch_at_the_instant_of_another_automatons_crossing_is_taken():
-    # P crosses a point guard at t = 1 while T's h = t - t^2/2 touches 0.5 at its apex t = 1:
-    # both jumps are urgent at t = 1 (found by the soundness fuzzer: T's touch was lost once
-    # P's crossing had been taken first)
-    model = hybridlang.loads("""
-system Both
+# P crosses a point guard at t = 1 while T's h = t - t^2/2 touches 0.5 at its apex t = 1: both
+# jumps are urgent at t = 1 (found by the soundness fuzzer: T's touch was lost once P's crossing
+# had been taken first)
+TOUCH_AND_CROSS = """system Both
 horizon 2
 var x = 0
 var h = 0
@@ -438,7 +436,11 @@ automaton T {
   initial mode A { flow { h' = v; v' = -1 }; jump B when h >= 0.5 }
   mode B { }
 }
-""")
+"""
+
+
+def test_a_touch_at_the_instant_of_another_automatons_crossing_is_taken():
+    model = hybridlang.loads(TOUCH_AND_CROSS)
     for until in (1.001 + 1.001e-9, 1.001, 1.5, 2.0):
         run = model.simulate(until=until, dt=until / 2000)
         times = {e.automaton: e.time for e in run.events}
@@ -476,24 +478,24 @@ automaton A {
   mode Up { flow { x' = 1 }; jump Down when x >= 0 }
 }
 """
-AT_END = """system AtEnd
-horizon 2.2
+
+
+def _at_end(name: str, horizon: str, rate: str, level: str) -> str:
+    """x' = rate from 0; the jump to N (x frozen) when x >= level, which is reached at the horizon."""
+    return f"""system {name}
+horizon {horizon}
 var x = 0
-automaton A {
-  initial mode M { flow { x' = 1 }; jump N when x >= 2.2 }
-  mode N { flow { x' = 0 } }
-}
+automaton A {{
+  initial mode M {{ flow {{ x' = {rate} }}; jump N when x >= {level} }}
+  mode N {{ flow {{ x' = 0 }} }}
+}}
 """
+
+
+AT_END = _at_end("AtEnd", "2.2", "1", "2.2")
 # x' = 0.3 integrated to the horizon 0.7 ends at 0.20999999999999996, below 0.3 * 0.7 = 0.21:
 # only the look a hair past the end time takes the jump there
-AT_END_ROUNDED = """system AtEndRounded
-horizon 0.7
-var x = 0
-automaton A {
-  initial mode M { flow { x' = 0.3 }; jump N when x >= 0.21 }
-  mode N { flow { x' = 0 } }
-}
-"""
+AT_END_ROUNDED = _at_end("AtEndRounded", "0.7", "0.3", "0.21")
 CHAIN = """system Chain
 horizon 3
 var x = 0
@@ -521,20 +523,6 @@ automaton B {
   initial mode M { jump Q when x > 1; jump P when x >= 1 }
   mode P { }
   mode Q { }
-}
-"""
-TOUCH_AND_CROSS = """system Both
-horizon 2
-var x = 0
-var h = 0
-var v = 1
-automaton P {
-  initial mode A { flow { x' = 1 }; jump B when x >= 1 and x <= 1 }
-  mode B { }
-}
-automaton T {
-  initial mode A { flow { h' = v; v' = -1 }; jump B when h >= 0.5 }
-  mode B { }
 }
 """
 # name, spec, Status.ZENO where the run ends Zeno (else whatever ends it), the first event's time (None: none)

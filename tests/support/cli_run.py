@@ -3,12 +3,15 @@ whatever happens, it is a clean outcome (no traceback, no internal error, no han
 
 from __future__ import annotations
 
+import io
 import os
 import subprocess
 import sys
 from pathlib import Path
 
 from paths import ROOT
+
+from hybridlang.cli import run as cli_run
 
 
 def hl(*args, cwd: Path, timeout: float = 120, rc: int | None = None, env: dict | None = None) -> subprocess.CompletedProcess:
@@ -29,6 +32,20 @@ def hl(*args, cwd: Path, timeout: float = 120, rc: int | None = None, env: dict 
     if rc is not None:
         assert proc.returncode == rc, shown(proc)
     return proc
+
+
+def cli_output(*args) -> tuple[int, str, str]:
+    """``hybridlang ARGS`` run in this process: its exit code, stdout and stderr."""
+    out, err = io.StringIO(), io.StringIO()
+    rc = cli_run([str(a) for a in args], out, err)
+    return rc, out.getvalue(), err.getvalue()
+
+
+def cli(*args) -> tuple[int, str, str]:
+    """``cli_output(ARGS)``, asserting that stderr shows no traceback and no internal error."""
+    rc, out, err = cli_output(*args)
+    assert "Traceback" not in err and "internal error" not in err, err
+    return rc, out, err
 
 
 def shown(proc: subprocess.CompletedProcess) -> str:
