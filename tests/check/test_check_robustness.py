@@ -7,13 +7,11 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 
 import pytest
 import z3
-from cli_run import ROOT, assert_clean, cli
+from cli_run import cli, finished, started
 
 import hybridlang
 from hybridlang.check import methods
@@ -81,33 +79,12 @@ def test_ctrl_c_prints_the_verdicts_so_far_and_exits_130(two, monkeypatch):
 
 def test_a_real_sigint(two):
     """The same through a real signal, in a subprocess (a hang guard of 60 s)."""
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "hybridlang",
-            "check",
-            "two.ha",
-            "--method",
-            "falsify",
-            "--falsify-runs",
-            "100000000",
-            "--json",
-            "v.json",
-        ],
-        cwd=two,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    proc = started("check", "two.ha", "--method", "falsify", "--falsify-runs", "100000000", "--json", "v.json", cwd=two)
     time.sleep(6)  # time to start, decide 'bad', and get stuck searching for a counterexample to 'good'
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    done = subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
-    assert_clean(done)
-    assert proc.returncode == 130, err
+    done = finished(proc, timeout=60)
+    assert proc.returncode == 130, done.stderr
+    out = done.stdout
     assert table_rows(out)["good"] == "unknown" and table_rows(out)["bad"] in ("violated", "unknown")
     assert not (two / "v.json").exists()
 
@@ -194,39 +171,27 @@ def test_two_checks_at_once_do_not_interfere(tmp_path):
     (tmp_path / "narrow.ha").write_text(NARROW)
     (tmp_path / "two.ha").write_text(TWO)
     (tmp_path / "cex").mkdir()
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    jobs = []
-    for spec, out in (("narrow.ha", "a.json"), ("narrow.ha", "b.json"), ("two.ha", "c.json")):
-        jobs.append(
-            subprocess.Popen(
-                [
-                    sys.executable,
-                    "-m",
-                    "hybridlang",
-                    "check",
-                    spec,
-                    "--method",
-                    "falsify",
-                    "--seed",
-                    "3",
-                    "--falsify-runs",
-                    "400",
-                    "--json",
-                    out,
-                    "--cex-dir",
-                    "cex",
-                ],
-                cwd=tmp_path,
-                env=env,
-                stdout=subprocess.PIPE,
-                stderr=subprocess.PIPE,
-                text=True,
-            )
+    jobs = [
+        started(
+            "check",
+            spec,
+            "--method",
+            "falsify",
+            "--seed",
+            "3",
+            "--falsify-runs",
+            "400",
+            "--json",
+            out,
+            "--cex-dir",
+            "cex",
+            cwd=tmp_path,
         )
+        for spec, out in (("narrow.ha", "a.json"), ("narrow.ha", "b.json"), ("two.ha", "c.json"))
+    ]
     for job in jobs:
-        out, err = job.communicate(timeout=180)
-        assert_clean(subprocess.CompletedProcess(job.args, job.returncode, out, err))
-        assert job.returncode == 1, err
+        done = finished(job, timeout=180)
+        assert job.returncode == 1, done.stderr
     a, b, c = (json.loads((tmp_path / n).read_text())["properties"] for n in ("a.json", "b.json", "c.json"))
     strip = [{k: v for k, v in p.items() if k != "seconds"} for p in a]
     assert strip == [{k: v for k, v in p.items() if k != "seconds"} for p in b]

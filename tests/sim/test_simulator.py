@@ -149,39 +149,30 @@ automaton A { initial mode P { jump Q when time >= 1 do { a := b; b := a } }
     assert jump_times(run) == pytest.approx([1.0], abs=1e-12)
 
 
-def test_equality_guard_fires_when_crossed():
-    run = sim(
-        """system Eq
-var x = 0
-automaton A { initial mode P { flow { x' = 1.5 }; jump Q when x == 5 do { x := 0 } }
-              mode Q { } }""",
-        until=10,
-    )
-    assert jump_times(run) == pytest.approx([5 / 1.5], abs=1e-9)
+def p_to_q(system: str, variables: str, flow: str, jump: str) -> str:
+    """A spec whose automaton A flows in P and jumps to the empty Q ``when JUMP``."""
+    return f"""system {system}
+{variables}
+automaton A {{ initial mode P {{ flow {{ {flow} }}; jump Q when {jump} }}
+              mode Q {{ }} }}"""
 
 
-def test_conjunction_fires_when_its_last_atom_becomes_true():
-    run = sim(
-        """system And
-var x = 0
-var y = 0
-automaton A { initial mode P { flow { x' = 1; y' = 0.5 }; jump Q when x >= 1 and y >= 2 }
-              mode Q { } }""",
-        until=10,
-    )
-    assert jump_times(run) == pytest.approx([4.0], abs=1e-9)
-
-
-def test_disjunction_fires_at_its_first_atom():
-    run = sim(
-        """system Or
-var x = 0
-var y = 0.5
-automaton A { initial mode P { flow { x' = 1; y' = 1 }; jump Q when x >= 3 or y >= 2 }
-              mode Q { } }""",
-        until=10,
-    )
-    assert jump_times(run) == pytest.approx([1.5], abs=1e-9)
+@pytest.mark.parametrize(
+    ("text", "jump_at"),
+    [
+        (p_to_q("Eq", "var x = 0", "x' = 1.5", "x == 5 do { x := 0 }"), 5 / 1.5),  # fires when crossed
+        (p_to_q("And", "var x = 0\nvar y = 0", "x' = 1; y' = 0.5", "x >= 1 and y >= 2"), 4.0),  # at its last atom
+        (p_to_q("Or", "var x = 0\nvar y = 0.5", "x' = 1; y' = 1", "x >= 3 or y >= 2"), 1.5),  # at its first atom
+    ],
+    ids=[
+        "equality-fires-when-crossed",
+        "conjunction-fires-when-its-last-atom-becomes-true",
+        "disjunction-fires-at-its-first-atom",
+    ],
+)
+def test_a_guard_fires_at_its_closed_form_instant(text, jump_at):
+    run = sim(text, until=10)
+    assert jump_times(run) == pytest.approx([jump_at], abs=1e-9)
 
 
 @pytest.mark.parametrize(

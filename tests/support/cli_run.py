@@ -34,6 +34,27 @@ def hl(*args, cwd: Path, timeout: float = 120, rc: int | None = None, env: dict 
     return proc
 
 
+def started(*args, cwd: Path) -> subprocess.Popen:
+    """``python -m hybridlang ARGS`` started in ``cwd`` (PYTHONPATH: the repository), stdout and
+    stderr piped as text."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "hybridlang", *map(str, args)],
+        cwd=cwd,
+        env=dict(os.environ, PYTHONPATH=str(ROOT)),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def finished(proc: subprocess.Popen, timeout: float) -> subprocess.CompletedProcess:
+    """The outcome of a ``started`` command, waited for up to ``timeout`` s; asserts it is clean."""
+    out, err = proc.communicate(timeout=timeout)
+    done = subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+    assert_clean(done)
+    return done
+
+
 def cli_output(*args) -> tuple[int, str, str]:
     """``hybridlang ARGS`` run in this process: its exit code, stdout and stderr."""
     out, err = io.StringIO(), io.StringIO()
