@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 from paths import ROOT
+from shared_specs import THERMOSTAT_SETS
 
 import hybridlang
 from hybridlang.check.falsify.monitor import Trace, monitor, robustness, values
@@ -29,21 +30,16 @@ def prop(model, name):
 K = 0.1
 T_ON = math.log(20 / 18) / K  # Off -> On: x = 20 e^{-k t} reaches 18
 
-THERMOSTAT = """system Thermostat
-horizon 12
-param k = 0.1 in [0.09, 0.11]
-var x = 20 in [19.5, 20.5]
-automaton Heater {
-  initial mode Off { flow { x' = -k * x }; jump On when x <= 18 }
-  mode On { flow { x' = k * (30 - x) }; jump Off when x >= 22 }
-}
-property low_ok: always x >= 17.99
+THERMOSTAT = (
+    THERMOSTAT_SETS
+    + """property low_ok: always x >= 17.99
 property low_tight: always x >= 18.01
 property heats: eventually Heater.On within 2
 property heats_early: eventually Heater.On within 1
 property warm: reachable x >= 21.9 within 6
 property hot: reachable x >= 22.5
 """
+)
 
 
 @pytest.fixture(scope="module")

@@ -167,21 +167,23 @@ def check_mutation(name: str, data: bytes, folder: Path) -> None:
         target.write_bytes(original)
 
 
+def check_a_drawn_mutation(data: st.DataObject, originals: dict[str, str], folder: Path) -> None:
+    """check_mutation of a spec file drawn from SOURCES, mutated as drawn."""
+    name = data.draw(st.sampled_from(SOURCES))
+    check_mutation(name, data.draw(mutations(originals[name])), folder)
+
+
 @CI
 @given(data=st.data())
 def test_mutated_specs_ci(data, originals, tmp_path_factory):
-    name = data.draw(st.sampled_from(SOURCES))
-    folder = tmp_path_factory.getbasetemp() / "mutations"
-    check_mutation(name, data.draw(mutations(originals[name])), folder)
+    check_a_drawn_mutation(data, originals, tmp_path_factory.getbasetemp() / "mutations")
 
 
 @pytest.mark.fuzz
 @LONG
 @given(data=st.data())
 def test_mutated_specs_long(data, originals, tmp_path_factory):
-    name = data.draw(st.sampled_from(SOURCES))
-    folder = tmp_path_factory.getbasetemp() / "mutations-long"
-    check_mutation(name, data.draw(mutations(originals[name])), folder)
+    check_a_drawn_mutation(data, originals, tmp_path_factory.getbasetemp() / "mutations-long")
 
 
 def test_every_spec_file_is_reached_by_a_top_level_spec():

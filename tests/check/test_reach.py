@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 from paths import ROOT
+from shared_specs import THERMOSTAT_SETS
 
 import hybridlang
 from hybridlang.check.numeric.taylor import TM, basis, compose_time, tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
@@ -151,17 +152,12 @@ def test_clock_reach_proves_the_true_bound_and_not_the_tightened_one():
     assert res["never"].verdict is Verdict.UNREACHABLE
 
 
-THERMOSTAT = """system Thermostat
-horizon 12
-param k = 0.1 in [0.09, 0.11]
-var x = 20 in [19.5, 20.5]
-automaton Heater {
-  initial mode Off { flow { x' = -k * x }; jump On when x <= 18 }
-  mode On { flow { x' = k * (30 - x) }; jump Off when x >= 22 }
-}
-property band: always x >= 17.99 and x <= 22.01
+THERMOSTAT = (
+    THERMOSTAT_SETS
+    + """property band: always x >= 17.99 and x <= 22.01
 property band_tight: always x <= 21.99
 """
+)
 
 
 def test_thermostat_band_proved_and_the_tightened_band_violated():
