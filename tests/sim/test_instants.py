@@ -268,12 +268,9 @@ def test_a_miss_by_1e_12_of_an_integrated_variable_is_uncertain(flows):
 # ---------------------------------------------------------------- priority and zero-time chains
 
 
-def test_declaration_order_decides_between_a_point_guard_and_a_crossing():
-    """At t = 1 both x >= 1 and x <= 1 (a point) and x >= 1 (a crossing) hold: the first
-    declared is taken, whichever it is."""
-
-    def two(first: str, second: str) -> str:
-        return f"""system Priority
+def two_jumps(first: str, second: str) -> str:
+    """x' = 1 in M; the jumps to P and to Q (x frozen in both), guarded by first and second."""
+    return f"""system Priority
 horizon 3
 var x = 0
 automaton A {{
@@ -283,12 +280,16 @@ automaton A {{
 }}
 """
 
-    run = hybridlang.loads(two("x >= 1 and x <= 1", "x >= 1"), name="p.ha").simulate(dt=0)
+
+def test_declaration_order_decides_between_a_point_guard_and_a_crossing():
+    """At t = 1 both x >= 1 and x <= 1 (a point) and x >= 1 (a crossing) hold: the first
+    declared is taken, whichever it is."""
+    run = hybridlang.loads(two_jumps("x >= 1 and x <= 1", "x >= 1"), name="p.ha").simulate(dt=0)
     assert [(e.time, e.target) for e in run.events] == [(pytest.approx(1.0, abs=1e-9), "P")]
-    run = hybridlang.loads(two("x >= 1", "x >= 1 and x <= 1"), name="p.ha").simulate(dt=0)
+    run = hybridlang.loads(two_jumps("x >= 1", "x >= 1 and x <= 1"), name="p.ha").simulate(dt=0)
     assert [(e.time, e.target) for e in run.events] == [(pytest.approx(1.0, abs=1e-9), "P")]
     # and a point guard declared first wins over a crossing guard declared after it
-    run = hybridlang.loads(two("x <= 1 and x >= 1", "x > 1"), name="p.ha").simulate(dt=0)
+    run = hybridlang.loads(two_jumps("x <= 1 and x >= 1", "x > 1"), name="p.ha").simulate(dt=0)
     assert [(e.time, e.target) for e in run.events] == [(pytest.approx(1.0, abs=1e-9), "P")]
 
 
@@ -379,15 +380,7 @@ def test_the_ensemble_finds_the_single_runs_instants(name, text, options, exact,
 
 
 def test_the_ensemble_priority_at_a_shared_instant():
-    text = """system Priority
-horizon 3
-var x = 0
-automaton A {
-  initial mode M { flow { x' = 1 }; jump P when x >= 1 and x <= 1; jump Q when x >= 1 }
-  mode P { flow { x' = 0 } }
-  mode Q { flow { x' = 0 } }
-}
-"""
+    text = two_jumps("x >= 1 and x <= 1", "x >= 1")
     for result in ensemble_runs(text):
         assert all([e.target for e in ev] == ["P"] for ev in result.events)
         assert all(ev[0].time == pytest.approx(1.0, abs=1e-9) for ev in result.events)
@@ -511,20 +504,15 @@ automaton B {
   mode Seen { }
 }
 """
-PRIORITY = """system Priority
-horizon 3
-var x = 0
-automaton A {
-  initial mode M { flow { x' = 1 }; jump P when x >= 1 and x <= 1; jump Q when x >= 1 }
-  mode P { flow { x' = 0 } }
-  mode Q { flow { x' = 0 } }
-}
-automaton B {
+PRIORITY = (
+    two_jumps("x >= 1 and x <= 1", "x >= 1")
+    + """automaton B {
   initial mode M { jump Q when x > 1; jump P when x >= 1 }
   mode P { }
   mode Q { }
 }
 """
+)
 # name, spec, Status.ZENO where the run ends Zeno (else whatever ends it), the first event's time (None: none)
 SHARED_CASES = [
     ("point guard", spec("x' = 1", "x >= 1 and x <= 1"), Status.COMPLETED, 1.0),
