@@ -268,12 +268,9 @@ def test_a_miss_by_1e_12_of_an_integrated_variable_is_uncertain(flows):
 # ---------------------------------------------------------------- priority and zero-time chains
 
 
-def test_declaration_order_decides_between_a_point_guard_and_a_crossing():
-    """At t = 1 both x >= 1 and x <= 1 (a point) and x >= 1 (a crossing) hold: the first
-    declared is taken, whichever it is."""
-
-    def two(first: str, second: str) -> str:
-        return f"""system Priority
+def two_jumps(first: str, second: str) -> str:
+    """x' = 1 in M; the jumps to P and to Q (x frozen in both), guarded by first and second."""
+    return f"""system Priority
 horizon 3
 var x = 0
 automaton A {{
@@ -283,12 +280,16 @@ automaton A {{
 }}
 """
 
-    run = hybridlang.loads(two("x >= 1 and x <= 1", "x >= 1"), name="p.ha").simulate(dt=0)
+
+def test_declaration_order_decides_between_a_point_guard_and_a_crossing():
+    """At t = 1 both x >= 1 and x <= 1 (a point) and x >= 1 (a crossing) hold: the first
+    declared is taken, whichever it is."""
+    run = hybridlang.loads(two_jumps("x >= 1 and x <= 1", "x >= 1"), name="p.ha").simulate(dt=0)
     assert [(e.time, e.target) for e in run.events] == [(pytest.approx(1.0, abs=1e-9), "P")]
-    run = hybridlang.loads(two("x >= 1", "x >= 1 and x <= 1"), name="p.ha").simulate(dt=0)
+    run = hybridlang.loads(two_jumps("x >= 1", "x >= 1 and x <= 1"), name="p.ha").simulate(dt=0)
     assert [(e.time, e.target) for e in run.events] == [(pytest.approx(1.0, abs=1e-9), "P")]
     # and a point guard declared first wins over a crossing guard declared after it
-    run = hybridlang.loads(two("x <= 1 and x >= 1", "x > 1"), name="p.ha").simulate(dt=0)
+    run = hybridlang.loads(two_jumps("x <= 1 and x >= 1", "x > 1"), name="p.ha").simulate(dt=0)
     assert [(e.time, e.target) for e in run.events] == [(pytest.approx(1.0, abs=1e-9), "P")]
 
 
@@ -379,15 +380,7 @@ def test_the_ensemble_finds_the_single_runs_instants(name, text, options, exact,
 
 
 def test_the_ensemble_priority_at_a_shared_instant():
-    text = """system Priority
-horizon 3
-var x = 0
-automaton A {
-  initial mode M { flow { x' = 1 }; jump P when x >= 1 and x <= 1; jump Q when x >= 1 }
-  mode P { flow { x' = 0 } }
-  mode Q { flow { x' = 0 } }
-}
-"""
+    text = two_jumps("x >= 1 and x <= 1", "x >= 1")
     for result in ensemble_runs(text):
         assert all([e.target for e in ev] == ["P"] for ev in result.events)
         assert all(ev[0].time == pytest.approx(1.0, abs=1e-9) for ev in result.events)
@@ -420,12 +413,10 @@ def test_the_ensemble_with_different_initial_states_matches_each_single_run():
             assert single.events[0].time == pytest.approx(exact, abs=1e-6)
 
 
-def test_a_touch_at_the_instant_of_another_automatons_crossing_is_taken():
-    # P crosses a point guard at t = 1 while T's h = t - t^2/2 touches 0.5 at its apex t = 1:
-    # both jumps are urgent at t = 1 (found by the soundness fuzzer: T's touch was lost once
-    # P's crossing had been taken first)
-    model = hybridlang.loads("""
-system Both
+# P crosses a point guard at t = 1 while T's h = t - t^2/2 touches 0.5 at its apex t = 1: both
+# jumps are urgent at t = 1 (found by the soundness fuzzer: T's touch was lost once P's crossing
+# had been taken first)
+TOUCH_AND_CROSS = """system Both
 horizon 2
 var x = 0
 var h = 0
@@ -438,7 +429,11 @@ automaton T {
   initial mode A { flow { h' = v; v' = -1 }; jump B when h >= 0.5 }
   mode B { }
 }
-""")
+"""
+
+
+def test_a_touch_at_the_instant_of_another_automatons_crossing_is_taken():
+    model = hybridlang.loads(TOUCH_AND_CROSS)
     for until in (1.001 + 1.001e-9, 1.001, 1.5, 2.0):
         run = model.simulate(until=until, dt=until / 2000)
         times = {e.automaton: e.time for e in run.events}
@@ -476,24 +471,24 @@ automaton A {
   mode Up { flow { x' = 1 }; jump Down when x >= 0 }
 }
 """
-AT_END = """system AtEnd
-horizon 2.2
+
+
+def _at_end(name: str, horizon: str, rate: str, level: str) -> str:
+    """x' = rate from 0; the jump to N (x frozen) when x >= level, which is reached at the horizon."""
+    return f"""system {name}
+horizon {horizon}
 var x = 0
-automaton A {
-  initial mode M { flow { x' = 1 }; jump N when x >= 2.2 }
-  mode N { flow { x' = 0 } }
-}
+automaton A {{
+  initial mode M {{ flow {{ x' = {rate} }}; jump N when x >= {level} }}
+  mode N {{ flow {{ x' = 0 }} }}
+}}
 """
+
+
+AT_END = _at_end("AtEnd", "2.2", "1", "2.2")
 # x' = 0.3 integrated to the horizon 0.7 ends at 0.20999999999999996, below 0.3 * 0.7 = 0.21:
 # only the look a hair past the end time takes the jump there
-AT_END_ROUNDED = """system AtEndRounded
-horizon 0.7
-var x = 0
-automaton A {
-  initial mode M { flow { x' = 0.3 }; jump N when x >= 0.21 }
-  mode N { flow { x' = 0 } }
-}
-"""
+AT_END_ROUNDED = _at_end("AtEndRounded", "0.7", "0.3", "0.21")
 CHAIN = """system Chain
 horizon 3
 var x = 0
@@ -509,34 +504,15 @@ automaton B {
   mode Seen { }
 }
 """
-PRIORITY = """system Priority
-horizon 3
-var x = 0
-automaton A {
-  initial mode M { flow { x' = 1 }; jump P when x >= 1 and x <= 1; jump Q when x >= 1 }
-  mode P { flow { x' = 0 } }
-  mode Q { flow { x' = 0 } }
-}
-automaton B {
+PRIORITY = (
+    two_jumps("x >= 1 and x <= 1", "x >= 1")
+    + """automaton B {
   initial mode M { jump Q when x > 1; jump P when x >= 1 }
   mode P { }
   mode Q { }
 }
 """
-TOUCH_AND_CROSS = """system Both
-horizon 2
-var x = 0
-var h = 0
-var v = 1
-automaton P {
-  initial mode A { flow { x' = 1 }; jump B when x >= 1 and x <= 1 }
-  mode B { }
-}
-automaton T {
-  initial mode A { flow { h' = v; v' = -1 }; jump B when h >= 0.5 }
-  mode B { }
-}
-"""
+)
 # name, spec, Status.ZENO where the run ends Zeno (else whatever ends it), the first event's time (None: none)
 SHARED_CASES = [
     ("point guard", spec("x' = 1", "x >= 1 and x <= 1"), Status.COMPLETED, 1.0),
