@@ -22,8 +22,10 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "support"))
 
-# node ids (relative to tests/, without parameters) of the tests that take long on the idle
-# 2-core machine (pytest --durations); marked slow here rather than in each file
+# node ids (relative to tests/; with or without the parameters) of the tests that take long on
+# the idle 2-core machine (pytest --durations); marked slow here rather than in each file. The
+# verification campaign (verification/run.py) runs every task; the test command keeps its
+# quick ones.
 SLOW = frozenset({})
 
 
@@ -37,10 +39,10 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     run_slow = slow_requested(config)
     skip = pytest.mark.skip(reason="slow: run with -m slow or HYBRIDLANG_SLOW=1")
     for item in items:
-        base = item.nodeid.split("[")[0]
-        relative = os.path.relpath(Path(config.rootpath, base.split("::")[0]), here).replace(os.sep, "/")
-        key = "::".join([relative, *base.split("::")[1:]])
-        if key in SLOW:
+        path, _, name = item.nodeid.partition("::")
+        relative = os.path.relpath(Path(config.rootpath, path), here).replace(os.sep, "/")
+        key = f"{relative}::{name}"
+        if key in SLOW or key.split("[")[0] in SLOW:
             item.add_marker(pytest.mark.slow)
         if not run_slow and item.get_closest_marker("slow") is not None:
             item.add_marker(skip)
