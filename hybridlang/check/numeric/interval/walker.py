@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import enum
-from collections.abc import Collection, Mapping
+from collections.abc import Callable, Collection, Mapping
 from numbers import Rational
 from typing import TYPE_CHECKING, Literal
 
 from ....errors import InternalError
-from ....ir.kleene import and3, not3, or3
+from ....ir.kleene import and3, implies3, not3, or3
 from ....ir.nodes import Expr, Type
 from ....ir.walk import Memo
 from .core import PI, DomainError, Interval, OnPartial, PartialDomainError, atan2, from_fraction, hull
@@ -87,6 +87,17 @@ def _no_value(e: Expr) -> InternalError:
     return InternalError(f"no value for {e.op.value} {e.payload!r}")
 
 
+def _compare(relation: Callable[[Interval, Interval], Truth]) -> Callable[[IntervalWalker, Expr], Truth]:
+    """The rule of a comparison: ``relation`` of its two real operands' enclosures."""
+
+    def rule(self: IntervalWalker, e: Expr) -> Truth:
+        a, b = e.args
+        return relation(self.real(a), self.real(b))
+
+    rule.__doc__ = f"the comparison ``{relation.__name__}`` of two enclosures"
+    return rule
+
+
 class IntervalWalker(Memo["Interval | Truth"]):
     """``evaluate_interval`` as a walker: one rule per operator, each node once per walk.
 
@@ -163,26 +174,22 @@ class IntervalWalker(Memo["Interval | Truth"]):
             raise _no_value(e)
         return _as_interval(self.time, "the time")
 
-    def op_var(self, e: Expr) -> Interval:
+    def value_of(self, values: Mapping[str, Point], e: Expr, what: str) -> Interval:
+        """The enclosure ``values`` gives the leaf ``e`` (a variable, parameter or constant)."""
         try:
-            value = self.variables[e.name]
+            value = values[e.name]
         except (KeyError, TypeError):
             raise _no_value(e) from None
-        return value if isinstance(value, Interval) else _as_interval(value, f"variable {e.payload!r}")
+        return value if isinstance(value, Interval) else _as_interval(value, f"{what} {e.payload!r}")
+
+    def op_var(self, e: Expr) -> Interval:
+        return self.value_of(self.variables, e, "variable")
 
     def op_param(self, e: Expr) -> Interval:
-        try:
-            value = self.params[e.name]
-        except (KeyError, TypeError):
-            raise _no_value(e) from None
-        return value if isinstance(value, Interval) else _as_interval(value, f"parameter {e.payload!r}")
+        return self.value_of(self.params, e, "parameter")
 
     def op_const(self, e: Expr) -> Interval:
-        try:
-            value = self.consts[e.name]
-        except (KeyError, TypeError):
-            raise _no_value(e) from None
-        return value if isinstance(value, Interval) else _as_interval(value, f"constant {e.payload!r}")
+        return self.value_of(self.consts, e, "constant")
 
     def op_let(self, e: Expr) -> Interval | Truth:
         try:
@@ -204,32 +211,28 @@ class IntervalWalker(Memo["Interval | Truth"]):
 
     # ------------------------------------------------------------ logic: the second operand only where it matters
 
-    def op_and(self, e: Expr) -> Truth:
+    def connective(
+        self, e: Expr, settled_by: bool, settled: bool, condition: str, combine: Callable[[Truth, Truth], Truth]
+    ) -> Truth:
+        """``a op b``: ``settled`` where ``a`` is ``settled_by``, ``b`` where ``a`` is the other
+        truth; where ``a`` is unknown, ``combine(a, b)`` with ``b`` evaluated only where
+        ``condition`` holds (a branch that certainly fails there counts as ``settled``)."""
         a = self.truth(e.args[0])
-        if a is False:
-            return False
-        if a is True:
+        if a is settled_by:
+            return settled
+        if a is (not settled_by):
             return self.truth(e.args[1])
-        b = self.conditional(e.args[1], "the left side of 'and' holds")
-        return False if b is _FAILED else and3(a, b)
+        b = self.conditional(e.args[1], condition)
+        return settled if b is _FAILED else combine(a, b)
+
+    def op_and(self, e: Expr) -> Truth:
+        return self.connective(e, False, False, "the left side of 'and' holds", and3)
 
     def op_or(self, e: Expr) -> Truth:
-        a = self.truth(e.args[0])
-        if a is True:
-            return True
-        if a is False:
-            return self.truth(e.args[1])
-        b = self.conditional(e.args[1], "the left side of 'or' fails")
-        return True if b is _FAILED else or3(a, b)
+        return self.connective(e, True, True, "the left side of 'or' fails", or3)
 
     def op_implies(self, e: Expr) -> Truth:
-        a = self.truth(e.args[0])
-        if a is False:
-            return True
-        if a is True:
-            return self.truth(e.args[1])
-        b = self.conditional(e.args[1], "the premise of 'implies' holds")
-        return True if b is _FAILED else or3(None, b)
+        return self.connective(e, False, True, "the premise of 'implies' holds", implies3)
 
     def op_not(self, e: Expr) -> Truth:
         return not3(self.truth(e.args[0]))
@@ -288,29 +291,8 @@ class IntervalWalker(Memo["Interval | Truth"]):
     def op_neg(self, e: Expr) -> Interval:
         return -self.real(e.args[0])
 
-    def op_lt(self, e: Expr) -> Truth:
-        a, b = e.args
-        return lt(self.real(a), self.real(b))
-
-    def op_le(self, e: Expr) -> Truth:
-        a, b = e.args
-        return le(self.real(a), self.real(b))
-
-    def op_gt(self, e: Expr) -> Truth:
-        a, b = e.args
-        return gt(self.real(a), self.real(b))
-
-    def op_ge(self, e: Expr) -> Truth:
-        a, b = e.args
-        return ge(self.real(a), self.real(b))
-
-    def op_eq(self, e: Expr) -> Truth:
-        a, b = e.args
-        return eq(self.real(a), self.real(b))
-
-    def op_ne(self, e: Expr) -> Truth:
-        a, b = e.args
-        return ne(self.real(a), self.real(b))
+    op_lt, op_le, op_gt, op_ge = _compare(lt), _compare(le), _compare(gt), _compare(ge)
+    op_eq, op_ne = _compare(eq), _compare(ne)
 
     # ------------------------------------------------------------ functions
 
