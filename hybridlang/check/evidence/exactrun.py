@@ -100,7 +100,6 @@ Nothing here runs the simulator; the code shared with ``bmc`` is the exact encod
 
 from __future__ import annotations
 
-import itertools
 import math
 import time as _time
 from dataclasses import dataclass
@@ -109,6 +108,7 @@ from fractions import Fraction
 import z3
 
 from ...ir.nodes import Expr, Jump, Op, Property, PropertyKind, System, apply, conjunction
+from ..smt.solving import quantifier_free, solve_on_slices
 from ..smt.z3enc import (
     Cond,
     Encoder,
@@ -128,21 +128,17 @@ from ..smt.z3enc import (
     rational,
 )
 from ..verdict import Counterexample, Evidence, Validation
+from .exactmodel import Refused, enclose, fraction, is_zero, value_in
 
 METHOD = "exact"
 DEFAULT_SECONDS = 60.0
 END_ULPS = 8  # a start value within this many units in the last place of an end of its set is that end
 MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
-FIRST_SLICE = 0.5  # seconds: the first time slice of a query (see _solve)
 ZENO_DWELLS = 30  # dwell times in a row, each shorter than the one before: accumulating jump times (7.8)
 
 
 class _OutOfTime(Exception):
     pass
-
-
-class Refused(Exception):
-    """The candidate cannot be checked exactly; the message says why."""
 
 
 @dataclass
@@ -245,58 +241,21 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
 
 
 def _solve(constraints: list[z3.BoolRef], lemmas: list[z3.BoolRef], deadline: float):
-    """(answer, model, z3's reason for unknown) of one query, on fresh solvers with new random
-    seeds on doubling time slices (FIRST_SLICE, twice that, ...) until an answer or the deadline,
-    with and without the redundant lemmas in turn: nlsat's time varies wildly with both (as in
-    bmc). The lemmas are true of the run, and only restrict the query anyway."""
-    quantifier_free = _quantifier_free(constraints)
-    why = "out of time"
-    for seed in itertools.count():
-        left = deadline - _time.perf_counter()
-        if left <= 0:
-            return z3.unknown, None, why
-        solver = z3.SolverFor("QF_NRA") if quantifier_free else z3.Solver()
-        solver.set("random_seed", seed)
-        solver.set("timeout", max(1, int(min(left, FIRST_SLICE * 2**seed) * 1000)))
-        solver.add(*constraints)
-        if seed % 2 == 0:
-            solver.add(*lemmas)
-        answer = solver.check()
-        if answer != z3.unknown:
-            return answer, solver.model() if answer == z3.sat else None, ""
-        why = solver.reason_unknown()
-        if why not in ("timeout", "canceled"):
-            return answer, None, why  # incomplete for this query: another seed will not help
-    raise AssertionError("unreachable")
+    """(answer, model, z3's reason for unknown) of one query (``solve_on_slices``): with and
+    without the redundant lemmas in turn, nlsat's time varies wildly with both (as in bmc). The
+    lemmas are true of the run, and only restrict the query anyway."""
+    answer = solve_on_slices(
+        constraints,
+        lambda seed: lemmas if seed % 2 == 0 else (),
+        deadline,
+        now=_time.perf_counter,
+        logic="QF_NRA" if quantifier_free(constraints) else None,
+    )
+    return answer.verdict, answer.model, answer.reason
 
 
 def _jumps(n: int) -> str:
     return f"{n} jump" if n == 1 else f"{n} jumps"
-
-
-# the terms already found free of quantifiers, by z3 id, with the terms themselves (kept alive,
-# so that an id is never reused for another term while it is listed): the queries of one
-# validation share most of their constraints, and walking them through z3's Python API is slow
-_FREE: dict[int, z3.ExprRef] = {}
-_FREE_LIMIT = 200_000
-
-
-def _quantifier_free(constraints: list[z3.BoolRef]) -> bool:
-    if len(_FREE) > _FREE_LIMIT:
-        _FREE.clear()
-    seen: dict[int, z3.ExprRef] = {}
-    todo = list(constraints)
-    while todo:
-        e = todo.pop()
-        i = e.get_id()
-        if i in seen or (i in _FREE and _FREE[i].eq(e)):
-            continue
-        seen[i] = e
-        if z3.is_quantifier(e):
-            return False
-        todo.extend(e.children())
-    _FREE.update(seen)
-    return True
 
 
 class _ExactRun:
@@ -494,13 +453,13 @@ class _ExactRun:
         """The exact values of jump k's unknowns in ``model``: its dwell, the time and state after it."""
         nxt = self.segment(k + 1)
         terms = [self.segments[k].dwell, nxt.start, *(nxt.state[v] for v in self.system.variable_names)]
-        return [t == _value(model, t) for t in terms]
+        return [t == value_in(model, t) for t in terms]
 
     def pin_count(self, n: int) -> int:
         return n * (2 + len(self.system.variable_names))
 
     def failure_pins(self, model: z3.ModelRef, n: int) -> list[z3.BoolRef]:
-        return [self.tau == _value(model, self.tau)] if self.prop.kind is not PropertyKind.EVENTUALLY else []
+        return [self.tau == value_in(model, self.tau)] if self.prop.kind is not PropertyKind.EVENTUALLY else []
 
     def failure(self, n: int) -> list[z3.BoolRef]:
         """The failure in segment n after the first n jumps (their values pinned by the caller)."""
@@ -547,10 +506,10 @@ class _ExactRun:
         dwells = [self.segments[k].dwell for k in range(n)]
         same = 0
         for k, d in enumerate(dwells):
-            same = same + 1 if k > 0 and _is_zero(model, d) else 1
+            same = same + 1 if k > 0 and is_zero(model, d) else 1
             if same > MAX_JUMPS_PER_INSTANT:
                 raise Refused(f"more than {MAX_JUMPS_PER_INSTANT} jumps at one instant: the run stops there (Zeno)")
-        values = [_fraction(model, d) for d in dwells]
+        values = [fraction(model, d) for d in dwells]
         slack = Fraction(2, 10**30)
         shrinking = 0
         for k in range(1, len(values)):
@@ -570,7 +529,7 @@ class _ExactRun:
         modes = ", ".join(f"{a}.{m}" for a, m in last.modes.items())
         names = self.system.variable_names
         if self.prop.kind is PropertyKind.EVENTUALLY:
-            high = _enclose(model, self.bound)[1]
+            high = enclose(model, self.bound)[1]
             return Evidence(
                 method=METHOD,
                 time=(0.0, high),
@@ -582,10 +541,10 @@ class _ExactRun:
                 ),
             )
         at = last.start + self.tau
-        time = _enclose(model, at)
-        state = {v: _enclose(model, last.polys[v].at(self.tau)) for v in names}
+        time = enclose(model, at)
+        state = {v: enclose(model, last.polys[v].at(self.tau)) for v in names}
         what = "fails" if self.prop.kind is PropertyKind.ALWAYS else "holds"
-        jumps = ", ".join(f"{_enclose(model, self.segments[k].start + self.segments[k].dwell)[0]:.12g}" for k in range(n))
+        jumps = ", ".join(f"{enclose(model, self.segments[k].start + self.segments[k].dwell)[0]:.12g}" for k in range(n))
         return Evidence(
             method=METHOD,
             time=time,
@@ -597,42 +556,3 @@ class _ExactRun:
                 + f" shows the condition {what} at t = {time[0]:.12g} in {modes} (exact rationals, no relaxation)"
             ),
         )
-
-
-def _is_zero(model: z3.ModelRef, term) -> bool:
-    v = _value(model, term)
-    return z3.is_rational_value(v) and v.as_fraction() == 0
-
-
-def _value(model: z3.ModelRef, term) -> z3.ExprRef:
-    return model.eval(term, model_completion=True)
-
-
-def _fraction(model: z3.ModelRef, term) -> Fraction:
-    """The exact value when rational, else a rational within 1e-30 of it."""
-    v = _value(model, term)
-    if z3.is_rational_value(v):
-        return v.as_fraction()
-    if z3.is_algebraic_value(v):
-        return v.approx(30).as_fraction()
-    raise Refused(f"z3's model gives no numeric value for {term}")
-
-
-def _enclose(model: z3.ModelRef, term) -> tuple[float, float]:
-    """Doubles low <= value <= high around the exact (rational or algebraic) value of ``term``."""
-    v = _value(model, term)
-    if z3.is_rational_value(v):
-        q = v.as_fraction()
-        low = high = q
-    elif z3.is_algebraic_value(v):
-        q = v.approx(30).as_fraction()
-        eps = Fraction(1, 10**30)
-        low, high = q - eps, q + eps
-    else:
-        raise Refused(f"z3's model gives no numeric value for {term}")
-    lo, hi = float(low), float(high)
-    if Fraction(lo) > low:
-        lo = math.nextafter(lo, -math.inf)
-    if Fraction(hi) < high:
-        hi = math.nextafter(hi, math.inf)
-    return lo, hi

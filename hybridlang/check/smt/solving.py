@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import itertools
 import time as clock
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import NamedTuple
@@ -16,7 +16,7 @@ from .unrolling import Lemma, LemmaKind, Unrolling
 from .z3enc import with_margin
 
 LEMMA_SETS = ((LemmaKind.ROOT,), (LemmaKind.ROOT, LemmaKind.CLOSURE), (), (LemmaKind.CLOSURE,))
-FIRST_SLICE = 0.5  # seconds: the first time slice of a query (see Budget.solve)
+FIRST_SLICE = 0.5  # seconds: the first time slice of a query (see solve_on_slices)
 
 
 @dataclass
@@ -64,6 +64,63 @@ class Logged(NamedTuple):
     seconds: float
 
 
+def solve_on_slices(
+    constraints: Sequence[z3.BoolRef],
+    lemmas_for: Callable[[int], Sequence[z3.BoolRef]],
+    deadline: float,
+    *,
+    now: Callable[[], float] = clock.monotonic,
+    logic: str | None = None,
+) -> Answer:
+    """One query on fresh solvers (``z3.SolverFor(logic)``, else ``z3.Solver()``), seed 0, 1,
+    2, ... each with the redundant lemmas ``lemmas_for(seed)``, on doubling time slices
+    (FIRST_SLICE, twice that, ...) until an answer or the ``deadline`` (on the clock ``now``).
+    An unknown other than a time-out ends it at once: another seed will not help."""
+    answer = Answer(z3.unknown, None, "out of time")
+    for seed in itertools.count():
+        left = deadline - now()
+        if left <= 0:
+            break
+        solver = z3.SolverFor(logic) if logic is not None else z3.Solver()
+        solver.set("random_seed", seed)
+        solver.set("timeout", max(1, int(min(left, FIRST_SLICE * 2**seed) * 1000)))
+        solver.add(*constraints)
+        solver.add(*lemmas_for(seed))
+        verdict = solver.check()
+        if verdict != z3.unknown:
+            return Answer(verdict, solver.model() if verdict == z3.sat else None, "")
+        answer = Answer(verdict, None, solver.reason_unknown())
+        if answer.reason not in ("timeout", "canceled"):
+            break  # incomplete for this query: another seed will not help
+    return answer
+
+
+# the terms already found free of quantifiers, by z3 id, with the terms themselves (kept alive,
+# so that an id is never reused for another term while it is listed): the queries of one
+# validation share most of their constraints, and walking them through z3's Python API is slow
+_FREE: dict[int, z3.ExprRef] = {}
+_FREE_LIMIT = 200_000
+
+
+def quantifier_free(constraints: Sequence[z3.BoolRef]) -> bool:
+    """Whether no constraint has a quantifier (then z3 may solve it as QF_NRA)."""
+    if len(_FREE) > _FREE_LIMIT:
+        _FREE.clear()
+    seen: dict[int, z3.ExprRef] = {}
+    todo = list(constraints)
+    while todo:
+        e = todo.pop()
+        i = e.get_id()
+        if i in seen or (i in _FREE and _FREE[i].eq(e)):
+            continue
+        seen[i] = e
+        if z3.is_quantifier(e):
+            return False
+        todo.extend(e.children())
+    _FREE.update(seen)
+    return True
+
+
 @dataclass
 class Budget:
     """The time left, and a log of every query."""
@@ -78,24 +135,12 @@ class Budget:
         seeds and lemma sets on doubling time slices (0.5 s, 1 s, 2 s, ...) until an answer or the
         deadline. ``lemmas``: each true of every run of the system (``LEMMA_SETS`` picks by kind)."""
         started = clock.monotonic()
-        answer: Answer = Answer(z3.unknown, None, "out of time")
-        for seed in itertools.count():
-            left = self.deadline - clock.monotonic()
-            if left <= 0:
-                break
+
+        def lemmas_for(seed: int) -> list[z3.BoolRef]:
             kinds = LEMMA_SETS[seed % len(LEMMA_SETS)]
-            solver = z3.Solver()
-            solver.set("random_seed", seed)
-            solver.set("timeout", max(1, int(min(left, FIRST_SLICE * 2**seed) * 1000)))
-            solver.add(constraints)
-            solver.add([lemma for kind, lemma in lemmas if kind in kinds])
-            verdict = solver.check()
-            if verdict != z3.unknown:
-                answer = Answer(verdict, solver.model() if verdict == z3.sat else None, "")
-                break
-            answer = Answer(verdict, None, solver.reason_unknown())
-            if answer.reason not in ("timeout", "canceled"):
-                break  # incomplete for this query: another seed will not help
+            return [lemma for kind, lemma in lemmas if kind in kinds]
+
+        answer = solve_on_slices(constraints, lemmas_for, self.deadline)
         self.log.append(Logged(depth, what, str(answer.verdict), round(clock.monotonic() - started, 4)))
         return answer
 
