@@ -153,6 +153,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _load(args: argparse.Namespace):
+    """The model of ``args.file`` (the ``hybridlang.api`` facade, imported only when needed)."""
+    from .api import load
+
+    return load(args.file, allow_imports_outside=args.allow_imports_outside)
+
+
+def _sim_options(args: argparse.Namespace) -> SimOptions:
+    """The simulator's options given on the command line."""
+    return SimOptions(
+        until=args.until,
+        rtol=args.rtol,
+        atol=args.atol,
+        method=args.method,
+        dt=args.dt,
+        max_jumps_per_instant=args.max_jumps_per_instant,
+    )
+
+
+def _say_written(args: argparse.Namespace, written: list[str], stdout: TextIO) -> None:
+    """The files written, one line each (not with --quiet)."""
+    if not args.quiet:
+        for path in written:
+            print(f"wrote {path}", file=stdout)
+
+
 def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     from .check.falsify.cexfile import write_counterexample
     from .check.options import CheckOptions
@@ -163,9 +189,7 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         check_output_path(args.json, [args.file], suffixes=(".json",), option="--json")
     if args.cex_dir and not os.path.isdir(args.cex_dir):
         raise UsageError(f"--cex-dir {args.cex_dir}: no such folder")
-    from .api import load
-
-    model = load(args.file, allow_imports_outside=args.allow_imports_outside)
+    model = _load(args)
     options = CheckOptions(
         method=args.method,
         seed=args.seed,
@@ -278,19 +302,10 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     if args.jobs != 1:
         raise UsageError("--jobs works with --sample N (a single run uses one process)")
     replay = _prepare_replay(args) if args.replay else None
-    from .api import load
-
-    model = load(args.file, allow_imports_outside=args.allow_imports_outside)
+    model = _load(args)
     if replay is not None:
         _replay_property(model, replay)
-    options = SimOptions(
-        until=args.until,
-        rtol=args.rtol,
-        atol=args.atol,
-        method=args.method,
-        dt=args.dt,
-        max_jumps_per_instant=args.max_jumps_per_instant,
-    )
+    options = _sim_options(args)
     scenarios: list[str | None]
     if args.all_scenarios:
         if not model.scenarios:
@@ -315,9 +330,7 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     for run in runs:
         if not args.quiet or not run.ok:
             print(format_run(run), file=stdout)
-    if not args.quiet:
-        for path in written:
-            print(f"wrote {path}", file=stdout)
+    _say_written(args, written, stdout)
     for run in runs:
         label = f"scenario {run.scenario}: " if run.scenario else ""
         for warning in run.warnings:
@@ -353,17 +366,8 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
     ]
     if clashing:
         raise UsageError(f"--sample draws its own initial states; it cannot be combined with {', '.join(clashing)}")
-    from .api import load
-
-    model = load(args.file, allow_imports_outside=args.allow_imports_outside)
-    options = SimOptions(
-        until=args.until,
-        rtol=args.rtol,
-        atol=args.atol,
-        method=args.method,
-        dt=args.dt,
-        max_jumps_per_instant=args.max_jumps_per_instant,
-    )
+    model = _load(args)
+    options = _sim_options(args)
     initial, params = sample_initial(model.system, args.sample, args.seed)
     for name, value in args.set:  # --set / --param fix a value in every run
         if name not in model.variables:
@@ -405,9 +409,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
     failed = int((~result.ok).sum())
     if not args.quiet or failed:
         print(format_summary(result, seed=args.seed, jobs=args.jobs, seconds=seconds), file=stdout)
-    if not args.quiet:
-        for path in written:
-            print(f"wrote {path}", file=stdout)
+    _say_written(args, written, stdout)
     if failed:
         print(f"hybridlang: {failed} of {len(result)} sampled runs failed", file=stderr)
     return EXIT_FAILURE if failed else EXIT_OK
