@@ -128,27 +128,20 @@ def value_tol(exact: bool, scale: float, rtol: float, atol: float) -> float:
     return tol
 
 
-def first_enabled(enabled, t: float, y, after: tuple, at: tuple) -> int:
-    """The first guard, in declaration order, that holds at the instant (atoms ``at``) or just
-    after it (atoms ``after``); -1 if none."""
-    a = enabled(t, y, after)
+def first_index(test, t: float, y, after: tuple, at: tuple) -> int:
+    """The first guard (``test``: a mode vector's ``enabled``) or invariant (``violated``), in
+    declaration order, that holds (fails) at the instant (atoms ``at``) or just after it (atoms
+    ``after``); -1 if none."""
+    a = test(t, y, after)
     if at is after:
         return a
-    b = enabled(t, y, at)
+    b = test(t, y, at)
     if a < 0:
         return b
     return a if b < 0 or a < b else b
 
 
-def first_violated(violated, t: float, y, after: tuple, at: tuple) -> int:
-    """The first invariant that fails at the instant or just after it; -1 if none."""
-    a = violated(t, y, after)
-    if at is after:
-        return a
-    b = violated(t, y, at)
-    if a < 0:
-        return b
-    return a if b < 0 or a < b else b
+first_enabled = first_violated = first_index  # the first guard that holds, the first invariant that fails
 
 
 @dataclass(frozen=True)

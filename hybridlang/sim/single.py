@@ -38,6 +38,28 @@ class Standing:
         self.after, self.at, self.zeros = after, at, zeros
 
 
+def _first_of(violated: bool):
+    """``Chain.first_enabled`` (the first guard that holds) or, ``violated``, ``first_violated``
+    (the first invariant that fails) of the run's mode vector's code: where the chain starts, at
+    the instant or just after it (``instants.first_index``); on the chain's later steps, with the
+    atoms on their boundary forced there."""
+
+    def first(self: Chain, part: Standing, first: bool) -> int:
+        run = self.run
+        code = run.code()
+        evaluate = code.violated if violated else code.enabled  # no call added on this path
+        if not first:
+            return evaluate(run.t, run.y, self.boundary_flags(code, part.zeros))
+        if part.after is None:
+            return evaluate(run.t, run.y, no_force(len(code.atom_ops)))
+        assert part.at is not None  # a decision's flags: both or neither
+        return instants.first_index(evaluate, run.t, run.y, part.after, part.at)
+
+    first.__name__ = "first_violated" if violated else "first_enabled"
+    first.__qualname__ = f"Chain.{first.__name__}"
+    return first
+
+
 class Chain:
     """``chain.Batch`` for one run (an engine._Run: its ``t``, ``y``, ``modes`` and records)."""
 
@@ -56,25 +78,8 @@ class Chain:
 
     # ------------------------------------------------------------ evaluation
 
-    def first_enabled(self, part: Standing, first: bool) -> int:
-        run = self.run
-        code = run.code()
-        if not first:
-            return code.enabled(run.t, run.y, self.boundary_flags(code, part.zeros))
-        if part.after is None:
-            return code.enabled(run.t, run.y, no_force(len(code.atom_ops)))
-        assert part.at is not None  # a decision's flags: both or neither
-        return instants.first_enabled(code.enabled, run.t, run.y, part.after, part.at)
-
-    def first_violated(self, part: Standing, first: bool) -> int:
-        run = self.run
-        code = run.code()
-        if not first:
-            return code.violated(run.t, run.y, self.boundary_flags(code, part.zeros))
-        if part.after is None:
-            return code.violated(run.t, run.y, no_force(len(code.atom_ops)))
-        assert part.at is not None  # a decision's flags: both or neither
-        return instants.first_violated(code.violated, run.t, run.y, part.after, part.at)
+    first_enabled = _first_of(violated=False)
+    first_violated = _first_of(violated=True)
 
     def boundary_flags(self, code, zeros: set) -> tuple:
         """The atoms of ``code`` comparing quantities of ``zeros``, at their boundary."""
