@@ -511,6 +511,12 @@ def _powers(x: TM):
     return out
 
 
+def _series_within(x: TM, derivs: list[tuple[float, float]], big: float) -> TM:
+    """``_series`` where ``big`` bounds |f^(order+1)| on the range of x: the bound rounded up,
+    with a relative margin, on both sides of 0."""
+    return _series(x, derivs, (-_up(big) * 1.0000001, _up(big) * 1.0000001))
+
+
 def _widen(v: float, ulps: int = 4) -> tuple[float, float]:
     lo = hi = v
     for _ in range(ulps):
@@ -518,20 +524,22 @@ def _widen(v: float, ulps: int = 4) -> tuple[float, float]:
     return lo, hi
 
 
-def tm_sin(x: TM) -> TM:
+def _sin_cos_series(x: TM, shift: int) -> TM:
+    """sin (``shift`` 0) or cos (1): the derivatives at c cycle through sin, cos, -sin, -cos,
+    cos's starting one step on; every derivative lies in [-1, 1]."""
     c = float(x.coeffs[0])
     s, co = math.sin(c), math.cos(c)
     cyc = [_widen(s), _widen(co), _widen(-s), _widen(-co)]
-    derivs = [cyc[j % 4] for j in range(x.basis.order + 1)]
+    derivs = [cyc[(j + shift) % 4] for j in range(x.basis.order + 1)]
     return _series(x, derivs, (-1.0, 1.0))
+
+
+def tm_sin(x: TM) -> TM:
+    return _sin_cos_series(x, 0)
 
 
 def tm_cos(x: TM) -> TM:
-    c = float(x.coeffs[0])
-    s, co = math.sin(c), math.cos(c)
-    cyc = [_widen(co), _widen(-s), _widen(-co), _widen(s)]
-    derivs = [cyc[j % 4] for j in range(x.basis.order + 1)]
-    return _series(x, derivs, (-1.0, 1.0))
+    return _sin_cos_series(x, 1)
 
 
 def tm_exp(x: TM) -> TM:
@@ -557,7 +565,7 @@ def tm_reciprocal(x: TM) -> TM:
     # m the smallest |x| (tighter than the plain bound (k+1)! / m^(k+2), since |c| >= m)
     m = min(abs(lo), abs(hi))
     big = math.factorial(k + 1) / (abs(c) ** (k + 1) * m)
-    return _series(x, derivs, (-_up(big) * 1.0000001, _up(big) * 1.0000001))
+    return _series_within(x, derivs, big)
 
 
 def tm_sqrt(x: TM) -> TM:
@@ -573,7 +581,7 @@ def tm_sqrt(x: TM) -> TM:
         derivs.append(_widen(coef * c ** (0.5 - j), 8))
         coef *= 0.5 - j
     big = abs(coef) * lo ** (0.5 - (k + 1))
-    return _series(x, derivs, (-_up(big) * 1.0000001, _up(big) * 1.0000001))
+    return _series_within(x, derivs, big)
 
 
 def tm_log(x: TM) -> TM:
@@ -586,7 +594,7 @@ def tm_log(x: TM) -> TM:
     for j in range(1, k + 1):
         derivs.append(_widen((-1) ** (j - 1) * math.factorial(j - 1) / c**j, 8))
     big = math.factorial(k) / lo ** (k + 1)
-    return _series(x, derivs, (-_up(big) * 1.0000001, _up(big) * 1.0000001))
+    return _series_within(x, derivs, big)
 
 
 def monomials(nvars: int, order: int) -> list[tuple[int, ...]]:

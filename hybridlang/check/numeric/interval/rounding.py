@@ -187,28 +187,25 @@ def libm_up(f: Callable[[float], float], x: float, exact: Mapping[float, float])
     return r if r is not None else widen_up(f(x))
 
 
-def exp_down(x: float) -> float:
-    if x == 0.0:
-        return 1.0
-    if x == -_INF:
-        return 0.0
+_EXP_EXACT = {0.0: 1.0, -_INF: 0.0}  # exp's exact values at floats (-0.0 finds 0.0's; NaN none)
+
+
+def _exp(x: float, overflow: float) -> float:
+    """math.exp, or ``overflow`` where the exact value is beyond the largest float."""
     try:
-        y = math.exp(x)
-    except OverflowError:  # the exact value is beyond the largest float
-        y = _MAX
-    return max(0.0, widen_down(y))
+        return math.exp(x)
+    except OverflowError:
+        return overflow
+
+
+def exp_down(x: float) -> float:
+    r = _EXP_EXACT.get(x)
+    return r if r is not None else max(0.0, widen_down(_exp(x, _MAX)))
 
 
 def exp_up(x: float) -> float:
-    if x == 0.0:
-        return 1.0
-    if x == -_INF:
-        return 0.0
-    try:
-        y = math.exp(x)
-    except OverflowError:
-        return _INF
-    return widen_up(y)
+    r = _EXP_EXACT.get(x)
+    return r if r is not None else widen_up(_exp(x, _INF))  # widen_up(inf) is inf
 
 
 def half_pi_multiples(a: float, b: float) -> tuple[int, int]:
