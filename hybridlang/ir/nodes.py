@@ -13,9 +13,11 @@ expressions beside their float values, so that a sound backend can enclose them.
 from __future__ import annotations
 
 import enum
+import operator
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
+from typing import Any
 
 from ..errors import InternalError, Span
 
@@ -75,6 +77,15 @@ class Op(enum.Enum):
 LEAVES = frozenset({Op.NUM, Op.BOOL, Op.PI, Op.TIME, Op.VAR, Op.PARAM, Op.CONST, Op.LET, Op.MODE})
 ARITHMETIC = frozenset({Op.ADD, Op.SUB, Op.MUL, Op.DIV, Op.POW, Op.NEG})
 COMPARISONS = frozenset({Op.LT, Op.LE, Op.GT, Op.GE, Op.EQ, Op.NE})
+# each comparison as Python's operator (on floats, Fractions, z3 terms: whatever the operands define)
+COMPARE: dict[Op, Callable[[Any, Any], Any]] = {
+    Op.LT: operator.lt,
+    Op.LE: operator.le,
+    Op.GT: operator.gt,
+    Op.GE: operator.ge,
+    Op.EQ: operator.eq,
+    Op.NE: operator.ne,
+}
 LOGIC = frozenset({Op.NOT, Op.AND, Op.OR, Op.IMPLIES})
 
 # Functions callable from a spec: name -> (operator, number of arguments).

@@ -8,11 +8,10 @@ comparison that starts a step on its boundary by the sign of its rate along the 
 
 from __future__ import annotations
 
-import operator
 from collections.abc import Callable, Sequence
 
 from ...ir.kleene import Truth, kleene
-from ...ir.nodes import Expr, Op, System, boolean, transform
+from ...ir.nodes import COMPARE, Expr, Op, System, boolean, transform
 from ...ir.symbolic import NotDifferentiable, lie_derivative
 from ..numeric import sharpen
 from ..numeric.taylor import TM
@@ -131,15 +130,6 @@ _BY_RANGE: dict[Op, Callable[[float, float], Truth]] = {
     Op.NE: lambda lo, hi: True if lo > 0 or hi < 0 else False if lo == hi == 0 else None,
 }
 
-_EXACT: dict[Op, Callable[[float, float], bool]] = {
-    Op.LT: operator.lt,
-    Op.LE: operator.le,
-    Op.GT: operator.gt,
-    Op.GE: operator.ge,
-    Op.EQ: operator.eq,
-    Op.NE: operator.ne,
-}
-
 
 def by_range(op: Op, lo: float, hi: float) -> Truth:
     """The comparison ``op`` of a and b decided from the range [lo, hi] of a - b."""
@@ -151,7 +141,7 @@ def _exact_comparison(op: Op, left: TM, right: TM) -> Truth:
     set by a reset) compared exactly, without the rounding a subtraction would add."""
     if not (left.is_constant and right.is_constant and left.rem == (0.0, 0.0) and right.rem == (0.0, 0.0)):
         return None
-    return _EXACT[op](float(left.coeffs[0]), float(right.coeffs[0]))
+    return COMPARE[op](float(left.coeffs[0]), float(right.coeffs[0]))
 
 
 def _multipliers(diff: TM, K: TM) -> list[float]:

@@ -29,20 +29,15 @@ def uncertain_dimensions(system: System, consts: dict[str, tuple[float, float]])
     def enclose(expr: Expr) -> tuple[float, float]:
         return ev.evaluate(expr, {}, TM.constant(ev.basis, 0.0)).range()
 
-    for v in system.variables:
-        if v.initial_set is not None:
-            lo, hi = enclose(v.initial_set.low.expr)[0], enclose(v.initial_set.high.expr)[1]
+    declared = [("var", v.name, v.initial_set, v.nominal) for v in system.variables]
+    declared += [("param", p.name, p.range, p.nominal) for p in system.parameters.values()]
+    for kind, name, values, nominal in declared:
+        if values is not None:
+            lo, hi = enclose(values.low.expr)[0], enclose(values.high.expr)[1]
             if lo < hi:
-                dims.append(Dimension("var", v.name, lo, hi))
+                dims.append(Dimension(kind, name, lo, hi))
                 continue
-        fixed[v.name] = enclose(v.nominal.expr)
-    for p in system.parameters.values():
-        if p.range is not None:
-            lo, hi = enclose(p.range.low.expr)[0], enclose(p.range.high.expr)[1]
-            if lo < hi:
-                dims.append(Dimension("param", p.name, lo, hi))
-                continue
-        fixed[p.name] = enclose(p.nominal.expr)
+        fixed[name] = enclose(nominal.expr)
     return dims, fixed
 
 

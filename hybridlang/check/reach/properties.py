@@ -25,6 +25,9 @@ from .modes import ModeVector
 from .options import ReachOptions
 from .outcome import Abort
 
+# what a step that cannot decide an always / reachable property's condition says of it
+_UNSHOWN = {PropertyKind.ALWAYS: "cannot show it holds", PropertyKind.REACHABLE: "possibly reached"}
+
 
 @dataclass(frozen=True)
 class PropertyGoal:
@@ -100,22 +103,15 @@ class Properties:
         for ps, cond in zip(self.props, vector.conditions):
             if t_lo > ps.bound:
                 continue
-            if ps.kind is PropertyKind.ALWAYS:
+            if ps.kind in _UNSHOWN:  # always: the condition must be decided true; reachable: false
+                want = ps.kind is PropertyKind.ALWAYS
                 if (
                     ps.ok
-                    and not self._holds(cond, state, time, known, True, depth, ps.bound)
-                    and not self._by_rate_is(True, cond, state, time, start)
+                    and not self._holds(cond, state, time, known, want, depth, ps.bound)
+                    and not self._by_rate_is(want, cond, state, time, start)
                 ):
                     ps.ok = False
-                    ps.reason = f"cannot show it holds near t in [{t_lo:.4g}, {t_hi:.4g}]"
-            elif ps.kind is PropertyKind.REACHABLE:
-                if (
-                    ps.ok
-                    and not self._holds(cond, state, time, known, False, depth, ps.bound)
-                    and not self._by_rate_is(False, cond, state, time, start)
-                ):
-                    ps.ok = False
-                    ps.reason = f"possibly reached near t in [{t_lo:.4g}, {t_hi:.4g}]"
+                    ps.reason = f"{_UNSHOWN[ps.kind]} near t in [{t_lo:.4g}, {t_hi:.4g}]"
             elif not ps.satisfied and t_hi <= ps.bound:
                 if instant and self.decider.decide(cond, state, time, known) is True:
                     self._satisfied(ps, state, time, modes)

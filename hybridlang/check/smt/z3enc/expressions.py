@@ -3,16 +3,15 @@
 from __future__ import annotations
 
 import itertools
-import operator
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from fractions import Fraction
-from typing import Any, TypeAlias, cast
+from typing import TypeAlias, cast
 
 import z3
 
 from ....errors import InternalError
 from ....ir import exact
-from ....ir.nodes import Expr, Op, System, Type, walk
+from ....ir.nodes import COMPARE, Expr, Op, System, Type, walk
 from ....ir.walk import Walker, refuse
 from .polynomials import Poly, Root, rational, roots
 
@@ -263,7 +262,7 @@ class Encoder(Walker[z3.ExprRef]):
 
     def comparison(self, e: Expr) -> z3.ExprRef:
         x, y = self._args(e)
-        return _COMPARE[e.op](x, y)
+        return COMPARE[e.op](x, y)
 
     op_lt = op_le = op_gt = op_ge = op_eq = op_ne = comparison
 
@@ -288,20 +287,10 @@ class Encoder(Walker[z3.ExprRef]):
         return z3.If(c, x, y)
 
 
-_COMPARE: dict[Op, Callable[[Any, Any], z3.BoolRef]] = {
-    Op.LT: operator.lt,
-    Op.LE: operator.le,
-    Op.GT: operator.gt,
-    Op.GE: operator.ge,
-    Op.EQ: operator.eq,
-    Op.NE: operator.ne,
-}
-
-
 def compare(op: Op, x, y) -> z3.BoolRef:
     """``x op y`` for a comparison operator (z3 terms, or a term and a number)."""
     try:
-        relation = _COMPARE[op]
+        relation = COMPARE[op]
     except KeyError:
         raise InternalError(f"not a comparison: {op}") from None
     return relation(x, y)
