@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from ...errors import Span
@@ -59,27 +59,56 @@ class Automata(Expressions):
     def _flows(
         self, mode: ast.Mode, automaton: str, known_vars: Mapping[str, ir.Variable], owners: _FlowOwners
     ) -> dict[str, Expr]:
-        flows: dict[str, Expr] = {}
-        for flow in mode.flows:
-            target = self._writable(flow.variable, automaton, "give a flow to", known_vars)
-            if target is None:
-                continue
-            if target in flows:
-                self.diag.error(flow.variable.span, f"two flows for {target!r} in mode {mode.name.name!r}")
-                continue
+        def claim(target: str, flow: ast.Flow | ast.Reset) -> bool:
             owner = owners.owner.get(target)
             if owner is not None and owner != automaton:
                 self.diag.error(
                     flow.variable.span,
                     f"{target!r} already gets its flows from automaton {owner!r} (at {owners.span[target]}); a variable's flows come from one automaton",
                 )
-                continue
+                return False
             owners.owner[target] = automaton
             owners.span.setdefault(target, flow.variable.span)
-            expr = self.expr(flow.value, Context(f"the flow of {target!r}"), Type.REAL)
+            return True
+
+        return self._assignments(
+            mode.flows,
+            automaton,
+            known_vars,
+            verb="give a flow to",
+            twice=lambda target: f"two flows for {target!r} in mode {mode.name.name!r}",
+            what="the flow of {!r}",
+            claim=claim,
+        )
+
+    def _assignments(
+        self,
+        items: Sequence[ast.Flow | ast.Reset],
+        automaton: str,
+        known_vars: Mapping[str, ir.Variable],
+        *,
+        verb: str,
+        twice: Callable[[str], str],
+        what: str,
+        claim: Callable[[str, ast.Flow | ast.Reset], bool] | None = None,
+    ) -> dict[str, Expr]:
+        """The real values ``items`` give variables of ``automaton`` (flows of a mode, resets of a
+        jump): each variable writable (``verb`` in the message), once (``twice``: the message), and
+        ``claim``-ed (which reports its own error); ``what`` names the value for its errors."""
+        out: dict[str, Expr] = {}
+        for item in items:
+            target = self._writable(item.variable, automaton, verb, known_vars)
+            if target is None:
+                continue
+            if target in out:
+                self.diag.error(item.variable.span, twice(target))
+                continue
+            if claim is not None and not claim(target, item):
+                continue
+            expr = self.expr(item.value, Context(what.format(target)), Type.REAL)
             if expr is not None:
-                flows[target] = expr
-        return flows
+                out[target] = expr
+        return out
 
     def _invariants(self, mode: ast.Mode) -> tuple[ir.Condition, ...]:
         invariants = []
@@ -107,18 +136,14 @@ class Automata(Expressions):
         return ir.Jump(automaton, mode.name.name, jump.target.name, guard, tuple(resets.items()), jump.span)
 
     def _resets(self, jump: ast.Jump, automaton: str, known_vars: Mapping[str, ir.Variable]) -> dict[str, Expr]:
-        resets: dict[str, Expr] = {}
-        for reset in jump.resets:
-            target = self._writable(reset.variable, automaton, "reset", known_vars)
-            if target is None:
-                continue
-            if target in resets:
-                self.diag.error(reset.variable.span, f"{target!r} is reset twice in one jump")
-                continue
-            expr = self.expr(reset.value, Context(f"the reset of {target!r}"), Type.REAL)
-            if expr is not None:
-                resets[target] = expr
-        return resets
+        return self._assignments(
+            jump.resets,
+            automaton,
+            known_vars,
+            verb="reset",
+            twice=lambda target: f"{target!r} is reset twice in one jump",
+            what="the reset of {!r}",
+        )
 
     def _writable(self, name: ast.Name, automaton: str, verb: str, known_vars: Mapping[str, ir.Variable]) -> str | None:
         sym = self.symbols.get(name.name)
