@@ -13,7 +13,8 @@ import pytest
 from paths import ROOT
 
 import hybridlang
-from hybridlang.check.numeric.taylor import TM, basis, compose_time, tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
+from hybridlang.check.numeric.taylor import TM, basis, compose_time
+from hybridlang.check.numeric.tmfunctions import tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
 from hybridlang.check.reach.flowpipe import step
 from hybridlang.check.verdict import Verdict
 

@@ -16,7 +16,8 @@ from scipy.linalg import expm
 
 import hybridlang
 from hybridlang.check.numeric.lohner import IMat, Scaled, flow_jacobian
-from hybridlang.check.numeric.taylor import TM, basis, tm_reciprocal
+from hybridlang.check.numeric.taylor import TM, basis
+from hybridlang.check.numeric.tmfunctions import tm_reciprocal
 from hybridlang.check.reach.analysis import Reach
 from hybridlang.check.reach.crossing_gathered import GatheredCrossing
 from hybridlang.check.reach.crossing_rescaled import RescaledCrossing

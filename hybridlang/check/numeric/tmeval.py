@@ -8,7 +8,8 @@ from fractions import Fraction
 
 from ...ir.nodes import Expr, Op
 from ...ir.walk import Memo, refuse
-from .taylor import TM, tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
+from .taylor import TM
+from .tmfunctions import tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
 
 
 class Unsupported(Exception):

@@ -27,8 +27,9 @@ import math
 from collections.abc import Callable, Sequence
 
 from ..numeric.lohner import JacobianEnclosure
-from ..numeric.taylor import TM, tm_reciprocal
+from ..numeric.taylor import TM
 from ..numeric.tmeval import Unsupported
+from ..numeric.tmfunctions import tm_reciprocal
 from .carry import carry
 from .flowpipe import Step
 from .flowpipe import step as flow_step
