@@ -118,12 +118,16 @@ def tm_reciprocal(x: TM) -> TM:
     return _series_within(x, derivs, big)
 
 
-def tm_sqrt(x: TM) -> TM:
+def _positive(x: TM, name: str) -> tuple[float, float, int]:
+    """The low end of x's range (refused unless positive), x's constant term and the order."""
     lo, hi = x.range()
     if lo <= 0.0:
-        raise ArithmeticError("sqrt of a Taylor model whose range reaches 0 or below")
-    c = float(x.coeffs[0])
-    k = x.basis.order
+        raise ArithmeticError(f"{name} of a Taylor model whose range reaches 0 or below")
+    return lo, float(x.coeffs[0]), x.basis.order
+
+
+def tm_sqrt(x: TM) -> TM:
+    lo, c, k = _positive(x, "sqrt")
     derivs = []
     coef = 1.0
     for j in range(k + 1):
@@ -135,11 +139,7 @@ def tm_sqrt(x: TM) -> TM:
 
 
 def tm_log(x: TM) -> TM:
-    lo, hi = x.range()
-    if lo <= 0.0:
-        raise ArithmeticError("log of a Taylor model whose range reaches 0 or below")
-    c = float(x.coeffs[0])
-    k = x.basis.order
+    lo, c, k = _positive(x, "log")
     derivs = [_widen(math.log(c), 4)]
     for j in range(1, k + 1):
         derivs.append(_widen((-1) ** (j - 1) * math.factorial(j - 1) / c**j, 8))
