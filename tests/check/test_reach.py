@@ -14,7 +14,8 @@ from paths import ROOT
 from shared_specs import THERMOSTAT_SETS
 
 import hybridlang
-from hybridlang.check.numeric.taylor import TM, basis, compose_time, tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
+from hybridlang.check.numeric.taylor import TM, basis, compose_time
+from hybridlang.check.numeric.tmfunctions import tm_cos, tm_exp, tm_log, tm_reciprocal, tm_sin, tm_sqrt
 from hybridlang.check.reach.flowpipe import step
 from hybridlang.check.verdict import Verdict
 
