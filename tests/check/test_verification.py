@@ -178,14 +178,15 @@ def test_a_wrong_proof_is_a_soundness_failure_when_sampling_refutes_it(tmp_path,
     # a checker that lies: every property "proved"; the manifest's truth for q is wrong too,
     # so only the sampling can catch it
     import hybridlang
-    from hybridlang.check.verdict import Bound, PropertyResult, Verdict
+    from hybridlang.check.verdict import Bound, Method, PropertyResult, Verdict
+    from hybridlang.ir.nodes import PropertyKind
 
     spec = tmp_path / "s.ha"
     spec.write_text(SAMPLED)
     task = campaign.Task("t", spec, True, {"p": campaign.Expectation("proved", True), "q": campaign.Expectation("proved", True)})
 
     def lying_check(self, properties=None, **_kw):
-        return [PropertyResult(n, "always", Verdict.PROVED, Bound(2.0), "reach", 0.0, "trust me") for n in properties]
+        return [PropertyResult(n, PropertyKind.ALWAYS, Verdict.PROVED, Bound(2.0), Method.REACH, 0.0, "trust me") for n in properties]
 
     monkeypatch.setattr(hybridlang.Model, "check", lying_check)
     rows, _ = campaign.run_task(task, cross=False, samples=30, log=lambda *_: None)
