@@ -26,7 +26,36 @@ sys.path.insert(0, str(Path(__file__).resolve().parent / "support"))
 # the idle 2-core machine (pytest --durations); marked slow here rather than in each file. The
 # verification campaign (verification/run.py) runs every task; the test command keeps its
 # quick ones.
-SLOW = frozenset({})
+SLOW = frozenset(
+    {
+        "check/test_verification.py::test_campaign_task[parking_pd_tight_fast]",
+        "check/test_verification.py::test_campaign_task[vanderpol]",
+        "check/test_verification.py::test_campaign_task[probes]",
+        "check/test_verification.py::test_campaign_task[drag_ball]",
+        "check/test_verification.py::test_campaign_task[fischer]",
+        "check/test_verification.py::test_campaign_task[water_tank]",
+        "check/test_verification.py::test_campaign_task[ball]",
+        "check/test_verification.py::test_campaign_task[fischer_broken]",
+        "check/test_verification.py::test_campaign_task[parking_third_car]",
+        "check/test_verification.py::test_campaign_task[needle]",
+        "check/test_verification.py::test_campaign_task[following_ideal]",
+        "check/test_reach.py::test_pd_parking_proofs_survive_sampled_simulations_and_their_tightened_twins_fail",
+        "check/test_reach.py::test_pd_following_proofs_on_a_quarter_of_the_start_set_survive_sampled_simulations",
+        "check/test_reach.py::test_van_der_pol_is_proved_safe_and_no_run_sampled_outside_the_initial_set_refutes_it",
+        "check/test_reach.py::test_ideal_parking_proofs_survive_sampled_simulations",
+        "check/test_rescale.py::test_a_box_whose_crossing_spreads_too_far_is_split_where_it_stands",
+        "check/test_rescale.py::test_the_state_on_the_surface_encloses_the_closed_form",
+        "check/test_rescale.py::test_without_the_rescaling_the_correlation_is_lost",
+        "check/test_rescale.py::test_a_spread_crossing_keeps_its_crossing_time_a_function_of_the_start",
+        "check/test_lohner.py::test_the_spread_crossing_halved_where_it_stands_gives_the_same_verdicts",
+        "frontend/test_limits.py::test_ten_thousand_modes",
+        "frontend/test_limits.py::test_a_fifty_megabyte_file_of_comments_is_read_in_bounded_memory",
+        "frontend/test_limits.py::test_long_sums_and_products_are_regrouped_not_refused[20000]",
+        "frontend/test_limits.py::test_a_one_megabyte_line_of_statements",
+        "sim/test_faults.py::test_robertson_over_a_long_horizon_advises_an_implicit_method",
+        "sim/test_faults.py::test_robertson_to_forty_matches_the_reference",
+    }
+)
 
 
 def slow_requested(config: pytest.Config) -> bool:
