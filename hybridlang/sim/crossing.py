@@ -16,15 +16,19 @@ the first crossing at which a jump is enabled or an invariant fails.
 
 Written once, over a batch of steps (``Batch``): the single run is a batch of one (``single``,
 on floats) and the ensemble a batch of arrays (``ensemble.batch``, the crossings of many runs in
-a few vectorized calls). The regula falsi's iteration is one function of elementwise operations
-(``FLOATS`` or numpy), driven on one bracket (``regula_falsi``) or on many at once, each until
-its own bracket is tight (``regula_falsi_many``).
+a few vectorized calls). The regula falsi's iteration is written once, with numpy's
+elementwise operations (``xp.where``, ...), and driven on many brackets at once, each until its
+own is tight (``regula_falsi_many``); the one-bracket driver (``regula_falsi``) runs the same
+source specialized to floats (``on_floats``: each ``xp.where(c, a, b)`` is ``a if c else b``),
+so that a single run pays no numpy call per trial.
 """
 
 from __future__ import annotations
 
+import ast
+import inspect
 import math
-import operator
+import textwrap
 from collections.abc import Iterator
 from typing import Protocol
 
@@ -33,22 +37,6 @@ import numpy as np
 from .instants import TIME_TOL
 
 MAX_TRIALS = 200
-
-
-class _Floats:
-    """The elementwise operations of the rules on Python floats, under numpy's names."""
-
-    @staticmethod
-    def where(condition, a, b):
-        return a if condition else b
-
-    maximum = staticmethod(max)
-    minimum = staticmethod(min)
-    isfinite = staticmethod(math.isfinite)
-    logical_not = staticmethod(operator.not_)
-
-
-FLOATS = _Floats()
 
 
 class Batch(Protocol):
@@ -106,7 +94,7 @@ def first_crossings(batch: Batch) -> Iterator:
 # ---------------------------------------------------------------- where a crossing lies
 
 
-def guess_bracket(guess, lo, hi, xp=FLOATS):
+def guess_bracket(guess, lo, hi, xp):
     """The tolerance-wide bracket around ``guess`` (another atom of the same two sides crossed
     there), inside (lo, hi]: (a, b). The crossing is at b when a < b, the old sign holds at a
     (or a is lo) and the new one at b."""
@@ -114,14 +102,13 @@ def guess_bracket(guess, lo, hi, xp=FLOATS):
     return xp.maximum(lo, guess - 0.5 * tol), xp.minimum(hi, guess + 0.5 * tol)
 
 
-def _trial(lo, hi, g_lo, g_hi, mark, since, xp):
+def _trial(lo, hi, g_lo, g_hi, mark, since, tol, xp):
     """The regula falsi's next trial point in the bracket [lo, hi] (values g_lo, g_hi): the
     secant's root, kept at least half the time tolerance inside the bracket (once the estimate
     has converged the next trial lands past the root and closes the bracket); a bisection where
     the secant is not finite, or where three trials have not halved the bracket (``mark``: its
     width three trials ago; ``since``: trials since), so it shrinks at least geometrically.
-    Returns (trial, mark, since)."""
-    tol = TIME_TOL * xp.maximum(1.0, abs(hi))
+    ``tol``: the time tolerance at hi. Returns (trial, mark, since)."""
     width = hi - lo
     check = since == 3
     stalled = check & (width > 0.5 * mark)
@@ -150,17 +137,18 @@ def _advance(lo, hi, g_lo, g_hi, side, mid, g_mid, unchanged, xp):
     return xp.where(unchanged, mid, lo), xp.where(unchanged, hi, mid), new_g_lo, new_g_hi, xp.where(unchanged, -1, 1)
 
 
-def regula_falsi(g, unchanged, lo: float, hi: float, g_lo: float, g_hi: float) -> float:
-    """The first instant in (lo, hi] at which an atom's tracked sign differs from the one at lo:
-    ``g(t)``: its value on the step's dense output; ``unchanged(v)``: whether value v has the old
-    tracked sign. Returns hi when the bracket is tight (the time tolerance)."""
+def regula_falsi(atoms_at, k: int, tracked, before: bool, lo: float, hi: float, g_lo: float, g_hi: float) -> float:
+    """The first instant in (lo, hi] at which atom k's tracked sign (``tracked(g)``) differs from
+    ``before``, its sign at lo: ``atoms_at(t)``, every atom's value at t on the step's dense
+    output. Returns hi when the bracket is tight (the time tolerance)."""
     side, mark, since = 0, hi - lo, 0
     for _ in range(MAX_TRIALS):
-        if hi - lo <= TIME_TOL * max(1.0, abs(hi)):
+        tol = TIME_TOL * max(1.0, abs(hi))
+        if hi - lo <= tol:
             break
-        mid, mark, since = _trial(lo, hi, g_lo, g_hi, mark, since, FLOATS)
-        g_mid = g(mid)
-        lo, hi, g_lo, g_hi, side = _advance(lo, hi, g_lo, g_hi, side, mid, g_mid, unchanged(g_mid), FLOATS)
+        mid, mark, since = _trial_on_floats(lo, hi, g_lo, g_hi, mark, since, tol, None)
+        g_mid = atoms_at(mid)[k]
+        lo, hi, g_lo, g_hi, side = _advance_on_floats(lo, hi, g_lo, g_hi, side, mid, g_mid, tracked(g_mid) == before, None)
     return hi
 
 
@@ -172,13 +160,61 @@ def regula_falsi_many(g, unchanged, lo: np.ndarray, hi: np.ndarray, g_lo: np.nda
     mark = hi - lo
     since = np.zeros(len(lo), dtype=np.int64)
     for _ in range(MAX_TRIALS):
-        active = np.flatnonzero(hi - lo > TIME_TOL * np.maximum(1.0, np.abs(hi)))
+        tol = TIME_TOL * np.maximum(1.0, np.abs(hi))
+        active = np.flatnonzero(hi - lo > tol)
         if not len(active):
             break
         la, ha, gl, gh = lo[active], hi[active], g_lo[active], g_hi[active]
-        mid, mark[active], since[active] = _trial(la, ha, gl, gh, mark[active], since[active], np)
+        mid, mark[active], since[active] = _trial(la, ha, gl, gh, mark[active], since[active], tol[active], np)
         g_mid = g(mid, active)
         lo[active], hi[active], g_lo[active], g_hi[active], side[active] = _advance(
             la, ha, gl, gh, side[active], mid, g_mid, unchanged(g_mid, active), np
         )
     return hi
+
+
+# ---------------------------------------------------------------- the same rules on floats
+
+
+class _ToFloats(ast.NodeTransformer):
+    """Rewrites numpy's elementwise calls on ``xp`` as their float forms."""
+
+    NAMES = {"maximum": "max", "minimum": "min", "isfinite": "_isfinite"}
+
+    def visit_Call(self, node: ast.Call):
+        self.generic_visit(node)
+        f = node.func
+        if not (isinstance(f, ast.Attribute) and isinstance(f.value, ast.Name) and f.value.id == "xp"):
+            return node
+        if f.attr == "where":
+            return ast.IfExp(test=node.args[0], body=node.args[1], orelse=node.args[2])
+        if f.attr == "logical_not":
+            return ast.UnaryOp(op=ast.Not(), operand=node.args[0])
+        return ast.Call(func=ast.Name(id=self.NAMES[f.attr], ctx=ast.Load()), args=node.args, keywords=[])
+
+    def visit_Name(self, node: ast.Name):
+        if node.id in _SPECIALIZED:  # a rule function calls the float form of another
+            return ast.copy_location(ast.Name(id=node.id + "_on_floats", ctx=node.ctx), node)
+        return node
+
+    def visit_FunctionDef(self, node: ast.FunctionDef):
+        self.generic_visit(node)
+        node.name += "_on_floats"
+        return node
+
+
+def on_floats(*functions):
+    """The rule functions ``functions`` (written with numpy's elementwise calls on ``xp``)
+    specialized to Python floats: the same source, with ``xp.where(c, a, b)`` as ``a if c else b``
+    (only the branch taken is computed), ``xp.maximum`` / ``xp.minimum`` as max / min,
+    ``xp.isfinite`` as math.isfinite and ``xp.logical_not(x)`` as ``not x``. The same operations
+    on the same values, without a numpy call per element; ``xp`` is ignored."""
+    source = "\n\n".join(textwrap.dedent(inspect.getsource(f)) for f in functions)
+    tree = ast.fix_missing_locations(_ToFloats().visit(ast.parse(source)))
+    namespace = dict(globals(), _isfinite=math.isfinite)
+    exec(compile(tree, f"<{__name__}, on floats>", "exec"), namespace)  # our own source, rewritten
+    return tuple(namespace[f.__name__ + "_on_floats"] for f in functions)
+
+
+_SPECIALIZED = {"_trial", "_scaled", "_advance", "guess_bracket"}
+_trial_on_floats, _scaled_on_floats, _advance_on_floats, guess_bracket_on_floats = on_floats(_trial, _scaled, _advance, guess_bracket)

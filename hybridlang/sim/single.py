@@ -13,7 +13,7 @@ import numpy as np
 
 from ..ir.nodes import Op
 from . import instants
-from .crossing import guess_bracket, regula_falsi
+from .crossing import guess_bracket_on_floats, regula_falsi
 from .instants import Decision
 from .result import Event
 
@@ -192,20 +192,13 @@ class Crossings:
         return roots
 
     def _locate(self, k: int, op: Op, before: bool, guess: float | None) -> float:
-        tracked = instants.track(op)
-
-        def g(t: float) -> float:
-            return self.atoms_at(t)[k]
-
-        def unchanged(value: float) -> bool:
-            return tracked(value) == before
-
+        tracked, atoms_at = instants.track(op), self.atoms_at
         lo, hi = self.lo, self.hi
         if guess is not None:
-            a, b = guess_bracket(guess, lo, hi)
-            if a < b and (a == lo or unchanged(g(a))) and not unchanged(g(b)):
+            a, b = guess_bracket_on_floats(guess, lo, hi, None)
+            if a < b and (a == lo or tracked(atoms_at(a)[k]) == before) and tracked(atoms_at(b)[k]) != before:
                 return b
-        return regula_falsi(g, unchanged, lo, hi, g(lo), g(hi))
+        return regula_falsi(atoms_at, k, tracked, before, lo, hi, atoms_at(lo)[k], atoms_at(hi)[k])
 
     def everyone(self) -> bool:
         return True

@@ -144,3 +144,35 @@ def test_a_guard_on_the_other_atoms_just_off_the_ground_is_taken_there():
     run = sim(text, until=1, dt=0)
     assert [(e.source, e.target) for e in run.events][:2] == [("Fall", "Up"), ("Up", "Fall")]
     assert run.events[1].time - run.events[0].time == pytest.approx(0, abs=1e-12)
+
+
+def test_the_crossing_rule_on_floats_is_its_numpy_form_value_for_value():
+    """sim/crossing.py writes the regula falsi's iteration once, with numpy's elementwise calls,
+    and specializes it to Python floats for the single run (``on_floats``): on random brackets,
+    stalls, zero and non-finite values the float forms give what the numpy forms give."""
+    from hybridlang.sim import crossing
+
+    rng = np.random.default_rng(3)
+    specials = [0.0, -0.0, math.inf, -math.inf, math.nan, 1e-300, -1e308]
+    for _ in range(400):
+        lo = float(rng.uniform(-5, 5))
+        hi = lo + float(rng.choice([0.0, 1e-12, rng.uniform(0, 2)]))
+        g_lo, g_hi, g_mid = (float(rng.choice(specials)) if rng.random() < 0.2 else float(rng.normal()) for _ in range(3))
+        mark, since, side = float(rng.uniform(0, 3)), int(rng.integers(0, 4)), int(rng.choice([-1, 0, 1]))
+        tol, mid, unchanged = 1e-9 * max(1.0, abs(hi)), float(rng.uniform(lo, hi)) if hi > lo else lo, bool(rng.random() < 0.5)
+        with np.errstate(all="ignore"):
+            want = crossing._trial(*map(np.float64, (lo, hi, g_lo, g_hi, mark)), np.int64(since), np.float64(tol), np)
+            want_adv = crossing._advance(
+                *map(np.float64, (lo, hi, g_lo, g_hi)),
+                np.int64(side),
+                np.float64(mid),
+                np.float64(g_mid),
+                np.bool_(unchanged),
+                np,
+            )
+            want_guess = crossing.guess_bracket(np.float64(mid), np.float64(lo), np.float64(hi), np)
+        got = crossing._trial_on_floats(lo, hi, g_lo, g_hi, mark, since, tol, None)
+        got_adv = crossing._advance_on_floats(lo, hi, g_lo, g_hi, side, mid, g_mid, unchanged, None)
+        got_guess = crossing.guess_bracket_on_floats(mid, lo, hi, None)
+        for a, b in zip((*got, *got_adv, *got_guess), (*want, *want_adv, *want_guess)):
+            assert (math.isnan(a) and math.isnan(float(b))) or a == float(b), (a, b)
