@@ -217,4 +217,6 @@ def on_floats(*functions):
 
 
 _SPECIALIZED = {"_trial", "_scaled", "_advance", "guess_bracket"}
-_trial_on_floats, _scaled_on_floats, _advance_on_floats, guess_bracket_on_floats = on_floats(_trial, _scaled, _advance, guess_bracket)
+_trial_on_floats, _scaled_on_floats, _advance_on_floats, guess_bracket_on_floats = on_floats(
+    _trial, _scaled, _advance, guess_bracket
+)

@@ -186,7 +186,9 @@ def test_a_wrong_proof_is_a_soundness_failure_when_sampling_refutes_it(tmp_path,
     task = campaign.Task("t", spec, True, {"p": campaign.Expectation("proved", True), "q": campaign.Expectation("proved", True)})
 
     def lying_check(self, properties=None, **_kw):
-        return [PropertyResult(n, PropertyKind.ALWAYS, Verdict.PROVED, Bound(2.0), Method.REACH, 0.0, "trust me") for n in properties]
+        return [
+            PropertyResult(n, PropertyKind.ALWAYS, Verdict.PROVED, Bound(2.0), Method.REACH, 0.0, "trust me") for n in properties
+        ]
 
     monkeypatch.setattr(hybridlang.Model, "check", lying_check)
     rows, _ = campaign.run_task(task, cross=False, samples=30, log=lambda *_: None)
