@@ -6,7 +6,8 @@ verdict that contradicts the truth fails; ``unknown`` is always allowed. So does
 time" of a property true only up to its bound, and a counterexample or witness that is not
 evidence (a start outside the initial sets, a failure after the bound, a hit before any run can
 make the property hold). The simulator's jump instants are compared with the closed forms too
-(tolerance 1e-9 relative to max(1, t)).
+(tolerance 1e-9 relative to max(1, t), plus the integration error's share where the flow is not exact:
+Instance.instant_slack).
 
 Wrong verdicts of today's code are listed in KNOWN_WRONG (by family, variant and method: the
 properties that come out wrong) and their tests are strict expected failures that raise
@@ -61,17 +62,10 @@ def _known(
 # tests/check/SOUNDNESS_FINDINGS.md. No wrong verdict is known today.
 
 # simulator: (family, variant) -> (why the jump instants are off today, strict); not strict where
-# it depends on the draw
-_WINDOW = "a narrow window's jump is off by the integration error over the atom's slope there (1e-8 s and more), not within 1e-9"
-_LOOSE = "the crossing instant is off by up to 2e-9 (the integration tolerance), not within 1e-9"
-KNOWN_SIM_WRONG: dict[tuple[str, str], tuple[str, bool]] = {
-    # point guards and touches are taken at their instant since the rules of sim/instants.py;
-    # a narrow window's instant is as exact as the state: the integration error over the slope
-    # of the atom there (3e-7 s for a 1e-3 s window at the default rtol of 1e-9)
-    ("harmonic", "window"): (_WINDOW, False),
-    ("decay", "cross"): (_LOOSE, False),
-    ("decay", "eq"): (_LOOSE, False),
-}
+# it depends on the draw. Point guards, windows and touches are taken at their instant since the
+# rules of sim/instants.py, and plain crossings to the integration error (Instance.instant_slack):
+# none is known off today.
+KNOWN_SIM_WRONG: dict[tuple[str, str], tuple[str, bool]] = {}
 
 
 class KnownWrongVerdict(AssertionError):
@@ -104,9 +98,11 @@ def _jumps(events) -> list[tuple[float, str, str, str]]:
     return [(e.time, e.automaton, e.source, e.target) for e in events]
 
 
-def _same_jumps(got: list, want: list) -> bool:
+def _same_jumps(got: list, want: list, slack: float = 0.0) -> bool:
+    """The same jumps, at the same instants to 1e-9 relative to max(1, t), plus ``slack`` (the
+    integration error's share, Instance.instant_slack)."""
     return len(got) == len(want) and all(
-        g[1:] == w[1:] and abs(g[0] - w[0]) <= 1e-9 * max(1.0, abs(w[0])) for g, w in zip(got, want)
+        g[1:] == w[1:] and abs(g[0] - w[0]) <= 1e-9 * max(1.0, abs(w[0])) + slack for g, w in zip(got, want)
     )
 
 
@@ -115,7 +111,7 @@ def _sim(inst: Instance) -> None:
     run = model.simulate(until=inst.horizon, dt=0)
     got = _jumps(run.events)
     want = list(inst.events)
-    if not _same_jumps(got, want):
+    if not _same_jumps(got, want, inst.instant_slack):
         message = f"jumps of {inst.id}: got {got}, closed form {want}"
         if (inst.family, inst.variant) in KNOWN_SIM_WRONG:
             raise KnownWrongVerdict(message)
@@ -144,13 +140,13 @@ def _ensemble_agrees(inst: Instance, model) -> None:
             dt=0,
         )
         row = _jumps(result.events[i])
-        assert _same_jumps(row, _jumps(single.events)), (
+        assert _same_jumps(row, _jumps(single.events), inst.instant_slack), (
             f"{inst.id}: ensemble row {i} (start {initial[i].tolist()}, parameters {params[i].tolist()}) jumps {row}, "
             f"its single run {_jumps(single.events)}\n{inst.text}"
         )
         assert result.status[i] == single.status, f"{inst.id}: row {i} ends {result.status[i]}, its single run {single.status}"
         if i < 2:
-            assert _same_jumps(row, list(inst.events)), (
+            assert _same_jumps(row, list(inst.events), inst.instant_slack), (
                 f"{inst.id}: nominal ensemble row {i} jumps {row}, closed form {inst.events}"
             )
 

@@ -26,6 +26,7 @@ import math
 import random
 from dataclasses import dataclass, field
 
+SIM_RTOL = 1e-9  # the simulator's default relative tolerance (hybridlang.sim.options)
 MIN_MARGIN = 1e-6  # relative distance between a tightened bound and the truth, at least
 
 
@@ -43,6 +44,11 @@ class Instance:
     point_events: bool = False  # the jumps happen at an isolated instant, a touch or a narrow window
     # property -> the earliest instant at which any run makes it hold: a witness must not be earlier
     earliest: dict[str, float] = field(default_factory=dict)
+    # the integration error's share of a jump instant's tolerance, in seconds. A plain crossing is
+    # located exactly on the computed state, and that state is exact to the integrator's relative
+    # tolerance: the instant is off by about rtol |x| / |x'| at the crossing (docs/language.md,
+    # "Instants"). 0 for clocks, constant rates and polynomial flows, whose states are exact.
+    instant_slack: float = 0.0
 
     @property
     def id(self) -> str:
@@ -127,6 +133,7 @@ def _one_jump(
     to: str = "B",
     point_events: bool = False,
     earliest: float | None = None,
+    instant_slack: float = 0.0,
 ) -> Instance:
     """An instance whose nominal run takes one jump, C: A -> ``to`` at ``t``; reach_late holds at
     ``earliest`` (default: t) at the soonest."""
@@ -140,6 +147,7 @@ def _one_jump(
         horizon,
         point_events=point_events,
         earliest={"reach_late": t if earliest is None else earliest},
+        instant_slack=instant_slack,
     )
 
 
@@ -284,7 +292,10 @@ def decay(rng: random.Random, index: int) -> Instance:
         horizon,
         [f"var x = {num(X)}", *_automaton(f"flow {{ x' = {num(-k)} * x }}", f"jump B when {guard}"), *props.lines],
     )
-    return _one_jump("decay", index, variant, text, props, horizon, t, point_events=variant == "eq")
+    # the state is exact to rtol relative, the slope at the crossing is k a: the instant is exact to
+    # about rtol / k (10x for the global error the step control lets accumulate)
+    slack = 10 * SIM_RTOL / k
+    return _one_jump("decay", index, variant, text, props, horizon, t, point_events=variant == "eq", instant_slack=slack)
 
 
 def harmonic(rng: random.Random, index: int) -> Instance:

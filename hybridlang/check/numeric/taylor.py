@@ -16,6 +16,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -162,14 +163,15 @@ def _exponents(nvars: int, degree: int):
 
 
 @functools.cache
+def _gamma(n: int) -> float:
+    return _up(n * _U / (1 - n * _U))
+
+
+@functools.cache
 def _beyond(order: int) -> np.ndarray:
     """D[d1, d2] = 1 where a product of degrees d1 and d2 exceeds the order."""
     d = np.arange(order + 1)
     return (d[:, None] + d[None, :] > order).astype(float)
-
-
-def _gamma(n: int) -> float:
-    return _up(n * _U / (1 - n * _U))
 
 
 # ---------------------------------------------------------------- Taylor models
@@ -178,12 +180,13 @@ def _gamma(n: int) -> float:
 class TM:
     """A Taylor model over a ``Basis``: ``coeffs`` (float array) and ``rem`` (lo, hi)."""
 
-    __slots__ = ("basis", "coeffs", "rem")
+    __slots__ = ("basis", "coeffs", "rem", "_poly_range")
 
     def __init__(self, b: Basis, coeffs: np.ndarray, rem: tuple[float, float] = ZERO):
         self.basis = b
-        self.coeffs = coeffs
+        self.coeffs = coeffs  # never changed in place once the model exists (its range is kept)
         self.rem = rem
+        self._poly_range: tuple[float, float] | None = None
 
     # -- construction
     @staticmethod
@@ -227,7 +230,7 @@ class TM:
 
     @property
     def is_constant(self) -> bool:
-        return not np.any(self.coeffs[1:])
+        return not self.coeffs[1:].any()
 
     @property
     def is_exact_zero(self) -> bool:
@@ -238,12 +241,21 @@ class TM:
 
     # -- range
     def poly_range(self) -> tuple[float, float]:
-        """An enclosure of the polynomial's range on the domain (without the remainder)."""
+        """An enclosure of the polynomial's range on the domain (without the remainder); computed
+        once per model."""
+        r = self._poly_range
+        if r is None:
+            r = self._poly_range = self._enclose_poly()
+        return r
+
+    def _enclose_poly(self) -> tuple[float, float]:
         c = self.coeffs
         b = self.basis
-        if self.is_constant:
-            return c[0], c[0]
+        if b.nvars == 1:
+            return _range_in_time(c.tolist())
         rest = c[1:]
+        if not rest.any():
+            return c[0], c[0]
         nonneg = b.nonneg[1:]
         lo = c[0] + np.where(nonneg, np.minimum(rest, 0.0), -np.abs(rest)).sum()
         hi = c[0] + np.where(nonneg, np.maximum(rest, 0.0), np.abs(rest)).sum()
@@ -293,16 +305,10 @@ class TM:
         if self.is_constant and self.rem == ZERO:
             return other.scale(float(self.coeffs[0]))
         b = self.basis
-        a, q = self.coeffs, other.coeffs
-        prod = np.bincount(b.mul_t, weights=a[b.mul_i] * q[b.mul_j], minlength=b.size)
-        # terms beyond the order: bounded by the l1 norms per degree, sum over d1 + d2 > k of
-        # |a_d1|_1 |q_d2|_1 (its float evaluation, at most (k + 1)^2 terms, rounded up by the factor)
-        k = b.order
-        na = np.bincount(b.degree, weights=np.abs(a), minlength=k + 1)
-        nq = np.bincount(b.degree, weights=np.abs(q), minlength=k + 1)
-        dropped = float(na @ _beyond(k) @ nq)
-        l1a, l1q = float(na.sum()), float(nq.sum())
-        err = _gamma(b.mul_terms) * l1a * l1q + (_up(dropped * (1 + 4 * (k + 2) ** 2 * _U)) if dropped else 0.0)
+        if b.nvars == 1:
+            prod, err = _product_in_time(self.coeffs.tolist(), other.coeffs.tolist(), b.order)
+        else:
+            prod, err = _product(b, self.coeffs, other.coeffs)
         ra, rq = self.poly_range(), other.poly_range()
         rem = iadd(imul(ra, other.rem), imul(rq, self.rem))
         rem = iadd(rem, imul(self.rem, other.rem))
@@ -335,7 +341,7 @@ class TM:
         targets, factors, keep = table
         c = np.zeros(b.size)
         src = self.coeffs[keep]
-        np.add.at(c, targets, src * factors)
+        c[targets] = src * factors  # (the targets are distinct: one monomial's integral each)
         dropped = float(np.abs(self.coeffs[~keep]).sum())  # s^(e+1)/(e+1) <= 1 on the domain
         c *= h
         err = _U * 4 * float(np.abs(c).sum()) + (_up(abs(h) * dropped) * (1 + 4 * _U) if dropped else 0.0)
@@ -375,6 +381,60 @@ class TM:
     def __repr__(self) -> str:
         lo, hi = self.range()
         return f"TM(range=[{lo:.6g}, {hi:.6g}], rem=[{self.rem[0]:.3g}, {self.rem[1]:.3g}])"
+
+
+# ---------------------------------------------------------------- the arithmetic of the coefficients
+#
+# Models in time alone (a point's flowpipe: one variable, at most ~13 coefficients) are computed
+# on Python floats, where numpy's cost per call would dominate; models in several variables on
+# numpy arrays. Both bound the same errors: a float sum of n terms is within gamma_n times the
+# sum of the absolute values of the exact one, in any order of summation.
+
+
+def _product(b: Basis, a: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, float]:
+    """The product's coefficients up to the order, and a bound on the error: the rounding of the
+    sums plus the terms beyond the order, bounded by the l1 norms per degree (the sum over
+    d1 + d2 > k of |a_d1|_1 |q_d2|_1, its float evaluation of at most (k + 1)^2 terms rounded up
+    by the factor)."""
+    prod = np.bincount(b.mul_t, weights=a[b.mul_i] * q[b.mul_j], minlength=b.size)
+    k = b.order
+    na = np.bincount(b.degree, weights=np.abs(a), minlength=k + 1)
+    nq = np.bincount(b.degree, weights=np.abs(q), minlength=k + 1)
+    dropped = float(na @ _beyond(k) @ nq)
+    l1a, l1q = float(na.sum()), float(nq.sum())
+    err = _gamma(b.mul_terms) * l1a * l1q + (_up(dropped * (1 + 4 * (k + 2) ** 2 * _U)) if dropped else 0.0)
+    return prod, err
+
+
+def _product_in_time(a: list[float], q: list[float], k: int) -> tuple[np.ndarray, float]:
+    """``_product`` for polynomials in time alone (the coefficient of s^j at index j): each kept
+    coefficient a sum of at most k + 1 products (the basis's ``mul_terms`` is k + 2); the dropped
+    terms, of degree i + j > k, sum to sum_i |a_i| (|q_(k-i+1)| + ... + |q_k|)."""
+    q_back = q[::-1]  # q_back[k - t + i] = q[t - i]
+    prod = [sum(map(operator.mul, a[: t + 1], q_back[k - t :])) for t in range(k + 1)]
+    abs_a, abs_q = list(map(abs, a)), list(map(abs, q))
+    tails = list(itertools.accumulate(abs_q[::-1]))[::-1]  # tails[j] = |q_j| + ... + |q_k|
+    dropped = sum(map(operator.mul, abs_a[1:], tails[:0:-1]))  # |a_i| tails[k - i + 1], i >= 1
+    err = _gamma(k + 2) * sum(abs_a) * sum(abs_q) + (_up(dropped * (1 + 4 * (k + 2) ** 2 * _U)) if dropped else 0.0)
+    return np.array(prod), err
+
+
+def _range_in_time(c: list[float]) -> tuple[float, float]:
+    """The range of a polynomial in time alone on s in [0, 1] (every power of s lies in [0, 1]),
+    with the rounding of its three sums of at most len(c) terms bounded outward."""
+    c0 = c[0]
+    neg = pos = total = 0.0
+    for v in c[1:]:
+        if v < 0.0:
+            neg += v
+            total -= v
+        elif v > 0.0:
+            pos += v
+            total += v
+    if total == 0.0:
+        return c0, c0
+    err = _gamma(len(c) + 1) * (abs(c0) + total)
+    return _down(c0 + neg - err), _up(c0 + pos + err)
 
 
 @functools.cache

@@ -50,8 +50,10 @@ def _powers(x: TM):
             return out
     b = x.basis
     c = float(x.coeffs[0])
-    d = x.add_scalar(-c)
-    d.coeffs[0] = 0.0
+    shifted = x.add_scalar(-c)
+    coeffs = shifted.coeffs.copy()
+    coeffs[0] = 0.0
+    d = TM(b, coeffs, shifted.rem)
     powers = [TM.constant(b, 1.0)]
     for _ in range(b.order):
         powers.append(powers[-1] * d)
