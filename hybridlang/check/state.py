@@ -10,7 +10,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 from ..ir.nodes import Property
-from .evidence.validate import Validator
+from .evidence.validate import Enclosures, Validator
 from .options import CheckOptions
 from .subject import Subject
 from .verdict import Bound, Counterexample, Method, PropertyResult, Verdict
@@ -32,13 +32,16 @@ class CheckState:
     spent: dict[str, float] = field(default_factory=dict)  # seconds per property
     validators: dict[str, Validator] = field(default_factory=dict)  # one per property, shared by the searches
     unvalidated: set[str] = field(default_factory=set)  # properties whose search gave up on runs it could not validate
+    enclosures: Enclosures = field(default_factory=Enclosures)  # the validators' proved claims, shared
 
     def __post_init__(self) -> None:
         for p in self.props:
             self.notes.setdefault(p.name, [])
             self.spent.setdefault(p.name, 0.0)
             if p.name not in self.validators:
-                self.validators[p.name] = Validator(self.subject.system, p, seconds=self.options.validation_budget)
+                self.validators[p.name] = Validator(
+                    self.subject.system, p, seconds=self.options.validation_budget, shared=self.enclosures
+                )
 
     def open(self) -> list[Property]:
         return [p for p in self.props if p.name not in self.results]

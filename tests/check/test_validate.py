@@ -245,3 +245,64 @@ property safe: always y < 2.67866 within 7
     t0, t1 = result.evidence.time
     assert 6.3 < t0 <= t1 < 6.6
     assert result.evidence.state["y"][0] >= 2.67866
+
+
+# ---------------------------------------------------------------- one claim, enclosed once per check
+
+SHARED = """
+system Shared
+horizon 2
+var x = 0 in [0, 0.5]
+automaton A { initial mode M { flow { x' = 1 } } }
+property never_high: always not (x >= 0.9) within 1
+property high: reachable x >= 0.9 within 1
+property high_later: reachable x >= 0.9 within 2
+"""
+# x = x0 + t: from x0 = 0, x >= 0.9 exactly from t = 0.9
+
+
+def test_the_same_claim_from_the_same_start_is_enclosed_once(monkeypatch):
+    import hybridlang.check.evidence.validate as module
+
+    runs = []
+    real_reach = module.Reach
+
+    def counting_reach(*args, **kwargs):
+        runs.append(args[1][0].condition)
+        return real_reach(*args, **kwargs)
+
+    monkeypatch.setattr(module, "Reach", counting_reach)
+    model = hybridlang.loads(SHARED)
+    props = {p.name: p for p in model.system.properties}
+    shared = module.Enclosures()
+
+    def claim(name: str, x0: float, until: float) -> Counterexample:
+        return Counterexample(name, props[name].kind.value, {"x": x0}, {}, until, 0.95, (), -0.05, "claimed")
+
+    # `always not Q` and `reachable Q` both need `eventually Q within 1` from x0 = 0
+    first = validate_enclosure(model.system, props["never_high"], claim("never_high", 0.0, 1.0), shared=shared)
+    second = validate_enclosure(model.system, props["high"], claim("high", 0.0, 1.0), shared=shared)
+    assert first.evidence is not None and second.evidence is not None
+    assert len(runs) == 1 and len(shared.proved) == 1
+    for result in (first, second):
+        t0, t1 = result.evidence.time
+        assert 0.9 <= t0 <= t1 <= 1.0  # the witness, inside the analytic window
+    # another bound or another start is another claim
+    validate_enclosure(model.system, props["high_later"], claim("high_later", 0.0, 2.0), shared=shared)
+    validate_enclosure(model.system, props["high"], claim("high", 0.25, 1.0), shared=shared)
+    assert len(runs) == 3 and len(shared.proved) == 3
+
+
+def test_a_claim_that_was_not_decided_is_not_shared():
+    # from x0 = 0, x >= 0.9 never holds within 0.5: nothing is proved, nothing is kept, and the
+    # second property is refused again rather than taken from the first
+    text = SHARED.replace("within 1", "within 0.5")
+    model = hybridlang.loads(text)
+    props = {p.name: p for p in model.system.properties}
+    from hybridlang.check.evidence.validate import Enclosures
+
+    shared = Enclosures()
+    for name in ("never_high", "high"):
+        cex = Counterexample(name, props[name].kind.value, {"x": 0.0}, {}, 0.5, 0.4, (), -0.05, "claimed")
+        assert validate_enclosure(model.system, props[name], cex, shared=shared).evidence is None
+    assert shared.proved == {}

@@ -27,12 +27,16 @@ worst violation becomes a step end of the enclosure (``ReachOptions.targets``).
 
 The evidence kept with the counterexample: the time interval on which the failure (or hit) was
 shown, the state's enclosure there and the modes.
+
+Properties of one check whose duals are the same claim from the same start (``always not Q``
+and ``reachable Q`` both need ``eventually Q within T``) share one enclosure (``Enclosures``):
+the claim proved once holds for both, whichever property asked first.
 """
 
 from __future__ import annotations
 
 import time as _time
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -65,7 +69,13 @@ _NOT_PRECISION = (
 
 
 def validate(
-    system: System, prop: Property, cex: Counterexample, *, targets: tuple[float, ...] = (), seconds: float = DEFAULT_SECONDS
+    system: System,
+    prop: Property,
+    cex: Counterexample,
+    *,
+    targets: tuple[float, ...] = (),
+    seconds: float = DEFAULT_SECONDS,
+    shared: Enclosures | None = None,
 ) -> Validation:
     """Show that the counterexample's run really fails ``prop`` (for ``reachable``: hits it), by
     an exact z3 model of the run where every flow along it has a polynomial closed form
@@ -82,7 +92,7 @@ def validate(
         left = deadline - _time.perf_counter()
         if left <= 0:
             break
-        result = validate_enclosure(system, prop, cex, targets=targets, seconds=left, options=options)
+        result = validate_enclosure(system, prop, cex, targets=targets, seconds=left, options=options, shared=shared)
         if result.evidence is not None:
             return replace(result, seconds=seconds - (deadline - _time.perf_counter()))
         reasons.append(f"enclosure{'' if options.order is None else f' at order {options.order}'}: {result.reason}")
@@ -103,9 +113,11 @@ def validate_enclosure(
     targets: tuple[float, ...] = (),
     seconds: float = DEFAULT_SECONDS,
     options: ReachOptions | None = None,
+    shared: Enclosures | None = None,
 ) -> Validation:
     """Follow the counterexample's run with validated enclosures and show that it fails ``prop``
-    (or hits it, for ``reachable``)."""
+    (or hits it, for ``reachable``). With ``shared``, an enclosure of the same claim from the same
+    start already decided in this check is taken instead of computed again."""
     started = _time.perf_counter()
     try:
         fixed, start_text = _start(system, cex)
@@ -129,6 +141,11 @@ def validate_enclosure(
         recentre=True,
         deadline=_time.perf_counter() + seconds,
     )
+    key = _claim_key(dual, fixed, options)
+    known = shared.proved.get(key) if shared is not None else None
+    if known is not None:
+        dual = replace(dual, witness=known.witness)
+        return Validation(_evidence(system, prop, dual, bound, start_text), "", _time.perf_counter() - started)
     try:
         outcome = Reach(system, [dual], [], fixed, constant_enclosures(system), bound, options).run()
     except Unsupported as exc:
@@ -139,7 +156,45 @@ def validate_enclosure(
     if not outcome.decided[prop.name]:
         timed_out = options.deadline is not None and _time.perf_counter() > options.deadline
         return Validation(None, outcome.reasons[prop.name] or "the enclosure did not decide it", elapsed, timed_out)
+    if shared is not None:
+        shared.proved[key] = Proved(dual.witness)
     return Validation(_evidence(system, prop, dual, bound, start_text), "", elapsed)
+
+
+def _without_double_negation(expr: Expr) -> Expr:
+    while expr.op is Op.NOT and expr.args[0].op is Op.NOT:
+        expr = expr.args[0].args[0]
+    return expr
+
+
+def _claim_key(dual: PropertyState, fixed: dict[str, tuple[float, float]], options: ReachOptions) -> tuple:
+    """What an enclosure proves, as a key: the dual's kind, condition (``not not Q`` is ``Q``) and
+    bound, the start, and the options (but the deadline)."""
+    return (
+        dual.kind,
+        _without_double_negation(dual.condition),
+        dual.bound,
+        tuple(sorted(fixed.items())),
+        replace(options, deadline=None),
+    )
+
+
+@dataclass(frozen=True)
+class Proved:
+    """A claim proved by a validated enclosure, and its witness (``eventually`` claims: where it
+    was shown to hold; ``None`` for an ``always`` claim)."""
+
+    witness: Witness | None
+
+
+@dataclass
+class Enclosures:
+    """The claims proved by validated enclosures in one check (``_claim_key``), shared by the
+    properties' validators so that a claim is proved once. Only decided claims are kept: one that
+    could not be decided is tried again by the next property that needs it (its time budget may
+    be larger)."""
+
+    proved: dict[tuple, Proved] = field(default_factory=dict)
 
 
 def _evidence(system: System, prop: Property, dual: PropertyState, bound: float, start_text: str) -> Evidence:
@@ -225,8 +280,8 @@ class Validator:
     evidence from ``validate``; otherwise the reason it was not validated. Results are kept per
     start point, so a second search that meets the same run does not validate it again."""
 
-    def __init__(self, system: System, prop: Property, *, seconds: float = DEFAULT_SECONDS):
-        self.system, self.prop, self.seconds = system, prop, seconds
+    def __init__(self, system: System, prop: Property, *, seconds: float = DEFAULT_SECONDS, shared: Enclosures | None = None):
+        self.system, self.prop, self.seconds, self.shared = system, prop, seconds, shared
         self.seen: dict[tuple, Counterexample | str] = {}
         self.out_of_time = ""  # set when a validation ran out of time: the next ones would too
 
@@ -236,7 +291,7 @@ class Validator:
             return self.out_of_time
         if key not in self.seen:
             targets = worst_instants(self.system, self.prop, run, cex.until) + (cex.time,)
-            result = validate(self.system, self.prop, cex, targets=targets, seconds=self.seconds)
+            result = validate(self.system, self.prop, cex, targets=targets, seconds=self.seconds, shared=self.shared)
             self.seen[key] = result.reason if result.evidence is None else replace(cex, evidence=result.evidence)
             if result.timed_out:
                 self.out_of_time = f"{result.reason} (validation stopped after {self.seconds:g} s)"
