@@ -7,44 +7,54 @@ import math
 
 import numpy as np
 
-from .taylor import _U, TM, _down, _up, iadd, imul, sym
+from .taylor import _U, TM, ZERO, _down, _gamma, _up, iadd, imul, iscale, sym
 
 
 def _series(x: TM, derivs: list[tuple[float, float]], bound: tuple[float, float]) -> TM:
     """sum_j f^(j)(c)/j! (x - c)^j for j <= order, plus bound * (x - c)^(order+1)/(order+1)!.
 
     ``derivs[j]`` encloses f^(j)(c); ``bound`` encloses f^(order+1) on the range of x.
-    """
+
+    The polynomial is one linear combination of the powers' coefficients, sum_j a_j P_j with a_j
+    the midpoint of derivs[j] / j!; its float evaluation is within gamma_(order+2) times
+    sum_j |a_j| |P_j|_1 of the exact one (every monomial is at most 1 on the domain). Each term's
+    remainder a_j rem(P_j), the a_j's radius and rounding times P_j's range, and that bound join
+    the remainder, outward."""
     b = x.basis
     k = b.order
-    drange, powers, ranges = _powers(x)
-    result = TM.constant(b, 0.0)
+    drange, powers, ranges, stacked = _powers(x)
+    coefs = []
+    rem = ZERO
+    weight = 0.0  # sum_j |a_j| |P_j|_1, rounded up below
     fact = 1.0
     for j in range(k + 1):
-        power, pr = powers[j], ranges[j]
         if j > 0:
             fact *= j
         lo, hi = derivs[j]
         mid = 0.5 * lo + 0.5 * hi
         rad = _up(max(hi - mid, mid - lo))
         coef = mid / fact  # rounded: its error (<= U |coef|) joins the coefficient's radius
-        term = power.scale(coef)
-        extra = imul(sym((rad / fact + 2 * _U * abs(coef)) * (1 + 4 * _U)), pr)
-        term = TM(b, term.coeffs, iadd(term.rem, extra))
-        result = result + term
+        coefs.append(coef)
+        extra = imul(sym((rad / fact + 2 * _U * abs(coef)) * (1 + 4 * _U)), ranges[j])
+        rem = iadd(rem, iadd(iscale(coef, powers[j].rem), extra))
+        weight += abs(coef) * powers[j].l1()
+    coeffs = np.asarray(coefs) @ stacked
+    # the sums behind ``weight`` (and the l1 norms in it) are themselves rounded: a margin
+    err = _up(_gamma(k + 2) * weight * (1 + 2 * _gamma(b.size + 2 * k + 4)))
     # Lagrange remainder
     dk = (max(abs(drange[0]), abs(drange[1]))) ** (k + 1)
     fact *= k + 1
     lag = imul(bound, sym(_up(dk / fact) * (1 + 8 * _U)))
-    return TM(b, result.coeffs, iadd(result.rem, lag))
+    return TM(b, coeffs, iadd(iadd(rem, sym(err)), lag))
 
 
 _POWERS: list = []  # the last few (x, its powers): sin and cos of one argument share them
 
 
 def _powers(x: TM):
-    """The range of d = x - c (c: x's constant term), the models d^j for j <= order and their
-    ranges; kept for the last few x (by identity, its coefficients and remainder compared too)."""
+    """The range of d = x - c (c: x's constant term), the models d^j for j <= order, their
+    ranges and their coefficients stacked (row j: d^j); kept for the last few x (by identity,
+    its coefficients and remainder compared too)."""
     for y, coeffs, rem, out in _POWERS:
         if y is x and rem == x.rem and np.array_equal(coeffs, x.coeffs):
             return out
@@ -57,7 +67,7 @@ def _powers(x: TM):
     powers = [TM.constant(b, 1.0)]
     for _ in range(b.order):
         powers.append(powers[-1] * d)
-    out = (d.range(), powers, [p.range() for p in powers])
+    out = (d.range(), powers, [p.range() for p in powers], np.array([p.coeffs for p in powers]))
     _POWERS.insert(0, (x, x.coeffs.copy(), x.rem, out))
     del _POWERS[4:]
     return out
