@@ -422,20 +422,21 @@ def ratio_cell(timing: Timing) -> str:
     return f"{timing.ratio:.3f}" if timing.ratio < 10 else f"{timing.ratio:.0f}"
 
 
-def single_table(rows: list[SingleRow]) -> list[str]:
-    body = [
-        [
-            r.name,
-            f"{r.jumps[0]} / {r.jumps[1]}",
-            ms(r.timing.old_median),
-            ms(r.timing.new_median),
-            ratio_cell(r.timing),
-            f"{span(r.timing.old, ms)} / {span(r.timing.new, ms)}",
-            len(r.timing.old),
-            target_cell(r.timing),
-        ]
-        for r in rows
+def timing_cells(timing: Timing, unit: Callable[[float], str]) -> list:
+    """The cells every timed row ends with: the medians, their ratio, the ranges, the count of
+    repetitions and the target."""
+    return [
+        unit(timing.old_median),
+        unit(timing.new_median),
+        ratio_cell(timing),
+        f"{span(timing.old, unit)} / {span(timing.new, unit)}",
+        len(timing.old),
+        target_cell(timing),
     ]
+
+
+def single_table(rows: list[SingleRow]) -> list[str]:
+    body = [[r.name, f"{r.jumps[0]} / {r.jumps[1]}", *timing_cells(r.timing, ms)] for r in rows]
     return table(
         ["case", "jumps old / new", "old ms", "new ms", "new / old", "range old / new (ms)", "runs each", "target 1.2x"],
         body,
@@ -444,20 +445,7 @@ def single_table(rows: list[SingleRow]) -> list[str]:
 
 
 def ensemble_table(rows: list[EnsembleRow]) -> list[str]:
-    body = [
-        [
-            r.name,
-            f"{r.runs:,}",
-            f"{r.ok[0]} / {r.ok[1]}",
-            sec(r.timing.old_median),
-            sec(r.timing.new_median),
-            ratio_cell(r.timing),
-            f"{span(r.timing.old, sec)} / {span(r.timing.new, sec)}",
-            len(r.timing.old),
-            target_cell(r.timing),
-        ]
-        for r in rows
-    ]
+    body = [[r.name, f"{r.runs:,}", f"{r.ok[0]} / {r.ok[1]}", *timing_cells(r.timing, sec)] for r in rows]
     return table(
         [
             "system",
@@ -481,19 +469,7 @@ def check_total_table(rows: list[CheckRow]) -> list[str]:
         if r.timing is None:
             body.append([r.name, f"`{r.spec}`", "-", "-", "-", "-", "-", "failed: " + "; ".join(e for e in r.errors if e)])
             continue
-        t = r.timing
-        body.append(
-            [
-                r.name,
-                f"`{r.spec}`",
-                sec(t.old_median),
-                sec(t.new_median),
-                ratio_cell(t),
-                f"{span(t.old, sec)} / {span(t.new, sec)}",
-                len(t.old),
-                target_cell(t),
-            ]
-        )
+        body.append([r.name, f"`{r.spec}`", *timing_cells(r.timing, sec)])
     return table(
         ["case", "spec", "old s", "new s", "new / old", "range old / new (s)", "runs each", "target 1.2x"], body, "llrrrlrl"
     )

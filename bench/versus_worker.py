@@ -62,7 +62,8 @@ def ensemble(hybridlang, root: Path, case: dict, repeats: int) -> dict:
 def _evidence(result) -> str:
     cex = getattr(result, "counterexample", None)
     evidence = getattr(cex, "evidence", None)
-    return getattr(evidence, "method", "") or ""
+    method = getattr(evidence, "method", "") or ""
+    return getattr(method, "value", method)  # an enum since the kinds were typed, a string before
 
 
 def warm_up_checker(model) -> None:

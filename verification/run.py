@@ -341,7 +341,7 @@ def run_task(task: Task, *, jobs: int = 1, cross: bool = True, samples: int = 0,
             )
             if r.counterexample is not None:
                 ev = r.counterexample.evidence
-                row.evidence = f"{ev.method}: t in [{ev.time[0]:.6g}, {ev.time[1]:.6g}]" if ev is not None else "none"
+                row.evidence = f"{ev.method.value}: t in [{ev.time[0]:.6g}, {ev.time[1]:.6g}]" if ev is not None else "none"
                 if ev is None and row.ok:
                     row.status = NO_EVIDENCE
                 try:

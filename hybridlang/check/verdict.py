@@ -36,6 +36,13 @@ class Method(enum.Enum):
     REACH = "reach"
 
 
+class EvidenceMethod(enum.Enum):
+    """How a counterexample was shown to be a real run."""
+
+    EXACT = "exact"  # a z3 model of the run over the rationals (evidence/exactrun.py)
+    ENCLOSURE = "enclosure"  # validated Taylor-model enclosures from its start (evidence/validate.py)
+
+
 @dataclass(frozen=True)
 class Bound:
     """What a verdict covers: runs up to ``time`` and ``jumps`` jumps, or all time."""
@@ -60,7 +67,7 @@ class Evidence:
     it (validate.py): the time interval on which the failure (or hit) was shown, and the state's
     enclosure and the modes there."""
 
-    method: str  # "exact": a z3 model of the run over rationals (exactrun.py); "enclosure": Taylor-model reachability from its start (validate.py)
+    method: EvidenceMethod
     time: tuple[float, float]
     state: dict[str, tuple[float, float]]  # per variable (empty when the evidence covers [0, T] as a whole)
     modes: str
@@ -75,7 +82,7 @@ class Counterexample:
     """
 
     property: str
-    kind: str  # always / eventually / reachable
+    kind: PropertyKind
     initial: dict[str, float]
     params: dict[str, float]
     until: float  # simulate this long to reproduce

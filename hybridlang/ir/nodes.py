@@ -370,6 +370,13 @@ class Automaton:
         return tuple(m.name for m in self.modes)
 
 
+class ValueKind(enum.Enum):
+    """What an uncertain value of a system is: a variable's initial value or a parameter."""
+
+    VAR = "var"
+    PARAM = "param"
+
+
 class PropertyKind(enum.Enum):
     ALWAYS = "always"
     EVENTUALLY = "eventually"

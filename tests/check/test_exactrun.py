@@ -15,7 +15,7 @@ from paths import ROOT
 
 import hybridlang
 from hybridlang.check.evidence.exactrun import validate_exact
-from hybridlang.check.verdict import Counterexample
+from hybridlang.check.verdict import Counterexample, EvidenceMethod
 
 TASKS = ROOT / "verification" / "tasks"
 
@@ -26,15 +26,13 @@ def _model(source: str | Path):
 
 def _validate(model, name: str, events=(), *, initial=None, params=None, time=1.0, seconds=30.0):
     prop = next(p for p in model.system.properties if p.name == name)
-    cex = Counterexample(
-        name, prop.kind.value, dict(initial or {}), dict(params or {}), 10.0, time, tuple(events), -1.0, "claimed"
-    )
+    cex = Counterexample(name, prop.kind, dict(initial or {}), dict(params or {}), 10.0, time, tuple(events), -1.0, "claimed")
     return validate_exact(model.system, prop, cex, seconds=seconds)
 
 
 def _inside(result, low: float, high: float) -> None:
     assert result.evidence is not None, result.reason
-    assert result.evidence.method == "exact"
+    assert result.evidence.method is EvidenceMethod.EXACT
     t0, t1 = result.evidence.time
     assert low <= t0 <= t1 <= high, (t0, t1, low, high)
 
@@ -621,6 +619,6 @@ def test_the_simulators_candidates_are_validated_exactly_when_real(path, name, r
 
     found = falsify_search(model, prop, budget_runs=60, seed=1, deadline_s=60, accept=accept)
     if real:
-        assert found.counterexample is not None and found.counterexample.evidence.method == "exact", found.rejected
+        assert found.counterexample is not None and found.counterexample.evidence.method is EvidenceMethod.EXACT, found.rejected
     else:
         assert found.counterexample is None

@@ -17,6 +17,7 @@ import hybridlang
 from hybridlang.check.falsify.monitor import Trace, monitor, robustness, values
 from hybridlang.check.falsify.search import falsify, falsify_search, sample_interval
 from hybridlang.ir.evaluate import EvaluationError, evaluate
+from hybridlang.ir.nodes import PropertyKind
 
 SPECS = ROOT / "specs"
 
@@ -263,7 +264,7 @@ def test_only_the_upper_corner_violates_and_is_found(growth):
     cex = falsify(growth, "corner_only", budget_runs=5, seed=3, deadline_s=30)
     assert cex is not None
     assert cex.initial["x"] == 1.5 and cex.params["k"] == 0.15
-    assert cex.kind == "always" and cex.until == 10
+    assert cex.kind is PropertyKind.ALWAYS and cex.until == 10
     assert cex.robustness == pytest.approx(-0.001, abs=1e-7)
     crossing = math.log((XMAX - 0.001) / 1.5) / 0.15
     assert crossing <= cex.time <= crossing + sample_interval(10) + 1e-9
@@ -279,7 +280,7 @@ def test_a_true_property_is_not_falsified_and_the_worst_corner_is_seen(growth):
 
 def test_reachable_witness_at_the_corner_and_none_beyond(growth):
     cex = falsify(growth, "reach_corner", budget_runs=10, seed=1, deadline_s=30)
-    assert cex is not None and cex.kind == "reachable" and cex.robustness >= 0
+    assert cex is not None and cex.kind is PropertyKind.REACHABLE and cex.robustness >= 0
     assert (cex.initial["x"], cex.params["k"]) == (1.5, 0.15)
     assert falsify(growth, "reach_never", budget_runs=10, seed=1, deadline_s=30) is None
 

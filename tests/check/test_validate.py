@@ -20,6 +20,7 @@ from hybridlang.check.falsify.search import falsify_search
 from hybridlang.check.options import CheckOptions
 from hybridlang.check.orchestrate import check_model
 from hybridlang.check.verdict import Counterexample, Verdict
+from hybridlang.ir.nodes import PropertyKind
 
 METHODS = ("falsify", "bmc", "induction", "reach", "auto")
 
@@ -92,9 +93,7 @@ property late: eventually x >= 1.5 within 1
 
 def _claim(model, name: str, time: float) -> Counterexample:
     prop = next(p for p in model.system.properties if p.name == name)
-    return Counterexample(
-        name, prop.kind.value, {"x": 0.0}, {}, prop.within.value if prop.within else 2.0, time, (), -1.0, "claimed"
-    )
+    return Counterexample(name, prop.kind, {"x": 0.0}, {}, prop.within.value if prop.within else 2.0, time, (), -1.0, "claimed")
 
 
 @pytest.mark.parametrize("check", [validate, validate_enclosure, validate_exact], ids=["both", "enclosure", "exact"])
@@ -131,7 +130,7 @@ property small: always x <= 0.33
 """
     model = hybridlang.loads(text)
     prop = model.system.properties[0]
-    cex = Counterexample("small", "always", {"x": 1 / 3}, {}, 1.0, 0.0, (), -1e-3, "claimed")
+    cex = Counterexample("small", PropertyKind.ALWAYS, {"x": 1 / 3}, {}, 1.0, 0.0, (), -1e-3, "claimed")
     result = validate_enclosure(model.system, prop, cex)
     assert result.evidence is not None, result.reason
     assert "x at the high end" in result.evidence.summary
@@ -149,7 +148,7 @@ property small: always x <= 0.1
     model = hybridlang.loads(text)
     prop = model.system.properties[0]
     assert Fraction(0.1) > Fraction(1, 10)  # the double
-    cex = Counterexample("small", "always", {"x": 0.1}, {}, 1.0, 0.0, (), -1e-18, "claimed")
+    cex = Counterexample("small", PropertyKind.ALWAYS, {"x": 0.1}, {}, 1.0, 0.0, (), -1e-18, "claimed")
     assert validate(model.system, prop, cex).evidence is None
     assert validate_enclosure(model.system, prop, cex).evidence is None
 
@@ -199,7 +198,7 @@ def test_a_run_that_misses_the_guard_is_not_validated():
     # run of the system: the enclosure must not confirm "switched" fails on it
     model = hybridlang.loads(_in_b_by("x >= 1 and x <= 1", "1", 1.5, 2.0))
     prop = next(p for p in model.system.properties if p.name == "switched")
-    cex = Counterexample("switched", "always", {"x": 0.0}, {}, 2.0, 1.5, (), -1.0, "claimed")
+    cex = Counterexample("switched", PropertyKind.ALWAYS, {"x": 0.0}, {}, 2.0, 1.5, (), -1.0, "claimed")
     assert validate(model.system, prop, cex, targets=(1.5, 1.75)).evidence is None
     assert validate_enclosure(model.system, prop, cex, targets=(1.5, 1.75)).evidence is None
 
@@ -237,7 +236,7 @@ property safe: always y < 2.67866 within 7
 """
     model = hybridlang.loads(text)
     prop = model.system.properties[0]
-    cex = Counterexample("safe", "always", {"x": 1.55, "y": 2.45}, {}, 7.0, 6.45, (), -1e-5, "claimed")
+    cex = Counterexample("safe", PropertyKind.ALWAYS, {"x": 1.55, "y": 2.45}, {}, 7.0, 6.45, (), -1e-5, "claimed")
     coarse = validate_enclosure(model.system, prop, cex, targets=(6.45,))
     assert coarse.evidence is None
     result = validate(model.system, prop, cex, targets=(6.45,))
@@ -277,7 +276,7 @@ def test_the_same_claim_from_the_same_start_is_enclosed_once(monkeypatch):
     shared = module.Enclosures()
 
     def claim(name: str, x0: float, until: float) -> Counterexample:
-        return Counterexample(name, props[name].kind.value, {"x": x0}, {}, until, 0.95, (), -0.05, "claimed")
+        return Counterexample(name, props[name].kind, {"x": x0}, {}, until, 0.95, (), -0.05, "claimed")
 
     # `always not Q` and `reachable Q` both need `eventually Q within 1` from x0 = 0
     first = validate_enclosure(model.system, props["never_high"], claim("never_high", 0.0, 1.0), shared=shared)
@@ -303,6 +302,6 @@ def test_a_claim_that_was_not_decided_is_not_shared():
 
     shared = Enclosures()
     for name in ("never_high", "high"):
-        cex = Counterexample(name, props[name].kind.value, {"x": 0.0}, {}, 0.5, 0.4, (), -0.05, "claimed")
+        cex = Counterexample(name, props[name].kind, {"x": 0.0}, {}, 0.5, 0.4, (), -0.05, "claimed")
         assert validate_enclosure(model.system, props[name], cex, shared=shared).evidence is None
     assert shared.proved == {}

@@ -24,6 +24,7 @@ from hybridlang.atomic import OutputError
 from hybridlang.check.falsify.cexfile import CounterexampleFileError, read_counterexample, write_counterexample
 from hybridlang.check.falsify.search import falsify, falsify_search
 from hybridlang.check.verdict import Counterexample
+from hybridlang.ir.nodes import PropertyKind
 
 SPECS = ROOT / "specs"
 PARKS = "abs(x - 14) <= 0.25"
@@ -70,7 +71,7 @@ def parking(tmp_path_factory):
 
 def test_tightened_parking_is_falsified(parking):
     model, _, cex, _, seconds = parking
-    assert cex is not None and cex.property == "parks" and cex.kind == "eventually"
+    assert cex is not None and cex.property == "parks" and cex.kind is PropertyKind.EVENTUALLY
     assert cex.until == 16 and cex.time == 16 and cex.robustness < -1e-6 * 14
     assert "abs(x - 14)" in cex.explanation and "> 0.05" in cex.explanation
     # independent truth: re-simulate finely and test the condition on the samples directly
@@ -182,6 +183,10 @@ def _broken(tmp_path, parking, edit) -> tuple[int, str]:
         (lambda d: {**d, "events": [{"time": 1}]}, "events[0] is missing 'automaton', 'from', 'to'"),
         (lambda d: {**d, "kind": "sometimes"}, "'kind' must be one of always, eventually, reachable"),
         (
+            lambda d: {**d, "evidence": {"method": "hunch", "time": [0, 1], "state": {}, "modes": "", "summary": ""}},
+            "'evidence.method' must be one of exact, enclosure, got 'hunch'",
+        ),
+        (
             lambda d: {**d, "property": "flies"},
             "the spec has no property 'flies' (properties: parked_cars, heading_bounds, parks)",
         ),
@@ -212,7 +217,7 @@ def test_read_errors_are_value_errors(tmp_path):
 
 
 def test_write_is_atomic_and_refuses_non_finite(tmp_path):
-    cex = Counterexample("p", "always", {"x": 1.0}, {}, 1.0, 0.5, (), -1.0, "x")
+    cex = Counterexample("p", PropertyKind.ALWAYS, {"x": 1.0}, {}, 1.0, 0.5, (), -1.0, "x")
     with pytest.raises(OutputError):
         write_counterexample(tmp_path / "missing" / "c.json", cex, "s.ha")
     target = tmp_path / "c.json"

@@ -127,10 +127,9 @@ from ..smt.z3enc import (
     poly_key,
     rational,
 )
-from ..verdict import Counterexample, Evidence, Validation
+from ..verdict import Counterexample, Evidence, EvidenceMethod, Validation
 from .exactmodel import Refused, enclose, fraction, is_zero, value_in
 
-METHOD = "exact"
 DEFAULT_SECONDS = 60.0
 END_ULPS = 8  # a start value within this many units in the last place of an end of its set is that end
 MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
@@ -262,8 +261,8 @@ class _ExactRun:
     """The exact constraints of the one run from the candidate's start along its jump sequence."""
 
     def __init__(self, system: System, prop: Property, cex: Counterexample):
-        if prop.kind.value != cex.kind:
-            raise Refused(f"the counterexample is for a {cex.kind} property, not {prop.kind.value}")
+        if prop.kind is not cex.kind:
+            raise Refused(f"the counterexample is for a {cex.kind.value} property, not {prop.kind.value}")
         self.system, self.prop, self.cex = system, prop, cex
         self.symbols = Symbols(system, {p: z3.Real(f"param.{p}") for p in system.parameters})
         self.consts = Encoder(self.symbols)
@@ -531,7 +530,7 @@ class _ExactRun:
         if self.prop.kind is PropertyKind.EVENTUALLY:
             high = enclose(model, self.bound)[1]
             return Evidence(
-                method=METHOD,
+                method=EvidenceMethod.EXACT,
                 time=(0.0, high),
                 state={},
                 modes=modes,
@@ -546,7 +545,7 @@ class _ExactRun:
         what = "fails" if self.prop.kind is PropertyKind.ALWAYS else "holds"
         jumps = ", ".join(f"{enclose(model, self.segments[k].start + self.segments[k].dwell)[0]:.12g}" for k in range(n))
         return Evidence(
-            method=METHOD,
+            method=EvidenceMethod.EXACT,
             time=time,
             state=state,
             modes=modes,

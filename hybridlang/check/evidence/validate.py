@@ -49,7 +49,7 @@ from ..reach.analysis import Reach
 from ..reach.dimensions import constant_enclosures
 from ..reach.options import ReachOptions
 from ..reach.properties import PropertyState, Witness
-from ..verdict import Counterexample, Evidence, Validation
+from ..verdict import Counterexample, Evidence, EvidenceMethod, Validation
 from .exactrun import validate_exact
 
 DEFAULT_SECONDS = 60.0  # time for one validation
@@ -203,7 +203,7 @@ def _evidence(system: System, prop: Property, dual: PropertyState, bound: float,
         w: Witness = dual.witness  # type: ignore[assignment]  # set whenever the dual is decided
         what = "fails" if prop.kind is PropertyKind.ALWAYS else "holds"
         return Evidence(
-            method="enclosure",
+            method=EvidenceMethod.ENCLOSURE,
             time=w.time,
             state=dict(zip(names, w.state)),
             modes=w.modes,
@@ -213,7 +213,7 @@ def _evidence(system: System, prop: Property, dual: PropertyState, bound: float,
             ),
         )
     return Evidence(
-        method="enclosure",
+        method=EvidenceMethod.ENCLOSURE,
         time=(0.0, bound),
         state={},
         modes="",

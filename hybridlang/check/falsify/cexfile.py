@@ -31,12 +31,13 @@ from ...ir.nodes import Property, PropertyKind
 from ...sim.options import SimOptions
 from ...sim.result import Run
 from ..subject import Subject
-from ..verdict import Counterexample, Evidence
+from ..verdict import Counterexample, Evidence, EvidenceMethod
 from .monitor import monitor
 from .search import sample_interval
 
 JUMP_TIME_TOLERANCE = 1e-6
 KINDS = tuple(k.value for k in PropertyKind)
+METHODS = tuple(m.value for m in EvidenceMethod)
 
 
 class CounterexampleFileError(ValueError):
@@ -56,7 +57,7 @@ def counterexample_to_dict(cex: Counterexample, spec_path: str | os.PathLike[str
     return {
         "spec": os.fspath(spec_path),
         "property": cex.property,
-        "kind": cex.kind,
+        "kind": cex.kind.value,
         "initial": {k: float(v) for k, v in cex.initial.items()},
         "params": {k: float(v) for k, v in cex.params.items()},
         "until": float(cex.until),
@@ -70,7 +71,7 @@ def counterexample_to_dict(cex: Counterexample, spec_path: str | os.PathLike[str
 
 def evidence_to_dict(evidence: Evidence) -> dict:
     return {
-        "method": evidence.method,
+        "method": evidence.method.value,
         "time": [float(evidence.time[0]), float(evidence.time[1])],
         "state": {name: [float(lo), float(hi)] for name, (lo, hi) in evidence.state.items()},
         "modes": evidence.modes,
@@ -184,8 +185,12 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
 
         if not isinstance(ev["state"], dict):
             raise bad(f"'evidence.state' must be an object, got {_type(ev['state'])}")
+        method_text = string("evidence.method", ev["method"])
+        if method_text not in METHODS:
+            raise bad(f"'evidence.method' must be one of {', '.join(METHODS)}, got {method_text!r}")
+        method = EvidenceMethod(method_text)
         evidence = Evidence(
-            method=string("evidence.method", ev["method"]),
+            method=method,
             time=pair("evidence.time", ev["time"]),
             state={name: pair(f"evidence.state.{name}", x) for name, x in ev["state"].items()},
             modes=string("evidence.modes", ev["modes"]),
@@ -193,7 +198,7 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
         )
     cex = Counterexample(
         property=string("property", data["property"]),
-        kind=kind,
+        kind=PropertyKind(kind),
         initial=numbers("initial", data["initial"]),
         params=numbers("params", data["params"]),
         until=until,
@@ -221,9 +226,9 @@ def replay_property(model: Subject, cex: Counterexample) -> Property:
     """The property ``cex`` is about, checked against the spec; raises ``CounterexampleFileError``."""
     for p in model.system.properties:
         if p.name == cex.property:
-            if p.kind.value != cex.kind:
+            if p.kind is not cex.kind:
                 raise CounterexampleFileError(
-                    f"the counterexample is for {cex.kind} property {cex.property!r}, but the spec's {cex.property!r} is {p.kind.value}"
+                    f"the counterexample is for {cex.kind.value} property {cex.property!r}, but the spec's {cex.property!r} is {p.kind.value}"
                 )
             return p
     known = ", ".join(p.name for p in model.system.properties) or "none"

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...ir.nodes import Property, PropertyKind
+from ...ir.nodes import Property, PropertyKind, ValueKind
 from ...sim.result import Run
 from ..subject import Subject
 from ..verdict import Counterexample
@@ -54,7 +54,7 @@ def property_until(model: Subject, prop: Property) -> float:
 
 @dataclass(frozen=True)
 class Dimension:
-    kind: str  # "var" or "param"
+    kind: ValueKind
     name: str
     low: float
     high: float
@@ -87,10 +87,10 @@ def search_box(model: Subject) -> list[Dimension]:
     dims = []
     for v in model.system.variables:
         if v.initial_set is not None and v.initial_set.high.value > v.initial_set.low.value:
-            dims.append(Dimension("var", v.name, v.initial_set.low.value, v.initial_set.high.value))
+            dims.append(Dimension(ValueKind.VAR, v.name, v.initial_set.low.value, v.initial_set.high.value))
     for p in model.system.parameters.values():
         if p.range is not None and p.range.high.value > p.range.low.value:
-            dims.append(Dimension("param", p.name, p.range.low.value, p.range.high.value))
+            dims.append(Dimension(ValueKind.PARAM, p.name, p.range.low.value, p.range.high.value))
     return dims
 
 
@@ -139,7 +139,7 @@ class _Search:
         initial, params = self.model.nominal()
         out = []
         for d in self.dims:
-            value = initial[d.name] if d.kind == "var" else params[d.name]
+            value = initial[d.name] if d.kind is ValueKind.VAR else params[d.name]
             out.append(min(1.0, max(0.0, (value - d.low) / (d.high - d.low))))
         return tuple(out)
 
@@ -147,7 +147,7 @@ class _Search:
         initial, params = dict(self.fixed[0]), dict(self.fixed[1])
         for d, x in zip(self.dims, u, strict=True):
             value = d.low if x <= 0 else d.high if x >= 1 else min(d.high, max(d.low, d.low + x * (d.high - d.low)))
-            (initial if d.kind == "var" else params)[d.name] = value
+            (initial if d.kind is ValueKind.VAR else params)[d.name] = value
         return initial, params
 
     def found(self, run: Run, outcome: Outcome) -> None:
@@ -295,7 +295,7 @@ def falsify_search(
         best_value, best_u = search.best if search.best else (float("nan"), ())
         best_rob = -best_value if prop.kind is PropertyKind.REACHABLE else best_value
     initial, params = search.point(best_u)
-    best_point = {d.name: (initial if d.kind == "var" else params)[d.name] for d in search.dims}
+    best_point = {d.name: (initial if d.kind is ValueKind.VAR else params)[d.name] for d in search.dims}
     return FalsifyResult(cex, len(search.cache), seconds, best_rob, best_point, stopped_by, tuple(search.rejected))
 
 
@@ -321,7 +321,7 @@ def _property(model: Subject, prop: Property | str) -> Property:
 def _counterexample(prop: Property, run: Run, outcome: Outcome, until: float) -> Counterexample:
     return Counterexample(
         property=prop.name,
-        kind=prop.kind.value,
+        kind=prop.kind,
         initial={k: float(v) for k, v in run.initial.items()},
         params={k: float(v) for k, v in run.params.items()},
         until=float(until),

@@ -7,14 +7,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ...ir.nodes import Expr, System
+from ...ir.nodes import Expr, System, ValueKind
 from ..numeric.taylor import TM, Basis, basis
 from ..numeric.tmeval import TMEvaluator
 
 
 @dataclass(frozen=True)
 class Dimension:
-    kind: str  # "var" or "param"
+    kind: ValueKind
     name: str
     lo: float
     hi: float
@@ -29,8 +29,8 @@ def uncertain_dimensions(system: System, consts: dict[str, tuple[float, float]])
     def enclose(expr: Expr) -> tuple[float, float]:
         return ev.evaluate(expr, {}, TM.constant(ev.basis, 0.0)).range()
 
-    declared = [("var", v.name, v.initial_set, v.nominal) for v in system.variables]
-    declared += [("param", p.name, p.range, p.nominal) for p in system.parameters.values()]
+    declared = [(ValueKind.VAR, v.name, v.initial_set, v.nominal) for v in system.variables]
+    declared += [(ValueKind.PARAM, p.name, p.range, p.nominal) for p in system.parameters.values()]
     for kind, name, values, nominal in declared:
         if values is not None:
             lo, hi = enclose(values.low.expr)[0], enclose(values.high.expr)[1]

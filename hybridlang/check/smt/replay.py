@@ -131,7 +131,7 @@ def _record(prop, found: Candidate, run, until: float, at: float, rob: float) ->
     events = tuple((e.time, e.automaton, e.source, e.target) for e in run.events if e.time <= at + 1e-9 * (1 + abs(at)))
     return Counterexample(
         property=prop.name,
-        kind=prop.kind.value,
+        kind=prop.kind,
         initial=dict(found.initial),
         params=dict(found.params),
         until=until,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import enum
 from collections.abc import Callable, Collection, Mapping
 from numbers import Rational
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, TypedDict
 
 from ....errors import InternalError
 from ....ir.kleene import and3, implies3, not3, or3
@@ -13,6 +13,9 @@ from ....ir.nodes import Expr, Type
 from ....ir.walk import Memo
 from .core import PI, DomainError, Interval, OnPartial, PartialDomainError, atan2, from_fraction, hull
 from .truth import Truth, eq, ge, gt, le, lt, ne
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack  # typing.Unpack from Python 3.11; only read by type checkers
 
 Point = Interval | float | Rational  # a leaf's value: an Interval, or an exact point
 
@@ -25,17 +28,19 @@ def _as_interval(x: object, what: str) -> Interval:
     raise InternalError(f"evaluate_interval: {what} is {x!r}, not an Interval")
 
 
-def evaluate_interval(
-    expr: Expr,
-    *,
-    variables: Mapping[str, Point] | None = None,
-    params: Mapping[str, Point] | None = None,
-    consts: Mapping[str, Point] | None = None,
-    lets: Mapping[str, Expr] | None = None,
-    modes: Mapping[str, str | Collection[str]] | None = None,
-    time: Interval | None = None,
-    possible_failures: list[str] | None = None,
-) -> Interval | Truth:
+class Box(TypedDict, total=False):
+    """Where an expression is enclosed (the keywords of ``evaluate_interval`` and ``enclose_real``)."""
+
+    variables: Mapping[str, Point] | None
+    params: Mapping[str, Point] | None
+    consts: Mapping[str, Point] | None
+    lets: Mapping[str, Expr] | None
+    modes: Mapping[str, str | Collection[str]] | None
+    time: Interval | None
+    possible_failures: list[str] | None
+
+
+def evaluate_interval(expr: Expr, **box: Unpack[Box]) -> Interval | Truth:
     """Enclose ``expr`` over a box: an Interval for a real expression, True / False / None for a
     boolean one (holds everywhere / nowhere / unknown). Mirrors ``evaluate.evaluate``.
 
@@ -52,28 +57,12 @@ def evaluate_interval(
     The second operand is still evaluated on the whole box (not narrowed by the condition), so
     ``x > 0 and sqrt(x) > 1`` on ``x in [-1, 4]`` reports a possible failure of ``sqrt``.
     """
-    walker = IntervalWalker(
-        variables=variables, params=params, consts=consts, lets=lets, modes=modes, time=time, possible_failures=possible_failures
-    )
-    return walker.walk(expr)
+    return IntervalWalker(**box).walk(expr)
 
 
-def enclose_real(
-    expr: Expr,
-    *,
-    variables: Mapping[str, Point] | None = None,
-    params: Mapping[str, Point] | None = None,
-    consts: Mapping[str, Point] | None = None,
-    lets: Mapping[str, Expr] | None = None,
-    modes: Mapping[str, str | Collection[str]] | None = None,
-    time: Interval | None = None,
-    possible_failures: list[str] | None = None,
-) -> Interval:
+def enclose_real(expr: Expr, **box: Unpack[Box]) -> Interval:
     """``evaluate_interval`` of a real expression (``expr.type`` is ``Type.REAL``): its Interval."""
-    walker = IntervalWalker(
-        variables=variables, params=params, consts=consts, lets=lets, modes=modes, time=time, possible_failures=possible_failures
-    )
-    return walker.walk_real(expr)
+    return IntervalWalker(**box).walk_real(expr)
 
 
 class _Failed(enum.Enum):
