@@ -182,6 +182,17 @@ class Model:
             raise TypeError("give either options=CheckOptions(...) or option keywords, not both")
         return check_model(self, properties=properties, options=options)
 
+    # ------------------------------------------------------------ pictures
+
+    def graph(self, path: str | os.PathLike[str] | None = None) -> str:
+        """The automata as a Graphviz DOT digraph (its text); with ``path``, also drawn there in
+        the format its extension names (.svg, .png, .pdf need Graphviz's ``dot``; .dot the text)."""
+        from .output.graph import dot_text, write_graph
+
+        if path is not None:
+            write_graph(path, self.system)
+        return dot_text(self.system)
+
 
 @contextlib.contextmanager
 def _collector_paused():

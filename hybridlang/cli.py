@@ -150,6 +150,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     chk.add_argument("--allow-imports-outside", action="store_true", help="let imports leave the folder of the spec")
     chk.add_argument("--quiet", "-q", action="store_true", help="print only the table")
+    gra = sub.add_parser("graph", help="draw the spec's automata (modes, flows, invariants, jumps) with Graphviz")
+    gra.add_argument("file", help="the .ha spec")
+    gra.add_argument(
+        "-o", "--output", metavar="FILE", help="write the graph (.svg, .png, .pdf: drawn by Graphviz's dot; .dot: DOT text)"
+    )
+    gra.add_argument("--allow-imports-outside", action="store_true", help="let imports leave the folder of the spec")
+    gra.add_argument("--quiet", "-q", action="store_true", help="do not say which file was written")
     return parser
 
 
@@ -450,7 +457,22 @@ def _replay_property(model, cex) -> None:
         raise UsageError(str(exc)) from None
 
 
-COMMANDS = {"simulate": run_simulate, "check": run_check}
+def run_graph(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    """``hybridlang graph FILE [-o F]``: the DOT text on standard output, or the drawing in F."""
+    from .output.graph import dot_text, write_graph
+
+    if args.output:
+        check_output_path(args.output, [args.file], suffixes=(".svg", ".png", ".pdf", ".dot"), option="-o")
+    model = _load(args)
+    if not args.output:
+        stdout.write(dot_text(model.system))
+        return EXIT_OK
+    write_graph(args.output, model.system)
+    _say_written(args, [args.output], stdout)
+    return EXIT_OK
+
+
+COMMANDS = {"simulate": run_simulate, "check": run_check, "graph": run_graph}
 
 
 def run(argv: list[str], stdout: TextIO, stderr: TextIO) -> int:
