@@ -194,8 +194,8 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
     if args.json:
         check_output_path(args.json, [args.file], suffixes=(".json",), option="--json")
-    if args.cex_dir and not os.path.isdir(args.cex_dir):
-        raise UsageError(f"--cex-dir {args.cex_dir}: no such folder")
+    if args.cex_dir:
+        _check_cex_dir(args.cex_dir)
     model = _load(args)
     options = CheckOptions(
         method=args.method,
@@ -241,6 +241,11 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         results = so_far(model, args.property or None, decided, args.method, f"z3 failed: {exc}")
     cex_paths: dict[str, str] = {}
     if args.cex_dir:
+        if any(r.counterexample is not None for r in results):
+            try:
+                os.makedirs(args.cex_dir, exist_ok=True)
+            except OSError as exc:
+                raise OutputError(f"cannot create --cex-dir {args.cex_dir}: {exc.strerror or exc}") from None
         for r in results:
             if r.counterexample is not None:
                 path = os.path.join(args.cex_dir, f"{r.name}.json")
@@ -259,6 +264,18 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
 class _TotalTimeout(BaseException):
     """Raised by the --total-timeout alarm (a BaseException, so no method's handler swallows it)."""
+
+
+def _check_cex_dir(path: str) -> None:
+    """Refuse, before any work, a --cex-dir that is a file or lies below one; a folder that does
+    not exist yet is created when the first counterexample is written."""
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise UsageError(f"--cex-dir {path}: it is a file, not a folder")
+    parent = os.path.abspath(path)
+    while not os.path.exists(parent):
+        parent = os.path.dirname(parent)
+    if not os.path.isdir(parent):
+        raise UsageError(f"--cex-dir {path}: {parent} is a file, not a folder")
 
 
 @contextlib.contextmanager

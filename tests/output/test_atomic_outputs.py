@@ -104,7 +104,8 @@ def test_the_files_written_are_complete(folder):
         (["simulate", "clock.ha", "--out", "missing/run.json"], "folder missing does not exist"),
         (["simulate", "clock.ha", "--plot", "missing/run.png"], "folder missing does not exist"),
         (["check", "clock.ha", "--json", "missing/v.json"], "folder missing does not exist"),
-        (["check", "clock.ha", "--cex-dir", "missing"], "--cex-dir missing: no such folder"),
+        (["check", "clock.ha", "--cex-dir", "clock.ha"], "--cex-dir clock.ha: it is a file, not a folder"),
+        (["check", "clock.ha", "--cex-dir", "clock.ha/sub"], "is a file, not a folder"),
         (["simulate", "clock.ha", "--out", "cex"], "takes a .json or .csv file"),
     ],
 )
@@ -114,6 +115,16 @@ def test_refused_output_paths(folder, args, needle):
     proc = hl(*args, cwd=folder, rc=2)
     assert needle in proc.stderr and proc.stderr.startswith("hybridlang: error: ")
     assert (folder / "clock.ha").read_text() == spec
+
+
+def test_a_missing_cex_dir_is_created_when_a_counterexample_is_written(folder):
+    proc = hl("check", "clock.ha", "--method", "falsify", "--cex-dir", "new/cex", cwd=folder, rc=1)
+    assert "wrote new/cex/late.json" in proc.stdout
+    assert json.loads((folder / "new" / "cex" / "late.json").read_text())["property"] == "late"
+    # nothing to write: no folder is made
+    (folder / "safe.ha").write_text(SPEC.replace("x <= 0.8", "x <= 1"))
+    hl("check", "safe.ha", "--method", "falsify", "--cex-dir", "empty", cwd=folder, rc=None)
+    assert not (folder / "empty").exists()
 
 
 def test_a_symlink_to_the_spec_is_refused(folder):
