@@ -48,11 +48,26 @@ class Samples:
     modes: tuple[tuple[str, ...], ...]
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.values[:, self.variables.index(name)]
+        """The values of variable ``name`` at the sample instants; a KeyError lists the variables."""
+        return self.values[:, name_position(name, self.variables, "variable")]
 
     def mode_of(self, automaton: str) -> list[str]:
-        i = self.automata.index(automaton)
+        """The mode of ``automaton`` at the sample instants; a KeyError lists the automata."""
+        i = name_position(automaton, self.automata, "automaton")
         return [row[i] for row in self.modes]
+
+
+def name_position(name: str, names: tuple[str, ...], what: str) -> int:
+    """Where ``name`` stands in ``names``; else a KeyError that names the valid ones (and the
+    closest, for a typo)."""
+    if name in names:
+        return names.index(name)
+    import difflib
+
+    lowered = {n.lower(): n for n in names}
+    close = difflib.get_close_matches(str(name).lower(), list(lowered), n=1)
+    hint = f"; did you mean {lowered[close[0]]!r}?" if close else ""
+    raise KeyError(f"no {what} {name!r}{hint} ({what} names: {', '.join(names) or 'none'})")
 
 
 @dataclass(frozen=True)
@@ -84,7 +99,9 @@ class Run:
         return bool(self.uncertain)
 
     def mode_sequence(self, automaton: str) -> list[str]:
-        """The modes ``automaton`` visited, in order (starting with its initial mode)."""
+        """The modes ``automaton`` visited, in order (starting with its initial mode); a
+        KeyError lists the automata."""
+        name_position(automaton, self.samples.automata, "automaton")
         seq = [self.samples.mode_of(automaton)[0]] if len(self.samples.time) else []
         for ev in self.events:
             if ev.automaton == automaton:

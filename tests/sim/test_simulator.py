@@ -435,3 +435,23 @@ automaton A {
     assert len(fast.events) >= 3
     for a, b in zip(fast.events, public.events):
         assert abs(a.time - b.time) <= 1e-12
+
+
+def test_a_missing_name_is_a_key_error_that_lists_the_valid_ones():
+    model = hybridlang.loads(
+        "system S\nvar x = 0 in [0, 1]\nvar speed = 1\nautomaton A { initial mode M { flow { x' = speed } } }\n"
+    )
+    run = model.simulate(until=1)
+    assert run.samples["x"][-1] == pytest.approx(1.0)
+    with pytest.raises(KeyError, match=r"no variable 'sped'; did you mean 'speed'\? \(variable names: x, speed\)"):
+        run.samples["sped"]
+    with pytest.raises(KeyError, match=r"no automaton 'B' \(automaton names: A\)"):
+        run.samples.mode_of("B")
+    with pytest.raises(KeyError, match=r"no automaton 'a'; did you mean 'A'\?"):
+        run.mode_sequence("a")
+    many = model.simulate_many(np.array([[0.0, 1.0], [0.5, 1.0]]), np.zeros((2, 0)), until=1)
+    assert many.values("x").tolist() == pytest.approx([1.0, 1.5])
+    with pytest.raises(KeyError, match=r"no variable 'y' \(variable names: x, speed\)"):
+        many.values("y")
+    with pytest.raises(KeyError, match="automaton names: A"):
+        many.mode_sequence(0, "Z")

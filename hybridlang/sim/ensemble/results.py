@@ -10,7 +10,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..options import SimOptions
-from ..result import Event, Status
+from ..result import Event, Status, name_position
 
 
 @dataclass(frozen=True)
@@ -40,13 +40,14 @@ class EnsembleResult:
         return np.array([s.ok for s in self.status], dtype=bool)
 
     def mode_sequence(self, i: int, automaton: str) -> tuple[str, ...]:
-        """The modes ``automaton`` visited in trajectory ``i``, in order."""
-        seq = [self.initial_modes[self.automata.index(automaton)]]
+        """The modes ``automaton`` visited in trajectory ``i``, in order; a KeyError lists the automata."""
+        seq = [self.initial_modes[name_position(automaton, self.automata, "automaton")]]
         seq.extend(e.target for e in self.events[i] if e.automaton == automaton)
         return tuple(seq)
 
     def values(self, name: str) -> np.ndarray:
-        return self.final[:, self.variables.index(name)]
+        """The final values of variable ``name``, one per trajectory; a KeyError lists the variables."""
+        return self.final[:, name_position(name, self.variables, "variable")]
 
 
 def per_run(sim, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float) -> EnsembleResult:
