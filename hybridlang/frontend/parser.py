@@ -19,7 +19,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from lark.lexer import PatternStr
 
 from ..errors import Diagnostic, SourceFile, Span, SpecError
-from . import ast
+from . import ast, hints
 from .limits import MAX_NESTING, MAX_TOKENS, nesting_message, too_many_tokens_message
 
 KEYWORDS = frozenset(
@@ -149,7 +149,7 @@ def parse(text: str, name: str = "<string>") -> ast.Module:
     try:
         tree = parser.parse(text, on_error=_keyword_as_name)
     except UnexpectedInput as exc:
-        raise SpecError([_syntax_error(exc, source, friendly)]) from None
+        raise SpecError([hints.explain(_syntax_error(exc, source, friendly), source)]) from None
     _balance_chains(tree)
     _check_nesting(tree, source)
     builder = _Builder(source)

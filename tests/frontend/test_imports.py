@@ -136,8 +136,8 @@ def test_duplicate_across_files_names_the_first_file(project):
 def test_syntax_errors_of_several_files_in_one_pass(project):
     write(project, {"main.ha": 'system S\nimport "e1.ha"\nimport "e2.ha"', "e1.ha": "const c = (\n", "e2.ha": "const d = 1 1"})
     found = load_errors(project / "main.ha")
-    assert [(f, line, col) for f, line, col, _ in found] == [("e1.ha", 2, 1), ("e2.ha", 1, 13)]
-    assert found[0][3].startswith("unexpected end of file; expected ")
+    assert [(f, line, col) for f, line, col, _ in found] == [("e1.ha", 1, 11), ("e2.ha", 1, 13)]
+    assert found[0][3].startswith("'(' is not closed: the end of the file")  # at the bracket left open
     assert found[1][3].startswith("unexpected '1'; expected ")
 
 

@@ -313,18 +313,14 @@ def test_chained_comparison_is_a_syntax_error():
     [
         (H + "var x = ", 2, 9, "unexpected end of file", ["a number", "a name", "'('", "'-'"]),
         (H + "let a = 1 +\n", 3, 1, "unexpected end of file", ["a number", "a name", "'('"]),
-        (H + "const c = (1 + 2", 2, 17, "unexpected end of file", ["')'"]),
-        (H + "let a = (1 + 2]", 2, 15, "unexpected ']'", ["')'"]),
         (H + "const c = 1 )", 2, 13, "unexpected ')'", ["';'", "end of line", "end of file"]),
         (H + "var x = 1 2", 2, 11, "unexpected '2'", ["'+' or '-'", "'*' or '/'"]),
-        (H + "let a = 2 ** 3", 2, 12, "unexpected '*'", ["a number", "'('"]),
         (H + "let a = 1 <> 2", 2, 12, "unexpected '>'", ["a number", "a name"]),
         (H + "var x = 1 @ 2", 2, 11, "unexpected character '@'", ["'+' or '-'"]),
         (H + "\tvar x = 1 @", 2, 12, "unexpected character '@'", ["'+' or '-'"]),
         (H + "let a = $", 2, 9, "unexpected character '$'", ["a number"]),
         (H + 'let a = "str"', 2, 9, "unexpected '\"str\"'", ["a number", "a name"]),
         (H + "let a = if 1 < 2 then 3", 2, 24, "unexpected end of file", ["'else'"]),
-        (H + "let a = 1\n+ 2", 3, 1, "unexpected '+'", ["end of line"]),  # a newline before '+' ends the statement
         (H + "let a = if 1 < 2 then 1\n else 2", 2, 24, "unexpected end of line", ["'else'"]),  # 'else' cannot start a line
         (H + "var\n x = 1", 2, 4, "unexpected end of line", ["a name"]),
         (H + "var x", 2, 6, "unexpected end of file", ["'='", "'in'"]),
@@ -335,10 +331,8 @@ def test_chained_comparison_is_a_syntax_error():
         (H + "invariant x >= 0", 2, 13, "unexpected '>='", ["':'"]),
         (H + "automaton A { initial M { } }", 2, 23, "unexpected 'M'", ["'mode'"]),
         (H + "automaton A { initial mode M { jump } }", 2, 37, "unexpected '}'", ["a name"]),
-        (H + "automaton A { initial mode M { flow { } } ", 2, 43, "unexpected end of file", ["'}'"]),
         (H + "var x = 0\nautomaton A { initial mode M { jump M when x > 1 do x := 1 } }", 3, 53, "unexpected 'x'", ["'{'"]),
         (H + "var x = 0\nautomaton A {\n initial mode M {\n  jump M do { x = 0 }\n }\n}", 5, 17, "unexpected '='", ["':='"]),
-        (H + "let a = (1 +\n 2\nlet b = 3", 4, 1, "unexpected keyword 'let'", ["')'"]),  # an unclosed '('
         (H + "var x = 1; import os", 2, 19, "unexpected 'os'", ['a quoted file name ("...")']),
     ],
 )
@@ -353,8 +347,48 @@ def test_syntax_error_position_and_expected(text, line, column, unexpected, expe
 
 def test_syntax_error_renders_with_caret():
     with pytest.raises(hybridlang.SpecError) as info:
-        hybridlang.loads(H + "let a = (1 + 2]", name="bad.ha")
-    assert info.value.render() == "bad.ha:2:15: error: unexpected ']'; expected ')'\n    let a = (1 + 2]\n                  ^"
+        hybridlang.loads(H + "let a = 1 +* 2", name="bad.ha")
+    assert info.value.render().startswith("bad.ha:2:12: error: unexpected '*'; expected ")
+    assert info.value.render().endswith("\n    let a = 1 +* 2\n               ^")
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "column", "message"),
+    [
+        # habits of other languages
+        (H + "var x = 0\nlet a = x >= 1 && x <= 2", 3, 16, "unexpected character '&': use 'and' for a conjunction"),
+        (H + "var x = 0\nlet a = x >= 1 || x <= 2", 3, 16, "unexpected character '|': use 'or' for a disjunction"),
+        (H + "var x = 0\nlet a = !(x >= 1)", 3, 9, "unexpected character '!': use 'not' for a negation"),
+        (H + "let a = 2 ** 3", 2, 12, "unexpected '*': use ^ for a power (x^2, not x**2)"),
+        (H + "let a = 1\n+ 2", 3, 1, "unexpected '+': a line cannot start with '+'"),
+        (H + "let a = 1\n  * 2", 3, 3, "unexpected '*': a line cannot start with '*'"),
+        (H + "var x = 0\nlet a = x > 0\n  and x < 1", 4, 3, "unexpected keyword 'and': a line cannot start with 'and'"),
+        # a bracket left open is reported where it opened
+        (H + "const c = (1 + 2", 2, 11, "'(' is not closed: the end of the file at line 2, column 17 comes before its ')'"),
+        (H + "let a = (1 + 2]", 2, 9, "'(' is not closed: ']' at line 2, column 15 comes before its ')'"),
+        (H + "let a = (1 +\n 2\nlet b = 3", 2, 9, "'(' is not closed: the end of the file"),
+        (H + "automaton A { initial mode M { flow { } } ", 2, 13, "'{' is not closed: the end of the file"),
+        (H + "var x = 0\nautomaton A {\n  initial mode M {\n    flow { x' = (x + 1 }\n  }\n}", 5, 17, "'(' is not closed: '}'"),
+        (H + '# a ( in a comment\nimport "a(b.ha"\nlet a = (1', 4, 9, "'(' is not closed"),
+    ],
+)
+def test_syntax_errors_that_teach(text, line, column, message):
+    d = syntax_error(text)
+    assert (d.span.line, d.span.column) == (line, column), d.render()
+    assert d.message.startswith(message), d.message
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        H + "var x = 0\nlet a = x != 1 )",  # != is an operator; the stray ')' keeps the parser's message
+        H + "let a = 1 )",
+        H + "let a = (1 +* 2)",  # an error inside matched brackets: the parser's message
+    ],
+)
+def test_no_hint_where_none_applies(text):
+    d = syntax_error(text)
+    assert "; expected " in d.message and "not closed" not in d.message and "use " not in d.message, d.message
 
 
 def test_syntax_error_at_end_of_file_renders_caret_after_last_character():
