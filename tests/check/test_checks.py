@@ -194,6 +194,7 @@ CONSTANT_EXPRESSIONS = [
     ("property p: always true within -1", 2, 32, "the time bound of a property cannot be negative"),
     ("let l = 1\nscenario s { l = 2 }", 3, 14, "a scenario sets variables and parameters; let 'l' is neither"),
     ("scenario s { q = 1 }", 2, 14, "a scenario sets variables and parameters; 'q' is neither"),
+    ("var speed = 1\nscenario s { sped = 1 }", 3, 14, "'sped' is neither; did you mean 'speed'?"),
 ]
 
 

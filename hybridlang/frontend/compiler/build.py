@@ -16,7 +16,7 @@ from ...ir.nodes import Op, Type
 from .. import ast
 from ..loader import Loaded
 from .automata import Automata
-from .names import Context, Declarations, SymbolKind, span
+from .names import Context, Declarations, SymbolKind, span, suggest
 
 
 class Compiler(Automata):
@@ -186,7 +186,11 @@ class Compiler(Automata):
                 sym = self.symbols.get(a.name.name)
                 if sym is None or sym.kind not in (SymbolKind.VAR, SymbolKind.PARAM):
                     kind = f"{sym.kind.value} " if sym else ""
-                    self.diag.error(a.name.span, f"a scenario sets variables and parameters; {kind}{a.name.name!r} is neither")
+                    settable = [n for n, s in self.symbols.items() if s.kind in (SymbolKind.VAR, SymbolKind.PARAM)]
+                    hint = suggest(a.name.name, settable) if sym is None else ""
+                    self.diag.error(
+                        a.name.span, f"a scenario sets variables and parameters; {kind}{a.name.name!r} is neither{hint}"
+                    )
                     continue
                 if a.name.name in values:
                     self.diag.error(a.name.span, f"{a.name.name!r} is set twice in scenario {decl.name.name!r}")
