@@ -191,6 +191,7 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     from .check.options import CheckOptions
     from .check.orchestrate import check_model, select
     from .check.report import exit_status, format_table, results_to_json
+    from .check.state import Progress
 
     if args.json:
         check_output_path(args.json, [args.file], suffixes=(".json",), option="--json")
@@ -215,12 +216,16 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     except KeyError as exc:
         raise UsageError(str(exc.args[0])) from None
     decided: dict = {}
+    progress = Progress()
     try:
         with _time_limit(args.total_timeout):
-            results = check_model(model, properties=args.property or None, options=options, decided=decided)
+            results = check_model(model, properties=args.property or None, options=options, decided=decided, progress=progress)
     except KeyboardInterrupt:
         # Ctrl-C: the verdicts reached so far, the rest unknown; no output file is written
-        print(format_table(so_far(model, args.property or None, decided, args.method, "interrupted (Ctrl-C)")), file=stdout)
+        print(
+            format_table(so_far(model, args.property or None, decided, args.method, "interrupted (Ctrl-C)", progress)),
+            file=stdout,
+        )
         print("hybridlang: interrupted; the verdicts above are those reached so far, no files were written", file=stderr)
         return EXIT_INTERRUPTED
     except _TotalTimeout:
@@ -230,15 +235,19 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
             decided,
             args.method,
             f"the total time limit of {args.total_timeout:g} s (--total-timeout) was reached first",
+            progress,
         )
     except Exception as exc:
         import z3
 
         if not isinstance(exc, z3.Z3Exception):
-            print(format_table(so_far(model, args.property or None, decided, args.method, "the checker failed")), file=stdout)
+            print(
+                format_table(so_far(model, args.property or None, decided, args.method, "the checker failed", progress)),
+                file=stdout,
+            )
             raise
         # z3 itself gave up (out of memory, a resource limit): not a verdict, and not our bug
-        results = so_far(model, args.property or None, decided, args.method, f"z3 failed: {exc}")
+        results = so_far(model, args.property or None, decided, args.method, f"z3 failed: {exc}", progress)
     cex_paths: dict[str, str] = {}
     if args.cex_dir:
         if any(r.counterexample is not None for r in results):
@@ -301,16 +310,20 @@ def _time_limit(seconds: float | None):
             signal.setitimer(signal.ITIMER_REAL, max(1e-3, outer - (time.monotonic() - started)))
 
 
-def so_far(model, names: list[str] | None, decided: dict, method: str, reason: str) -> list:
-    """One result per selected property: its verdict if reached, else unknown with ``reason``."""
+def so_far(model, names: list[str] | None, decided: dict, method: str, reason: str, progress=None) -> list:
+    """One result per selected property: its verdict if reached, else unknown with ``reason``,
+    the seconds spent on it and what each method that gave up on it said (``progress``, a
+    check.state.Progress)."""
     from .check.orchestrate import property_bound, select
     from .check.verdict import Bound, Method, PropertyResult, Verdict
 
-    return [
-        decided.get(p.name)
-        or PropertyResult(p.name, p.kind, Verdict.UNKNOWN, Bound(property_bound(model, p)), Method(method), 0.0, reason)
-        for p in select(model, names)
-    ]
+    def unknown(p) -> PropertyResult:
+        seconds = progress.seconds(p.name) if progress is not None else 0.0
+        notes = progress.notes.get(p.name, []) if progress is not None else []
+        why = reason + (f"; before that: {'; '.join(notes)}" if notes else "")
+        return PropertyResult(p.name, p.kind, Verdict.UNKNOWN, Bound(property_bound(model, p)), Method(method), seconds, why)
+
+    return [decided.get(p.name) or unknown(p) for p in select(model, names)]
 
 
 def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:

@@ -171,15 +171,16 @@ class Reachability:
             goals = [
                 PropertyGoal(p.name, p.kind, subject.system.inline(p.condition.expr), property_bound(subject, p)) for p in todo
             ]
-            summary = reach_or_unsupported(
-                subject.system,
-                goals,
-                max(property_bound(subject, p) for p in todo),
-                options=ReachOptions(order=order, step=options.step),
-                max_boxes=max_boxes,
-                jobs=options.jobs,
-                deadline=deadline,
-            )
+            with state.working_on(todo):
+                summary = reach_or_unsupported(
+                    subject.system,
+                    goals,
+                    max(property_bound(subject, p) for p in todo),
+                    options=ReachOptions(order=order, step=options.step),
+                    max_boxes=max_boxes,
+                    jobs=options.jobs,
+                    deadline=deadline,
+                )
             self._record(state, todo, summary, k, order)
 
     def _record(self, state: CheckState, todo: list[Property], summary: ReachSummary, k: int, order: int | None) -> None:

@@ -16,7 +16,7 @@ from ..ir.nodes import Property
 from .falsify.search import search_box
 from .methods import BoundedModelChecking, CheckMethod, Falsification, Induction, Reachability
 from .options import CheckOptions
-from .state import CheckState, property_bound
+from .state import CheckState, Progress, property_bound
 from .subject import Subject
 from .verdict import Method, PropertyResult
 
@@ -65,13 +65,17 @@ def check_model(
     properties: list[str] | None = None,
     options: CheckOptions | None = None,
     decided: dict[str, PropertyResult] | None = None,
+    progress: Progress | None = None,
 ) -> list[PropertyResult]:
     """Decide the spec's properties (or the named ones); one result per property, in order.
 
-    ``decided``, when given, receives each verdict as soon as it is reached, so that a caller can
-    still report them if the check is interrupted (Ctrl-C, an overall time limit)."""
+    ``decided``, when given, receives each verdict as soon as it is reached, and ``progress`` the
+    seconds and reasons so far, so that a caller can still report them if the check is
+    interrupted (Ctrl-C, an overall time limit)."""
     options = options or CheckOptions()
-    state = CheckState(subject, options, select(subject, properties), {} if decided is None else decided)
+    state = CheckState(
+        subject, options, select(subject, properties), {} if decided is None else decided, progress=progress or Progress()
+    )
     for method in plan(subject, options):
         if not state.open():
             break

@@ -21,6 +21,25 @@ def property_bound(subject: Subject, prop: Property) -> float:
 
 
 @dataclass
+class Progress:
+    """What a check has done so far, readable while it runs (by a caller that may have to stop it:
+    Ctrl-C, an overall time limit): the seconds and the methods' reasons per property, and the
+    properties a method is working on now, since when (``time.perf_counter``)."""
+
+    spent: dict[str, float] = field(default_factory=dict)
+    notes: dict[str, list[str]] = field(default_factory=dict)
+    working: dict[str, float] = field(default_factory=dict)
+
+    def seconds(self, name: str) -> float:
+        """The seconds spent on property ``name``, the work in progress included (shared equally
+        by the properties it serves)."""
+        extra = 0.0
+        if name in self.working:
+            extra = (_time.perf_counter() - self.working[name]) / len(self.working)
+        return self.spent.get(name, 0.0) + extra
+
+
+@dataclass
 class CheckState:
     """One check in progress: what every method reads and records."""
 
@@ -33,8 +52,10 @@ class CheckState:
     validators: dict[str, Validator] = field(default_factory=dict)  # one per property, shared by the searches
     unvalidated: set[str] = field(default_factory=set)  # properties whose search gave up on runs it could not validate
     enclosures: Enclosures = field(default_factory=Enclosures)  # the validators' proved claims, shared
+    progress: Progress = field(default_factory=Progress)  # spent and notes live there, readable while the check runs
 
     def __post_init__(self) -> None:
+        self.progress.spent, self.progress.notes = self.spent, self.notes
         for p in self.props:
             self.notes.setdefault(p.name, [])
             self.spent.setdefault(p.name, 0.0)
@@ -49,10 +70,28 @@ class CheckState:
     @contextlib.contextmanager
     def timed(self, prop: Property) -> Iterator[None]:
         started = _time.perf_counter()
+        self.progress.working = {prop.name: started}
         try:
             yield
         finally:
+            self.progress.working = {}
             self.spent[prop.name] += _time.perf_counter() - started
+
+    @contextlib.contextmanager
+    def working_on(self, props: list[Property]) -> Iterator[None]:
+        """Work shared by ``props``: its seconds are added by the caller when it ends, or here,
+        shared equally, when it is cut short (an interruption, the overall time limit)."""
+        started = _time.perf_counter()
+        self.progress.working = dict.fromkeys((p.name for p in props), started)
+        try:
+            yield
+        except BaseException:
+            share = (_time.perf_counter() - started) / max(1, len(props))
+            for p in props:
+                self.spent[p.name] += share
+            raise
+        finally:
+            self.progress.working = {}
 
     def note(self, prop: Property, text: str) -> None:
         self.notes[prop.name].append(text)

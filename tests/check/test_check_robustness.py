@@ -90,7 +90,10 @@ def test_a_real_sigint(two):
 
 
 def test_the_total_timeout_reports_what_was_decided(two, monkeypatch):
+    stuck_from = []
+
     def slow(*args, **kwargs):
+        stuck_from.append(time.monotonic())
         time.sleep(30)
 
     monkeypatch.setattr(methods, "reach_properties", slow)
@@ -102,6 +105,13 @@ def test_the_total_timeout_reports_what_was_decided(two, monkeypatch):
     assert "the total time limit of 1.5 s (--total-timeout) was reached first" in out
     data = json.loads((two / "v.json").read_text())
     assert [p["verdict"] for p in data["properties"]] == ["violated", "unknown"]
+    # the property still open has the seconds it really took, and the reasons of the methods
+    # that gave up on it before the limit (the stuck reach charged to it while it ran)
+    good = data["properties"][1]
+    ended = time.monotonic()
+    # the stuck reach ran from stuck_from until the limit (at least 1.5 s after `started`)
+    assert started + 1.5 - stuck_from[0] - 0.05 <= good["seconds"] <= ended - started, (good, stuck_from[0] - started)
+    assert "before that: " in good["reason"] and "induction" in good["reason"], good["reason"]
 
 
 @pytest.mark.parametrize("value", ["0", "-1", "nan", "inf"])
