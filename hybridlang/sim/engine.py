@@ -358,7 +358,9 @@ class _Run(RunState):
         names = tuple(v.name for v in system.variables)
         values = np.array(self.sample_y, dtype=float).reshape(len(self.sample_y), len(names))
         modes = tuple(tuple(self.sim.mode_names[a][m] for a, m in enumerate(row)) for row in self.sample_modes)
-        samples = Samples(np.array(self.sample_t, dtype=float), names, values, self.sim.automata, modes)
+        samples = Samples(
+            np.array(self.sample_t, dtype=float), names, values, self.sim.automata, modes, system, dict(self.params)
+        )
         return Run(
             scenario=self.scenario,
             status=status,

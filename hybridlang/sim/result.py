@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import enum
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+
+from ..ir.nodes import Type
 
 
 class Status(enum.Enum):
@@ -46,10 +50,47 @@ class Samples:
     values: np.ndarray
     automata: tuple[str, ...]
     modes: tuple[tuple[str, ...], ...]
+    # where the lets come from: the system and the run's parameter values (None: no lets)
+    system: Any = field(default=None, compare=False, repr=False)
+    params: Mapping[str, float] = field(default_factory=dict, compare=False, repr=False)
+    _lets: dict = field(default_factory=dict, compare=False, repr=False)  # computed on first use
+
+    @property
+    def let_names(self) -> tuple[str, ...]:
+        """The lets of the spec (numbers, not conditions), which can be read like variables."""
+        if self.system is None:
+            return ()
+        return tuple(name for name, let in self.system.lets.items() if let.type is Type.REAL)
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """The values of variable ``name`` at the sample instants; a KeyError lists the variables."""
-        return self.values[:, name_position(name, self.variables, "variable")]
+        """The values of variable or ``let`` ``name`` at the sample instants (a let computed from
+        the state, the parameters, the modes and the time there, by the reference evaluator;
+        NaN where it has no value); a KeyError lists the names."""
+        if name in self.variables:
+            return self.values[:, self.variables.index(name)]
+        if name in self.let_names:
+            if name not in self._lets:
+                self._lets[name] = self._let_values(name)
+            return self._lets[name]
+        name_position(name, self.variables + self.let_names, "variable or let" if self.let_names else "variable")
+        raise AssertionError("unreachable")  # name_position raised
+
+    def _let_values(self, name: str) -> np.ndarray:
+        from ..ir.evaluate import EvaluationError, evaluate
+
+        system = self.system
+        consts = {c: k.value.value for c, k in system.constants.items()}
+        lets = {n: let.expr for n, let in system.lets.items()}
+        expr = system.lets[name].expr
+        out = np.empty(len(self.time))
+        for i, t in enumerate(self.time.tolist()):
+            state = dict(zip(self.variables, self.values[i].tolist()))
+            modes = dict(zip(self.automata, self.modes[i]))
+            try:
+                out[i] = float(evaluate(expr, variables=state, params=self.params, consts=consts, lets=lets, modes=modes, time=t))
+            except EvaluationError:
+                out[i] = np.nan
+        return out
 
     def mode_of(self, automaton: str) -> list[str]:
         """The mode of ``automaton`` at the sample instants; a KeyError lists the automata."""

@@ -455,3 +455,35 @@ def test_a_missing_name_is_a_key_error_that_lists_the_valid_ones():
         many.values("y")
     with pytest.raises(KeyError, match="automaton names: A"):
         many.mode_sequence(0, "Z")
+
+
+def test_lets_are_sampled_like_variables():
+    model = hybridlang.loads(
+        """system S
+horizon 2
+param k = 3
+var x = 0
+let scaled = k * x + time
+let root = sqrt(x - 0.5)
+let rate = if A.Up then 1 else -1
+let high = x > 1
+automaton A {
+  initial mode Up { flow { x' = 1 }; jump Down when x >= 1 }
+  mode Down { flow { x' = -1 } }
+}
+"""
+    )
+    run = model.simulate(dt=0.25)
+    s = run.samples
+    assert s.let_names == ("scaled", "root", "rate")  # a condition is not a number to sample
+    t, x = s.time, s["x"]
+    # x = t up to t = 1, then 2 - t; the lets from it, sample by sample
+    assert np.allclose(x, np.where(t <= 1, t, 2 - t), atol=1e-9)
+    assert np.array_equal(s["scaled"], 3 * x + t)
+    modes = s.mode_of("A")
+    assert s["rate"].tolist() == [1.0 if m == "Up" else -1.0 for m in modes]
+    root = s["root"]
+    assert np.all(np.isnan(root[x < 0.5])) and np.allclose(root[x >= 0.5], np.sqrt(x[x >= 0.5] - 0.5))
+    assert model.simulate(dt=0.25, params={"k": 5}).samples["scaled"][-1] == pytest.approx(5 * x[-1] + t[-1])
+    with pytest.raises(KeyError, match="variable or let names: x, scaled, root, rate"):
+        s["high"]
