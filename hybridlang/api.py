@@ -12,6 +12,7 @@ from .errors import OptionError
 from .frontend.compiler import compile_loaded
 from .frontend.loader import load_files
 from .ir import nodes as ir
+from .sim import result as _result
 from .sim.engine import Simulator
 from .sim.options import SimOptions
 from .sim.result import Run
@@ -192,6 +193,15 @@ class Model:
         if path is not None:
             write_graph(path, self.system)
         return dot_text(self.system)
+
+
+def _draw_runs(runs, path, title):
+    from .output.plot import draw_runs
+
+    return draw_runs(runs, path, title)
+
+
+_result.DRAWING.draw = _draw_runs  # Run.plot: the figures live in output/, above the simulator
 
 
 @contextlib.contextmanager

@@ -310,12 +310,12 @@ def _time_limit(seconds: float | None):
             signal.setitimer(signal.ITIMER_REAL, max(1e-3, outer - (time.monotonic() - started)))
 
 
-def so_far(model, names: list[str] | None, decided: dict, method: str, reason: str, progress=None) -> list:
+def so_far(model, names: list[str] | None, decided: dict, method: str, reason: str, progress=None):
     """One result per selected property: its verdict if reached, else unknown with ``reason``,
     the seconds spent on it and what each method that gave up on it said (``progress``, a
     check.state.Progress)."""
     from .check.orchestrate import property_bound, select
-    from .check.verdict import Bound, Method, PropertyResult, Verdict
+    from .check.verdict import Bound, Method, PropertyResult, Verdict, Verdicts
 
     def unknown(p) -> PropertyResult:
         seconds = progress.seconds(p.name) if progress is not None else 0.0
@@ -323,7 +323,7 @@ def so_far(model, names: list[str] | None, decided: dict, method: str, reason: s
         why = reason + (f"; before that: {'; '.join(notes)}" if notes else "")
         return PropertyResult(p.name, p.kind, Verdict.UNKNOWN, Bound(property_bound(model, p)), Method(method), seconds, why)
 
-    return [decided.get(p.name) or unknown(p) for p in select(model, names)]
+    return Verdicts(decided.get(p.name) or unknown(p) for p in select(model, names))
 
 
 def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:

@@ -18,7 +18,7 @@ from .methods import BoundedModelChecking, CheckMethod, Falsification, Induction
 from .options import CheckOptions
 from .state import CheckState, Progress, property_bound
 from .subject import Subject
-from .verdict import Method, PropertyResult
+from .verdict import Method, PropertyResult, Verdicts
 
 __all__ = ["CheckState", "check_model", "plan", "property_bound", "select"]
 
@@ -66,7 +66,7 @@ def check_model(
     options: CheckOptions | None = None,
     decided: dict[str, PropertyResult] | None = None,
     progress: Progress | None = None,
-) -> list[PropertyResult]:
+) -> Verdicts:
     """Decide the spec's properties (or the named ones); one result per property, in order.
 
     ``decided``, when given, receives each verdict as soon as it is reached, and ``progress`` the
@@ -80,4 +80,4 @@ def check_model(
         if not state.open():
             break
         method.decide(state)
-    return [state.result(p) for p in state.props]
+    return Verdicts(state.result(p) for p in state.props)

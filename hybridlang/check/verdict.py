@@ -12,6 +12,7 @@ import enum
 from dataclasses import dataclass, field
 
 from ..ir.nodes import PropertyKind
+from ..sim.result import html_table
 
 
 class Verdict(enum.Enum):
@@ -104,6 +105,31 @@ class PropertyResult:
     reason: str = ""  # for unknown: why; for decided verdicts: a one-line summary
     counterexample: Counterexample | None = None
     details: dict = field(default_factory=dict)
+
+    def row(self) -> tuple[str, ...]:
+        return (
+            self.name,
+            self.kind.value,
+            self.verdict.value,
+            str(self.bound),
+            self.method.value,
+            f"{self.seconds:.2f}",
+            self.reason,
+        )
+
+    def _repr_html_(self) -> str:
+        return html_table(_COLUMNS, [self.row()])
+
+
+_COLUMNS = ("property", "kind", "verdict", "bound", "method", "seconds", "reason")
+
+
+class Verdicts(list):
+    """The results of one check (``PropertyResult``, in the order of the spec): a list, shown
+    as the table of verdicts in Jupyter."""
+
+    def _repr_html_(self) -> str:
+        return html_table(_COLUMNS, [r.row() for r in self], caption="verdicts")
 
 
 @dataclass(frozen=True)

@@ -52,6 +52,19 @@ def plot_runs(
         raise OutputError(
             f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; use one of {', '.join(FORMATS)}"
         )
+    fig = figure_of(runs, automata=automata, title=title)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
+
+    def write(handle: IO[bytes]) -> None:
+        handle.write(buffer.getvalue())
+
+    atomic_write(path, write)
+
+
+def figure_of(runs: Sequence[Run], *, automata: Mapping[str, Sequence[str]], title: str | None = None) -> Figure:
+    """``runs`` drawn into one matplotlib Figure (what ``plot_runs`` writes); ValueError when
+    ``runs`` is empty."""
     if not runs:
         raise ValueError("no runs to plot")
     ctx = _context(runs, automata)
@@ -62,13 +75,17 @@ def plot_runs(
     FigureCanvasAgg(fig)
     (_plane_figure if plane else _time_figure)(fig, runs, ctx)
     fig.suptitle(title or _default_title(runs, ctx, plane), fontsize=14)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
+    return fig
 
-    def write(handle: IO[bytes]) -> None:
-        handle.write(buffer.getvalue())
 
-    atomic_write(path, write)
+def draw_runs(runs: Sequence[Run], path: str | os.PathLike | None = None, title: str | None = None) -> Figure:
+    """``Run.plot``: the runs' Figure (the automata's modes from the runs' system), written to
+    ``path`` as well when given."""
+    system = runs[0].samples.system if runs else None
+    automata = {a.name: a.mode_names for a in system.automata} if system is not None else {}
+    if path is not None:
+        plot_runs(runs, path, automata=automata, title=title)
+    return figure_of(runs, automata=automata, title=title)
 
 
 def _context(runs: Sequence[Run], automata: Mapping[str, Sequence[str]]) -> _Context:

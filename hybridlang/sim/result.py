@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import enum
-from collections.abc import Mapping
+import html
+import os
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -111,6 +113,16 @@ def name_position(name: str, names: tuple[str, ...], what: str) -> int:
     raise KeyError(f"no {what} {name!r}{hint} ({what} names: {', '.join(names) or 'none'})")
 
 
+class Drawing:
+    """How runs are drawn (``Run.plot``): set by the api layer, since the figures live in the
+    stage above the simulator (output/plot.py); the simulator only holds the runs."""
+
+    draw: Callable[..., Any] | None = None
+
+
+DRAWING = Drawing()
+
+
 @dataclass(frozen=True)
 class Run:
     """A finished simulation of one initial state (a scenario or the nominal values)."""
@@ -139,6 +151,39 @@ class Run:
         """Whether some instant of the run could not be decided in floating point."""
         return bool(self.uncertain)
 
+    def plot(self, path: str | os.PathLike[str] | None = None, *, title: str | None = None):
+        """The run drawn as ``simulate --plot`` draws it: a matplotlib Figure (in a notebook it
+        shows itself), also written to ``path`` (.png, .pdf, .svg) when given."""
+        if DRAWING.draw is None:
+            raise RuntimeError("runs are drawn by hybridlang's api: import hybridlang and simulate with hybridlang.load(...)")
+        return DRAWING.draw([self], path, title)
+
+    def to_pandas(self):
+        """The samples as a pandas DataFrame: a row per sample instant, the columns ``time``, the
+        variables, the lets (numbers) and each automaton's mode (needs pandas: the ``notebook``
+        extra)."""
+        pd = pandas_module()
+        s = self.samples
+        columns: dict[str, Any] = {"time": s.time}
+        for name in s.variables:
+            columns[name] = s[name]
+        for name in s.let_names:
+            if name not in columns:
+                columns[name] = s[name]
+        for automaton in s.automata:
+            columns[automaton] = pd.Categorical(s.mode_of(automaton))
+        return pd.DataFrame(columns)
+
+    def _repr_html_(self) -> str:
+        """The run's summary for Jupyter: status, end, final modes and values, jumps."""
+        rows = [("status", self.status.value + (f": {self.message}" if self.message else "")), ("end time", f"{self.time:.6g}")]
+        rows += [(f"mode of {a}", m) for a, m in self.modes.items()]
+        rows += [(name, f"{value:.9g}") for name, value in self.values.items()]
+        rows.append(("jumps", str(len(self.events))))
+        if self.uncertain:
+            rows.append(("uncertain", f"{len(self.uncertain)} instants (see .uncertain)"))
+        return html_table(("", "value"), rows, caption=f"run{'' if self.scenario is None else ' ' + self.scenario}")
+
     def mode_sequence(self, automaton: str) -> list[str]:
         """The modes ``automaton`` visited, in order (starting with its initial mode); a
         KeyError lists the automata."""
@@ -148,3 +193,19 @@ class Run:
             if ev.automaton == automaton:
                 seq.append(ev.target)
         return seq
+
+
+def pandas_module():
+    try:
+        import pandas
+    except ImportError:
+        raise ImportError("to_pandas needs pandas: pip install 'hybridlang[notebook]'") from None
+    return pandas
+
+
+def html_table(header: Iterable[str], rows: Iterable[Iterable[object]], *, caption: str = "") -> str:
+    """A small HTML table (every cell escaped), for the results' ``_repr_html_``."""
+    head = "".join(f"<th>{html.escape(str(h))}</th>" for h in header)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in row) + "</tr>" for row in rows)
+    cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
+    return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"

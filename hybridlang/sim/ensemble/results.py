@@ -10,7 +10,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..options import SimOptions
-from ..result import Event, Status, name_position
+from ..result import Event, Status, html_table, name_position, pandas_module
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,35 @@ class EnsembleResult:
         seq = [self.initial_modes[name_position(automaton, self.automata, "automaton")]]
         seq.extend(e.target for e in self.events[i] if e.automaton == automaton)
         return tuple(seq)
+
+    def to_pandas(self):
+        """One row per trajectory: its initial values (``x0``), parameters, final time, final
+        values, final modes, status and number of jumps (needs pandas: the ``notebook`` extra)."""
+        pd = pandas_module()
+        columns: dict = {}
+        for j, name in enumerate(self.variables):
+            columns[f"{name}0"] = self.initial[:, j]
+        for j, name in enumerate(self.parameters):
+            columns[name] = self.params[:, j]
+        columns["time"] = self.time
+        for j, name in enumerate(self.variables):
+            columns[name] = self.final[:, j]
+        for j, automaton in enumerate(self.automata):
+            columns[automaton] = pd.Categorical([m[j] for m in self.modes])
+        columns["status"] = pd.Categorical([s.value for s in self.status])
+        columns["jumps"] = [len(e) for e in self.events]
+        return pd.DataFrame(columns)
+
+    def _repr_html_(self) -> str:
+        """The ensemble's summary for Jupyter: runs by status, and the final values' range."""
+        counts: dict[str, int] = {}
+        for s in self.status:
+            counts[s.value] = counts.get(s.value, 0) + 1
+        rows: list[tuple[str, ...]] = [(f"runs {status}", str(n), "", "") for status, n in counts.items()]
+        for j, name in enumerate(self.variables):
+            col = self.final[:, j]
+            rows.append((f"final {name}", f"{np.nanmin(col):.6g}", f"{np.nanmedian(col):.6g}", f"{np.nanmax(col):.6g}"))
+        return html_table(("", "min / count", "median", "max"), rows, caption=f"ensemble of {len(self)} runs")
 
     def values(self, name: str) -> np.ndarray:
         """The final values of variable ``name``, one per trajectory; a KeyError lists the variables."""
