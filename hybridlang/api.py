@@ -141,10 +141,12 @@ class Model:
         jobs: int = 1,
         until: float | None = None,
         options: SimOptions | None = None,
+        progress=None,
         **option_values,
     ):
         """Simulate one run per row of ``initial`` (values of ``variables``, in that order) with
-        the parameter values of the same row of ``params`` (``parameters`` order; default: nominal)."""
+        the parameter values of the same row of ``params`` (``parameters`` order; default: nominal).
+        ``progress``, when given, is called with the number of runs done so far."""
         import numpy as np
 
         from .sim.ensemble.lockstep import simulate_parallel
@@ -165,7 +167,7 @@ class Model:
         end = options.until if options.until is not None else self.default_until()
         if self._simulator is None:
             self._simulator = Simulator(self.system)
-        return simulate_parallel(self._simulator, initial, params, options, end, jobs)
+        return simulate_parallel(self._simulator, initial, params, options, end, jobs, progress)
 
     # ------------------------------------------------------------ checking
 

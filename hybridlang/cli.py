@@ -192,6 +192,7 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     from .check.orchestrate import check_model, select
     from .check.report import exit_status, format_table, results_to_json
     from .check.state import Progress
+    from .output.progress import CheckDisplay, live, wanted
 
     if args.json:
         check_output_path(args.json, [args.file], suffixes=(".json",), option="--json")
@@ -217,8 +218,12 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         raise UsageError(str(exc.args[0])) from None
     decided: dict = {}
     progress = Progress()
+    shown: contextlib.AbstractContextManager = contextlib.nullcontext()
+    if wanted(stderr, args.quiet):
+        names = [p.name for p in select(model, args.property or None)]
+        shown = live(CheckDisplay(names, decided, progress), stderr)
     try:
-        with _time_limit(args.total_timeout):
+        with shown, _time_limit(args.total_timeout):
             results = check_model(model, properties=args.property or None, options=options, decided=decided, progress=progress)
     except KeyboardInterrupt:
         # Ctrl-C: the verdicts reached so far, the rest unknown; no output file is written
@@ -394,6 +399,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
     import time
 
     from .output.ensembles import format_summary, write_ensemble
+    from .output.progress import RunsDisplay, live, wanted
     from .sim.ensemble.lockstep import sample_initial
 
     clashing = [
@@ -415,7 +421,16 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
             raise UsageError(f"unknown parameter {name!r} (parameters: {', '.join(model.parameters) or 'none'})")
         params[:, model.parameters.index(name)] = value
     start = time.perf_counter()
-    result = model.simulate_many(initial, params, jobs=args.jobs, options=options)
+    done = [0]
+    display: contextlib.AbstractContextManager = contextlib.nullcontext()
+    if wanted(stderr, args.quiet):
+        display = live(RunsDisplay(len(initial), lambda: done[0]), stderr)
+
+    def note_done(n: int) -> None:
+        done[0] = n
+
+    with display:
+        result = model.simulate_many(initial, params, jobs=args.jobs, options=options, progress=note_done)
     seconds = time.perf_counter() - start
     written = []
     if args.out:

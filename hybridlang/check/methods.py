@@ -64,7 +64,7 @@ class Falsification:
         for prop in state.open():
             if prop.name in state.unvalidated:
                 continue
-            with state.timed(prop):
+            with state.timed(prop, "falsify"):
                 search = falsify_search(
                     state.subject,
                     prop,
@@ -105,7 +105,7 @@ class Induction:
                 if self.explicit:
                     state.note(prop, "induction: proves only always and reachable properties")
                 continue
-            with state.timed(prop):
+            with state.timed(prop, "induction"):
                 result = check_induction(state.subject.system, prop, timeout_s=state.options.induction_budget)
             if result.verdict.decided:
                 state.record(replace(result, seconds=state.spent[prop.name]))
@@ -126,7 +126,7 @@ class BoundedModelChecking:
     def decide(self, state: CheckState) -> None:
         options = state.options
         for prop in state.open():
-            with state.timed(prop):
+            with state.timed(prop, "bmc"):
                 result = check_bmc(state.subject, prop, max_jumps=options.bmc_jumps, timeout_s=options.bmc_budget)
             if result.verdict.decided and result.counterexample is not None:
                 cex = as_replayed(state.subject, prop, result.counterexample)
@@ -171,7 +171,7 @@ class Reachability:
             goals = [
                 PropertyGoal(p.name, p.kind, subject.system.inline(p.condition.expr), property_bound(subject, p)) for p in todo
             ]
-            with state.working_on(todo):
+            with state.working_on(todo, "reach" if k == 0 else f"reach at order {order}"):
                 summary = reach_or_unsupported(
                     subject.system,
                     goals,
@@ -180,6 +180,7 @@ class Reachability:
                     max_boxes=max_boxes,
                     jobs=options.jobs,
                     deadline=deadline,
+                    progress=state.progress.report,
                 )
             self._record(state, todo, summary, k, order)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import time as _time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 from ..ir.nodes import Property
@@ -29,6 +29,18 @@ class Progress:
     spent: dict[str, float] = field(default_factory=dict)
     notes: dict[str, list[str]] = field(default_factory=dict)
     working: dict[str, float] = field(default_factory=dict)
+    method: str = ""  # the method working now ("" between methods)
+    detail: dict[str, float] = field(default_factory=dict)  # its progress: boxes done / total, time reached / horizon
+    listener: Callable[[Progress], None] | None = None  # told of every change (a live display)
+
+    def changed(self) -> None:
+        if self.listener is not None:
+            self.listener(self)
+
+    def report(self, **detail: float) -> None:
+        """The method's progress (``boxes_done``, ``boxes_total``, ``time``, ``horizon``)."""
+        self.detail.update(detail)
+        self.changed()
 
     def seconds(self, name: str) -> float:
         """The seconds spent on property ``name``, the work in progress included (shared equally
@@ -68,21 +80,22 @@ class CheckState:
         return [p for p in self.props if p.name not in self.results]
 
     @contextlib.contextmanager
-    def timed(self, prop: Property) -> Iterator[None]:
+    def timed(self, prop: Property, method: str = "") -> Iterator[None]:
+        """``method`` working on ``prop``: its seconds are charged to ``prop``."""
         started = _time.perf_counter()
-        self.progress.working = {prop.name: started}
+        self._begin({prop.name: started}, method)
         try:
             yield
         finally:
-            self.progress.working = {}
             self.spent[prop.name] += _time.perf_counter() - started
+            self._end()
 
     @contextlib.contextmanager
-    def working_on(self, props: list[Property]) -> Iterator[None]:
+    def working_on(self, props: list[Property], method: str = "") -> Iterator[None]:
         """Work shared by ``props``: its seconds are added by the caller when it ends, or here,
         shared equally, when it is cut short (an interruption, the overall time limit)."""
         started = _time.perf_counter()
-        self.progress.working = dict.fromkeys((p.name for p in props), started)
+        self._begin(dict.fromkeys((p.name for p in props), started), method)
         try:
             yield
         except BaseException:
@@ -91,7 +104,15 @@ class CheckState:
                 self.spent[p.name] += share
             raise
         finally:
-            self.progress.working = {}
+            self._end()
+
+    def _begin(self, working: dict[str, float], method: str) -> None:
+        self.progress.working, self.progress.method, self.progress.detail = working, method, {}
+        self.progress.changed()
+
+    def _end(self) -> None:
+        self.progress.working, self.progress.method, self.progress.detail = {}, "", {}
+        self.progress.changed()
 
     def note(self, prop: Property, text: str) -> None:
         self.notes[prop.name].append(text)

@@ -26,6 +26,8 @@ The caller (``boxes.py``) then splits the initial box or reports ``unknown``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from ...ir.nodes import System
 from ...ir.printer import to_source
 from ..numeric.interval import constant_enclosures as interval_constants
@@ -84,6 +86,7 @@ class Reach:
         self.rescaled = RescaledCrossing(parts, jacobians)
         self.gathered = GatheredCrossing(parts, interval_consts)
         self.splitter = Splitter(evaluation, len(dims), options, tally)
+        self.on_time: Callable[[float], None] | None = None  # told the time reached after each step (progress)
 
     def run(self) -> BoxOutcome:
         """Follow every branch of the box to the horizon (or to rest), or to the first Abort."""
@@ -185,7 +188,10 @@ class Reach:
         h = self.opt.step
         self.settle(branch, stack)
         while True:
-            if branch.time.range()[0] >= self.horizon:
+            t_reached = branch.time.range()[0]
+            if self.on_time is not None:
+                self.on_time(t_reached)
+            if t_reached >= self.horizon:
                 return False
             if self.at_rest(branch):
                 self.properties.at_rest(self.vectors[branch.modes], branch.state, branch.time)

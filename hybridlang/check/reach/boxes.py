@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import concurrent.futures as futures
 import time as _time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 from ...ir.nodes import System
@@ -41,9 +42,11 @@ class BoxTask:
     options: ReachOptions
 
 
-def _analyse(task: BoxTask) -> BoxOutcome:
+def _analyse(task: BoxTask, on_time: Callable[[float], None] | None = None) -> BoxOutcome:
     states = [PropertyState.of(g) for g in task.goals]
-    return Reach(task.system, states, task.box, task.fixed, task.consts, task.horizon, task.options).run()
+    reach = Reach(task.system, states, task.box, task.fixed, task.consts, task.horizon, task.options)
+    reach.on_time = on_time
+    return reach.run()
 
 
 def _split(dims: list[Dimension]) -> tuple[list[Dimension], list[Dimension]]:
@@ -79,8 +82,11 @@ def reach_properties(
     max_boxes: int,
     jobs: int,
     deadline: float | None,
+    progress: Callable[..., None] | None = None,
 ) -> ReachSummary:
-    """Decide the properties ``goals`` on every box of the initial set."""
+    """Decide the properties ``goals`` on every box of the initial set. ``progress``, when given,
+    is told the boxes done and known so far and, when the boxes are analysed in this process,
+    the time each box's flowpipe has reached (``boxes_done``, ``boxes_total``, ``time``, ``horizon``)."""
     start = _time.perf_counter()
     if deadline is not None and options.deadline is None:
         options = replace(options, deadline=deadline)  # each box stops there too (perf_counter is system-wide)
@@ -97,7 +103,13 @@ def reach_properties(
         while pending:
             batch, pending = pending[: max(1, jobs)], pending[max(1, jobs) :]
             tasks = [BoxTask(system, tuple(goals), b, fixed, consts, horizon, options) for b in batch]
-            outcomes = list(pool.map(_analyse, tasks)) if pool else [_analyse(t) for t in tasks]
+            if progress is not None:
+                progress(boxes_done=boxes, boxes_total=boxes + len(batch) + len(pending), horizon=horizon)
+            if pool:
+                outcomes = list(pool.map(_analyse, tasks))
+            else:
+                on_time = None if progress is None else (lambda t: progress(time=t))
+                outcomes = [_analyse(t, on_time) for t in tasks]
             for box, outcome in zip(batch, outcomes):
                 boxes += 1
                 undecided = [n for n in names if not outcome.decided[n] and holds[n]]
@@ -114,6 +126,8 @@ def reach_properties(
     finally:
         if pool:
             pool.shutdown(cancel_futures=True)
+    if progress is not None:
+        progress(boxes_done=boxes, boxes_total=boxes)
     return ReachSummary(holds, reasons, boxes, all_rest, _time.perf_counter() - start)
 
 

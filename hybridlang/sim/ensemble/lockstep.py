@@ -26,7 +26,8 @@ DOP853 is vectorized; other methods run the single-run simulator per trajectory.
 from __future__ import annotations
 
 import os
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import replace
 
 import numpy as np
@@ -161,13 +162,16 @@ class _Lockstep:
 
     # ------------------------------------------------------------ the run
 
-    def execute(self) -> None:
+    def execute(self, progress: Callable[[int], None] | None = None) -> None:
+        """Every run to its end; ``progress``, when given, is told the runs done so far."""
         rows = np.arange(self.m)
         start = self.mode_id(self.sim.initial_modes)
         no_flags = np.zeros((len(self.vcg.code(self.mode_list[start]).atom_ops), self.m), dtype=bool)
         chain.settle(self.chain, self.chain.standing(rows, np.zeros(self.m), self.Y.copy(), start, (no_flags, no_flags)))
         while True:
             idx = np.flatnonzero(self.live)
+            if progress is not None:
+                progress(self.m - len(idx))
             if not len(idx):
                 break
             ids = self.mode_ids[idx]
@@ -375,17 +379,19 @@ def simulate_ensemble(
     options: SimOptions,
     until: float,
     vcg: VectorCodeGenerator | None = None,
+    progress: Callable[[int], None] | None = None,
 ) -> EnsembleResult:
-    """Simulate trajectory i from ``initial[i]`` (variables in declaration order) with ``params[i]``."""
+    """Simulate trajectory i from ``initial[i]`` (variables in declaration order) with ``params[i]``;
+    ``progress``, when given, is told the runs done so far."""
     initial = np.asarray(initial, dtype=float).reshape(len(initial), len(sim.system.variables))
     params = np.asarray(params, dtype=float).reshape(len(initial), len(sim.codegen.param_names))
     if options.method != "DOP853" or not len(sim.system.variables) or not len(initial):
-        return per_run(sim, initial, params, options, until)
+        return per_run(sim, initial, params, options, until, progress)
     if vcg is None:  # the vectorized code of a simulator is generated once, kept with it
         vcg = sim.__dict__.get("_vector_code") or VectorCodeGenerator(sim.codegen)
         sim._vector_code = vcg
     lock = _Lockstep(sim, vcg, initial, params, options, until)
-    lock.execute()
+    lock.execute(progress)
     return lock.result(initial, params)
 
 
@@ -398,17 +404,31 @@ def _worker(args) -> EnsembleResult:
 
 
 def simulate_parallel(
-    sim: Simulator, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float, jobs: int
+    sim: Simulator,
+    initial: np.ndarray,
+    params: np.ndarray,
+    options: SimOptions,
+    until: float,
+    jobs: int,
+    progress: Callable[[int], None] | None = None,
 ) -> EnsembleResult:
-    """Split the ensemble into ``jobs`` contiguous chunks, each simulated in lockstep by its own process."""
+    """Split the ensemble into ``jobs`` contiguous chunks, each simulated in lockstep by its own
+    process; ``progress``, when given, is told the runs done so far (with several processes:
+    as each chunk ends)."""
     m = len(initial)
     jobs = max(1, min(jobs, m, os.cpu_count() or 1))
     if jobs == 1:
-        return simulate_ensemble(sim, initial, params, options, until)
+        return simulate_ensemble(sim, initial, params, options, until, progress=progress)
     bounds = np.linspace(0, m, jobs + 1).astype(int)
     chunks = [(sim.system, initial[a:b], params[a:b], options, until) for a, b in zip(bounds[:-1], bounds[1:])]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        parts = list(pool.map(_worker, chunks))
+        pending = [pool.submit(_worker, c) for c in chunks]
+        done = 0
+        for future in as_completed(pending):
+            done += len(future.result())
+            if progress is not None:
+                progress(done)
+        parts = [f.result() for f in pending]
     return concatenate(parts)
 
 

@@ -79,15 +79,19 @@ class EnsembleResult:
         return self.final[:, name_position(name, self.variables, "variable")]
 
 
-def per_run(sim, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float) -> EnsembleResult:
-    """The fallback for methods other than DOP853: the single-run simulator on each trajectory."""
+def per_run(sim, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float, progress=None) -> EnsembleResult:
+    """The fallback for methods other than DOP853: the single-run simulator on each trajectory
+    (``progress``, when given, is told the runs done so far)."""
     var_names = [v.name for v in sim.system.variables]
     param_names = sim.codegen.param_names
     opts = replace(options, dt=0.0)
-    runs = [
-        sim.run(dict(zip(var_names, initial[i].tolist())), dict(zip(param_names, params[i].tolist())), opts, until=until)
-        for i in range(len(initial))
-    ]
+    runs = []
+    for i in range(len(initial)):
+        runs.append(
+            sim.run(dict(zip(var_names, initial[i].tolist())), dict(zip(param_names, params[i].tolist())), opts, until=until)
+        )
+        if progress is not None:
+            progress(i + 1)
     return EnsembleResult(
         variables=tuple(var_names),
         parameters=tuple(param_names),
