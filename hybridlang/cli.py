@@ -157,6 +157,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     gra.add_argument("--allow-imports-outside", action="store_true", help="let imports leave the folder of the spec")
     gra.add_argument("--quiet", "-q", action="store_true", help="do not say which file was written")
+    lsp = sub.add_parser("lsp", help="a language server for editors, over standard input and output (needs the lsp extra)")
+    lsp.add_argument(
+        "--stdio", action="store_true", help="speak over standard input and output (the default; for editors that pass it)"
+    )
     return parser
 
 
@@ -517,7 +521,19 @@ def run_graph(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"simulate": run_simulate, "check": run_check, "graph": run_graph}
+def run_lsp(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
+    """``hybridlang lsp``: the language server (hybridlang/lsp.py) until the editor exits."""
+    try:
+        import pygls  # noqa: F401
+    except ImportError:
+        raise UsageError("the language server needs pygls: pip install 'hybridlang[lsp]'") from None
+    from .lsp import serve
+
+    serve()
+    return EXIT_OK
+
+
+COMMANDS = {"simulate": run_simulate, "check": run_check, "graph": run_graph, "lsp": run_lsp}
 
 
 def run(argv: list[str], stdout: TextIO, stderr: TextIO) -> int:
