@@ -94,13 +94,28 @@ def _context(runs: Sequence[Run], automata: Mapping[str, Sequence[str]]) -> _Con
         for name in run.samples.automata:
             known = modes.setdefault(name, [])
             known.extend(m for m in dict.fromkeys(run.samples.mode_of(name)) if m not in known)
-    colours = {}
-    for name, names in modes.items():
-        palette = _palette("tab10" if len(names) <= 10 else "tab20")
-        colours[name] = {m: palette[i % len(palette)] for i, m in enumerate(names)}
+    # one colour per mode name, the same in every panel and every automaton (a name shared by two
+    # automata keeps one colour; two names never share one), in the order the spec declares them
+    distinct = list(dict.fromkeys(m for names in modes.values() for m in names))
+    palette = mode_palette(len(distinct))
+    of_name = {m: palette[i % len(palette)] for i, m in enumerate(distinct)}
+    colours = {name: {m: of_name[m] for m in names} for name, names in modes.items()}
     stepped = [name for name, names in modes.items() if len(names) > 1]
     chosen = "Controller" if "Controller" in modes else (stepped[0] if stepped else next(iter(modes), None))
     return _Context(modes, colours, chosen, stepped)
+
+
+def mode_palette(count: int) -> list[tuple[float, float, float]]:
+    """Distinct colours for ``count`` mode names: tab10 up to 10; then tab20's ten strong colours
+    followed by its ten light ones (so the first ten names keep ten different hues), then those
+    of tab20b and tab20c (60 in all); beyond that they repeat."""
+    if count <= 10:
+        return list(_palette("tab10"))
+    out = []
+    for name in ("tab20", "tab20b", "tab20c") if count > 20 else ("tab20",):
+        colours = list(_palette(name))
+        out += colours[0::2] + colours[1::2]
+    return out
 
 
 def _palette(name: str) -> Sequence[tuple[float, float, float]]:

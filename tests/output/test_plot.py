@@ -163,3 +163,24 @@ def test_non_finite_run_renders(tmp_path):
     target = tmp_path / "inf.png"
     plot_runs([run, circle_run()], target, automata=ROBOT)
     assert_png(target)
+
+
+def test_a_mode_name_has_one_colour_in_every_panel_and_automaton():
+    import hybridlang
+    from hybridlang.output.plot import _context
+
+    model = hybridlang.loads(
+        """system S
+horizon 2
+var x = 0
+automaton A { initial mode Off { flow { x' = 1 }; jump On when x >= 1 }; mode On { } }
+automaton B { initial mode On { jump Idle when x >= 0.5 }; mode Idle { } }
+"""
+    )
+    run = model.simulate()
+    ctx = _context([run], model.automata)
+    a, b = ctx.colours["A"], ctx.colours["B"]
+    assert a["On"] == b["On"]  # one name, one colour
+    assert len({a["Off"], a["On"], b["Idle"]}) == 3  # two names never share one
+    # the same colours whatever the runs show (declaration order, not order of appearance)
+    assert _context([], model.automata).colours == ctx.colours
