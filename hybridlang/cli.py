@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import math
 import os
 import signal
@@ -371,7 +372,11 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     if args.plot:
         from .output.plot import plot_runs
 
-        plot_runs(runs, args.plot, automata=model.automata, title=f"{model.name} ({os.path.basename(args.file)})")
+        title, mark = f"{model.name} ({os.path.basename(args.file)})", None
+        if replay is not None:
+            title, mark = _replay_picture(model, replay)
+            runs = [dataclasses.replace(runs[0], scenario="counterexample" if replay.kind.value != "reachable" else "witness")]
+        plot_runs(runs, args.plot, automata=model.automata, title=title, mark=mark)
         written.append(args.plot)
     for run in runs:
         if not args.quiet or not run.ok:
@@ -399,7 +404,6 @@ PLOTTED_SAMPLES = 10  # --sample --plot: the first runs, re-simulated with their
 
 def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
     """simulate --sample N: an ensemble from the declared sets, its summary, its final states."""
-    import dataclasses
     import time
 
     from .output.ensembles import format_summary, write_ensemble
@@ -495,6 +499,20 @@ def _prepare_replay(args: argparse.Namespace):
     args.set, args.param, args.until = list(cex.initial.items()), list(cex.params.items()), cex.until
     args.dt = replay_options(cex, SimOptions(dt=args.dt)).dt
     return cex
+
+
+def _replay_picture(model, cex) -> tuple[str, tuple[float, str]]:
+    """The title and the marked instant of a replayed counterexample's plot: the property, what
+    happens to it and when."""
+    kind = cex.kind.value
+    what = {"always": "fails at", "eventually": "has not held by", "reachable": "is reached at"}[kind]
+    at = f"t = {cex.time:.6g}"
+    label = f"{cex.property} {what} {at}"
+    title = f"{model.name}: property {cex.property} ({kind}) {what} {at}"
+    if cex.evidence is not None:
+        lo, hi = cex.evidence.time
+        title += f" (shown by {cex.evidence.method.value} on [{lo:.6g}, {hi:.6g}])"
+    return title, (float(cex.time), label)
 
 
 def _replay_property(model, cex) -> None:

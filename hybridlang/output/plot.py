@@ -37,10 +37,16 @@ class _Context:
     colours: dict[str, dict[str, tuple]]  # automaton -> mode -> colour
     chosen: str | None  # the automaton whose mode colours trajectories and bands
     stepped: list[str]  # automata with more than one mode: one step plot each
+    mark: tuple[float, str] | None = None  # an instant of the first run to mark (a counterexample's failure), its label
 
 
 def plot_runs(
-    runs: Sequence[Run], path: str | os.PathLike, *, automata: Mapping[str, Sequence[str]], title: str | None = None
+    runs: Sequence[Run],
+    path: str | os.PathLike,
+    *,
+    automata: Mapping[str, Sequence[str]],
+    title: str | None = None,
+    mark: tuple[float, str] | None = None,
 ) -> None:
     """Draw ``runs`` into one figure and write it to ``path`` (format from the extension).
 
@@ -52,7 +58,7 @@ def plot_runs(
         raise OutputError(
             f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; use one of {', '.join(FORMATS)}"
         )
-    fig = figure_of(runs, automata=automata, title=title)
+    fig = figure_of(runs, automata=automata, title=title, mark=mark)
     buffer = io.BytesIO()
     fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
 
@@ -62,12 +68,16 @@ def plot_runs(
     atomic_write(path, write)
 
 
-def figure_of(runs: Sequence[Run], *, automata: Mapping[str, Sequence[str]], title: str | None = None) -> Figure:
-    """``runs`` drawn into one matplotlib Figure (what ``plot_runs`` writes); ValueError when
-    ``runs`` is empty."""
+def figure_of(
+    runs: Sequence[Run], *, automata: Mapping[str, Sequence[str]], title: str | None = None, mark: tuple[float, str] | None = None
+) -> Figure:
+    """``runs`` drawn into one matplotlib Figure (what ``plot_runs`` writes); ``mark``: an
+    instant of the first run, marked in every panel with its label (a counterexample's failing
+    instant). ValueError when ``runs`` is empty."""
     if not runs:
         raise ValueError("no runs to plot")
     ctx = _context(runs, automata)
+    ctx.mark = mark
     plane = all({"x", "y"} <= set(r.samples.variables) for r in runs)
     fig = Figure(
         figsize=(14, 7.5) if plane else (12, min(3.0 + 1.9 * (len(_groups(runs)) + len(ctx.stepped)), 16)), layout="constrained"
@@ -221,6 +231,12 @@ def _draw_plane(ax: Axes, runs: Sequence[Run], ctx: _Context) -> None:
             ax.plot(x[-1:], y[-1:], marker=marker, ms=9, mfc="black", mec="black", ls="none", zorder=5)
         elif (k := _mark_failure(ax, run, x, y)) is not None:
             ax.annotate(run.status.value, (x[k], y[k]), xytext=(8, -12), textcoords="offset points", color="red", fontsize=9)
+    if ctx.mark is not None and runs and len(runs[0].samples.time):
+        t_mark, label = ctx.mark
+        first = runs[0].samples
+        xm, ym = np.interp(t_mark, first.time, first["x"]), np.interp(t_mark, first.time, first["y"])
+        ax.plot([xm], [ym], marker="*", ms=16, color="red", mec="darkred", ls="none", zorder=7)
+        ax.annotate(label, (xm, ym), xytext=(9, -14), textcoords="offset points", color="red", fontsize=9)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set(xlabel="x [m]", ylabel="y [m]")
     ax.grid(True, alpha=0.3)
@@ -308,14 +324,21 @@ def _plane_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
         if len(runs) > 1:
             ax.legend(handles=_run_handles(runs, False, failures=False), fontsize=8)
         axes.append(ax)
-    _finish_time_axes(axes, runs)
+    _finish_time_axes(axes, runs, ctx)
     axes[0].set_title("Modes over time (grey lines: jumps)")
 
 
-def _finish_time_axes(axes: list[Axes], runs: Sequence[Run]) -> None:
+def _finish_time_axes(axes: list[Axes], runs: Sequence[Run], ctx: _Context | None = None) -> None:
     for ax in axes:
         _mark_jumps(ax, runs)
         ax.tick_params(labelbottom=ax is axes[-1])
+        if ctx is not None and ctx.mark is not None:
+            ax.axvline(ctx.mark[0], color="red", ls="--", lw=1.2, zorder=4)
+    if ctx is not None and ctx.mark is not None:
+        axes[0].annotate(
+            ctx.mark[1], (ctx.mark[0], 1.0), xycoords=("data", "axes fraction"), xytext=(4, -12), textcoords="offset points",
+            color="red", fontsize=9,
+        )  # fmt: skip
     axes[-1].set_xlabel("time [s]")
 
 
@@ -365,7 +388,7 @@ def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
         _draw_modes(axes[-1], runs, ctx, automaton)
     if not axes:
         axes.append(fig.add_subplot(grid[0]))
-    _finish_time_axes(axes, runs)
+    _finish_time_axes(axes, runs, ctx)
     band_note = f" (bands: run {_label(runs[0])})" if len(runs) > 1 else ""
     handles = _mode_handles(ctx, alpha=0.35) + _run_handles(runs, False)
     fig.legend(

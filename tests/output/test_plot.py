@@ -184,3 +184,24 @@ automaton B { initial mode On { jump Idle when x >= 0.5 }; mode Idle { } }
     assert len({a["Off"], a["On"], b["Idle"]}) == 3  # two names never share one
     # the same colours whatever the runs show (declaration order, not order of appearance)
     assert _context([], model.automata).colours == ctx.colours
+
+
+def test_a_counterexample_plot_is_titled_with_its_property_and_marks_the_instant(tmp_path):
+    import hybridlang
+    from hybridlang.output.plot import figure_of
+
+    model = hybridlang.loads(
+        "system S\nhorizon 3\nvar x = 0\nvar y = 0\n"
+        "automaton A { initial mode Go { flow { x' = 1; y' = 0.5 }; jump Stop when x >= 2 }; mode Stop { } }\n"
+    )
+    run = model.simulate()
+    fig = figure_of([run], automata=model.automata, title="S: property p fails at t = 1.5", mark=(1.5, "p fails at t = 1.5"))
+    assert fig._suptitle.get_text() == "S: property p fails at t = 1.5"
+    plane, *timed = fig.axes
+    # a red star in the plane at the run's state then (x = 1.5, y = 0.75), a red line at t = 1.5 in every time panel
+    stars = [ln for ln in plane.lines if ln.get_marker() == "*"]
+    assert len(stars) == 1 and stars[0].get_xdata()[0] == pytest.approx(1.5) and stars[0].get_ydata()[0] == pytest.approx(0.75)
+    for ax in timed:
+        marks = [ln for ln in ax.lines if ln.get_linestyle() == "--" and ln.get_color() == "red"]
+        assert len(marks) == 1 and list(marks[0].get_xdata()) == [1.5, 1.5]
+    assert any("p fails at t = 1.5" in t.get_text() for t in plane.texts)
