@@ -93,6 +93,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--set", action="append", default=[], type=_assignment, metavar="VAR=VALUE", help="override an initial value (repeatable)"
     )
     sim.add_argument("--plot", metavar="FILE", help="draw the runs (.png, .pdf or .svg)")
+    sim.add_argument(
+        "--plot-vars",
+        metavar="NAMES",
+        help="draw these variables or lets against time (comma-separated, e.g. x,v), instead of the default layout",
+    )
     sim.add_argument("--out", metavar="FILE", help="write the runs (.json or .csv)")
     sim.add_argument(
         "--max-jumps-per-instant",
@@ -344,12 +349,15 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
         check_output_path(args.plot, [args.file], suffixes=(".png", ".pdf", ".svg"), option="--plot")
     if args.all_scenarios and args.scenario:
         raise UsageError("give --scenario NAME or --all-scenarios, not both")
+    if args.plot_vars is not None and not args.plot:
+        raise UsageError("--plot-vars chooses what --plot draws: give --plot FILE too")
     if args.sample is not None:
         return _run_sample(args, stdout, stderr)
     if args.jobs != 1:
         raise UsageError("--jobs works with --sample N (a single run uses one process)")
     replay = _prepare_replay(args) if args.replay else None
     model = _load(args)
+    chosen = _plot_vars(model, args.plot_vars)
     if replay is not None:
         _replay_property(model, replay)
     options = _sim_options(args)
@@ -376,7 +384,7 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
         if replay is not None:
             title, mark = _replay_picture(model, replay)
             runs = [dataclasses.replace(runs[0], scenario="counterexample" if replay.kind.value != "reachable" else "witness")]
-        plot_runs(runs, args.plot, automata=model.automata, title=title, mark=mark)
+        plot_runs(runs, args.plot, automata=model.automata, title=title, mark=mark, variables=chosen)
         written.append(args.plot)
     for run in runs:
         if not args.quiet or not run.ok:
@@ -418,6 +426,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
     if clashing:
         raise UsageError(f"--sample draws its own initial states; it cannot be combined with {', '.join(clashing)}")
     model = _load(args)
+    chosen = _plot_vars(model, args.plot_vars)
     options = _sim_options(args)
     initial, params = sample_initial(model.system, args.sample, args.seed)
     for name, value in args.set:  # --set / --param fix a value in every run
@@ -464,6 +473,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
             args.plot,
             automata=model.automata,
             title=f"{model.name} ({os.path.basename(args.file)}): {len(runs)} of {len(result)} sampled runs",
+            variables=chosen,
         )
         written.append(args.plot)
     failed = int((~result.ok).sum())
@@ -499,6 +509,22 @@ def _prepare_replay(args: argparse.Namespace):
     args.set, args.param, args.until = list(cex.initial.items()), list(cex.params.items()), cex.until
     args.dt = replay_options(cex, SimOptions(dt=args.dt)).dt
     return cex
+
+
+def _plot_vars(model, text: str | None) -> list[str] | None:
+    """The names of --plot-vars (variables or numeric lets), checked against the spec."""
+    if text is None:
+        return None
+    from .ir.nodes import Type
+
+    known = list(model.variables) + [n for n, let in model.system.lets.items() if let.type is Type.REAL]
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise UsageError("--plot-vars needs at least one name")
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise UsageError(f"--plot-vars: no variable or let {unknown[0]!r} (variables and lets: {', '.join(known)})")
+    return names
 
 
 def _replay_picture(model, cex) -> tuple[str, tuple[float, str]]:

@@ -38,6 +38,7 @@ class _Context:
     chosen: str | None  # the automaton whose mode colours trajectories and bands
     stepped: list[str]  # automata with more than one mode: one step plot each
     mark: tuple[float, str] | None = None  # an instant of the first run to mark (a counterexample's failure), its label
+    variables: Sequence[str] | None = None  # what the time layout draws (variables and lets); None: every variable
 
 
 def plot_runs(
@@ -47,6 +48,7 @@ def plot_runs(
     automata: Mapping[str, Sequence[str]],
     title: str | None = None,
     mark: tuple[float, str] | None = None,
+    variables: Sequence[str] | None = None,
 ) -> None:
     """Draw ``runs`` into one figure and write it to ``path`` (format from the extension).
 
@@ -58,7 +60,7 @@ def plot_runs(
         raise OutputError(
             f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; use one of {', '.join(FORMATS)}"
         )
-    fig = figure_of(runs, automata=automata, title=title, mark=mark)
+    fig = figure_of(runs, automata=automata, title=title, mark=mark, variables=variables)
     buffer = io.BytesIO()
     fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
 
@@ -69,18 +71,29 @@ def plot_runs(
 
 
 def figure_of(
-    runs: Sequence[Run], *, automata: Mapping[str, Sequence[str]], title: str | None = None, mark: tuple[float, str] | None = None
+    runs: Sequence[Run],
+    *,
+    automata: Mapping[str, Sequence[str]],
+    title: str | None = None,
+    mark: tuple[float, str] | None = None,
+    variables: Sequence[str] | None = None,
 ) -> Figure:
-    """``runs`` drawn into one matplotlib Figure (what ``plot_runs`` writes); ``mark``: an
-    instant of the first run, marked in every panel with its label (a counterexample's failing
-    instant). ValueError when ``runs`` is empty."""
+    """``runs`` drawn into one matplotlib Figure (what ``plot_runs`` writes): the path in the
+    plane where the runs have x and y, else each variable against time; ``variables``: draw these
+    (variables or lets) against time instead. ``mark``: an instant of the first run, marked in
+    every panel with its label (a counterexample's failing instant). ValueError when ``runs`` is
+    empty, KeyError (listing the names) for a name the runs do not have."""
     if not runs:
         raise ValueError("no runs to plot")
     ctx = _context(runs, automata)
-    ctx.mark = mark
-    plane = all({"x", "y"} <= set(r.samples.variables) for r in runs)
+    ctx.mark, ctx.variables = mark, variables
+    if variables is not None:
+        for name in variables:
+            runs[0].samples[name]  # a KeyError that lists the names
+    plane = variables is None and all({"x", "y"} <= set(r.samples.variables) for r in runs)
     fig = Figure(
-        figsize=(14, 7.5) if plane else (12, min(3.0 + 1.9 * (len(_groups(runs)) + len(ctx.stepped)), 16)), layout="constrained"
+        figsize=(14, 7.5) if plane else (12, min(3.0 + 1.9 * (len(_groups(runs, variables)) + len(ctx.stepped)), 16)),
+        layout="constrained",
     )
     FigureCanvasAgg(fig)
     (_plane_figure if plane else _time_figure)(fig, runs, ctx)
@@ -342,9 +355,14 @@ def _finish_time_axes(axes: list[Axes], runs: Sequence[Run], ctx: _Context | Non
     axes[-1].set_xlabel("time [s]")
 
 
-def _groups(runs: Sequence[Run]) -> list[list[str]]:
-    """Variables per panel in the time layout: one each, the ones beyond the cap together."""
-    names = list(dict.fromkeys(v for run in runs for v in run.samples.variables))
+def _groups(runs: Sequence[Run], chosen: Sequence[str] | None = None) -> list[list[str]]:
+    """Variables per panel in the time layout (``chosen``, else every variable): one each, the
+    ones beyond the cap together."""
+    names = (
+        list(dict.fromkeys(chosen))
+        if chosen is not None
+        else list(dict.fromkeys(v for run in runs for v in run.samples.variables))
+    )
     if len(names) <= MAX_PANELS:
         return [[n] for n in names]
     return [[n] for n in names[: MAX_PANELS - 1]] + [names[MAX_PANELS - 1 :]]
@@ -358,7 +376,7 @@ def _draw_bands(ax: Axes, run: Run, ctx: _Context) -> None:
 
 
 def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
-    groups = _groups(runs)
+    groups = _groups(runs, ctx.variables)
     ratios = [2.0] * len(groups) + [max(1.0, 0.5 * len(ctx.modes[a])) for a in ctx.stepped]
     grid = fig.add_gridspec(max(len(ratios), 1), 1, height_ratios=ratios or [1])
     axes: list[Axes] = []
@@ -367,7 +385,7 @@ def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
         ax = fig.add_subplot(grid[row], sharex=axes[0] if axes else None)
         _draw_bands(ax, runs[0], ctx)
         for i, run in enumerate(runs):
-            for j, name in enumerate(n for n in group if n in run.samples.variables):
+            for j, name in enumerate(n for n in group if n in run.samples.variables or n in run.samples.let_names):
                 t, v = run.samples.time, run.samples[name]
                 ax.plot(
                     t,

@@ -205,3 +205,31 @@ def test_a_counterexample_plot_is_titled_with_its_property_and_marks_the_instant
         marks = [ln for ln in ax.lines if ln.get_linestyle() == "--" and ln.get_color() == "red"]
         assert len(marks) == 1 and list(marks[0].get_xdata()) == [1.5, 1.5]
     assert any("p fails at t = 1.5" in t.get_text() for t in plane.texts)
+
+
+def test_plot_vars_draws_the_named_variables_and_lets_against_time(tmp_path):
+    import io
+
+    import hybridlang
+    from hybridlang import cli
+    from hybridlang.output.plot import figure_of
+
+    spec = "system S\nhorizon 2\nvar x = 0\nvar y = 0\nlet speed = 2 * x\nautomaton A { initial mode M { flow { x' = 1; y' = 1 } } }\n"
+    model = hybridlang.loads(spec)
+    run = model.simulate()
+    fig = figure_of([run], automata=model.automata, variables=["speed", "y"])
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels[:2] == ["speed", "y"]  # the time layout, although x and y would give the plane
+    (line,) = fig.axes[0].lines[:1]
+    assert np.allclose(line.get_ydata(), 2 * run.samples["x"])
+    with pytest.raises(KeyError, match="variable or let names: x, y, speed"):
+        figure_of([run], automata=model.automata, variables=["nope"])
+    path = tmp_path / "s.ha"
+    path.write_text(spec)
+    out, err = io.StringIO(), io.StringIO()
+    assert cli.run(["simulate", str(path), "--plot", str(tmp_path / "p.png"), "--plot-vars", "speed"], out, err) == 0
+    assert (tmp_path / "p.png").read_bytes().startswith(b"\x89PNG")
+    err = io.StringIO()
+    assert cli.run(["simulate", str(path), "--plot", str(tmp_path / "q.png"), "--plot-vars", "sped"], io.StringIO(), err) == 2
+    assert "--plot-vars: no variable or let 'sped' (variables and lets: x, y, speed)" in err.getvalue()
+    assert not (tmp_path / "q.png").exists()
