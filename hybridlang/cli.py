@@ -407,7 +407,7 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     return EXIT_FAILURE if failed else EXIT_OK
 
 
-PLOTTED_SAMPLES = 10  # --sample --plot: the first runs, re-simulated with their trajectories
+PLOTTED_SAMPLES = 50  # --sample --plot: the first runs, re-simulated with their trajectories (the envelope)
 
 
 def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
@@ -454,7 +454,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
         write_ensemble(args.out, result)
         written.append(args.out)
     if args.plot:
-        from .output.plot import plot_runs
+        from .output.plot import plot_ensemble
 
         shown = range(min(PLOTTED_SAMPLES, len(result)))
         runs = [
@@ -468,11 +468,12 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
             )
             for i in shown
         ]
-        plot_runs(
+        plot_ensemble(
+            result,
             runs,
             args.plot,
             automata=model.automata,
-            title=f"{model.name} ({os.path.basename(args.file)}): {len(runs)} of {len(result)} sampled runs",
+            title=f"{model.name} ({os.path.basename(args.file)}): {len(result):,} sampled runs, seed {args.seed}",
             variables=chosen,
         )
         written.append(args.plot)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import os
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -416,3 +417,137 @@ def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
         ncol=min(len(handles), 4),
         title=f"{ctx.chosen} mode{band_note} / runs" if ctx.chosen else "runs",
     )
+
+
+# ---------------------------------------------------------------- ensembles
+
+ENVELOPE_POINTS = 400  # the common time grid of an ensemble's envelope
+
+
+def plot_ensemble(
+    result,
+    runs: Sequence[Run],
+    path: str | os.PathLike,
+    *,
+    automata: Mapping[str, Sequence[str]],
+    title: str,
+    variables: Sequence[str] | None = None,
+) -> None:
+    """An ensemble (``simulate --sample N --plot``) drawn for what ensembles are for: the
+    trajectories of ``runs`` (some of its runs, re-simulated with their samples) in the plane,
+    coloured by mode, with the final states of all of ``result``'s runs; the envelope (min, median,
+    max) of the chosen variables over time across ``runs``; a histogram of a final value over all
+    runs. Failed runs are red. Written whole or not at all."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in FORMATS:
+        raise OutputError(
+            f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; use one of {', '.join(FORMATS)}"
+        )
+    fig = ensemble_figure(result, runs, automata=automata, title=title, variables=variables)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
+    atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
+
+
+def ensemble_figure(
+    result, runs: Sequence[Run], *, automata: Mapping[str, Sequence[str]], title: str, variables: Sequence[str] | None = None
+) -> Figure:
+    """The Figure of ``plot_ensemble``."""
+    if not runs:
+        raise ValueError("no runs to plot")
+    ctx = _context(runs, automata)
+    names = list(result.variables)
+    plane = variables is None and {"x", "y"} <= set(names)
+    if variables is None:
+        lower = _lower_variable(runs)
+        variables = [lower[0]] if plane and lower else names[: min(3, len(names))]
+    fig = Figure(figsize=(14, 8) if plane else (12, 3.0 + 2.2 * (len(variables) + 1)), layout="constrained")
+    FigureCanvasAgg(fig)
+    failed = ~result.ok
+    if plane:
+        grid = fig.add_gridspec(len(variables) + 1, 2, width_ratios=[1.25, 1])
+        ax = fig.add_subplot(grid[:, 0])
+        for run in runs:
+            x, y = run.samples["x"], run.samples["y"]
+            if run.ok:
+                _draw_coloured(ax, run, x, y, ctx, "-")
+            else:
+                ax.plot(x, y, color="red", lw=1.2)
+        ix, iy = names.index("x"), names.index("y")
+        ax.plot(result.final[~failed, ix], result.final[~failed, iy], ".", color="black", ms=3, label="final states")
+        if failed.any():
+            ax.plot(result.final[failed, ix], result.final[failed, iy], ls="none", label="failed runs", **FAIL)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set(xlabel="x [m]", ylabel="y [m]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(handles=_mode_handles(ctx) + ax.get_legend_handles_labels()[0], fontsize=9, loc="best")
+        ax.set_title(f"{len(runs)} trajectories (colour = {ctx.chosen} mode) and the final states of all {len(result):,} runs")
+        cells = [grid[k, 1] for k in range(len(variables) + 1)]
+    else:
+        grid = fig.add_gridspec(len(variables) + 1, 1)
+        cells = [grid[k, 0] for k in range(len(variables) + 1)]
+    axes: list[Axes] = []
+    for cell, name in zip(cells, variables):
+        axes.append(fig.add_subplot(cell, sharex=axes[0] if axes else None))
+        _draw_envelope(axes[-1], runs, name)
+    for ax in axes:
+        ax.tick_params(labelbottom=ax is axes[-1])
+    if axes:
+        axes[-1].set_xlabel("time [s]")
+        axes[0].set_title(f"envelope over {len(runs)} runs still running: min - max, median (red: failed runs)")
+    hist = fig.add_subplot(cells[-1])
+    _draw_final_histogram(hist, result, variables[0] if variables[0] in names else names[0])
+    fig.suptitle(title, fontsize=14)
+    return fig
+
+
+def _draw_envelope(ax: Axes, runs: Sequence[Run], name: str) -> None:
+    end = max(float(r.samples.time[-1]) for r in runs if len(r.samples.time))
+    grid = np.linspace(0.0, end, ENVELOPE_POINTS)
+    rows = []
+    for run in runs:
+        t, v = run.samples.time, np.asarray(run.samples[name], dtype=float)
+        if not len(t):
+            continue
+        # a run at rest keeps its last value after its end; a failed run has none after its failure
+        rows.append(np.interp(grid, t, v, right=v[-1] if run.ok else np.nan))
+        if not run.ok:
+            ax.plot(t, v * (180 / np.pi if name == "phi" else 1.0), color="red", lw=1)
+    values = np.array(rows)
+    scale = 180 / np.pi if name == "phi" else 1.0
+    with warnings.catch_warnings():  # instants after every run failed: no envelope there
+        warnings.simplefilter("ignore", RuntimeWarning)
+        lo, mid, hi = (np.nanmin(values, axis=0), np.nanmedian(values, axis=0), np.nanmax(values, axis=0))
+    ax.fill_between(grid, lo * scale, hi * scale, color="tab:blue", alpha=0.25, lw=0, label="min - max")
+    ax.plot(grid, mid * scale, color="tab:blue", lw=1.5, label="median")
+    ax.set_ylabel("heading φ [deg]" if name == "phi" else name)
+    ax.grid(True, alpha=0.3)
+
+
+def _draw_final_histogram(ax: Axes, result, name: str) -> None:
+    j = list(result.variables).index(name)
+    scale = 180 / np.pi if name == "phi" else 1.0
+    values = result.final[:, j] * scale
+    ok = result.ok
+    finite = np.isfinite(values)
+    what = "heading φ [deg]" if name == "phi" else name
+    shift = 0.0
+    if finite.any():
+        centre = float(np.median(values[finite]))
+        spread = float(np.ptp(values[finite]))
+        if centre and spread < 1e-3 * abs(centre):  # a narrow spread far from 0: show the deviations
+            shift = centre
+            what = f"{what} - {centre:.9g}"
+    shown = values[finite] - shift
+    lo, hi = (float(shown.min()), float(shown.max())) if len(shown) else (0.0, 1.0)
+    if not hi - lo > 1e-9 * max(1.0, abs(lo), abs(hi)):  # (about) one value: a bin around it
+        lo, hi = lo - 0.5 * max(1.0, abs(lo)) * 1e-3, hi + 0.5 * max(1.0, abs(hi)) * 1e-3
+    bins = np.linspace(lo, hi, 41).tolist()
+    ax.hist(values[ok & finite] - shift, bins=bins, color="tab:blue", alpha=0.8, label="completed")
+    if (~ok & finite).any():
+        ax.hist(values[~ok & finite] - shift, bins=bins, color="red", alpha=0.8, label="failed")
+    ax.ticklabel_format(axis="x", useOffset=False)
+    ax.set_xlabel(f"final {what}, all {len(result):,} runs")
+    ax.set_ylabel("runs")
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)

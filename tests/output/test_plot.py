@@ -233,3 +233,29 @@ def test_plot_vars_draws_the_named_variables_and_lets_against_time(tmp_path):
     assert cli.run(["simulate", str(path), "--plot", str(tmp_path / "q.png"), "--plot-vars", "sped"], io.StringIO(), err) == 2
     assert "--plot-vars: no variable or let 'sped' (variables and lets: x, y, speed)" in err.getvalue()
     assert not (tmp_path / "q.png").exists()
+
+
+def test_an_ensemble_plot_has_the_envelope_the_final_states_and_the_failures(tmp_path):
+    import hybridlang
+    from hybridlang.output.plot import ensemble_figure, plot_ensemble
+
+    model = hybridlang.loads(
+        "system F\nhorizon 3\nvar x = 0 in [-1, 1]\nvar v = 1 in [0.5, 1.5]\n"
+        "automaton A { initial mode Go { flow { x' = v }; invariant x <= 2.5 } }\n"
+    )
+    # (the grid avoids x0 + 3 v = 2.5 exactly: a run that reaches the boundary at the horizon is a corner)
+    initial = np.array([[x0, v0] for x0 in np.linspace(-0.99, 0.99, 10) for v0 in np.linspace(0.5, 1.5, 10)])
+    result = model.simulate_many(initial)
+    # x0 + 3 v > 2.5: the invariant fails before the horizon
+    assert int((~result.ok).sum()) == int((initial[:, 0] + 3 * initial[:, 1] > 2.5).sum())
+    runs = [model.simulate(set={"x": x0, "v": v0}) for x0, v0 in initial[::7]]
+    fig = ensemble_figure(result, runs, automata=model.automata, title="F")
+    x_panel, v_panel, hist = fig.axes
+    assert x_panel.get_ylabel() == "x" and v_panel.get_ylabel() == "v"
+    # the histogram counts every run once: completed in blue, failed in red
+    heights = sum(p.get_height() for p in hist.patches)
+    assert heights == len(result)
+    red = [line for line in x_panel.lines if line.get_color() == "red"]
+    assert len(red) == sum(1 for r in runs if not r.ok) > 0
+    plot_ensemble(result, runs, tmp_path / "e.png", automata=model.automata, title="F")
+    assert (tmp_path / "e.png").read_bytes().startswith(b"\x89PNG")
