@@ -494,7 +494,7 @@ def ensemble_figure(
         ax.tick_params(labelbottom=ax is axes[-1])
     if axes:
         axes[-1].set_xlabel("time [s]")
-        axes[0].set_title(f"envelope over {len(runs)} runs still running: min - max, median (red: failed runs)")
+        axes[0].set_title(f"min - max and median of {len(runs)} runs (red: failed)", fontsize=11)
     hist = fig.add_subplot(cells[-1])
     _draw_final_histogram(hist, result, variables[0] if variables[0] in names else names[0])
     fig.suptitle(title, fontsize=14)
