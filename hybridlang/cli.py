@@ -126,6 +126,11 @@ def build_parser() -> argparse.ArgumentParser:
     chk.add_argument("--json", metavar="FILE", help="write the verdicts as JSON")
     chk.add_argument("--cex-dir", metavar="DIR", help="write each counterexample or witness as DIR/PROPERTY.json")
     chk.add_argument(
+        "--flowpipe",
+        metavar="FILE",
+        help="write the enclosures of the reachable states the check computed (.json; docs/formats.md)",
+    )
+    chk.add_argument(
         "--jobs",
         type=_positive_int,
         default=1,
@@ -206,6 +211,8 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
     if args.json:
         check_output_path(args.json, [args.file], suffixes=(".json",), option="--json")
+    if args.flowpipe:
+        check_output_path(args.flowpipe, [args.file], suffixes=(".json",), option="--flowpipe")
     if args.cex_dir:
         _check_cex_dir(args.cex_dir)
     model = _load(args)
@@ -219,6 +226,7 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         order=args.order,
         step=args.step,
         max_boxes=args.max_boxes,
+        flowpipe=bool(args.flowpipe),
     )
     if args.total_timeout is not None and not (math.isfinite(args.total_timeout) and args.total_timeout > 0):
         raise UsageError("--total-timeout must be a positive number of seconds")
@@ -277,12 +285,20 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
                 cex_paths[r.name] = path
     if args.json:
         atomic_write_text(args.json, results_to_json(results, cex_paths))
+    pipe = getattr(results, "flowpipe", None)
+    if args.flowpipe and pipe is not None:
+        from .check.flowpipe import flowpipe_to_json
+
+        atomic_write_text(args.flowpipe, flowpipe_to_json(pipe, args.file))
     print(format_table(results), file=stdout)
     if not args.quiet:
         for path in cex_paths.values():
             print(f"wrote {path} (replay: hybridlang simulate {args.file} --replay {path})", file=stdout)
         if args.json:
             print(f"wrote {args.json}", file=stdout)
+        if args.flowpipe and pipe is not None:
+            reach = "" if pipe.complete else f"; it covers only t <= {pipe.covered:g} of {pipe.horizon:g}"
+            print(f"wrote {args.flowpipe} ({len(pipe.segments)} segments{reach})", file=stdout)
     return exit_status(results)
 
 

@@ -176,13 +176,15 @@ class Reachability:
                     subject.system,
                     goals,
                     max(property_bound(subject, p) for p in todo),
-                    options=ReachOptions(order=order, step=options.step),
+                    options=ReachOptions(order=order, step=options.step, record_regions=options.flowpipe),
                     max_boxes=max_boxes,
                     jobs=options.jobs,
                     deadline=deadline,
                     progress=state.progress.report,
                 )
             self._record(state, todo, summary, k, order)
+            if options.flowpipe:
+                state.keep_regions(summary.regions, summary.covered)
 
     def _record(self, state: CheckState, todo: list[Property], summary: ReachSummary, k: int, order: int | None) -> None:
         share = summary.seconds / len(todo)

@@ -27,6 +27,7 @@ class CheckOptions:
     step: float = 0.05  # initial flowpipe step
     max_boxes: int = 32  # initial-set boxes after splitting
     refine_boxes: int = 4  # boxes of reach's second pass, at the next Taylor model order
+    flowpipe: bool = False  # keep the enclosures reach computes (check --flowpipe; a pass of its own if reach did not run)
     # the budgets of the methods, in seconds per property
     falsify_seconds: float = 120.0  # the falsification search, when no timeout is given
     bmc_seconds: float = 60.0  # bounded model checking, when no timeout is given

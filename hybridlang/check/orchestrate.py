@@ -12,10 +12,15 @@ could not decide. The methods are objects (methods.py); ``plan`` lists them per 
 
 from __future__ import annotations
 
+import time as _time
+
 from ..ir.nodes import Property
 from .falsify.search import search_box
-from .methods import BoundedModelChecking, CheckMethod, Falsification, Induction, Reachability
+from .flowpipe import Flowpipe, flowpipe
+from .methods import BoundedModelChecking, CheckMethod, Falsification, Induction, Reachability, reach_or_unsupported
 from .options import CheckOptions
+from .reach.options import ReachOptions
+from .reach.properties import PropertyGoal
 from .state import CheckState, Progress, property_bound
 from .subject import Subject
 from .verdict import Method, PropertyResult, Verdicts
@@ -80,4 +85,31 @@ def check_model(
         if not state.open():
             break
         method.decide(state)
-    return Verdicts(state.result(p) for p in state.props)
+    verdicts = Verdicts(state.result(p) for p in state.props)
+    if options.flowpipe:
+        verdicts.flowpipe = _flowpipe(state)
+    return verdicts
+
+
+def _flowpipe(state: CheckState) -> Flowpipe:
+    """The enclosures reach computed for the verdicts, or, where reach did not run (the
+    properties were decided otherwise), a pass of its own to the properties' horizon."""
+    subject, options = state.subject, state.options
+    horizon = max([property_bound(subject, p) for p in state.props] or [subject.default_until()])
+    if state.regions is None:
+        goals = [
+            PropertyGoal(p.name, p.kind, subject.system.inline(p.condition.expr), property_bound(subject, p)) for p in state.props
+        ]
+        with state.working_on(state.props, "flowpipe"):
+            summary = reach_or_unsupported(
+                subject.system,
+                goals,
+                horizon,
+                options=ReachOptions(order=options.order, step=options.step, record_regions=True),
+                max_boxes=options.max_boxes,
+                jobs=options.jobs,
+                deadline=_time.perf_counter() + options.timeout if options.timeout else None,
+                progress=state.progress.report,
+            )
+        state.keep_regions(summary.regions, summary.covered)
+    return flowpipe(subject.system, state.regions or [], state.covered, horizon)

@@ -65,6 +65,8 @@ class CheckState:
     unvalidated: set[str] = field(default_factory=set)  # properties whose search gave up on runs it could not validate
     enclosures: Enclosures = field(default_factory=Enclosures)  # the validators' proved claims, shared
     progress: Progress = field(default_factory=Progress)  # spent and notes live there, readable while the check runs
+    regions: list | None = None  # with CheckOptions.flowpipe: the enclosures reach computed (reach/outcome.Region)
+    covered: float = 0.0  # ... and the time up to which they hold every run
 
     def __post_init__(self) -> None:
         self.progress.spent, self.progress.notes = self.spent, self.notes
@@ -75,6 +77,12 @@ class CheckState:
                 self.validators[p.name] = Validator(
                     self.subject.system, p, seconds=self.options.validation_budget, shared=self.enclosures
                 )
+
+    def keep_regions(self, regions: list, covered: float) -> None:
+        """A reach pass's enclosures: each pass covers every run up to its ``covered``, so
+        together they cover up to the largest."""
+        self.regions = (self.regions or []) + list(regions)
+        self.covered = max(self.covered, covered)
 
     def open(self) -> list[Property]:
         return [p for p in self.props if p.name not in self.results]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..ir.nodes import PropertyKind
 from ..sim.result import html_table
@@ -126,7 +127,10 @@ _COLUMNS = ("property", "kind", "verdict", "bound", "method", "seconds", "reason
 
 class Verdicts(list):
     """The results of one check (``PropertyResult``, in the order of the spec): a list, shown
-    as the table of verdicts in Jupyter."""
+    as the table of verdicts in Jupyter; ``flowpipe``: the enclosures, when asked for
+    (``CheckOptions.flowpipe``: a check.flowpipe.Flowpipe)."""
+
+    flowpipe: Any = None
 
     def _repr_html_(self) -> str:
         return html_table(_COLUMNS, [r.row() for r in self], caption="verdicts")

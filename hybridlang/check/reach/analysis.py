@@ -26,6 +26,7 @@ The caller (``boxes.py``) then splits the initial box or reports ``unknown``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 from ...ir.nodes import System
@@ -87,6 +88,7 @@ class Reach:
         self.gathered = GatheredCrossing(parts, interval_consts)
         self.splitter = Splitter(evaluation, len(dims), options, tally)
         self.on_time: Callable[[float], None] | None = None  # told the time reached after each step (progress)
+        self.t_reached = 0.0  # the start of the step being taken (where an Abort leaves the enclosure)
 
     def run(self) -> BoxOutcome:
         """Follow every branch of the box to the horizon (or to rest), or to the first Abort."""
@@ -97,6 +99,7 @@ class Reach:
         all_rest = True
         paths: list[str] = []
         aborted = None
+        covered = math.inf
         try:
             while stack:
                 branch = stack.pop()
@@ -109,13 +112,18 @@ class Reach:
                 self.properties.end_branch(paths[-1])
         except Abort as exc:
             aborted = exc
+            # enclosed up to where this branch stopped, and where the branches not followed fork
+            covered = min([self.t_reached] + [b.time.range()[0] for b in stack])
             if self.tally.gathered and exc.split_may_help and not self.tally.rescale_failures:
                 # smaller boxes would gather again, at the cost of a whole analysis each (unless
                 # the crossing failed in the guard's coordinate, where a smaller spread helps)
                 aborted = Abort(f"{exc.reason} (after a crossing gathered into a box)", split_may_help=False)
         decided, reasons = self.properties.verdicts(aborted)
         tally = self.tally
-        return BoxOutcome(decided, reasons, aborted, tally.steps, tally.max_jumps, all_rest and aborted is None, paths)
+        regions = self.properties.regions or []
+        return BoxOutcome(
+            decided, reasons, aborted, tally.steps, tally.max_jumps, all_rest and aborted is None, paths, regions, covered
+        )
 
     # ------------------------------------------------------------ instants and jumps
 
@@ -186,9 +194,10 @@ class Reach:
     def follow(self, branch: Branch, stack: list[Branch]) -> bool:
         """Integrate one branch to the horizon (or to rest); True if it came to rest."""
         h = self.opt.step
+        self.t_reached = branch.time.range()[0]
         self.settle(branch, stack)
         while True:
-            t_reached = branch.time.range()[0]
+            t_reached = self.t_reached = branch.time.range()[0]
             if self.on_time is not None:
                 self.on_time(t_reached)
             if t_reached >= self.horizon:

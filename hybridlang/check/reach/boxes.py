@@ -8,15 +8,16 @@ initial set starts as that many boxes); memory is bounded by the number of boxes
 from __future__ import annotations
 
 import concurrent.futures as futures
+import math
 import time as _time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from ...ir.nodes import System
 from .analysis import Reach
 from .dimensions import Dimension, constant_enclosures, uncertain_dimensions
 from .options import ReachOptions
-from .outcome import BoxOutcome
+from .outcome import BoxOutcome, Region
 from .properties import PropertyGoal, PropertyState
 
 
@@ -27,6 +28,10 @@ class ReachSummary:
     boxes: int
     all_rest: bool
     seconds: float
+    # with ReachOptions.record_regions: every box's regions, and the time up to which the boxes
+    # analysed to the end (those not split further) enclose every run
+    regions: list[Region] = field(default_factory=list)
+    covered: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,8 @@ def reach_properties(
     reasons = {n: "" for n in names}
     boxes = 0
     all_rest = True
+    regions: list[Region] = []
+    covered = math.inf
     pool = futures.ProcessPoolExecutor(max_workers=jobs) if jobs > 1 else None
     try:
         while pending:
@@ -112,6 +119,7 @@ def reach_properties(
                 outcomes = [_analyse(t, on_time) for t in tasks]
             for box, outcome in zip(batch, outcomes):
                 boxes += 1
+                regions.extend(outcome.regions)
                 undecided = [n for n in names if not outcome.decided[n] and holds[n]]
                 can_split = box and (outcome.aborted is None or outcome.aborted.split_may_help)
                 over_time = deadline is not None and _time.perf_counter() > deadline
@@ -119,6 +127,7 @@ def reach_properties(
                     pending.extend(_split(box))
                     continue
                 all_rest = all_rest and outcome.all_rest
+                covered = min(covered, outcome.covered)
                 for n in undecided:
                     holds[n] = False
                     where = _box_text(box)
@@ -128,7 +137,7 @@ def reach_properties(
             pool.shutdown(cancel_futures=True)
     if progress is not None:
         progress(boxes_done=boxes, boxes_total=boxes)
-    return ReachSummary(holds, reasons, boxes, all_rest, _time.perf_counter() - start)
+    return ReachSummary(holds, reasons, boxes, all_rest, _time.perf_counter() - start, regions, min(covered, horizon))
 
 
 def _box_text(dims: list[Dimension]) -> str:

@@ -73,6 +73,9 @@ class ReachOptions:
     # before a step, so that the Lohner carry can take it (carry.py)
     recentre: bool = False
 
+    # ---- the flowpipe (check --flowpipe): keep every region the properties are checked on
+    record_regions: bool = False
+
     def __post_init__(self) -> None:
         if self.order is not None and not (isinstance(self.order, int) and self.order >= 1):
             raise OptionError(f"the Taylor model order must be an integer >= 1, not {self.order!r}")

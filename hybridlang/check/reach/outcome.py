@@ -38,3 +38,17 @@ class BoxOutcome:
     jumps: int = 0
     all_rest: bool = False  # every branch came to rest: the verdicts hold for all time
     paths: list[str] = field(default_factory=list)
+    # with ReachOptions.record_regions: every region the properties were checked on (Region), and
+    # the time up to which they enclose every run from the box (the horizon unless aborted)
+    regions: list = field(default_factory=list)
+    covered: float = float("inf")
+
+
+@dataclass(frozen=True)
+class Region:
+    """An enclosure the analysis computed: every run from the box, at its times inside the
+    region's time range in the mode vector ``modes``, has its state in ``box``."""
+
+    t: tuple[float, float]
+    modes: tuple[tuple[str, str], ...]  # (automaton, mode)
+    box: tuple[tuple[float, float], ...]  # per variable, in the system's order

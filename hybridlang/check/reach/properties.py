@@ -23,7 +23,7 @@ from ..numeric.taylor import TM
 from .decide import Decider
 from .modes import ModeVector
 from .options import ReachOptions
-from .outcome import Abort
+from .outcome import Abort, Region
 
 # what a step that cannot decide an always / reachable property's condition says of it
 _UNSHOWN = {PropertyKind.ALWAYS: "cannot show it holds", PropertyKind.REACHABLE: "possibly reached"}
@@ -83,6 +83,7 @@ class Properties:
         self.props = props
         self.decider = decider
         self.opt = options
+        self.regions: list[Region] | None = [] if options.record_regions else None
 
     def check_region(
         self,
@@ -98,6 +99,8 @@ class Properties:
         (``instant``) or a step's segment. ``known``: models K <= 0 on the region's true points
         (``Decider.decide``); ``start``: the step's start, for a segment."""
         t_lo, t_hi = time.range()
+        if self.regions is not None:  # the region itself is an enclosure of the runs (check --flowpipe)
+            self.regions.append(Region((t_lo, t_hi), tuple(vector.names.items()), tuple(x.range() for x in state)))
         modes = vector.text
         depth = 0 if instant else self.opt.slice_depth
         for ps, cond in zip(self.props, vector.conditions):

@@ -1,0 +1,105 @@
+"""The flowpipe a check computed (``check --flowpipe F.json``): the enclosures of the reachable
+states, as time intervals with boxes.
+
+Where they come from. The reachability analysis checks every property on regions of the state
+space: each validated step's segment (its Taylor models over the step, for every initial value
+of the box), the states at instants, and at crossings the parts before and after the jump. A
+proof is sound only if these regions together hold every run at every time, so they are the
+enclosure the proof rests on (``ReachOptions.record_regions`` keeps them: check/reach/outcome.py
+``Region``). A region holds a run only at that run's own times inside it (after a jump whose
+instant depends on the initial value, runs enter and leave a region at different times).
+
+What is exported. A segment's box must hold every run at every time of its interval, whatever
+the run. So each exported segment is a region's time interval with the hull of the boxes of
+every region whose interval meets it: a run at a time t of the interval is, by the union
+property, in some region whose interval contains t, and that region meets the interval. The
+modes are those of the same regions. The enclosure holds up to ``covered``: the time up to which
+every box of the initial set was analysed (the horizon, unless an analysis stopped earlier).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..ir.nodes import System
+from .reach.outcome import Region
+
+
+@dataclass(frozen=True)
+class Segment:
+    t: tuple[float, float]
+    modes: dict[str, tuple[str, ...]]  # automaton -> the modes a run may be in during t
+    box: dict[str, tuple[float, float]]  # variable -> its enclosure during t (inf: unbounded)
+
+
+@dataclass(frozen=True)
+class Flowpipe:
+    """Segments in time order, covering [0, covered] (``complete``: up to the horizon)."""
+
+    segments: tuple[Segment, ...]
+    covered: float
+    horizon: float
+
+    @property
+    def complete(self) -> bool:
+        return self.covered >= self.horizon
+
+
+def flowpipe(system: System, regions: list[Region], covered: float, horizon: float) -> Flowpipe:
+    """The exported segments of ``regions`` (see the module docstring)."""
+    names = [v.name for v in system.variables]
+    keep = [r for r in regions if r.t[0] <= horizon]
+    if not keep:
+        return Flowpipe((), min(covered, horizon), horizon)
+    lo = np.array([r.t[0] for r in keep])
+    hi = np.minimum(np.array([r.t[1] for r in keep]), horizon)
+    boxes = np.array([[list(b) for b in r.box] for r in keep], dtype=float).reshape(len(keep), len(names), 2)
+    order = np.argsort(lo, kind="stable")
+    segments = []
+    for i in order.tolist():
+        meets = np.flatnonzero((lo <= hi[i]) & (hi >= lo[i]))
+        box_lo = boxes[meets, :, 0].min(axis=0)
+        box_hi = boxes[meets, :, 1].max(axis=0)
+        modes: dict[str, set[str]] = {}
+        for j in meets.tolist():
+            for automaton, mode in keep[j].modes:
+                modes.setdefault(automaton, set()).add(mode)
+        order_of = {a.name: a.mode_names for a in system.automata}
+        segments.append(
+            Segment(
+                (float(lo[i]), float(hi[i])),
+                {a: tuple(m for m in order_of.get(a, sorted(ms)) if m in ms) for a, ms in modes.items()},
+                {n: (float(box_lo[k]), float(box_hi[k])) for k, n in enumerate(names)},
+            )
+        )
+    return Flowpipe(tuple(segments), min(covered, horizon), horizon)
+
+
+def _number(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+def flowpipe_to_json(pipe: Flowpipe, spec: str) -> str:
+    data = {
+        "spec": spec,
+        "horizon": pipe.horizon,
+        "covered": pipe.covered,
+        "complete": pipe.complete,
+        "semantics": (
+            "every run, at every time t in a segment's interval with t <= covered, is in one of the segment's "
+            "modes with its state in the segment's box (null: unbounded)"
+        ),
+        "segments": [
+            {
+                "t": [s.t[0], s.t[1]],
+                "modes": {a: list(ms) for a, ms in s.modes.items()},
+                "box": {n: [_number(a), _number(b)] for n, (a, b) in s.box.items()},
+            }
+            for s in pipe.segments
+        ],
+    }
+    return json.dumps(data, indent=1, allow_nan=False) + "\n"
