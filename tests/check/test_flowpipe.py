@@ -49,7 +49,7 @@ def _runs(model, n: int, seed: int):
     rng = np.random.default_rng(seed)
     points = []
     for i in range(n):
-        pick = (lambda lo, hi: lo if i % 2 else hi) if i < 4 else (lambda lo, hi: float(rng.uniform(lo, hi)))
+        pick = (lambda lo, hi, odd=i % 2: lo if odd else hi) if i < 4 else (lambda lo, hi: float(rng.uniform(lo, hi)))
         start = {name: pick(s.low.value, s.high.value) for name, s in dims}
         params = {name: pick(r.low.value, r.high.value) for name, r in pars}
         points.append(model.simulate(set=start, params=params, dt=0.01))
