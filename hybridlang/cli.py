@@ -126,6 +126,11 @@ def build_parser() -> argparse.ArgumentParser:
     chk.add_argument("--json", metavar="FILE", help="write the verdicts as JSON")
     chk.add_argument("--cex-dir", metavar="DIR", help="write each counterexample or witness as DIR/PROPERTY.json")
     chk.add_argument(
+        "--plot",
+        metavar="FILE",
+        help="draw the reach sets the check computed, with a few simulated runs (.png, .pdf, .svg)",
+    )
+    chk.add_argument(
         "--flowpipe",
         metavar="FILE",
         help="write the enclosures of the reachable states the check computed (.json; docs/formats.md)",
@@ -213,6 +218,8 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         check_output_path(args.json, [args.file], suffixes=(".json",), option="--json")
     if args.flowpipe:
         check_output_path(args.flowpipe, [args.file], suffixes=(".json",), option="--flowpipe")
+    if args.plot:
+        check_output_path(args.plot, [args.file], suffixes=(".png", ".pdf", ".svg"), option="--plot")
     if args.cex_dir:
         _check_cex_dir(args.cex_dir)
     model = _load(args)
@@ -226,7 +233,7 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         order=args.order,
         step=args.step,
         max_boxes=args.max_boxes,
-        flowpipe=bool(args.flowpipe),
+        flowpipe=bool(args.flowpipe or args.plot),
     )
     if args.total_timeout is not None and not (math.isfinite(args.total_timeout) and args.total_timeout > 0):
         raise UsageError("--total-timeout must be a positive number of seconds")
@@ -290,6 +297,17 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         from .check.flowpipe import flowpipe_to_json
 
         atomic_write_text(args.flowpipe, flowpipe_to_json(pipe, args.file))
+    if args.plot and pipe is not None:
+        from .output.reachplot import plot_flowpipe
+
+        covers = "" if pipe.complete else f", covering t <= {pipe.covered:g} of {pipe.horizon:g}"
+        plot_flowpipe(
+            pipe.segments,
+            _corner_runs(model),
+            args.plot,
+            variables=model.variables,
+            title=f"{model.name} ({os.path.basename(args.file)}): reach sets{covers}",
+        )
     print(format_table(results), file=stdout)
     if not args.quiet:
         for path in cex_paths.values():
@@ -299,11 +317,35 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         if args.flowpipe and pipe is not None:
             reach = "" if pipe.complete else f"; it covers only t <= {pipe.covered:g} of {pipe.horizon:g}"
             print(f"wrote {args.flowpipe} ({len(pipe.segments)} segments{reach})", file=stdout)
+        if args.plot and pipe is not None:
+            print(f"wrote {args.plot}", file=stdout)
     return exit_status(results)
 
 
 class _TotalTimeout(BaseException):
     """Raised by the --total-timeout alarm (a BaseException, so no method's handler swallows it)."""
+
+
+def _corner_runs(model, count: int = 8) -> list:
+    """A few runs for a reach picture: from the corners of the declared sets (all low, all high),
+    the nominal values, and points drawn with a fixed seed."""
+    import numpy as np
+
+    from .sim.ensemble.lockstep import sample_initial
+
+    sets = {v.name: v.initial_set for v in model.system.variables if v.initial_set is not None}
+    ranges = {p.name: p.range for p in model.system.parameters.values() if p.range is not None}
+    runs = [model.simulate()]
+    for end in ("low", "high"):
+        start = {n: getattr(s, end).value for n, s in sets.items()}
+        values = {n: getattr(r, end).value for n, r in ranges.items()}
+        runs.append(model.simulate(set=start, params=values))
+    initial, drawn = sample_initial(model.system, max(0, count - len(runs)), 0)
+    for row, prow in zip(np.atleast_2d(initial), np.atleast_2d(drawn)):
+        runs.append(
+            model.simulate(set=dict(zip(model.variables, row.tolist())), params=dict(zip(model.parameters, prow.tolist())))
+        )
+    return runs
 
 
 def _check_cex_dir(path: str) -> None:

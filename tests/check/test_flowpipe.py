@@ -134,3 +134,23 @@ def test_the_flowpipe_file_validates_against_its_schema(tmp_path):
     jsonschema.Draft202012Validator(schema, registry=referencing.Registry().with_resources(resources)).validate(
         json.loads((tmp_path / "f.json").read_text())
     )
+
+
+def test_check_plot_draws_the_reach_sets_with_runs(tmp_path):
+    from matplotlib.collections import PolyCollection
+
+    from hybridlang.output.reachplot import flowpipe_figure
+
+    model = hybridlang.loads(TANK)
+    pipe = model.check(method="reach", flowpipe=True).flowpipe
+    runs = _runs(model, 3, seed=0)
+    fig = flowpipe_figure(pipe.segments, runs, variables=model.variables, title="tank")
+    (ax,) = fig.axes  # one variable against time
+    [boxes] = [c for c in ax.collections if isinstance(c, PolyCollection)]
+    assert len(boxes.get_paths()) == len(pipe.segments)
+    assert len(ax.lines) == len(runs)
+    spec = tmp_path / "tank.ha"
+    spec.write_text(TANK)
+    out = io.StringIO()
+    assert cli.run(["check", str(spec), "--method", "reach", "--plot", str(tmp_path / "r.png")], out, io.StringIO()) == 0
+    assert (tmp_path / "r.png").read_bytes().startswith(b"\x89PNG") and f"wrote {tmp_path / 'r.png'}" in out.getvalue()
