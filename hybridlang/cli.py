@@ -180,11 +180,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _load(args: argparse.Namespace):
-    """The model of ``args.file`` (the ``hybridlang.api`` facade, imported only when needed)."""
+def _load(args: argparse.Namespace, stderr: TextIO | None = None):
+    """The model of ``args.file`` (the ``hybridlang.api`` facade, imported only when needed);
+    the compiler's warnings (units that do not agree) go to ``stderr``."""
     from .api import load
 
-    return load(args.file, allow_imports_outside=args.allow_imports_outside)
+    model = load(args.file, allow_imports_outside=args.allow_imports_outside)
+    if stderr is not None:
+        for warning in model.system.warnings:
+            print(warning.render(), file=stderr)
+    return model
 
 
 def _sim_options(args: argparse.Namespace) -> SimOptions:
@@ -222,7 +227,7 @@ def run_check(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
         check_output_path(args.plot, [args.file], suffixes=(".png", ".pdf", ".svg"), option="--plot")
     if args.cex_dir:
         _check_cex_dir(args.cex_dir)
-    model = _load(args)
+    model = _load(args, stderr)
     options = CheckOptions(
         method=args.method,
         seed=args.seed,
@@ -414,7 +419,7 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
     if args.jobs != 1:
         raise UsageError("--jobs works with --sample N (a single run uses one process)")
     replay = _prepare_replay(args) if args.replay else None
-    model = _load(args)
+    model = _load(args, stderr)
     chosen = _plot_vars(model, args.plot_vars)
     if replay is not None:
         _replay_property(model, replay)
@@ -483,7 +488,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
     ]
     if clashing:
         raise UsageError(f"--sample draws its own initial states; it cannot be combined with {', '.join(clashing)}")
-    model = _load(args)
+    model = _load(args, stderr)
     chosen = _plot_vars(model, args.plot_vars)
     options = _sim_options(args)
     initial, params = sample_initial(model.system, args.sample, args.seed)
@@ -615,7 +620,7 @@ def run_graph(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int:
 
     if args.output:
         check_output_path(args.output, [args.file], suffixes=(".svg", ".png", ".pdf", ".dot"), option="-o")
-    model = _load(args)
+    model = _load(args, stderr)
     if not args.output:
         stdout.write(dot_text(model.system))
         return EXIT_OK

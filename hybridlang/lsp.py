@@ -32,7 +32,7 @@ FUNCTIONS = ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log",
 KEYWORDS = (
     "system", "import", "horizon", "const", "param", "var", "let", "automaton", "initial", "mode", "flow",
     "invariant", "jump", "when", "do", "scenario", "property", "always", "eventually", "reachable", "within",
-    "and", "or", "not", "implies", "if", "then", "else", "in", "true", "false", "time", "pi",
+    "and", "or", "not", "implies", "if", "then", "else", "in", "true", "false", "unit", "time", "pi",
 )  # fmt: skip
 _WORD = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
 
@@ -50,7 +50,8 @@ class Symbol:
 def compile_text(text: str, path: str) -> tuple[ir.System | None, list[Diagnostic]]:
     """The system of the document ``path`` with the text ``text``, or its errors."""
     try:
-        return compile_loaded(load_files(path, text=text, display=path)), []
+        system = compile_loaded(load_files(path, text=text, display=path))
+        return system, list(system.warnings)
     except SpecError as exc:
         return None, list(exc.diagnostics)
     except RecursionError:
@@ -58,7 +59,16 @@ def compile_text(text: str, path: str) -> tuple[ir.System | None, list[Diagnosti
 
 
 def symbols(system: ir.System) -> dict[str, Symbol]:
-    """Every declared name of ``system`` (modes as ``A.M``)."""
+    """Every declared name of ``system`` (modes as ``A.M``), with its unit where declared."""
+    out = _symbols(system)
+    for name, unit in system.units.items():
+        if name in out:
+            s = out[name]
+            out[name] = Symbol(s.name, s.kind, f"{s.text}, unit {unit}", s.span)
+    return out
+
+
+def _symbols(system: ir.System) -> dict[str, Symbol]:
     out: dict[str, Symbol] = {}
     for c in system.constants.values():
         out[c.name] = Symbol(c.name, "const", f"const **{c.name}** = {_number(c.value.value)}", c.span)

@@ -110,10 +110,19 @@ class Horizon:
 
 
 @dataclass(frozen=True)
+class Unit:
+    """``unit m/s^2``: (base unit, power) in the order written (``1`` contributes none)."""
+
+    factors: tuple[tuple[str, int], ...]
+    span: Span
+
+
+@dataclass(frozen=True)
 class Const:
     name: Name
     value: Expr
     span: Span
+    unit: Unit | None = None
 
 
 @dataclass(frozen=True)
@@ -122,6 +131,7 @@ class Param:
     value: Expr | None
     range: Range | None
     span: Span
+    unit: Unit | None = None
 
 
 @dataclass(frozen=True)
@@ -130,6 +140,7 @@ class Var:
     value: Expr | None
     range: Range | None
     span: Span
+    unit: Unit | None = None
 
 
 @dataclass(frozen=True)
@@ -137,6 +148,7 @@ class Let:
     name: Name
     value: Expr
     span: Span
+    unit: Unit | None = None
 
 
 @dataclass(frozen=True)

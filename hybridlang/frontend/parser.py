@@ -25,7 +25,7 @@ from .limits import MAX_NESTING, MAX_TOKENS, nesting_message, too_many_tokens_me
 KEYWORDS = frozenset(
     "system import horizon const param var let automaton initial mode flow invariant jump when do "
     "scenario property always eventually reachable within if then else and or not implies in "
-    "true false".split()
+    "true false unit".split()
 )
 BUILTIN_NAMES = frozenset({"pi", "time"})
 
@@ -376,6 +376,13 @@ def _syntax_error(exc: UnexpectedInput, source: SourceFile, friendly: dict[str, 
     return Diagnostic(None, str(exc), file=source.name)
 
 
+def _unit_of(children: list) -> tuple[list, ast.Unit | None]:
+    """A declaration's children without its trailing ``unit`` (and that unit)."""
+    if children and isinstance(children[-1], ast.Unit):
+        return children[:-1], children[-1]
+    return children, None
+
+
 MAX_EXPONENT = 400  # |exponent| beyond this is no double: 1e999 is refused, not turned into inf
 
 
@@ -428,27 +435,52 @@ class _Builder(Transformer):
         return ast.Horizon(children[0], self._span(meta))
 
     def const(self, meta, children):
-        return ast.Const(self._decl_name(children[0]), children[1], self._span(meta))
+        children, unit = _unit_of(children)
+        return ast.Const(self._decl_name(children[0]), children[1], self._span(meta), unit)
 
     def range(self, meta, children):
         return ast.Range(children[0], children[1], self._span(meta))
 
     def param(self, meta, children):
+        children, unit = _unit_of(children)
         rng = children[2] if len(children) > 2 else None
-        return ast.Param(self._decl_name(children[0]), children[1], rng, self._span(meta))
+        return ast.Param(self._decl_name(children[0]), children[1], rng, self._span(meta), unit)
 
     def param_range(self, meta, children):
-        return ast.Param(self._decl_name(children[0]), None, children[1], self._span(meta))
+        children, unit = _unit_of(children)
+        return ast.Param(self._decl_name(children[0]), None, children[1], self._span(meta), unit)
 
     def var(self, meta, children):
+        children, unit = _unit_of(children)
         rng = children[2] if len(children) > 2 else None
-        return ast.Var(self._decl_name(children[0]), children[1], rng, self._span(meta))
+        return ast.Var(self._decl_name(children[0]), children[1], rng, self._span(meta), unit)
 
     def var_range(self, meta, children):
-        return ast.Var(self._decl_name(children[0]), None, children[1], self._span(meta))
+        children, unit = _unit_of(children)
+        return ast.Var(self._decl_name(children[0]), None, children[1], self._span(meta), unit)
 
     def let(self, meta, children):
-        return ast.Let(self._decl_name(children[0]), children[1], self._span(meta))
+        children, unit = _unit_of(children)
+        return ast.Let(self._decl_name(children[0]), children[1], self._span(meta), unit)
+
+    def unit(self, meta, children):
+        factors = []
+        sign = 1
+        for child in children:
+            if isinstance(child, Token) and child.type == "MUL_OP":
+                sign = 1 if str(child) == "*" else -1
+                continue
+            base, power = child
+            if base != "1":
+                factors.append((base, sign * power))
+        return ast.Unit(tuple(factors), self._span(meta))
+
+    def unit_factor(self, meta, children):
+        base = str(children[0])
+        if children[0].type == "NUMBER" and base != "1":
+            raise SpecError.at(self._tok_span(children[0]), f"a unit is made of names of units and 1, not {base!r}")
+        power = int(str(children[1])) if len(children) > 1 else 1
+        return (base, power)
 
     def automaton(self, meta, children):
         name, items = self._decl_name(children[0]), children[1:]

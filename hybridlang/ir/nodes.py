@@ -415,6 +415,8 @@ class System:
     invariants: tuple[tuple[str, Condition], ...] = ()  # user-stated inductive strengthenings
     flow_owner: dict[str, str] = field(default_factory=dict)  # variable -> automaton giving its flows
     files: tuple[str, ...] = ()
+    units: dict[str, Any] = field(default_factory=dict)  # name -> its declared unit (ir/units.py Unit)
+    warnings: tuple[Any, ...] = ()  # the compiler's warnings (errors.Diagnostic): units that do not agree
 
     def variable(self, name: str) -> Variable:
         for v in self.variables:

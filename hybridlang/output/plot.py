@@ -246,13 +246,13 @@ def _draw_plane(ax: Axes, runs: Sequence[Run], ctx: _Context) -> None:
         elif (k := _mark_failure(ax, run, x, y)) is not None:
             ax.annotate(run.status.value, (x[k], y[k]), xytext=(8, -12), textcoords="offset points", color="red", fontsize=9)
     if ctx.mark is not None and runs and len(runs[0].samples.time):
-        t_mark, label = ctx.mark
+        t_mark, text = ctx.mark
         first = runs[0].samples
         xm, ym = np.interp(t_mark, first.time, first["x"]), np.interp(t_mark, first.time, first["y"])
         ax.plot([xm], [ym], marker="*", ms=16, color="red", mec="darkred", ls="none", zorder=7)
-        ax.annotate(label, (xm, ym), xytext=(9, -14), textcoords="offset points", color="red", fontsize=9)
+        ax.annotate(text, (xm, ym), xytext=(9, -14), textcoords="offset points", color="red", fontsize=9)
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set(xlabel="x [m]", ylabel="y [m]")
+    ax.set(xlabel=label(runs, "x"), ylabel=label(runs, "y"))
     ax.grid(True, alpha=0.3)
     colour = f"; colour = {ctx.chosen} mode" if ctx.chosen else ""
     modes = ax.legend(
@@ -303,14 +303,34 @@ def _draw_modes(ax: Axes, runs: Sequence[Run], ctx: _Context, automaton: str) ->
     ax.grid(True, axis="y", alpha=0.3)
 
 
+def unit_of(runs: Sequence[Run], name: str) -> str | None:
+    """The unit the spec declares for ``name`` (its text), if any."""
+    system = runs[0].samples.system if runs else None
+    unit = system.units.get(name) if system is not None else None
+    return str(unit) if unit is not None else None
+
+
+def label(runs: Sequence[Run], name: str) -> str:
+    """An axis label: the name and, where the spec declares one, its unit (``x [m]``)."""
+    unit = unit_of(runs, name)
+    return f"{name} [{unit}]" if unit is not None else name
+
+
+def shown_in_degrees(runs: Sequence[Run], name: str) -> bool:
+    """A heading ``phi`` in radians (declared so, or with no unit) is drawn in degrees."""
+    return name == "phi" and unit_of(runs, name) in (None, "rad")
+
+
 def _lower_variable(runs: Sequence[Run]) -> tuple[str, str, float] | None:
     """The variable for the lower time plot: (name, axis label, scale factor)."""
     variables = set.intersection(*(set(r.samples.variables) for r in runs))
     if "phi" in variables:
-        return "phi", "heading φ [deg]", 180 / np.pi
+        if shown_in_degrees(runs, "phi"):
+            return "phi", "heading φ [deg]", 180 / np.pi
+        return "phi", label(runs, "phi"), 1.0
     for name in ("v", "speed"):
         if name in variables:
-            return name, "speed [m/s]", 1.0
+            return name, label(runs, name), 1.0
     return None
 
 
@@ -397,7 +417,7 @@ def _time_figure(fig: Figure, runs: Sequence[Run], ctx: _Context) -> None:
                     label=name if i == 0 else None,
                 )
                 _mark_failure(ax, run, t, v)
-        ax.set_ylabel(group[0] if len(group) == 1 else "other variables")
+        ax.set_ylabel(label(runs, group[0]) if len(group) == 1 else "other variables")
         ax.grid(True, alpha=0.3)
         if len(group) > 1:
             ax.legend(fontsize=8, ncol=2)
@@ -478,7 +498,7 @@ def ensemble_figure(
         if failed.any():
             ax.plot(result.final[failed, ix], result.final[failed, iy], ls="none", label="failed runs", **FAIL)
         ax.set_aspect("equal", adjustable="datalim")
-        ax.set(xlabel="x [m]", ylabel="y [m]")
+        ax.set(xlabel=label(runs, "x"), ylabel=label(runs, "y"))
         ax.grid(True, alpha=0.3)
         ax.legend(handles=_mode_handles(ctx) + ax.get_legend_handles_labels()[0], fontsize=9, loc="best")
         ax.set_title(f"{len(runs)} trajectories (colour = {ctx.chosen} mode) and the final states of all {len(result):,} runs")
@@ -496,7 +516,7 @@ def ensemble_figure(
         axes[-1].set_xlabel("time [s]")
         axes[0].set_title(f"min - max and median of {len(runs)} runs (red: failed)", fontsize=11)
     hist = fig.add_subplot(cells[-1])
-    _draw_final_histogram(hist, result, variables[0] if variables[0] in names else names[0])
+    _draw_final_histogram(hist, result, variables[0] if variables[0] in names else names[0], runs)
     fig.suptitle(title, fontsize=14)
     return fig
 
@@ -512,25 +532,26 @@ def _draw_envelope(ax: Axes, runs: Sequence[Run], name: str) -> None:
         # a run at rest keeps its last value after its end; a failed run has none after its failure
         rows.append(np.interp(grid, t, v, right=v[-1] if run.ok else np.nan))
         if not run.ok:
-            ax.plot(t, v * (180 / np.pi if name == "phi" else 1.0), color="red", lw=1)
+            ax.plot(t, v * (180 / np.pi if shown_in_degrees(runs, name) else 1.0), color="red", lw=1)
     values = np.array(rows)
-    scale = 180 / np.pi if name == "phi" else 1.0
+    scale = 180 / np.pi if shown_in_degrees(runs, name) else 1.0
     with warnings.catch_warnings():  # instants after every run failed: no envelope there
         warnings.simplefilter("ignore", RuntimeWarning)
         lo, mid, hi = (np.nanmin(values, axis=0), np.nanmedian(values, axis=0), np.nanmax(values, axis=0))
     ax.fill_between(grid, lo * scale, hi * scale, color="tab:blue", alpha=0.25, lw=0, label="min - max")
     ax.plot(grid, mid * scale, color="tab:blue", lw=1.5, label="median")
-    ax.set_ylabel("heading φ [deg]" if name == "phi" else name)
+    ax.set_ylabel("heading φ [deg]" if shown_in_degrees(runs, name) else label(runs, name))
     ax.grid(True, alpha=0.3)
 
 
-def _draw_final_histogram(ax: Axes, result, name: str) -> None:
+def _draw_final_histogram(ax: Axes, result, name: str, runs: Sequence[Run]) -> None:
     j = list(result.variables).index(name)
-    scale = 180 / np.pi if name == "phi" else 1.0
+    degrees = shown_in_degrees(runs, name)
+    scale = 180 / np.pi if degrees else 1.0
     values = result.final[:, j] * scale
     ok = result.ok
     finite = np.isfinite(values)
-    what = "heading φ [deg]" if name == "phi" else name
+    what = "heading φ [deg]" if degrees else label(runs, name)
     shift = 0.0
     if finite.any():
         centre = float(np.median(values[finite]))

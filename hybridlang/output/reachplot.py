@@ -51,7 +51,12 @@ def flowpipe_figure(segments: Sequence, runs: Sequence[Run], *, variables: Seque
             ax.plot(run.samples["x"], run.samples["y"], color="black", lw=0.8)
         ax.autoscale_view()
         ax.set_aspect("equal", adjustable="datalim")
-        ax.set(xlabel="x", ylabel="y", title=f"reach set: {len(segments)} boxes; {len(runs)} simulated runs")
+        units = runs[0].samples.system.units if runs and runs[0].samples.system is not None else {}
+        ax.set(
+            xlabel=f"x [{units['x']}]" if "x" in units else "x",
+            ylabel=f"y [{units['y']}]" if "y" in units else "y",
+            title=f"reach set: {len(segments)} boxes; {len(runs)} simulated runs",
+        )
         ax.grid(True, alpha=0.3)
         cells = [grid[k, 1] for k in range(len(others))]
     else:
@@ -64,7 +69,8 @@ def flowpipe_figure(segments: Sequence, runs: Sequence[Run], *, variables: Seque
         for run in runs:
             ax.plot(run.samples.time, run.samples[name], color="black", lw=0.8)
         ax.autoscale_view()
-        ax.set_ylabel(name)
+        unit = runs[0].samples.system.units.get(name) if runs and runs[0].samples.system is not None else None
+        ax.set_ylabel(f"{name} [{unit}]" if unit is not None else name)
         ax.grid(True, alpha=0.3)
         axes.append(ax)
     if axes:

@@ -21,12 +21,12 @@ const R = (turn_ratio + 1) / (turn_ratio - 1) * b
 const turn_split = b / R
 
 automaton Controller {
-  var u1 = v0          # commanded rim speed, right wheel [m/s]
-  var u2 = v0          # commanded rim speed, left wheel [m/s]
-  var a1 = lambda1     # commanded acceleration of u1 [m/s^2]
-  var a2 = lambda2     # commanded acceleration of u2 [m/s^2]
+  var u1 = v0 unit m/s          # commanded rim speed, right wheel [m/s]
+  var u2 = v0 unit m/s          # commanded rim speed, left wheel [m/s]
+  var a1 = lambda1 unit m/s^2     # commanded acceleration of u1 [m/s^2]
+  var a2 = lambda2 unit m/s^2     # commanded acceleration of u2 [m/s^2]
   var dir = 1          # latched at a turn's start: +1 left, -1 right
-  var goal = 0         # latched at a turn's start: heading at which it ends [rad]
+  var goal = 0 unit rad         # latched at a turn's start: heading at which it ends [rad]
 
   initial mode Steering {
     flow { u1' = a1; u2' = a2 }

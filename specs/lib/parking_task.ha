@@ -5,20 +5,20 @@
 # A(0,0) - C(20,0) - E(14,6) - G(14,14); P_f = (14, 14, 90 deg).  Expected Controller modes:
 # Steering, Moving, Turning (left), Moving, Turning (right), Moving, Stationary.
 
-const b = 0.5        # half axle length [m]
-const v_d = 3        # desired speed [m/s]
-const v0 = 0         # initial speed [m/s]
-const lambda1 = 1.0  # steering / braking slope, right wheel [m/s^2]
-const lambda2 = 1.0  # steering / braking slope, left wheel [m/s^2]
+const b = 0.5 unit m        # half axle length [m]
+const v_d = 3 unit m/s        # desired speed [m/s]
+const v0 = 0 unit m/s         # initial speed [m/s]
+const lambda1 = 1.0 unit m/s^2  # steering / braking slope, right wheel [m/s^2]
+const lambda2 = 1.0 unit m/s^2  # steering / braking slope, left wheel [m/s^2]
 
 # The controller and the planner use the constants above: import them after.
 import "controller.ha"
 import "parking_planner.ha"
 
 # Pose of the robot's point P0; the initial set is the checker's: +-5 cm, +-0.5 deg.
-var x = 0 in [-0.05, 0.05]
-var y = 0 in [-0.05, 0.05]
-var phi = 0 in [-0.5 * pi / 180, 0.5 * pi / 180]
+var x = 0 in [-0.05, 0.05] unit m
+var y = 0 in [-0.05, 0.05] unit m
+var phi = 0 in [-0.5 * pi / 180, 0.5 * pi / 180] unit rad
 
 # Two parked cars on either side of the parking place x = 14, y <= 14.
 property parked_cars: always not (x in [15, 17] and y in [7, 14]) and not (x in [11, 13] and y in [7, 14])

@@ -9,14 +9,14 @@
 # make the loop critically damped (natural frequency 10 rad/s).
 import "kinematics.ha"
 
-const kp = 100
-const kd = 20
+const kp = 100 unit 1/s^2
+const kd = 20 unit 1/s
 
 automaton Wheels {
-  var e1 = 0    # right wheel error [m]
-  var e2 = 0    # left wheel error [m]
-  var v1 = v0   # right wheel rim speed [m/s]
-  var v2 = v0   # left wheel rim speed [m/s]
+  var e1 = 0 unit m    # right wheel error [m]
+  var e2 = 0 unit m    # left wheel error [m]
+  var v1 = v0 unit m/s   # right wheel rim speed [m/s]
+  var v2 = v0 unit m/s   # left wheel rim speed [m/s]
   initial mode Track {
     flow {
       e1' = v1 - u1

@@ -17,6 +17,7 @@ from .. import ast
 from ..loader import Loaded
 from .automata import Automata
 from .names import Context, Declarations, SymbolKind, span, suggest
+from .units import declared_units, unit_warnings
 
 
 class Compiler(Automata):
@@ -41,6 +42,16 @@ class Compiler(Automata):
         invariants = self._invariant_decls(decls)
         self.diag.raise_if_any()
         lets = {n: ir.Let(n, self._let_expr(n), self.symbols[n].span) for n in self.let_order}
+        units = declared_units(decls)
+        warnings = unit_warnings(
+            decls,
+            {
+                "automata": {a.name: a for a in automata},
+                "lets": {n: let.expr for n, let in lets.items()},
+                "properties": properties,
+            },
+            units,
+        )
         return ir.System(
             name=name,
             horizon=horizon,
@@ -54,6 +65,8 @@ class Compiler(Automata):
             invariants=invariants,
             flow_owner=flow_owner,
             files=tuple(str(f.path) for f in self.loaded.files),
+            units=units,
+            warnings=tuple(warnings),
         )
 
     def _let_expr(self, name: str) -> ir.Expr:
