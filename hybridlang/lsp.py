@@ -32,7 +32,7 @@ FUNCTIONS = ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log",
 KEYWORDS = (
     "system", "import", "horizon", "const", "param", "var", "let", "automaton", "initial", "mode", "flow",
     "invariant", "jump", "when", "do", "scenario", "property", "always", "eventually", "reachable", "within",
-    "and", "or", "not", "implies", "if", "then", "else", "in", "true", "false", "unit", "time", "pi",
+    "and", "or", "not", "implies", "if", "then", "else", "in", "true", "false", "unit", "picture", "time", "pi",
 )  # fmt: skip
 _WORD = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
 

@@ -208,6 +208,25 @@ class Assignment:
 
 
 @dataclass(frozen=True)
+class PictureItem:
+    """One thing a picture draws: a ``path`` through points, a ``box`` (two ranges, x then y), a
+    ``point``, or the ``colour`` of a mode (its ``name`` is then the mode, A.M)."""
+
+    kind: str
+    name: Name | ModeRef
+    values: tuple  # path, point: (x, y) expression pairs; box: two Ranges; colour: the colour text
+    span: Span
+
+
+@dataclass(frozen=True)
+class Picture:
+    """``picture { ... }``: what plots draw besides the runs."""
+
+    items: tuple[PictureItem, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: Name
     assignments: tuple[Assignment, ...]
@@ -232,7 +251,9 @@ class InvariantDecl:
     span: Span
 
 
-Declaration = SystemDecl | Import | Horizon | Const | Param | Var | Let | Automaton | Scenario | Property | InvariantDecl
+Declaration = (
+    SystemDecl | Import | Horizon | Const | Param | Var | Let | Automaton | Scenario | Property | InvariantDecl | Picture
+)
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ from .limits import MAX_NESTING, MAX_TOKENS, nesting_message, too_many_tokens_me
 KEYWORDS = frozenset(
     "system import horizon const param var let automaton initial mode flow invariant jump when do "
     "scenario property always eventually reachable within if then else and or not implies in "
-    "true false unit".split()
+    "true false unit picture".split()
 )
 BUILTIN_NAMES = frozenset({"pi", "time"})
 
@@ -525,6 +525,26 @@ class _Builder(Transformer):
 
     def reset(self, meta, children):
         return ast.Reset(self._name(children[0]), children[1], self._span(meta))
+
+    def picture(self, meta, children):
+        return ast.Picture(tuple(children), self._span(meta))
+
+    def picture_path(self, meta, children):
+        return ast.PictureItem("path", self._decl_name(children[0]), tuple(children[1:]), self._span(meta))
+
+    def picture_box(self, meta, children):
+        return ast.PictureItem("box", self._decl_name(children[0]), (children[1], children[2]), self._span(meta))
+
+    def picture_point(self, meta, children):
+        return ast.PictureItem("point", self._decl_name(children[0]), (children[1],), self._span(meta))
+
+    def picture_colour(self, meta, children):
+        automaton, mode, colour = children
+        ref = ast.ModeRef(self._name(automaton), self._name(mode), self._span(meta))
+        return ast.PictureItem("colour", ref, (str(colour)[1:-1],), self._span(meta))
+
+    def point(self, meta, children):
+        return (children[0], children[1])
 
     def scenario(self, meta, children):
         return ast.Scenario(self._decl_name(children[0]), tuple(children[1:]), self._span(meta))

@@ -400,6 +400,17 @@ class Scenario:
 
 
 @dataclass(frozen=True)
+class Drawn:
+    """Reference geometry a plot draws in the plane: a ``path`` through ``points``, a ``box``
+    (two points: its low and high corners), a ``point``."""
+
+    kind: str
+    name: str
+    points: tuple[tuple[float, float], ...]
+    span: Span
+
+
+@dataclass(frozen=True)
 class System:
     """A whole network of automata: what every backend reads."""
 
@@ -416,6 +427,8 @@ class System:
     flow_owner: dict[str, str] = field(default_factory=dict)  # variable -> automaton giving its flows
     files: tuple[str, ...] = ()
     units: dict[str, Any] = field(default_factory=dict)  # name -> its declared unit (ir/units.py Unit)
+    picture: tuple[Drawn, ...] = ()  # reference geometry for the plots (``picture { ... }``)
+    colours: dict[tuple[str, str], str] = field(default_factory=dict)  # (automaton, mode) -> colour
     warnings: tuple[Any, ...] = ()  # the compiler's warnings (errors.Diagnostic): units that do not agree
 
     def variable(self, name: str) -> Variable:

@@ -20,7 +20,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
+from matplotlib.patches import Patch, Rectangle
 
 from hybridlang.atomic import OutputError, atomic_write
 from hybridlang.sim.result import Run
@@ -124,6 +124,10 @@ def _context(runs: Sequence[Run], automata: Mapping[str, Sequence[str]]) -> _Con
     palette = mode_palette(len(distinct))
     of_name = {m: palette[i % len(palette)] for i, m in enumerate(distinct)}
     colours = {name: {m: of_name[m] for m in names} for name, names in modes.items()}
+    system = runs[0].samples.system if runs else None
+    for (automaton, mode), colour in (system.colours if system is not None else {}).items():
+        if automaton in colours:  # the spec's own colours (picture { colour A.M: "..." })
+            colours[automaton][mode] = colour
     stepped = [name for name, names in modes.items() if len(names) > 1]
     chosen = "Controller" if "Controller" in modes else (stepped[0] if stepped else next(iter(modes), None))
     return _Context(modes, colours, chosen, stepped)
@@ -232,7 +236,28 @@ def _mode_handles(ctx: _Context, alpha: float = 1.0) -> list[Patch]:
     return [Patch(color=c, alpha=alpha, label=m) for m, c in ctx.colours[ctx.chosen].items()]
 
 
+def draw_picture(ax: Axes, runs: Sequence[Run]) -> None:
+    """The spec's reference geometry (``picture { path ...; box ...; point ... }``) in the plane,
+    under the runs, each labelled with its name."""
+    system = runs[0].samples.system if runs else None
+    for item in system.picture if system is not None else ():
+        if item.kind == "path":
+            xs, ys = zip(*item.points)
+            ax.plot(xs, ys, color="0.45", ls="--", lw=1.2, marker="o", ms=4, zorder=1)
+            ax.annotate(item.name, item.points[0], xytext=(5, -12), textcoords="offset points", color="0.35", fontsize=9)
+        elif item.kind == "box":
+            (x0, y0), (x1, y1) = item.points
+            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor="0.8", edgecolor="0.4", hatch="//", zorder=1))
+            ax.annotate(
+                item.name, (0.5 * (x0 + x1), 0.5 * (y0 + y1)), ha="center", va="center", color="0.2", fontsize=9, zorder=2
+            )
+        else:
+            ax.plot(*item.points[0], marker="P", ms=11, color="0.25", zorder=2)
+            ax.annotate(item.name, item.points[0], xytext=(6, 6), textcoords="offset points", color="0.25", fontsize=9)
+
+
 def _draw_plane(ax: Axes, runs: Sequence[Run], ctx: _Context) -> None:
+    draw_picture(ax, runs)
     for i, run in enumerate(runs):
         x, y = run.samples["x"], run.samples["y"]
         if not len(x):
@@ -487,6 +512,7 @@ def ensemble_figure(
     if plane:
         grid = fig.add_gridspec(len(variables) + 1, 2, width_ratios=[1.25, 1])
         ax = fig.add_subplot(grid[:, 0])
+        draw_picture(ax, runs)
         for run in runs:
             x, y = run.samples["x"], run.samples["y"]
             if run.ok:

@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 
 from ..atomic import OutputError, atomic_write
 from ..sim.result import Run
+from .plot import draw_picture
 
 FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
 REACH: dict[str, Any] = {"facecolor": "tab:blue", "edgecolor": "tab:blue", "alpha": 0.25, "linewidth": 0.3}
@@ -46,6 +47,7 @@ def flowpipe_figure(segments: Sequence, runs: Sequence[Run], *, variables: Seque
     if plane:
         grid = fig.add_gridspec(max(1, len(others)), 2, width_ratios=[1.25, 1])
         ax = fig.add_subplot(grid[:, 0])
+        draw_picture(ax, runs)
         ax.add_collection(PolyCollection(_rectangles(segments, lambda s: s.box["x"], lambda s: s.box["y"]), **REACH))
         for run in runs:
             ax.plot(run.samples["x"], run.samples["y"], color="black", lw=0.8)

@@ -26,3 +26,8 @@ scenario Pc { x = 9; y = 1; phi = -pi / 2 }
 
 property stays_above: always y >= -3.5
 property converges: eventually (Controller.Stationary and abs(y - x) <= 0.5 and abs(phi - pi/4) <= 0.03) within 8
+
+# What the plots draw besides the runs (paper Figs. 12-13): the desired path y = x.
+picture {
+  path desired: (0, 0), (15, 15)
+}

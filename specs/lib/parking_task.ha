@@ -24,3 +24,12 @@ var phi = 0 in [-0.5 * pi / 180, 0.5 * pi / 180] unit rad
 property parked_cars: always not (x in [15, 17] and y in [7, 14]) and not (x in [11, 13] and y in [7, 14])
 property heading_bounds: always phi >= -0.05 and phi <= 2.53
 property parks: eventually (Controller.Stationary and abs(x - 14) <= 0.25 and abs(y - 14) <= 0.05 and abs(phi - pi/2) <= 0.03) within 16
+
+# What the plots draw besides the runs (paper Fig. 10): the planned path A - C - E - G, the two
+# parked cars beside the parking place (the regions of parked_cars) and the goal G.
+picture {
+  path planned: (Ax, Ay), (Cx, Cy), (Ex, Ey), (Gx, Gy)
+  box car_right: [15, 17], [7, 14]
+  box car_left: [11, 13], [7, 14]
+  point G: (Gx, Gy)
+}

@@ -40,6 +40,7 @@ class Compiler(Automata):
         properties = self._properties(decls, horizon)
         scenarios = self._scenarios(decls)
         invariants = self._invariant_decls(decls)
+        picture, colours = self._picture(decls, automata)
         self.diag.raise_if_any()
         lets = {n: ir.Let(n, self._let_expr(n), self.symbols[n].span) for n in self.let_order}
         units = declared_units(decls)
@@ -67,6 +68,8 @@ class Compiler(Automata):
             files=tuple(str(f.path) for f in self.loaded.files),
             units=units,
             warnings=tuple(warnings),
+            picture=picture,
+            colours=colours,
         )
 
     def _let_expr(self, name: str) -> ir.Expr:
@@ -163,6 +166,52 @@ class Compiler(Automata):
 
     # ------------------------------------------------------------ the rest
 
+    def _picture(self, decls: Declarations, automata) -> tuple[tuple[ir.Drawn, ...], dict[tuple[str, str], str]]:
+        """The reference geometry and the mode colours of ``picture`` blocks (constant
+        coordinates; colours that matplotlib knows, of modes that exist)."""
+        drawn: list[ir.Drawn] = []
+        colours: dict[tuple[str, str], str] = {}
+        modes = {a.name: a.mode_names for a in automata}
+        for decl, _ in decls:
+            if not isinstance(decl, ast.Picture):
+                continue
+            for item in decl.items:
+                if isinstance(item.name, ast.ModeRef):  # colour A.M: "..."
+                    ref, colour = item.name, item.values[0]
+                    automaton, mode = ref.automaton.name, ref.mode.name
+                    if automaton not in modes:
+                        self.diag.error(ref.automaton.span, f"unknown automaton {automaton!r}")
+                    elif mode not in modes[automaton]:
+                        self.diag.error(ref.mode.span, f"automaton {automaton!r} has no mode {mode!r}")
+                    elif not _is_colour(colour):
+                        self.diag.error(
+                            item.span, f"{colour!r} is not a colour (a name such as 'tab:orange' or 'navy', or '#rrggbb')"
+                        )
+                    else:
+                        colours[(automaton, mode)] = colour
+                    continue
+                name = item.name.name
+                what = f"{item.kind} {name!r}"
+                if item.kind == "box":
+                    x, y = item.values
+                    pairs = [(x.low, y.low), (x.high, y.high)]
+                else:
+                    pairs = list(item.values)
+                points = []
+                for px, py in pairs:
+                    vx, vy = (
+                        self._constant_value(px, f"a coordinate of {what}"),
+                        self._constant_value(py, f"a coordinate of {what}"),
+                    )
+                    if vx is not None and vy is not None:
+                        points.append((vx.value, vy.value))
+                if len(points) == len(pairs):
+                    if item.kind == "box" and not (points[0][0] <= points[1][0] and points[0][1] <= points[1][1]):
+                        self.diag.error(item.span, f"{what}: each range must be [low, high]")
+                        continue
+                    drawn.append(ir.Drawn(item.kind, name, tuple(points), item.span))
+        return tuple(drawn), colours
+
     def _horizon(self, decls: Declarations) -> ir.Value | None:
         for decl, _ in decls:
             if isinstance(decl, ast.Horizon):
@@ -229,3 +278,11 @@ def compile_loaded(loaded: Loaded) -> ir.System:
 
 
 __all__ = ["Compiler", "compile_loaded"]
+
+
+def _is_colour(text: str) -> bool:
+    """Whether the plots can draw in this colour (matplotlib is imported only for a spec that
+    names colours)."""
+    from matplotlib.colors import is_color_like
+
+    return bool(is_color_like(text))
