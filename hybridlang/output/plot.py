@@ -256,6 +256,42 @@ def draw_picture(ax: Axes, runs: Sequence[Run]) -> None:
             ax.annotate(item.name, item.points[0], xytext=(6, 6), textcoords="offset points", color="0.25", fontsize=9)
 
 
+def draw_property_regions(ax: Axes, runs: Sequence[Run]) -> None:
+    """The regions of the spec's properties that are boxes or half-planes in x and y
+    (output/regions.py): what an always property forbids in red, what a reachable or eventually
+    property aims at in green, each labelled with the property; drawn last, within the limits
+    the runs set (a half-plane is shaded up to them)."""
+    from .regions import property_regions
+
+    system = runs[0].samples.system if runs else None
+    if system is None:
+        return
+    regions = property_regions(system)
+    if not regions:
+        return
+    (xa, xb), (ya, yb) = ax.get_xlim(), ax.get_ylim()
+    for r in regions:
+        x0, x1 = max(r.x[0], xa), min(r.x[1], xb)
+        y0, y1 = max(r.y[0], ya), min(r.y[1], yb)
+        if x0 >= x1 or y0 >= y1:
+            continue
+        colour = "red" if r.forbidden else "green"
+        ax.add_patch(
+            Rectangle(
+                (x0, y0),
+                x1 - x0,
+                y1 - y0,
+                facecolor="none",
+                edgecolor=colour,
+                hatch="xx" if r.forbidden else "..",
+                lw=1.2,
+                alpha=0.6,
+                zorder=3,
+            )
+        )
+        ax.annotate(r.property, (x0, y1), xytext=(2, -10), textcoords="offset points", color=colour, fontsize=8, zorder=3)
+
+
 def _draw_plane(ax: Axes, runs: Sequence[Run], ctx: _Context) -> None:
     draw_picture(ax, runs)
     for i, run in enumerate(runs):
@@ -279,6 +315,7 @@ def _draw_plane(ax: Axes, runs: Sequence[Run], ctx: _Context) -> None:
     ax.set_aspect("equal", adjustable="datalim")
     ax.set(xlabel=label(runs, "x"), ylabel=label(runs, "y"))
     ax.grid(True, alpha=0.3)
+    draw_property_regions(ax, runs)
     colour = f"; colour = {ctx.chosen} mode" if ctx.chosen else ""
     modes = ax.legend(
         handles=_mode_handles(ctx),

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 
 from ..atomic import OutputError, atomic_write
 from ..sim.result import Run
-from .plot import draw_picture
+from .plot import draw_picture, draw_property_regions
 
 FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
 REACH: dict[str, Any] = {"facecolor": "tab:blue", "edgecolor": "tab:blue", "alpha": 0.25, "linewidth": 0.3}
@@ -52,6 +52,7 @@ def flowpipe_figure(segments: Sequence, runs: Sequence[Run], *, variables: Seque
         for run in runs:
             ax.plot(run.samples["x"], run.samples["y"], color="black", lw=0.8)
         ax.autoscale_view()
+        draw_property_regions(ax, runs)
         ax.set_aspect("equal", adjustable="datalim")
         units = runs[0].samples.system.units if runs and runs[0].samples.system is not None else {}
         ax.set(

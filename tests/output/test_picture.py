@@ -71,3 +71,40 @@ def test_the_paper_specs_draw_their_geometry():
     assert [d.name for d in parking.picture] == ["planned", "car_right", "car_left", "G"]
     following = hybridlang.load(ROOT / "specs" / "following.ha").system
     assert [d.name for d in following.picture] == ["desired"]
+
+
+def test_property_regions_that_are_boxes_or_half_planes_are_found():
+    from hybridlang.output.regions import property_regions
+
+    text = """system R
+const c = 2
+var x = 0
+var y = 0
+automaton A { initial mode M { flow { x' = 1; y' = 1 } } }
+property cars: always not (x in [1, c] and y in [3, 4]) and not (x in [5, 6] and y in [7, 8])
+property floor: always y >= -1
+property band: always x <= 9 and x >= -2
+property goal: reachable A.M and x in [1, 2] and y in [3, 3 + c]
+property other: always x * y <= 100
+property timed: always not (x in [0, time] and y in [0, 1])
+"""
+    found = [(r.property, r.forbidden, r.x, r.y) for r in property_regions(hybridlang.loads(text).system)]
+    inf = float("inf")
+    assert found == [
+        ("cars", True, (1.0, 2.0), (3.0, 4.0)),
+        ("cars", True, (5.0, 6.0), (7.0, 8.0)),
+        ("floor", True, (-inf, inf), (-inf, -1.0)),
+        ("band", True, (9.0, inf), (-inf, inf)),
+        ("band", True, (-inf, -2.0), (-inf, inf)),
+        ("goal", False, (1.0, 2.0), (3.0, 5.0)),
+    ]  # x * y and a bound on time are not boxes: not drawn
+
+
+def test_the_plane_draws_the_property_regions():
+    model = hybridlang.load(ROOT / "verification" / "tasks" / "parking_third_car.ha", allow_imports_outside=True)
+    run = model.simulate()
+    plane = figure_of([run], automata=model.automata).axes[0]
+    red = [p for p in plane.patches if isinstance(p, Rectangle) and p.get_hatch() == "xx"]
+    green = [p for p in plane.patches if isinstance(p, Rectangle) and p.get_hatch() == ".."]
+    assert len(red) == 4 and len(green) == 1  # parked_cars (two), third_car, car_behind; hits_third_car
+    assert {"third_car", "hits_third_car", "car_behind", "parked_cars"} <= {t.get_text() for t in plane.texts}
