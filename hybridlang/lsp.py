@@ -25,15 +25,13 @@ from urllib.parse import unquote, urlparse
 from .errors import Diagnostic, Span, SpecError
 from .frontend.compiler import compile_loaded
 from .frontend.loader import load_files
+from .frontend.parser import BUILTIN_NAMES
+from .frontend.parser import KEYWORDS as PARSER_KEYWORDS
 from .ir import nodes as ir
 from .ir.printer import to_source
 
-FUNCTIONS = ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log", "sqrt", "abs", "min", "max")
-KEYWORDS = (
-    "system", "import", "horizon", "const", "param", "var", "let", "automaton", "initial", "mode", "flow",
-    "invariant", "jump", "when", "do", "scenario", "property", "always", "eventually", "reachable", "within",
-    "and", "or", "not", "implies", "if", "then", "else", "in", "true", "false", "unit", "picture", "time", "pi",
-)  # fmt: skip
+FUNCTIONS = tuple(ir.FUNCTIONS)  # the spec's functions, as the compiler knows them
+KEYWORDS = tuple(sorted(PARSER_KEYWORDS | BUILTIN_NAMES))  # the grammar's keywords, pi and time
 _WORD = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
 
 
@@ -154,7 +152,7 @@ def lsp_range(span: Span):
     from lsprotocol import types
 
     line, col = span.source.position(span.start)
-    end_line, end_col = span.source.position(max(span.end, span.start + 1) if span.end <= span.start else span.end)
+    end_line, end_col = span.source.position(max(span.end, span.start + 1))
     return types.Range(types.Position(line - 1, col - 1), types.Position(end_line - 1, end_col - 1))
 
 

@@ -59,6 +59,7 @@ def flowpipe(system: System, regions: list[Region], covered: float, horizon: flo
     hi = np.minimum(np.array([r.t[1] for r in keep]), horizon)
     boxes = np.array([[list(b) for b in r.box] for r in keep], dtype=float).reshape(len(keep), len(names), 2)
     order = np.argsort(lo, kind="stable")
+    order_of = {a.name: a.mode_names for a in system.automata}
     segments = []
     for i in order.tolist():
         meets = np.flatnonzero((lo <= hi[i]) & (hi >= lo[i]))
@@ -68,7 +69,6 @@ def flowpipe(system: System, regions: list[Region], covered: float, horizon: flo
         for j in meets.tolist():
             for automaton, mode in keep[j].modes:
                 modes.setdefault(automaton, set()).add(mode)
-        order_of = {a.name: a.mode_names for a in system.automata}
         segments.append(
             Segment(
                 (float(lo[i]), float(hi[i])),

@@ -168,9 +168,7 @@ class Reachability:
             todo = state.open()
             if not todo or (k > 0 and deadline is not None and _time.perf_counter() > deadline):
                 break
-            goals = [
-                PropertyGoal(p.name, p.kind, subject.system.inline(p.condition.expr), property_bound(subject, p)) for p in todo
-            ]
+            goals = reach_goals(subject, todo)
             with state.working_on(todo, "reach" if k == 0 else f"reach at order {order}"):
                 summary = reach_or_unsupported(
                     subject.system,
@@ -205,6 +203,11 @@ class Reachability:
                 self.method,
                 f"Taylor-model flowpipes over the initial set ({boxes}{at}, {share:.2f} s each property's share)",
             )
+
+
+def reach_goals(subject, props: list[Property]) -> list[PropertyGoal]:
+    """The properties as reach decides them: each condition with its lets inlined, and its bound."""
+    return [PropertyGoal(p.name, p.kind, subject.system.inline(p.condition.expr), property_bound(subject, p)) for p in props]
 
 
 def reach_or_unsupported(system, goals: list[PropertyGoal], horizon: float, **kwargs) -> ReachSummary:

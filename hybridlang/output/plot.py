@@ -7,12 +7,13 @@ marker shape tell the runs apart. Rendering uses the Agg canvas only (no screen,
 from __future__ import annotations
 
 import io
+import math
 import os
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import numpy as np
 from matplotlib import colormaps
@@ -21,6 +22,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
+from matplotlib.transforms import blended_transform_factory
 
 from hybridlang.atomic import OutputError, atomic_write
 from hybridlang.sim.result import Run
@@ -56,19 +58,20 @@ def plot_runs(
     Raises OutputError for an unsupported extension or an unwritable target (nothing is written),
     ValueError when ``runs`` is empty.
     """
+    write_figure(path, lambda: figure_of(runs, automata=automata, title=title, mark=mark, variables=variables))
+
+
+def write_figure(path: str | os.PathLike, draw: Callable[[], Figure]) -> None:
+    """The figure ``draw()`` makes, written to ``path`` in the format its extension names (the
+    extension checked before anything is drawn), whole or not at all."""
     suffix = Path(path).suffix.lower()
     if suffix not in FORMATS:
         raise OutputError(
             f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; use one of {', '.join(FORMATS)}"
         )
-    fig = figure_of(runs, automata=automata, title=title, mark=mark, variables=variables)
     buffer = io.BytesIO()
-    fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
-
-    def write(handle: IO[bytes]) -> None:
-        handle.write(buffer.getvalue())
-
-    atomic_write(path, write)
+    draw().savefig(buffer, format=FORMATS[suffix], dpi=110)
+    atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
 
 
 def figure_of(
@@ -271,25 +274,41 @@ def draw_property_regions(ax: Axes, runs: Sequence[Run]) -> None:
         return
     (xa, xb), (ya, yb) = ax.get_xlim(), ax.get_ylim()
     for r in regions:
-        x0, x1 = max(r.x[0], xa), min(r.x[1], xb)
-        y0, y1 = max(r.y[0], ya), min(r.y[1], yb)
+        # a direction without any bound spans the axes whatever their final limits (axes fraction
+        # 0 to 1); otherwise data coordinates, an open end at the limit the runs set
+        full_x = r.x == (-math.inf, math.inf)
+        full_y = r.y == (-math.inf, math.inf)
+        x0, x1 = (0.0, 1.0) if full_x else (max(r.x[0], xa), min(r.x[1], xb))
+        y0, y1 = (0.0, 1.0) if full_y else (max(r.y[0], ya), min(r.y[1], yb))
         if x0 >= x1 or y0 >= y1:
             continue
+        transform = blended_transform_factory(ax.transAxes if full_x else ax.transData, ax.transAxes if full_y else ax.transData)
         colour = "red" if r.forbidden else "green"
+        hatch = "xx" if r.forbidden else ".."
         ax.add_patch(
             Rectangle(
                 (x0, y0),
                 x1 - x0,
                 y1 - y0,
+                transform=transform,
                 facecolor="none",
                 edgecolor=colour,
-                hatch="xx" if r.forbidden else "..",
+                hatch=hatch,
                 lw=1.2,
                 alpha=0.6,
                 zorder=3,
             )
         )
-        ax.annotate(r.property, (x0, y1), xytext=(2, -10), textcoords="offset points", color=colour, fontsize=8, zorder=3)
+        ax.annotate(
+            r.property,
+            (x0, y1),
+            xycoords=transform,
+            xytext=(2, -10),
+            textcoords="offset points",
+            color=colour,
+            fontsize=8,
+            zorder=3,
+        )
 
 
 def _draw_plane(ax: Axes, runs: Sequence[Run], ctx: _Context) -> None:
@@ -520,15 +539,7 @@ def plot_ensemble(
     coloured by mode, with the final states of all of ``result``'s runs; the envelope (min, median,
     max) of the chosen variables over time across ``runs``; a histogram of a final value over all
     runs. Failed runs are red. Written whole or not at all."""
-    suffix = Path(path).suffix.lower()
-    if suffix not in FORMATS:
-        raise OutputError(
-            f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; use one of {', '.join(FORMATS)}"
-        )
-    fig = ensemble_figure(result, runs, automata=automata, title=title, variables=variables)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
-    atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
+    write_figure(path, lambda: ensemble_figure(result, runs, automata=automata, title=title, variables=variables))
 
 
 def ensemble_figure(

@@ -5,10 +5,8 @@ against time: its time interval by a variable's range)."""
 
 from __future__ import annotations
 
-import io
 import os
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,11 +15,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 
-from ..atomic import OutputError, atomic_write
 from ..sim.result import Run
-from .plot import draw_picture, draw_property_regions
+from .plot import draw_picture, draw_property_regions, write_figure
 
-FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg"}
 REACH: dict[str, Any] = {"facecolor": "tab:blue", "edgecolor": "tab:blue", "alpha": 0.25, "linewidth": 0.3}
 
 
@@ -88,12 +84,4 @@ def plot_flowpipe(
     segments: Sequence, runs: Sequence[Run], path: str | os.PathLike, *, variables: Sequence[str], title: str
 ) -> None:
     """``flowpipe_figure`` written to ``path`` (.png, .pdf, .svg), whole or not at all."""
-    suffix = Path(path).suffix.lower()
-    if suffix not in FORMATS:
-        raise OutputError(
-            f"cannot write {path}: unsupported figure format {suffix or '(none)'!r}; use one of {', '.join(FORMATS)}"
-        )
-    fig = flowpipe_figure(segments, runs, variables=variables, title=title)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format=FORMATS[suffix], dpi=110)
-    atomic_write(path, lambda handle: handle.write(buffer.getvalue()))
+    write_figure(path, lambda: flowpipe_figure(segments, runs, variables=variables, title=title))

@@ -305,3 +305,24 @@ def test_a_claim_that_was_not_decided_is_not_shared():
         cex = Counterexample(name, props[name].kind, {"x": 0.0}, {}, 0.5, 0.4, (), -0.05, "claimed")
         assert validate_enclosure(model.system, props[name], cex, shared=shared).evidence is None
     assert shared.proved == {}
+
+
+def test_a_shared_proof_never_stands_for_a_claim_tightened_past_its_truth():
+    # from x0 = 0, x = t reaches 0.9 within 1 (shared, proved once) but never exceeds 1 there:
+    # `always not (x >= 1.0000001) within 1` holds on this run, and the claim that it fails must
+    # be refused although the enclosure of the same start and bound is already in the store
+    from hybridlang.check.evidence.validate import Enclosures
+
+    text = SHARED + "property just_past: always not (x >= 1.0000001) within 1\n"
+    model = hybridlang.loads(text)
+    props = {p.name: p for p in model.system.properties}
+    shared = Enclosures()
+
+    def claim(name: str) -> Counterexample:
+        return Counterexample(name, props[name].kind, {"x": 0.0}, {}, 1.0, 1.0, (), -1e-7, "claimed")
+
+    assert validate_enclosure(model.system, props["high"], claim("high"), shared=shared).evidence is not None
+    assert len(shared.proved) == 1
+    assert validate_enclosure(model.system, props["just_past"], claim("just_past"), shared=shared).evidence is None
+    assert validate(model.system, props["just_past"], claim("just_past"), shared=shared).evidence is None
+    assert len(shared.proved) == 1  # nothing was proved for it, nothing kept
