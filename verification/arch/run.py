@@ -4,13 +4,17 @@ check`` with its default options, one instance at a time and niced, beside Flow*
 same instance (flowstar/NAME.model) when a Flow* binary is given. Writes RESULTS.md (whole or not
 at all) and RESULTS.json.
 
-    python verification/arch/run.py [--only NAME] [--timeout S] [--jobs N] [--flowstar BIN]
+    python verification/arch/run.py [--only NAME] [--timeout S] [--jobs N] [--flowstar BIN] [--runners R]
 
 ``--timeout S`` (default 300) bounds each tool on each instance: hybridlang gets it as
 ``--total-timeout S`` (so that it reports what it decided and where its flowpipe stopped) and is
 killed at S + 60; Flow* is killed at S. ``--jobs N`` is passed to ``hybridlang check --jobs``
 (left out by default: the default options). The Flow* binary comes from ``--flowstar`` or the
-environment variable HYBRIDLANG_FLOWSTAR; without either, Flow* is skipped.
+environment variable HYBRIDLANG_FLOWSTAR; without either, Flow* is skipped. ``--runners R``
+(default 1) runs R of the campaign's processes at once, each hybridlang run and each Flow* run
+a task of its own, taken in the instances' order: with R = 2 on a 2-core machine, both tools run
+in the same campaign run, side by side, in about half the wall clock; user CPU stays comparable
+(each process's own rusage), wall clock and the load column show the sharing.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -296,6 +301,12 @@ def verdict_text(run: ToolRun) -> str:
     return text if run.status == "done" else f"{run.status} ({text})"
 
 
+def runners_text(runners: int) -> str:
+    if runners <= 1:
+        return "One process at a time"
+    return f"{runners} processes at a time (both tools' runs in one queue, in the instances' order)"
+
+
 def render(rows: list[Row], args: argparse.Namespace, started: str) -> str:
     lines = [
         "# ARCH-COMP NLN campaign: results",
@@ -303,8 +314,8 @@ def render(rows: list[Row], args: argparse.Namespace, started: str) -> str:
         f"Written by `python verification/arch/run.py` on {started}, per-instance timeout {args.timeout:g} s,",
         "hybridlang `check` with its default options (plus `--total-timeout`, `--json`, `--flowpipe`),",
         "Flow* 2.1.0 on the models of flowstar/ (its verdict is for the spec's first property only).",
-        "One process at a time, `nice -n 10`, on a shared 2-core machine: user CPU is the comparable",
-        "figure, wall clock depends on the load. The ratio is hybridlang's user CPU / Flow*'s.",
+        f"{runners_text(getattr(args, 'runners', 1))}, `nice -n 10`, on a shared 2-core machine: user CPU is the",
+        "comparable figure, wall clock depends on the load. The ratio is hybridlang's user CPU / Flow*'s.",
         "Specifications and sources: the header of each spec; published figures: PUBLISHED.md.",
         "",
         "The timeouts are wall clock (hybridlang's `--total-timeout`): on a loaded machine a niced",
@@ -349,9 +360,43 @@ def rerender(args: argparse.Namespace) -> int:
     raw = json.loads(args.from_json.read_text())
     rows = [row_of(r) for r in raw["rows"]]
     args.timeout = raw["timeout"]
+    args.runners = raw.get("runners", 1)
     atomic_write_text(args.out, render(rows, args, raw["started"]))
     print(f"wrote {args.out}")
     return 0
+
+
+def hybridlang_row(inst: Instance, args: argparse.Namespace) -> Row:
+    """hybridlang's run of one instance, with the measures read from its flowpipe."""
+    with tempfile.TemporaryDirectory(prefix="arch-hl-") as scratch:
+        work = Path(scratch)
+        row = Row(inst, run_hybridlang(inst, work, args.timeout, args.jobs), ToolRun(status="skipped"))
+        fp = work / "flowpipe.json"
+        if fp.exists():
+            data = json.loads(fp.read_text())
+            row.covered, row.horizon = data["covered"], data["horizon"]
+            row.quantity = quantity(inst, data)
+    return row
+
+
+def campaign(chosen: list[Instance], args: argparse.Namespace, binary: Path | None) -> list[Row]:
+    """Every chosen instance by both tools: ``args.runners`` processes at a time, the tasks
+    (hybridlang's run of an instance, then Flow*'s) taken in order; each line is printed as its
+    instance is complete."""
+    with ThreadPoolExecutor(max_workers=max(1, args.runners)) as pool:
+        tasks = [(pool.submit(hybridlang_row, i, args), pool.submit(run_flowstar, i, binary, args.timeout)) for i in chosen]
+        rows = []
+        for (mine, theirs), inst in zip(tasks, chosen):
+            row = mine.result()
+            row.flowstar = theirs.result()
+            h = row.hybridlang
+            rows.append(row)
+            print(
+                f"{inst.name:12s} hybridlang {verdict_text(h)} ({h.user:.1f} s user)  "
+                f"Flow* {verdict_text(row.flowstar)} ({row.flowstar.user:.1f} s user)  {row.quantity}",
+                flush=True,
+            )
+    return rows
 
 
 def main() -> int:
@@ -362,6 +407,9 @@ def main() -> int:
     parser.add_argument("--flowstar", type=Path, default=None, help="the Flow* 2.1.0 binary (default: $HYBRIDLANG_FLOWSTAR)")
     parser.add_argument("--no-flowstar", action="store_true", help="skip Flow*")
     parser.add_argument("--out", type=Path, default=HERE / "RESULTS.md", help="the report (default RESULTS.md here)")
+    parser.add_argument(
+        "--runners", type=int, default=1, help="processes of the campaign at once (default 1; 2 on a 2-core machine)"
+    )
     parser.add_argument(
         "--from-json", type=Path, default=None, help="render the report again from a RESULTS.json, running nothing"
     )
@@ -382,28 +430,12 @@ def main() -> int:
         print(f"Flow* binary {binary} not found: Flow* skipped", file=sys.stderr)
         binary = None
     started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    rows = []
-    for inst in chosen:
-        with tempfile.TemporaryDirectory(prefix="arch-hl-") as scratch:
-            work = Path(scratch)
-            h = run_hybridlang(inst, work, args.timeout, args.jobs)
-            row = Row(inst, h, ToolRun(status="skipped"))
-            fp = work / "flowpipe.json"
-            if fp.exists():
-                data = json.loads(fp.read_text())
-                row.covered, row.horizon = data["covered"], data["horizon"]
-                row.quantity = quantity(inst, data)
-        row.flowstar = run_flowstar(inst, binary, args.timeout)
-        rows.append(row)
-        print(
-            f"{inst.name:12s} hybridlang {verdict_text(h)} ({h.user:.1f} s user)  "
-            f"Flow* {verdict_text(row.flowstar)} ({row.flowstar.user:.1f} s user)  {row.quantity}",
-            flush=True,
-        )
+    rows = campaign(chosen, args, binary)
     atomic_write_text(args.out, render(rows, args, started))
     raw = {
         "started": started,
         "timeout": args.timeout,
+        "runners": args.runners,
         "rows": [
             {
                 "instance": asdict(r.instance),
