@@ -750,8 +750,14 @@ def _prepare_replay(args: argparse.Namespace):
         cex = read_counterexample(args.replay).counterexample
     except CounterexampleFileError as exc:
         raise UsageError(str(exc)) from None
+    if cex.may != "earliest" and (args.may, args.seed) not in (("earliest", 0), (cex.may, cex.seed)):
+        raise UsageError(
+            f"--replay fixes the run, and its may-jump policy ({cex.may}, seed {cex.seed}); leave out --may and --seed"
+        )
     args.set, args.param, args.until = list(cex.initial.items()), list(cex.params.items()), cex.until
     args.dt = replay_options(cex, SimOptions(dt=args.dt)).dt
+    if cex.may != "earliest":
+        args.may, args.seed = cex.may, cex.seed
     return cex
 
 

@@ -29,7 +29,7 @@ from .smt.bmc import check_bmc
 from .smt.induction import check_induction
 from .state import CheckState, property_bound
 from .subject import Subject, WithInputs, input_corners, switching_signals
-from .verdict import Bound, Counterexample, Method, Verdict
+from .verdict import Bound, Counterexample, EvidenceMethod, Method, Verdict
 
 FAIL = {
     PropertyKind.ALWAYS: Verdict.VIOLATED,
@@ -326,7 +326,9 @@ def reach_goals(subject, props: list[Property]) -> list[PropertyGoal]:
 def as_replayed(subject: Subject, prop: Property, cex: Counterexample) -> Counterexample:
     """The counterexample as ``simulate --replay`` will see it: the run's own first failing (or
     hitting) instant, jumps and explanation, instead of the instant a solver happened to pick."""
-    run = subject.simulate(set=cex.initial, params=cex.params, until=cex.until, dt=sample_interval(cex.until))
+    run = subject.simulate(
+        set=cex.initial, params=cex.params, until=cex.until, dt=sample_interval(cex.until), may=cex.may, seed=cex.seed
+    )
     outcome = property_outcome(run, prop, subject.system, cex.until)
     confirmed = outcome.holds if prop.kind is PropertyKind.REACHABLE else not outcome.holds
     if not confirmed or outcome.time is None:
@@ -343,4 +345,6 @@ def as_replayed(subject: Subject, prop: Property, cex: Counterexample) -> Counte
 def validated_text(cex: Counterexample) -> str:
     assert cex.evidence is not None  # a counterexample is reported only with its evidence
     t0, t1 = cex.evidence.time
+    if cex.evidence.method is EvidenceMethod.EXACT:
+        return f"{cex.explanation} (validated by an exact z3 model of the run: t = {t0:.6g})"
     return f"{cex.explanation} (validated by an enclosure of the run: t in [{t0:.6g}, {t1:.6g}])"

@@ -97,6 +97,9 @@ class Counterexample:
     # the constant signal of each input the run was simulated with (empty: the midpoints)
     # the signal of each input the run had where not its midpoint: a constant, or pieces ((from, value), ...)
     inputs: dict[str, float | Pieces] = field(default_factory=dict)
+    # the may-jump policy the run was simulated with (SimOptions.may, .seed; sim/may.py)
+    may: str = "earliest"
+    seed: int = 0
 
 
 @dataclass(frozen=True)

@@ -21,15 +21,17 @@ polynomial vector fields: locally Lipschitz, so it is *the* solution) and the qu
 ``z3enc.exists_in`` / ``holds_at`` / ``holds_right_of`` (all exact: roots of atoms of degree <= 2
 as algebraic numbers, a z3 quantifier beyond; never a relaxation):
 
-1. urgency: no guard of a jump of M_k holds at any tau in [0, d_k);
+1. urgency: no guard of an urgent jump of M_k holds at any tau in [0, d_k) (a may-jump's guard
+   does not stop the flow: the run may wait through its window, language.md 7.3);
 2. the taken jump J (the event's automaton, source and target; if several jumps of that mode
    share the target, any one of them with its own resets) is *enabled* at d_k: its guard holds at
    d_k or on every instant of some (d_k, d_k + eps). With 1. this makes d_k the infimum of the
    instants at which some guard holds (strict and non-strict comparisons alike, language.md 7.7
    "Strict and non-strict", item 5: "a jump is enabled when its guard holds at the instant or just
    after it");
-3. priority: every move before J in priority order (``ModeGraph.leaving``: the jumps of the
-   automata declared before J's, then the jumps of J's mode written before J) is *not* enabled at d_k, in the same sense
+3. priority: every urgent move before J in priority order (``ModeGraph.leaving``: the jumps of the
+   automata declared before J's, then the jumps of J's mode written before J) is *not* enabled at
+   d_k, in the same sense (a may-move enabled there may wait, so it does not take precedence)
    (neither at d_k nor on any right neighbourhood). A zero-time chain is a segment with d_k = 0,
    whose order starts again from the first automaton (7.4);
 4. invariants of M_k hold at every tau in [0, d_k) (7.6: at d_k the jumps are taken first; a
@@ -38,9 +40,12 @@ as algebraic numbers, a z3 quantifier beyond; never a relaxation):
    other variables unchanged; t_{k+1} = t_k + d_k; M_{k+1} = M_k with each automaton of J's parts
    in its target.
 
-These are the language's deterministic semantics (7.3-7.6; declaration order is the simulator's
-legitimate choice among simultaneous jumps, see ``validate.py``): from a fixed start there is at
-most one solution of 1.-5. for a given mode sequence, and it is the run. The failure, with T the
+These are the language's semantics (7.3-7.6; declaration order is the simulator's legitimate
+choice among simultaneous jumps, see ``validate.py``): without may-jumps, from a fixed start
+there is at most one solution of 1.-5. for a given mode sequence, and it is the run; a may-jump
+J taken at d_k is one choice the semantics allows (J enabled at d_k, no urgent guard before it,
+the invariants held), so every solution is a run, and z3 may choose d_k anywhere in the window
+(the candidate's float times are not used for it). The failure, with T the
 property's bound (``within``, else the horizon; taken from the IR's exact expression):
 
 * ``always P`` / ``reachable Q``: for some prefix of n jumps, a tau >= 0 in segment n with
@@ -49,7 +54,10 @@ property's bound (``within``, else the horizon; taken from the IR's exact expres
 * ``eventually P within T``: with the n jumps of the prefix at t_n <= T, not P on the closed
   [0, d_k] of every segment (the states before and after every jump), and the last segment
   reaches T: with L = T - t_n, no guard holds on [0, L] nor just after L (no jump at or before T
-  could bring a state where P holds), the invariants hold on [0, L), and not P on [0, L].
+  could bring a state where P holds), the invariants hold on [0, L), and not P on [0, L]. In a
+  segment with may-moves (the run may wait through their windows): no *urgent* guard on [0, L]
+  nor just after L, and the invariants on the closed [0, L] and just after L (none forces a
+  may-move at or before T).
 
 How it is solved. The jumps are solved one at a time: jump k alone (1.-5.) from the exact values
 found for jump k - 1 (rationals or algebraic numbers, asserted as equalities), so each query is
@@ -71,17 +79,20 @@ divisor not zero, a sqrt argument not negative) are asserted. Take a model and s
 on k that its s_k, t_k are the real run's state and time when it enters segment k in modes M_k.
 For k = 0 this is the start (every automaton in its initial mode at t = 0). Given it for k, the
 real run follows the unique solution of the flows, which is the closed form, while no jump is
-enabled and the invariants hold. By 1. and 2. d_k is the first instant at which a jump is enabled
-(the infimum of the instants at which some guard holds), and by 4. the invariants hold before it,
-so the real run reaches d_k and jumps there; the jumps enabled at d_k are those whose guard holds
-at d_k or just after it, and by 3. J is the first of them in declaration order, the one the
-semantics takes; by 5. s_{k+1} is the state after it. Hence the model's values are the real run's
-(which also shows there is at most one model of a prefix), the failure condition of the model
+enabled and the invariants hold. By 1. no urgent jump is enabled before d_k, and by 4. the
+invariants hold before it, so the real run may flow to d_k (waiting through the windows of its
+may-jumps); by 2. J is enabled at d_k. If J is urgent, d_k is the first instant at which an urgent
+jump is enabled (the infimum of the instants at which some urgent guard holds) and the run jumps
+there; by 3. J is the first urgent move enabled there in declaration order, the one the
+semantics takes, the may-moves enabled there waiting. If J is a may-jump, taking it at d_k is a
+choice the semantics allows (its window, no urgent move of higher priority enabled). By 5.
+s_{k+1} is the state after it. Hence the model's values are those of a real run (the only one
+for a prefix without may-jumps), the failure condition of the model
 holds at a state the real run visits at a time <= T (for ``eventually``: P fails at every state the
 real run visits up to T, and no jump at T brings another), and the property really fails (or the
 condition is really reached). Every constraint is exact: no comparison made weak, no ``!=``
-dropped, no tolerance, no floating point. Redundant lemmas (a positive dwell ends at a root of an
-atom of a current guard) and the pinned values only restrict the query: a model of the restricted
+dropped, no tolerance, no floating point. Redundant lemmas (a positive dwell ended by an urgent
+move ends at a root of an atom of a current urgent guard) and the pinned values only restrict the query: a model of the restricted
 query is a model of the exact one. ``unsat``, ``unknown``, a time-out, a flow
 without a polynomial closed form, an expression z3 cannot state exactly (``pi``, ``sin``, ...), a
 start outside its set or a jump sequence that does not follow the modes: not validated, with the
@@ -154,6 +165,7 @@ class _Segment:
     along: PolyEncoder
     jumps: list[tuple[ModeJump, Cond]]  # the moves out of its modes in priority order, guards along the segment
     guards: Cond  # some current guard holds
+    urgent: Cond  # some current guard of an urgent move holds (a may-move's does not stop the flow)
     invariant: Cond | None  # all invariants of the current modes hold (None: there are none)
 
 
@@ -175,6 +187,38 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         return refuse(f"not expressible exactly in z3: {exc}")
     except Refused as exc:
         return refuse(str(exc))
+    try:
+        evidence, reasons, timed_out, longest = _prefixes(run, attempts, deadline)
+        if evidence is None and not timed_out and any(move.jump.may for _, move in run.moves):
+            # the candidate's instants in the windows gave no failure: let z3 choose them
+            evidence, more, timed_out = _whole(run, attempts, deadline)
+            reasons += more
+    except NotPolynomial as exc:
+        return refuse(f"no polynomial closed form along the run: {exc}")
+    except Unsupported as exc:
+        return refuse(f"not expressible exactly in z3: {exc}")
+    if evidence is not None:
+        return Validation(evidence, "", _time.perf_counter() - started)
+    if timed_out:
+        reasons.append(f"out of time after {seconds:g} s")
+    what, does = {
+        "always": ("fail the property", "fails the property"),
+        "reachable": ("reach the condition", "reaches the condition"),
+        "eventually": ("miss the condition up to its bound", "misses the condition up to its bound"),
+    }[prop.kind.value]
+    if not reasons:  # every query unsat: the run from this start, along these jumps, does not fail
+        stops = f"; its jump {longest + 1} is not the run's next jump" if longest < len(run.moves) else ""
+        return refuse(
+            f"the exact run from {run.start_text} does not {what} along the candidate's jumps "
+            f"(z3: unsat for every prefix of its {_jumps(len(run.moves))}{stops})"
+        )
+    return refuse(f"not shown exactly that the run from {run.start_text} {does}: " + "; ".join(dict.fromkeys(reasons)), timed_out)
+
+
+def _prefixes(run: _ExactRun, attempts: list[int], deadline: float):
+    """The staged search over the prefixes ``attempts`` (module docstring, "How it is solved"):
+    (evidence or None, the reasons, whether it ran out of time, the longest prefix that follows
+    the rules). A may-move is tried first at the candidate's instant."""
     reasons: list[str] = []
     timed_out = False
     pins: list[z3.BoolRef] = []  # the exact values of the prefix's unknowns, jump by jump
@@ -185,7 +229,12 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
             while pinned < min(n, longest):  # stage by stage: each jump from the exact state before it
                 if _time.perf_counter() >= deadline:
                     raise _OutOfTime
-                answer, model, why = _solve(run.stage(pinned, pins), run.lemmas[pinned], deadline)
+                answer, model, why = z3.unknown, None, ""
+                near = run.near(pinned)
+                if near:  # a may-move: first at the candidate's instant (the run it found), then anywhere
+                    answer, model, why = _solve(run.stage(pinned, pins) + near, [], deadline)
+                if answer != z3.sat:
+                    answer, model, why = _solve(run.stage(pinned, pins), run.lemmas[pinned], deadline)
                 if answer == z3.sat:
                     pins += run.pins(model, pinned)
                     pinned += 1
@@ -211,7 +260,7 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
                 except Refused as exc:
                     reasons.append(str(exc))
                     continue
-                return Validation(evidence, "", _time.perf_counter() - started)
+                return evidence, reasons, False, longest
             if answer == z3.unknown:
                 reasons.append(f"z3 answered unknown ({why}) with {_jumps(n)}")
                 if why in ("timeout", "canceled", "out of time"):
@@ -219,28 +268,34 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         except _OutOfTime:
             timed_out = True
             break
-        except NotPolynomial as exc:
-            return refuse(f"no polynomial closed form along the run: {exc}")
-        except Unsupported as exc:
-            return refuse(f"not expressible exactly in z3: {exc}")
         except Refused as exc:
             reasons.append(str(exc))
         except z3.Z3Exception as exc:
             reasons.append(f"z3 failed with {_jumps(n)}: {exc}")
-    if timed_out:
-        reasons.append(f"out of time after {seconds:g} s")
-    what, does = {
-        "always": ("fail the property", "fails the property"),
-        "reachable": ("reach the condition", "reaches the condition"),
-        "eventually": ("miss the condition up to its bound", "misses the condition up to its bound"),
-    }[prop.kind.value]
-    if not reasons:  # every query unsat: the run from this start, along these jumps, does not fail
-        stops = f"; its jump {longest + 1} is not the run's next jump" if longest < len(run.moves) else ""
-        return refuse(
-            f"the exact run from {run.start_text} does not {what} along the candidate's jumps "
-            f"(z3: unsat for every prefix of its {_jumps(len(run.moves))}{stops})"
-        )
-    return refuse(f"not shown exactly that the run from {run.start_text} {does}: " + "; ".join(dict.fromkeys(reasons)), timed_out)
+    return None, reasons, timed_out, longest
+
+
+def _whole(run: _ExactRun, attempts: list[int], deadline: float):
+    """The whole query of each prefix, nothing pinned: z3 chooses the instants of the may-moves
+    in their windows together with the failure (a candidate whose own instants fail nothing may
+    still be a run that fails, at other instants). (evidence or None, the reasons, out of time)."""
+    reasons: list[str] = []
+    for n in attempts:
+        if n > len(run.moves):
+            continue
+        try:
+            answer, model, why = _solve(run.query(n), [], deadline)
+            if answer == z3.sat:
+                return run.evidence(model, n), reasons, False
+            if answer == z3.unknown:
+                reasons.append(f"z3 answered unknown ({why}) on the whole run with {_jumps(n)}")
+                if why in ("timeout", "canceled", "out of time"):
+                    return None, reasons, True
+        except Refused as exc:
+            reasons.append(str(exc))
+        except z3.Z3Exception as exc:
+            reasons.append(f"z3 failed with {_jumps(n)}: {exc}")
+    return None, reasons, False
 
 
 def _solve(constraints: list[z3.BoolRef], lemmas: list[z3.BoolRef], deadline: float):
@@ -427,9 +482,11 @@ class _ExactRun:
         along = PolyEncoder(encoder, polys, Poly((start, rational(1))))
         jumps = [(m, condition(m.jump.guard.expr, along)) for m in self.graph.leaving(self.vectors[k])]
         guards = Node(Op.OR, tuple(g for _, g in jumps)) if jumps else z3.BoolVal(False)
+        forcing = tuple(g for m, g in jumps if not m.jump.may)
+        urgent = Node(Op.OR, forcing) if forcing else z3.BoolVal(False)
         invariants = [c.expr for a in self.system.automata for c in a.mode(modes[a.name]).invariants]
         invariant = condition(conjunction(invariants), along) if invariants else None
-        self.segments.append(_Segment(modes, state, start, z3.Real(f"dwell@{k}"), polys, along, jumps, guards, invariant))
+        self.segments.append(_Segment(modes, state, start, z3.Real(f"dwell@{k}"), polys, along, jumps, guards, urgent, invariant))
         if k < len(self.moves):
             self._jump(k)
 
@@ -438,13 +495,32 @@ class _ExactRun:
         return Encoder(self.symbols, variables=end, time=seg.start + at, modes=seg.modes), end
 
     def _flows_to(self, seg: _Segment, length, *, closed_guards: bool = False) -> list[z3.BoolRef]:
-        """The run flows in ``seg`` from tau = 0 to ``length``: no guard before it, the invariants
-        before it (``closed_guards``: no guard at ``length`` either)."""
+        """The run flows in ``seg`` from tau = 0 to ``length``: no urgent guard before it (a
+        may-move's window may be waited through), the invariants before it (``closed_guards``: no
+        guard at ``length`` either, nor anywhere before it, may-moves' included)."""
         out = [length >= 0]
         if seg.jumps:
-            out.append(z3.Not(exists_in(seg.guards, length, self.symbols, closed=closed_guards)))
+            guards = seg.guards if closed_guards else seg.urgent
+            out.append(z3.Not(exists_in(guards, length, self.symbols, closed=closed_guards)))
         if seg.invariant is not None:
             out.append(z3.Not(exists_in(Node(Op.NOT, (seg.invariant,)), length, self.symbols, closed=False)))
+        return out
+
+    def _stays_to(self, seg: _Segment, length) -> list[z3.BoolRef]:
+        """The run stays in ``seg`` through tau = ``length`` (T) with no jump at or before it.
+        Without may-moves: no guard on [0, length] nor just after it, the invariants before it.
+        With them (the run may wait through their windows): no *urgent* guard on [0, length] nor
+        just after it, and the invariants on the closed [0, length] and just after it, so that no
+        invariant forces a may-move at or before T either (an invariant that fails just after T
+        would force one at T: ``x <= 3`` at x = 3)."""
+        if not any(m.jump.may for m, _ in seg.jumps):
+            out = self._flows_to(seg, length, closed_guards=True)
+            return out + ([z3.Not(holds_right_of(seg.guards, length))] if seg.jumps else [])
+        out = [length >= 0, z3.Not(exists_in(seg.urgent, length, self.symbols, closed=True))]
+        out.append(z3.Not(holds_right_of(seg.urgent, length)))
+        if seg.invariant is not None:
+            out.append(z3.Not(exists_in(Node(Op.NOT, (seg.invariant,)), length, self.symbols, closed=True)))
+            out.append(holds_right_of(seg.invariant, length))
         return out
 
     def _jump(self, k: int) -> None:
@@ -463,7 +539,8 @@ class _ExactRun:
         for index, (move, guard) in enumerate(seg.jumps):
             if _signature(move) != taken:
                 continue
-            before = [z3.Not(enabled(g)) for _, g in seg.jumps[:index]]
+            # (a may-move before it that is enabled too may wait: only urgent ones take precedence)
+            before = [z3.Not(enabled(g)) for m, g in seg.jumps[:index] if not m.jump.may]
             new = dict(move.jump.resets)
             values = [
                 nxt_state[v] == (end_encoder.real(self.system.inline(new[v])) if v in new else end[v])
@@ -473,14 +550,16 @@ class _ExactRun:
         out.append(z3.Or(*choices) if choices else z3.BoolVal(False))
         out.append(z3.Real(f"time@{k + 1}") == seg.start + d)
         self.steps.append(out)
-        self.lemmas.append(self._root_lemma(seg))
+        may = any(_signature(move) == taken and move.jump.may for move, _ in seg.jumps)
+        self.lemmas.append([] if may else self._root_lemma(seg))
 
     def _root_lemma(self, seg: _Segment) -> list[z3.BoolRef]:
-        """A positive dwell ends at a root of an atom of a current guard (true of the run: between
-        roots every atom keeps its truth value, and the guard false on [0, d) holds at d or just
-        after it). Redundant; it pins the dwell for nlsat."""
+        """A positive dwell that ends with an urgent move ends at a root of an atom of a current
+        urgent guard (true of the run: between roots every atom keeps its truth value, and the
+        urgent guards false on [0, d) hold at d or just after it). Redundant; it pins the dwell
+        for nlsat. A may-move is taken anywhere in its window: no lemma."""
         at = []
-        for atom in atoms_of(seg.guards):
+        for atom in atoms_of(seg.urgent):
             found = self.symbols.roots(atom.poly, poly_key(atom.poly))
             if found is None:
                 return []
@@ -497,6 +576,19 @@ class _ExactRun:
         if self.bound is not None:  # a jump past the bound is not needed (and for eventually not allowed)
             out.append(seg.start + seg.dwell <= self.bound)
         return out + self._sides()
+
+    def near(self, k: int) -> list[z3.BoolRef]:
+        """For a jump k that the candidate takes by a may-move: its instant within 1e-9 (relative)
+        of the candidate's, which chose it in the window (any instant of the window is a run; this
+        one is the run the candidate found to fail). Empty for an urgent move (its instant is the
+        first at which it is enabled)."""
+        time, move = self.moves[k]
+        if not move.jump.may or not math.isfinite(time):
+            return []
+        seg = self.segment(k)
+        slack = Fraction(1e-9) * max(Fraction(1), abs(Fraction(time)))
+        at = seg.start + seg.dwell
+        return [at >= rational(Fraction(time) - slack), at <= rational(Fraction(time) + slack)]
 
     def pins(self, model: z3.ModelRef, k: int) -> list[z3.BoolRef]:
         """The exact values of jump k's unknowns in ``model``: its dwell, the time and state after it."""
@@ -523,9 +615,7 @@ class _ExactRun:
                 out.append(z3.Not(exists_in(condition(self.condition, seg.along), seg.dwell, self.symbols, closed=True)))
             length = self.bound - last.start
             out += [tau == length]
-            out += self._flows_to(last, length, closed_guards=True)
-            if last.jumps:
-                out.append(z3.Not(holds_right_of(last.guards, length)))
+            out += self._stays_to(last, length)
             out.append(z3.Not(exists_in(condition(self.condition, last.along), length, self.symbols, closed=True)))
         else:
             target = self.condition if self.prop.kind is PropertyKind.REACHABLE else apply(Op.NOT, self.condition)

@@ -94,6 +94,10 @@ def validate(
     if exact.evidence is not None:
         return exact
     reasons.append(f"exact: {exact.reason}")
+    if cex.may != "earliest":
+        # the enclosure follows each may-jump at its first instant (``may_choices=False``), another run
+        reasons.append(f"enclosure: the run takes may-jumps by the {cex.may} policy, the enclosure at their first instants only")
+        return Validation(None, "; ".join(reasons), exact.seconds, exact.timed_out)
     for options in (ReachOptions(), ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
         left = deadline - _time.perf_counter()
         if left <= 0:
@@ -439,7 +443,7 @@ class Validator:
         self.out_of_time = ""  # set when a validation ran out of time: the next ones would too
 
     def __call__(self, cex: Counterexample, run: Run) -> Counterexample | str:
-        key = (tuple(sorted(cex.initial.items())), tuple(sorted(cex.params.items())))
+        key = (tuple(sorted(cex.initial.items())), tuple(sorted(cex.params.items())), cex.may, cex.seed)
         if key not in self.seen and self.out_of_time:
             return self.out_of_time
         if key not in self.seen:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from ...atomic import atomic_write_text
 from ...ir.inputs import Pieces
 from ...ir.nodes import Property, PropertyKind
-from ...sim.options import SimOptions
+from ...sim.options import MAY_POLICIES, SimOptions
 from ...sim.result import Run
 from ..subject import Subject, signal_expr
 from ..verdict import Counterexample, Evidence, EvidenceMethod
@@ -68,6 +68,7 @@ def counterexample_to_dict(cex: Counterexample, spec_path: str | os.PathLike[str
         "explanation": cex.explanation,
         **({"evidence": evidence_to_dict(cex.evidence)} if cex.evidence is not None else {}),
         **({"inputs": {k: _signal_json(v) for k, v in cex.inputs.items()}} if cex.inputs else {}),
+        **({"may": {"policy": cex.may, "seed": int(cex.seed)}} if cex.may != "earliest" else {}),
     }
 
 
@@ -167,6 +168,18 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
             out[name] = tuple(pieces)
         return out
 
+    def may_policy(value: object) -> tuple[str, int]:
+        """{"policy": one of MAY_POLICIES, "seed": an integer}: the may-jump policy of the run."""
+        if not isinstance(value, dict) or set(value) != {"policy", "seed"}:
+            raise bad(f"'may' must be an object with 'policy' and 'seed', got {_type(value)}")
+        policy = string("may.policy", value["policy"])
+        if policy not in MAY_POLICIES:
+            raise bad(f"'may.policy' must be one of {', '.join(MAY_POLICIES)}, got {policy!r}")
+        seed = value["seed"]
+        if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+            raise bad(f"'may.seed' must be a non-negative integer, got {_type(seed)}")
+        return policy, seed
+
     spec = string("spec", data["spec"])
     kind = string("kind", data["kind"])
     if kind not in KINDS:
@@ -218,6 +231,7 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
             modes=string("evidence.modes", ev["modes"]),
             summary=string("evidence.summary", ev["summary"]),
         )
+    policy = may_policy(data["may"]) if "may" in data else ("earliest", 0)
     cex = Counterexample(
         property=string("property", data["property"]),
         kind=PropertyKind(kind),
@@ -230,6 +244,8 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
         explanation=string("explanation", data["explanation"]),
         evidence=evidence,
         inputs=signals("inputs", data["inputs"]) if "inputs" in data else {},
+        may=policy[0],
+        seed=policy[1],
     )
     return spec, cex
 
@@ -271,6 +287,8 @@ def replay_options(cex: Counterexample, options: SimOptions) -> SimOptions:
         max_jumps_per_instant=options.max_jumps_per_instant,
         zeno_window=options.zeno_window,
         inputs=replay_signals(cex),
+        may=cex.may,
+        seed=cex.seed,
     )
 
 

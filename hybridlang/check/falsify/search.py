@@ -10,6 +10,11 @@ counterexample is confirmed, the run budget is spent or the deadline passes:
 4. a robustness-guided compass search (poll +-step along each axis, clipped to the box, halve
    the step when no poll improves) from the best points found so far.
 
+A system with may-jumps has more runs than its starts: at every point the search simulates the
+run of each may policy of ``MAY_POLICIES`` (the first instant of each window, the last, and
+``RANDOM_POLICIES`` seeded draws; sim/may.py) and keeps the worst. Each counts against the
+budget; a counterexample records its policy, so that ``--replay`` follows the same run.
+
 A run is a counterexample only when it confirms one: an ``always`` / ``eventually`` property
 fails with margin (robustness < -1e-6 * scale, scale = the largest comparison operand on the
 run, at least 1), or an ``eventually`` run stops with a failure (Zeno, invariant, non-finite)
@@ -42,6 +47,7 @@ MARGIN = 1e-6  # relative margin a violation or a hit needs (times the run's sca
 TIE = 1e-9  # relative time within which an event at the bound is a tie
 MAX_CORNER_DIMENSION = 10
 MAX_CANDIDATES = 4  # runs breaking the property that ``accept`` may reject before the search gives up
+RANDOM_POLICIES = 2  # seeded random may policies tried at each point of a system with may-jumps
 
 
 def sample_interval(until: float) -> float:
@@ -74,9 +80,17 @@ class FalsifyResult:
 
 
 class _Found(Exception):
-    def __init__(self, run: Run, outcome: Outcome):
+    def __init__(self, run: Run, outcome: Outcome, policy: tuple[str, int]):
         self.run = run
         self.outcome = outcome
+        self.policy = policy
+
+
+def may_policies(model: Subject) -> tuple[tuple[str, int], ...]:
+    """The (policy, seed) pairs of the runs the search makes at each point (module docstring)."""
+    if not model.system.may_jumps:
+        return (("earliest", 0),)
+    return (("earliest", 0), ("latest", 0), *(("random", k) for k in range(1, RANDOM_POLICIES + 1)))
 
 
 class _Spent(Exception):
@@ -137,6 +151,9 @@ class _Search:
         self.fixed = _fixed_values(model)
         self.nominal_u = self._nominal_u()
         self.initial_conditions = [model.system.inline(c.expr) for c in model.system.initial_conditions]
+        self.policies = may_policies(model)
+        self.policy = self.policies[0]  # the policy of the run being judged
+        self.runs = 0  # simulations made (the budget)
 
     def _nominal_u(self) -> tuple[float, ...]:
         initial, params = self.model.nominal()
@@ -170,14 +187,14 @@ class _Search:
         """A run that breaks the property on the simulator: ``_Found`` if it is accepted (validated,
         see validate.py), else the search goes on (at most MAX_CANDIDATES are looked at)."""
         if self.accept is not None:
-            answer = self.accept(_counterexample(self.prop, run, outcome, self.until), run)
+            answer = self.accept(_counterexample(self.prop, run, outcome, self.until, self.policy), run)
             if isinstance(answer, str):
                 self.rejected.append(answer)
                 if len(self.rejected) >= MAX_CANDIDATES:
                     raise _Spent("unvalidated")
                 return
             self.accepted = answer
-        raise _Found(run, outcome)
+        raise _Found(run, outcome, self.policy)
 
     def objective(self, run: Run, outcome: Outcome) -> float:
         """Smaller is closer to a counterexample; a confirmed one raises ``_Found``."""
@@ -211,18 +228,25 @@ class _Search:
         u = tuple(float(min(1.0, max(0.0, x))) for x in u)
         if u in self.cache:
             return self.cache[u]
-        if len(self.cache) >= self.budget:
+        if self.runs >= self.budget:
             raise _Spent("budget")
         if _time.monotonic() > self.deadline:
             raise _Spent("deadline")
         initial, params = self.point(u)
         if not self.in_initial_set(initial, params):  # a start outside ``initial COND`` is no run
+            self.runs += 1  # (it counts: the search must end)
             self.cache[u] = float("inf")
             return float("inf")
-        run = self.model.simulate(set=initial, params=params, until=self.until + self.tie, dt=self.dt)
-        outcome = property_outcome(run, self.prop, self.model.system, self.until)
         self.cache[u] = float("inf")  # counts against the budget even if it is the counterexample
-        value = self.objective(run, outcome)
+        value = float("inf")
+        for k, (policy, seed) in enumerate(self.policies):
+            if k and (self.runs >= self.budget or _time.monotonic() > self.deadline):
+                break
+            self.policy = (policy, seed)
+            self.runs += 1
+            run = self.model.simulate(set=initial, params=params, until=self.until + self.tie, dt=self.dt, may=policy, seed=seed)
+            outcome = property_outcome(run, self.prop, self.model.system, self.until)
+            value = min(value, self.objective(run, outcome))
         self.cache[u] = value
         if self.best is None or value < self.best[0]:
             self.best = (value, u)
@@ -264,7 +288,7 @@ class _Search:
             if not improved:
                 step /= 2
 
-    def run(self, seed: int) -> tuple[Run, Outcome] | str:
+    def run(self, seed: int) -> tuple[Run, Outcome, tuple[str, int]] | str:
         rng = np.random.default_rng(seed)
         n = len(self.dims)
         try:
@@ -283,7 +307,7 @@ class _Search:
             while True:
                 self.compass(tuple(rng.random(n)), rng)
         except _Found as found:
-            return found.run, found.outcome
+            return found.run, found.outcome, found.policy
         except _Spent as spent:
             return spent.why
 
@@ -311,8 +335,8 @@ def falsify_search(
     seconds = _time.monotonic() - search.start
     cex = None
     if isinstance(found, tuple):
-        run, outcome = found
-        cex = search.accepted or _counterexample(prop, run, outcome, search.until)
+        run, outcome, _policy = found
+        cex = search.accepted or _counterexample(prop, run, outcome, search.until, found[2])
         stopped_by = "found"
         best_rob = outcome.robustness
         best_u = next(u for u, v in search.cache.items() if v == float("inf"))
@@ -322,7 +346,7 @@ def falsify_search(
         best_rob = -best_value if prop.kind is PropertyKind.REACHABLE else best_value
     initial, params = search.point(best_u)
     best_point = {d.name: (initial if d.kind is ValueKind.VAR else params)[d.name] for d in search.dims}
-    return FalsifyResult(cex, len(search.cache), seconds, best_rob, best_point, stopped_by, tuple(search.rejected))
+    return FalsifyResult(cex, search.runs, seconds, best_rob, best_point, stopped_by, tuple(search.rejected))
 
 
 def falsify(model: Subject, prop: Property | str, *, budget_runs: int, seed: int, deadline_s: float) -> Counterexample | None:
@@ -344,7 +368,9 @@ def _property(model: Subject, prop: Property | str) -> Property:
     raise KeyError(f"no property {prop!r} (properties: {known})")
 
 
-def _counterexample(prop: Property, run: Run, outcome: Outcome, until: float) -> Counterexample:
+def _counterexample(
+    prop: Property, run: Run, outcome: Outcome, until: float, policy: tuple[str, int] = ("earliest", 0)
+) -> Counterexample:
     return Counterexample(
         property=prop.name,
         kind=prop.kind,
@@ -355,4 +381,6 @@ def _counterexample(prop: Property, run: Run, outcome: Outcome, until: float) ->
         events=tuple((float(e.time), e.automaton, e.source, e.target) for e in run.events),
         robustness=float(outcome.robustness),
         explanation=outcome.explanation,
+        may=policy[0],
+        seed=policy[1],
     )

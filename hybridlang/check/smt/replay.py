@@ -11,6 +11,7 @@ import z3
 from ...ir.nodes import Op, Property, PropertyKind, walk
 from ...sim.result import Status
 from ..falsify.monitor import Outcome, Trace, monitor, monitor_trace
+from ..falsify.search import may_policies
 from ..subject import Subject, WithInputs
 from ..verdict import Counterexample
 from .unrolling import Unrolling
@@ -84,21 +85,33 @@ def confirm(subject: Subject, prop: Property, found: Candidate, horizon: float |
     if found.inputs is None:
         return None  # the inputs take different values at different jumps: not a run of constant signals
     model: Subject = WithInputs(subject, found.inputs) if found.inputs else subject
-    system = subject.system
+    for policy in may_policies(subject):  # z3 may take a may-jump anywhere in its window
+        confirmed = _confirm_with(model, prop, found, horizon, policy)
+        if confirmed is not None:
+            return confirmed
+    return None
+
+
+def _confirm_with(
+    model: Subject, prop: Property, found: Candidate, horizon: float | None, policy: tuple[str, int]
+) -> Counterexample | None:
+    """``confirm`` with the runs of one may policy (``policy``: SimOptions.may and .seed)."""
+    system = model.system
+    may, seed = policy
     if prop.kind is PropertyKind.EVENTUALLY:
         assert horizon is not None  # eventually has a time bound (check_bmc)
         until = float(horizon)
-        run = model.simulate(set=found.initial, params=found.params, until=until, dt=until / 4000)
+        run = model.simulate(set=found.initial, params=found.params, until=until, dt=until / 4000, may=may, seed=seed)
         if run.status not in (Status.COMPLETED, Status.AT_REST, Status.INVARIANT):
             return None  # Zeno, blow-up: not the run z3 found
         outcome = monitor(run, prop, system, until)
         if outcome.holds or not _same_jumps(found, run, prefix=False):
             return None
-        return _record(prop, found, run, until, _time(outcome), outcome.robustness)
+        return _record(prop, found, run, until, _time(outcome), outcome.robustness, policy)
     t = found.time
     delta = 1e-6 * max(1.0, abs(t))
     for until in (t, t + delta):
-        run = model.simulate(set=found.initial, params=found.params, until=until, dt=0)
+        run = model.simulate(set=found.initial, params=found.params, until=until, dt=0, may=may, seed=seed)
         trace = Trace.from_run(run, system)
         if run.status is Status.AT_REST and run.time < t:
             trace = trace.extended(np.array([t]))  # nothing changes any more: the last state holds
@@ -112,7 +125,7 @@ def confirm(subject: Subject, prop: Property, found: Candidate, horizon: float |
         else:
             seen, robust = not outcome.holds, outcome.robustness < -margin
         if seen and (robust or _same_jumps(found, run, prefix=True)):
-            return _record(prop, found, run, until, _time(outcome), outcome.robustness)
+            return _record(prop, found, run, until, _time(outcome), outcome.robustness, policy)
     return None
 
 
@@ -137,7 +150,7 @@ def _same_jumps(found: Candidate, run, *, prefix: bool) -> bool:
     return all(a[1:] == b[1:] and abs(a[0] - b[0]) <= 1e-6 * (1 + abs(a[0])) for a, b in zip(found.events, replayed, strict=True))
 
 
-def _record(prop, found: Candidate, run, until: float, at: float, rob: float) -> Counterexample:
+def _record(prop, found: Candidate, run, until: float, at: float, rob: float, policy: tuple[str, int]) -> Counterexample:
     events = tuple((e.time, e.automaton, e.source, e.target) for e in run.events if e.time <= at + 1e-9 * (1 + abs(at)))
     return Counterexample(
         property=prop.name,
@@ -150,4 +163,6 @@ def _record(prop, found: Candidate, run, until: float, at: float, rob: float) ->
         robustness=rob,
         inputs=dict(found.inputs or {}),
         explanation=f"bmc: z3 found a run with {jumps_text(len(found.jumps))}; the simulator reproduces it ({run.status.value})",
+        may=policy[0],
+        seed=policy[1],
     )
