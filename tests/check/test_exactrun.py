@@ -15,7 +15,7 @@ from paths import ROOT
 
 import hybridlang
 from hybridlang.check.evidence.exactrun import validate_exact
-from hybridlang.check.verdict import Counterexample, EvidenceMethod
+from hybridlang.check.verdict import Counterexample, EvidenceMethod, Verdict
 
 TASKS = ROOT / "verification" / "tasks"
 
@@ -622,3 +622,37 @@ def test_the_simulators_candidates_are_validated_exactly_when_real(path, name, r
         assert found.counterexample is not None and found.counterexample.evidence.method is EvidenceMethod.EXACT, found.rejected
     else:
         assert found.counterexample is None
+
+
+# ---------------------------------------------------------------- a start that already fails
+
+ROTATION = """system Rotation
+horizon 4
+var x = 1 in [0.99, 1]
+var y = 0
+automaton R {
+  initial mode P { flow { x' = -y; y' = x }; invariant y >= 0; jump N may when y <= 0 }
+  mode N { flow { x' = -y; y' = x }; invariant y <= 0; jump P may when y >= 0 }
+}
+property tight: always x^2 + y^2 <= 0.999
+property exact: always x^2 + y^2 <= 1
+property seen: reachable x >= 0.995
+"""
+
+
+def test_a_start_that_fails_is_evidence_without_a_closed_form():
+    model = _model(ROTATION)
+    # x' = -y, y' = x has no polynomial closed form: only the start can be shown exactly
+    _inside(_validate(model, "tight", initial={"x": 1.0, "y": 0.0}, time=0.0), 0.0, 0.0)
+    _inside(_validate(model, "seen", initial={"x": 0.996, "y": 0.0}, time=0.0), 0.0, 0.0)
+    # x^2 + y^2 = 1 meets the bound exactly; 0.99^2 < 0.999 does not fail at the start
+    _refused(_validate(model, "exact", initial={"x": 1.0, "y": 0.0}, time=0.0))
+    _refused(_validate(model, "tight", initial={"x": 0.99, "y": 0.0}, time=0.0))
+    _refused(_validate(model, "seen", initial={"x": 0.994, "y": 0.0}, time=0.0))
+
+
+def test_a_start_outside_its_modes_invariant_is_not_taken_as_failing():
+    model = _model(ROTATION.replace("var y = 0", "var y = 0 in [-0.1, 0]"))
+    # y = -0.05 breaks P's invariant y >= 0: no reading of the semantics needs that state visited
+    _refused(_validate(model, "tight", initial={"x": 1.0, "y": -0.05}, time=0.0))
+    assert model.check(method="falsify")[0].verdict is Verdict.VIOLATED

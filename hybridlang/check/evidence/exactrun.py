@@ -187,6 +187,9 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         return refuse(f"not expressible exactly in z3: {exc}")
     except Refused as exc:
         return refuse(str(exc))
+    at_start = _fails_at_start(run, deadline)
+    if at_start is not None:
+        return Validation(at_start, "", _time.perf_counter() - started)
     try:
         evidence, reasons, timed_out, longest = _prefixes(run, attempts, deadline)
         if evidence is None and not timed_out and any(move.jump.may for _, move in run.moves):
@@ -213,6 +216,41 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
             f"(z3: unsat for every prefix of its {_jumps(len(run.moves))}{stops})"
         )
     return refuse(f"not shown exactly that the run from {run.start_text} {does}: " + "; ".join(dict.fromkeys(reasons)), timed_out)
+
+
+def _fails_at_start(run: _ExactRun, deadline: float) -> Evidence | None:
+    """The evidence of a start that already fails an ``always`` property (hits a ``reachable``
+    one) at t = 0, in its initial modes, before any jump: the state of every run at t = 0. Shown
+    by z3 on the exact start alone, so the flows need no closed form (a rotation, a Van der Pol
+    oscillator). None where it does not (or z3 cannot tell in time)."""
+    if run.prop.kind not in (PropertyKind.ALWAYS, PropertyKind.REACHABLE):
+        return None
+    if run.bound is not None and run.bound_float is not None and run.bound_float < 0:
+        return None
+    target = run.condition if run.prop.kind is PropertyKind.REACHABLE else apply(Op.NOT, run.condition)
+    state = {v: rational(run.initial[v]) for v in run.system.variable_names}
+    # (the start in its modes' invariants too: a state every reading of the semantics visits)
+    invariants = [c.expr for a in run.system.automata for c in a.mode(run.modes[0][a.name]).invariants]
+    try:
+        encoder = Encoder(run.symbols, variables=state, time=rational(0), modes=run.modes[0])
+        holds = [encoder.boolean(target), *(encoder.boolean(run.system.inline(i)) for i in invariants)]
+    except (NotPolynomial, Unsupported):
+        return None
+    answer, _model, _why = _solve([*run.fixed, *holds, *run.symbols.side, *(c for c, _ in run.symbols.obligations)], [], deadline)
+    if answer != z3.sat:
+        return None
+    modes = ", ".join(f"{a}.{m}" for a, m in run.modes[0].items())
+    what = "fails" if run.prop.kind is PropertyKind.ALWAYS else "holds"
+    return Evidence(
+        method=EvidenceMethod.EXACT,
+        time=(0.0, 0.0),
+        state={v: (float(run.initial[v]), float(run.initial[v])) for v in run.system.variable_names},
+        modes=modes,
+        summary=(
+            f"validated: the start {run.start_text} itself {what} the condition at t = 0 in {modes}, "
+            "shown by z3 on its exact values (no flow needed)"
+        ),
+    )
 
 
 def _prefixes(run: _ExactRun, attempts: list[int], deadline: float):
