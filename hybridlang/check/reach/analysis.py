@@ -156,7 +156,16 @@ class Reach:
         tally = self.tally
         regions = self.properties.regions or []
         return BoxOutcome(
-            decided, reasons, aborted, tally.steps, tally.max_jumps, all_rest and aborted is None, paths, regions, covered
+            decided,
+            reasons,
+            aborted,
+            tally.steps,
+            tally.max_jumps,
+            all_rest and aborted is None,
+            paths,
+            regions,
+            covered,
+            self.properties.blocking,
         )
 
     def covered_so_far(self) -> float:
@@ -195,15 +204,13 @@ class Reach:
         raise Abort(f"more than {self.opt.max_chain} jumps at one instant (Zeno)", split_may_help=False)
 
     def _entered(self, branch: Branch, vector: ModeVector) -> bool:
-        """The invariants hold on entering the modes. With choices, where they may fail the runs
-        may stop (``may_block``), and a branch on which one surely fails holds no run; with
-        urgent jumps only, they must hold."""
+        """The invariants on entering the modes: where they may fail the runs may stop there
+        (``may_block``; their states at this instant were checked), and a branch on which one
+        surely fails holds no run past this instant."""
         for inv in vector.invariants:
             truth = self.decider.decide(inv, branch.state, branch.time)
             if truth is True:
                 continue
-            if not vector.choices:
-                raise Abort(f"an invariant of {vector.text} may fail on entry", split_may_help=False)
             self.properties.may_block(vector.text, branch.time)
             if truth is False:
                 return False
@@ -391,11 +398,12 @@ class Reach:
                 stack.append(self.jump(start, gathered.transition, in_place=True))
 
     def _advance(self, branch: Branch, vector: ModeVector, field_fn: VectorField, st: Step, t_seg: TM) -> float | None:
-        """Move the branch to the end of a step on which no urgent guard may hold (the invariants
-        hold on it, the properties are checked); the next step's length. With choices, the
-        invariants bound the stay instead: where they may fail runs may have to jump (or stop:
-        ``may_block``), and None when a condition of the stay surely fails at the step's end
-        (no run stays past it)."""
+        """Move the branch to the end of a step on which no urgent guard may hold (the properties
+        are checked on it); the next step's length. The invariants bound the stay: where they may
+        fail runs may have to jump (with choices) or stop (``may_block``: an eventually property
+        is then not shown; the states the runs reached count, and the flowpipe followed past
+        them is a superset of them), and None when a condition of the stay surely fails at the
+        step's end (no run stays past it)."""
         decide = self.decider.decide
         for inv in vector.invariants:
             if decide(inv, st.segment, t_seg) is True:
@@ -403,8 +411,8 @@ class Reach:
             by_rate = self.decider.by_rate(inv, vector.flows, branch.state, branch.time, st.segment, t_seg)
             if decide(by_rate, st.segment, t_seg) is True:
                 continue
-            if not vector.choices:
-                raise Abort(f"cannot show an invariant of {vector.text} holds", split_may_help=True)
+            # runs may stop here, at the invariant, with no jump (none may be taken on this step
+            # without choices): the states they reached count, the flowpipe past them is a superset
             if not any(decide(c.guard, st.segment, t_seg) is True for c in vector.choices):
                 self.properties.may_block(vector.text, t_seg)
         start = StepStart(branch.state, branch.time, vector.flows)
@@ -414,7 +422,7 @@ class Reach:
         self.properties.check_region(vector, st.segment, t_seg, instant=False, start=start, known=known)
         branch.state = self.stepper.carry(branch, st, field_fn, vector.flows, t_seg)
         branch.time = branch.time.add_scalar(st.h)
-        if vector.choices and any(decide(c, branch.state, branch.time) is False for c in vector.stay):
+        if any(decide(c, branch.state, branch.time) is False for c in vector.stay):
             return None  # (no run is at the end state: nothing to check there)
         known = self._stay_known(vector, branch.state, branch.time)
         self.properties.check_region(vector, branch.state, branch.time, instant=True, known=known)

@@ -55,6 +55,7 @@ class BoxOutcome:
     # the time up to which they enclose every run from the box (the horizon unless aborted)
     regions: list = field(default_factory=list)
     covered: float = float("inf")
+    blocking: str = ""  # where runs may stop at an invariant (the regions past it are a superset)
 
 
 @dataclass(frozen=True)

@@ -101,6 +101,7 @@ class Properties:
         self.regions: list[Region] | None = [] if options.record_regions else None
         self.coordinates = coordinates  # what the models' normalized variables stand for (record_models)
         self.branch: Branch | None = None  # the branch being followed
+        self.blocking = ""  # where runs may stop at an invariant (may_block): a formula is then not shown
 
     def check_region(
         self,
@@ -256,6 +257,8 @@ class Properties:
         ``text`` where no jump need be enabled: an eventually property not yet satisfied on the
         branch is not shown (such a run ends without it)."""
         t_lo, t_hi = time.range()
+        where = f"a run may stop at an invariant of {text} near t in [{t_lo:.4g}, {t_hi:.4g}] with no jump surely enabled"
+        self.blocking = self.blocking or where
         for ps in self.props:
             if ps.kind is PropertyKind.EVENTUALLY and not ps.satisfied and ps.ok and t_lo <= ps.bound:
                 ps.ok = False

@@ -37,6 +37,12 @@ def decide_box_formulas(
     params.update({n: Interval(lo, hi) for n, (lo, hi) in fixed.items() if n in system.parameters})
     consts = interval_constants(system)
     for goal in formulas:
+        if outcome.blocking:
+            # a run that stops has no states past it, while the regions there are a superset:
+            # a formula is read on whole runs, so none is shown
+            outcome.decided[goal.name] = False
+            outcome.reasons[goal.name] = outcome.blocking
+            continue
         atoms = tl.atoms(goal.formula)
         recorded = {id(a): k for a, k in zip(atoms, goal.atoms, strict=True)}
         decision = decide_formula(system, goal.formula, outcome.regions, params=params, consts=consts, recorded=recorded)
