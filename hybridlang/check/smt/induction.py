@@ -1,8 +1,9 @@
 """Unbounded proofs by induction: ``always P`` (and ``reachable P`` as ``always not P``) for all time.
 
 A candidate invariant I is a conjunction of *conjuncts*: the top-level conjuncts of P and of every
-``invariant NAME: COND`` the spec states. I is an inductive invariant when, checked by z3 on exact
-rationals,
+``invariant NAME: COND`` the spec states (and, where these give no proof, bounds on the initial set
+of the polynomials every flow conserves: ``integrals.py``). I is an inductive invariant when,
+checked by z3 on exact rationals,
 
 1. **init**: every initial state (every value in the initial sets and parameter ranges, time 0,
    the initial modes) satisfies I;
@@ -57,6 +58,7 @@ from ...ir.symbolic import NotDifferentiable
 from ..numeric.interval import DomainError
 from ..verdict import Bound, Method, PropertyResult, Verdict
 from .conjuncts import Atom, Conjunct, Recast, atoms, split_conjuncts
+from .integrals import first_integrals, integral_conjuncts
 from .prover import QUERY_SLICE, Failure, Out, Prover, Stats
 from .z3enc import Unsupported
 
@@ -98,6 +100,12 @@ def check_induction(system: System, prop: Property, *, timeout_s: float = 30.0) 
         if obligation is not None:
             return result(Verdict.UNKNOWN, f"induction: {obligation}", prover.stats)
         where = prover.implies_everywhere(current, goal)
+        if where is not None:  # again with the first integrals' bounds (a proof without them costs nothing more)
+            found = integral_conjuncts(system, first_integrals(system, prover.flows))
+            if found:
+                more = [Conjunct(label, prover.recast(e)) for label, e in found]
+                current, dropped = _houdini(prover, more + candidates)
+                where = prover.implies_everywhere(current, goal)
     except Out:
         return result(Verdict.UNKNOWN, "induction: out of time")
     except (Unsupported, NotDifferentiable, DomainError) as exc:
@@ -119,7 +127,9 @@ def check_induction(system: System, prop: Property, *, timeout_s: float = 30.0) 
 
 
 def _candidates(system: System, prover: Prover, safe: Expr) -> list[Conjunct]:
-    """The candidate conjuncts: of the property, of each stated invariant, of each mode's invariant."""
+    """The candidate conjuncts: of the property, of each stated invariant, of each mode's invariant
+    (where they do not prove it, ``check_induction`` adds the bounds of the flows' first
+    integrals on the initial set: ``integrals.py``)."""
     candidates = [Conjunct("property", prover.recast(e)) for e in split_conjuncts(safe)]
     for name, cond in system.invariants:
         candidates += [Conjunct(f"invariant {name}", prover.recast(e)) for e in split_conjuncts(system.inline(cond.expr))]
@@ -173,7 +183,9 @@ def _origins(conjuncts: list[Conjunct]) -> str:
         )
     )
     modes = len({label for label in labels if label.startswith("invariant of ")})
+    integrals = list(dict.fromkeys(label for label in labels if label.startswith("the first integral ")))
     parts = ["the property"] if "property" in labels else []
+    parts += integrals
     if stated:
         parts.append(f"invariant{'s' if len(stated) != 1 else ''} {', '.join(stated)}")
     if modes:
