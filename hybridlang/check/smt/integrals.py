@@ -23,11 +23,10 @@ conjunct (``induction.py``).
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Mapping
 from fractions import Fraction
 
-from ...ir.evaluate import EvaluationError, evaluate
+from ...ir.exact import NotRational, exact_value
 from ...ir.nodes import Expr, Op, System, apply, num
 from ...ir.polynomial import Monomial, NotAPolynomial, Poly, add, exact_constants, from_expr, mul, to_expr
 
@@ -62,24 +61,23 @@ def first_integrals(system: System, flows: Mapping[int, Mapping[str, Expr]]) -> 
 
 def integral_conjuncts(system: System, integrals: list[Poly]) -> list[tuple[str, Expr]]:
     """For each integral H: ``H <= c`` and ``H >= d`` with c, d its largest and smallest values on
-    samples of the initial box, widened (candidates: induction checks them on the initial set)."""
+    samples of the initial box, computed exactly (a bound met at a corner is kept exactly:
+    SpaceEx's bouncing ball, whose energy is greatest at the top of its box), and again widened
+    (candidates: induction checks them on the initial set and drops the ones that fail)."""
     samples = _initial_samples(system)
     out: list[tuple[str, Expr]] = []
+    if not samples:
+        return out
     for h in integrals:
         expr = to_expr(h)
-        values = []
-        for point in samples:
-            try:
-                values.append(float(evaluate(expr, variables=point)))
-            except (EvaluationError, ArithmeticError, ValueError):
-                continue
-        if not values or not all(math.isfinite(v) for v in values):
-            continue
+        values = [_value(h, point) for point in samples]
         lo, hi = min(values), max(values)
-        slack = 1e-3 * max(hi - lo, abs(hi), abs(lo), 1e-12)
+        slack = Fraction(1, 1000) * max(hi - lo, abs(hi), abs(lo), Fraction(1, 10**12))
         text = f"the first integral {poly_text(h)}"
-        out.append((text, apply(Op.LE, expr, num(_round(hi + slack, up=True)))))
-        out.append((text, apply(Op.GE, expr, num(_round(lo - slack, up=False)))))
+        for c in (hi, _short(hi + slack, up=True)):
+            out.append((text, apply(Op.LE, expr, num(c))))
+        for d in (lo, _short(lo - slack, up=False)):
+            out.append((text, apply(Op.GE, expr, num(d))))
     return out
 
 
@@ -178,22 +176,38 @@ def _null_space(columns: list[list[Poly]]) -> list[list[Fraction]]:
 # ---------------------------------------------------------------- the initial box
 
 
-def _initial_samples(system: System) -> list[dict[str, float]]:
+def _initial_samples(system: System) -> list[dict[str, Fraction]]:
+    """Exact points of the initial box: a grid of it (for at most 3 variables), else its corners;
+    none where a bound has no exact rational value."""
     axes = []
-    for v in system.variables:
-        if v.initial_set is not None:
-            lo, hi = float(v.initial_set.low.value), float(v.initial_set.high.value)
-        else:
-            lo = hi = float(v.nominal.value)
-        axes.append((v.name, lo, hi))
+    try:
+        for v in system.variables:
+            if v.initial_set is not None:
+                lo, hi = exact_value(v.initial_set.low.expr, system), exact_value(v.initial_set.high.expr, system)
+            else:
+                lo = hi = exact_value(v.nominal.expr, system)
+            axes.append((v.name, lo, hi))
+    except NotRational:
+        return []
     count = GRID if len(axes) <= 3 else 2
     grids = [[lo + (hi - lo) * i / (count - 1) for i in range(count)] if hi > lo else [lo] for _, lo, hi in axes]
     return [dict(zip((a[0] for a in axes), point, strict=True)) for point in itertools.product(*grids)]
 
 
-def _round(x: float, *, up: bool) -> Fraction:
+def _value(h: Poly, point: Mapping[str, Fraction]) -> Fraction:
+    total = Fraction(0)
+    for m, c in h.items():
+        term = c
+        for (_, name), k in m:
+            term *= point[name] ** k
+        total += term
+    return total
+
+
+def _short(x: Fraction, *, up: bool) -> Fraction:
     """A short rational at or beyond x (outward, in the direction ``up``)."""
-    q = Fraction(x).limit_denominator(10**6)
-    while (q < Fraction(x)) if up else (q > Fraction(x)):
-        q += Fraction(1, 10**6) if up else -Fraction(1, 10**6)
+    q = x.limit_denominator(10**6)
+    step = Fraction(1, 10**6)
+    while (q < x) if up else (q > x):
+        q += step if up else -step
     return q
