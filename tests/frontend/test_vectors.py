@@ -74,6 +74,16 @@ automaton P { initial mode R { flow { x' = A * x + B * u } } }
     }
 
 
+def test_an_index_may_be_a_constant_expression():
+    spec = """system S
+const n = 3
+const m = n - 1
+var x[3] = [1, 2, 3]
+automaton P { initial mode R { flow { x[n]' = x[m] - x[n - 2]; x[1]' = 0; x[2 ^ 1]' = 0 } } }
+"""
+    assert _flows(hybridlang.loads(spec).system) == {"x[1]": "0", "x[2]": "0", "x[3]": "x[2] - x[1]"}
+
+
 ENTRIES = """system S
 horizon 3
 var x[3] = [1, 0, 0.5] in [[0.9, 1.1], [0, 0], [0.4, 0.6]]
@@ -204,7 +214,27 @@ MISTAKES = [
     ("let b = A[1, 3]", 5, 14, "index 3 is out of range: 'A' is a 2x2 matrix (columns 1 to 2)"),
     ("let b = A[1]", 5, 9, "'A' is a 2x2 matrix: index it as A[i, j]"),
     ("let b = y[1]", 5, 9, "'y' is not a vector or a matrix: it has no entries to index"),
-    ("let b = x[k]", 5, 11, "an index is a whole number written as such (x[2]), not 'k'"),
+    (
+        "let b = x[k]",
+        5,
+        11,
+        "an index is a whole number or a constant expression of one (x[2], x[n - 1]), not 'k': "
+        "'k' is not a constant declared above it",
+    ),
+    (
+        "const h = 1 / 2\nlet b = x[h + 1]",
+        6,
+        11,
+        "an index is a whole number or a constant expression of one (x[2], x[n - 1]), not 'h + 1': it is 3/2, not a whole number",
+    ),
+    ("const n = 3\nlet b = x[n]", 6, 11, "index 3 is out of range: 'x' is a vector of 2 (entries 1 to 2)"),
+    (
+        "let b = x[y]",
+        5,
+        11,
+        "an index is a whole number or a constant expression of one (x[2], x[n - 1]), not 'y': "
+        "'y' is not a constant declared above it",
+    ),
     ("let b = x * x", 5, 9, "cannot multiply a vector of 2 by a vector of 2 (for the dot product write dot(x, y))"),
     ("let b = y * A[1]", 5, 13, "'A' is a 2x2 matrix: index it as A[i, j]"),
     (

@@ -71,6 +71,8 @@ class Scalarizer:
                     self.const_values[id(decl)] = value
                     if not value.shape.scalar:
                         self.table.add(decl.name, "const", value, literals=True)
+                    else:  # (an index may be a constant expression: Expander._indices)
+                        self.table.scalar_consts.setdefault(decl.name.name, value.entries[0])
         for name in self.table.lets:
             self.table.let_value(name)
         out = [self._declaration(decl) for decl in decls]

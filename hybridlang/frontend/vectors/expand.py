@@ -9,13 +9,62 @@ declared vectors, constants and lets; frontend/vectors/declarations.py).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from fractions import Fraction
 from typing import Any, Protocol
 
 from ...errors import Diagnostics
 from ...ir.nodes import FUNCTIONS
 from .. import ast
 from .shapes import MAX_ENTRIES, MAX_WORK, SCALAR, Shape, Shaped, indices, plus, scalar, times, total
+
+MAX_INDEX_DEPTH = 50  # constants naming constants, at most this deep, in an index
+
+
+def whole_constant(node: ast.Expr, consts: Mapping[str, ast.Expr], depth: int = 0) -> int | str:
+    """The value of a constant index expression (numbers, scalar constants declared above it,
+    + - * / ^ and unary minus), exactly; else why not, as a phrase."""
+    value = _exact(node, consts, depth)
+    if isinstance(value, str):
+        return value
+    if value.denominator != 1:
+        return f"it is {value}, not a whole number"
+    return int(value)
+
+
+def _exact(node: ast.Expr, consts: Mapping[str, ast.Expr], depth: int) -> Fraction | str:
+    if depth > MAX_INDEX_DEPTH:
+        return "its constants are nested too deep"
+    if isinstance(node, ast.Number):
+        try:
+            return Fraction(node.text)
+        except ValueError:
+            return f"{node.text!r} is not a number"
+    if isinstance(node, ast.Name):
+        found = consts.get(node.name)
+        if found is None:
+            return f"{node.name!r} is not a constant declared above it"
+        return _exact(found, consts, depth + 1)
+    if isinstance(node, ast.Unary) and node.op == "-":
+        inner = _exact(node.operand, consts, depth + 1)
+        return inner if isinstance(inner, str) else -inner
+    if isinstance(node, ast.Binary) and node.op in ("+", "-", "*", "/", "^"):
+        a = _exact(node.left, consts, depth + 1)
+        if isinstance(a, str):
+            return a
+        b = _exact(node.right, consts, depth + 1)
+        if isinstance(b, str):
+            return b
+        if node.op == "/" and b == 0:
+            return "it divides by 0"
+        if node.op == "^" and (b.denominator != 1 or abs(b) > 64):
+            return "an exponent in an index is a whole number up to 64"
+        ops = {"+": lambda: a + b, "-": lambda: a - b, "*": lambda: a * b, "/": lambda: a / b, "^": lambda: a ** int(b)}
+        if node.op == "^" and a == 0 and b < 0:
+            return "it divides by 0"
+        return ops[node.op]()
+    return "only numbers, constants and + - * / ^ make an index"
+
 
 # the functions of vectors and matrices (the compiler's FUNCTIONS take numbers)
 VECTOR_FUNCTIONS = ast.VECTOR_FUNCTIONS
@@ -27,6 +76,10 @@ class Table(Protocol):
 
     def pending(self, name: str) -> bool:
         """Whether ``name`` is a constant not declared yet where it is read."""
+
+    @property
+    def scalar_consts(self) -> Mapping[str, ast.Expr]:
+        """The scalar constants declared so far: name -> value (for constant indices)."""
 
 
 class Expander:
@@ -84,12 +137,22 @@ class Expander:
         return scalar(base.entry(*(i - 1 for i in where)))
 
     def _indices(self, node: ast.Element) -> list[int] | None:
+        """The indices, each a whole number or a constant expression of one (``x[n - 1]`` with
+        ``const n = 3``): there are no loops, so an index is known when the spec is compiled."""
         out = []
         for index in node.indices:
-            if not (isinstance(index, ast.Number) and index.text.isdigit()):
-                self.diag.error(index.span, f"an index is a whole number written as such (x[2]), not {index.span.text!r}")
+            if isinstance(index, ast.Number) and index.text.isdigit():
+                out.append(int(index.text))
+                continue
+            value = whole_constant(index, self.table.scalar_consts)
+            if isinstance(value, str):
+                self.diag.error(
+                    index.span,
+                    f"an index is a whole number or a constant expression of one (x[2], x[n - 1]), not "
+                    f"{index.span.text!r}: {value}",
+                )
                 return None
-            out.append(int(index.text))
+            out.append(value)
         return out
 
     def _list(self, node: ast.ListLiteral) -> Shaped | None:

@@ -40,6 +40,7 @@ class ShapeTable:
     lets: dict[str, ast.Let] = field(default_factory=dict)
     let_values: dict[str, Shaped | None] = field(default_factory=dict)
     pending_consts: set[str] = field(default_factory=set)  # declared below the constant being read
+    scalar_consts: dict[str, ast.Expr] = field(default_factory=dict)  # the scalar constants so far: name -> value
     early: list[tuple[ast.Name, ast.Element | None]] = field(default_factory=list)  # constants read above their declaration
     resolving: list[str] = field(default_factory=list)
     cycles: list[list[str]] = field(default_factory=list)
