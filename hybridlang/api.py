@@ -142,12 +142,14 @@ class Model:
         ``jobs`` > 1 splits them over that many processes, ``dask`` over a Dask cluster (see
         ``simulate_many``). Returns an ``EnsembleResult``.
         """
-        from .sim.ensemble.lockstep import sample_initial
+        from .sim.ensemble.lockstep import sample_starts
 
         if not isinstance(n, int) or n < 1:
             raise OptionError(f"the number of runs must be a whole number >= 1, not {n!r}")
-        initial, params = sample_initial(self.system, n, seed)
-        return self.simulate_many(initial, params, jobs=jobs, dask=dask, until=until, options=options, **option_values)
+        initial, params, modes = sample_starts(self.system, n, seed)
+        return self.simulate_many(
+            initial, params, jobs=jobs, dask=dask, until=until, options=options, starts=modes, **option_values
+        )
 
     def simulate_many(
         self,
@@ -159,11 +161,14 @@ class Model:
         until: float | None = None,
         options: SimOptions | None = None,
         progress=None,
+        starts=(),
         **option_values,
     ):
         """Simulate one run per row of ``initial`` (values of ``variables``, in that order) with
         the parameter values of the same row of ``params`` (``parameters`` order; default: nominal).
-        ``progress``, when given, is called with the number of runs done so far.
+        ``progress``, when given, is called with the number of runs done so far. ``starts``,
+        when given, is per row the combination of initial modes the run starts in (one mode name
+        per automaton; default: the simulator's rule, ``SimOptions.start_modes``).
 
         The runs are split into contiguous chunks of at least ``MIN_RUNS_PER_CHUNK`` runs
         (``sim/ensemble/lockstep.py``; smaller ensembles run in this process), over ``jobs``
@@ -193,7 +198,7 @@ class Model:
             self._simulator = Simulator(self.system)
         local = min(jobs, os.cpu_count() or 1)  # (more processes than cores only add their start-up)
         with executor(jobs=local if dask is None else jobs, dask=dask) as workers:
-            return simulate_parallel(self._simulator, initial, params, options, end, workers, progress)
+            return simulate_parallel(self._simulator, initial, params, options, end, workers, progress, tuple(starts))
 
     # ------------------------------------------------------------ checking
 

@@ -554,6 +554,8 @@ def run_simulate(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> in
         from .check.falsify.cexfile import replay_signals
 
         options = dataclasses.replace(options, inputs=replay_signals(replay))
+    if replay is not None and replay.start_modes:
+        options = dataclasses.replace(options, start_modes=replay.start_modes)
     scenarios: list[str | None]
     if args.all_scenarios:
         if not model.scenarios:
@@ -646,7 +648,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
 
     from .output.ensembles import format_summary, write_ensemble
     from .output.progress import RunsDisplay, live, wanted
-    from .sim.ensemble.lockstep import chunk_count, sample_initial
+    from .sim.ensemble.lockstep import chunk_count, sample_starts
 
     clashing = [
         flag
@@ -660,7 +662,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
     chosen = _plot_vars(model, args.plot_vars)
     fixed, random = _input_signals(model, args)
     options = dataclasses.replace(_sim_options(args), inputs=fixed, random_inputs=random)
-    initial, params = sample_initial(model.system, args.sample, args.seed)
+    initial, params, starts = sample_starts(model.system, args.sample, args.seed)
     for name, value in args.set:  # --set / --param fix a value in every run
         if name not in model.variables:
             raise UsageError(f"unknown variable {name!r} (variables: {', '.join(model.variables) or 'none'})")
@@ -688,6 +690,7 @@ def _run_sample(args: argparse.Namespace, stdout: TextIO, stderr: TextIO) -> int
                 dask=None if cluster is None else cluster.client,
                 options=options,
                 progress=note_done,
+                starts=starts,
             )
     seconds = time.perf_counter() - start
     parts = chunk_count(len(initial), workers)

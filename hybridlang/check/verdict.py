@@ -97,6 +97,9 @@ class Counterexample:
     # the constant signal of each input the run was simulated with (empty: the midpoints)
     # the signal of each input the run had where not its midpoint: a constant, or pieces ((from, value), ...)
     inputs: dict[str, float | Pieces] = field(default_factory=dict)
+    # the initial mode of each automaton the run starts in (empty: the simulator's own start,
+    # the first combination whose initial conditions and invariants hold there)
+    start_modes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

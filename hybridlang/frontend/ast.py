@@ -136,6 +136,17 @@ def has_temporal(node: object) -> bool:
     return any(has_temporal(getattr(node, f.name)) for f in dataclasses.fields(node) if f.name != "span")
 
 
+def mode_refs(node: object) -> list[ModeRef]:
+    """The mode tests ``A.M`` of the expression ``node``, in source order."""
+    if isinstance(node, ModeRef):
+        return [node]
+    if isinstance(node, tuple):
+        return [r for n in node for r in mode_refs(n)]
+    if not dataclasses.is_dataclass(node) or isinstance(node, type):
+        return []
+    return [r for f in dataclasses.fields(node) if f.name != "span" for r in mode_refs(getattr(node, f.name))]
+
+
 # ---------------------------------------------------------------- declarations
 
 

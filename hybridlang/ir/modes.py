@@ -25,6 +25,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+from .evaluate import EvaluationError, evaluate
+from .initial import conditions_in, starts_nowhere
 from .nodes import Condition, Expr, Jump, Mode, Op, System, conjunction
 from .simplify import specialize
 
@@ -128,6 +130,7 @@ class ModeGraph:
                 self._leaving_mode[ai, mi] = tuple(per_jump)
         self.jumps: tuple[ModeJump, ...] = tuple(moves)  # every move, ``number`` its position
         self._vectors: dict[Modes, ModeVector] = {}
+        self._initial_vectors: tuple[ModeVector, ...] | None = None
 
     def _part(self, ai: int, mi: int, j: Jump) -> JumpPart:
         return JumpPart(ai, j, mi, self.system.automata[ai].mode_names.index(j.target))
@@ -152,13 +155,40 @@ class ModeGraph:
         return ModeJump(parts, jump, tuple(self.var_index[v] for v, _ in jump.resets), number)
 
     def initial(self) -> ModeVector:
-        """The first initial vector (each automaton's first initial mode): the simulator's start."""
-        return self.vector(tuple(a.mode_names.index(a.initial) for a in self.system.automata))
+        """The first initial vector (in declaration order, ``initial_vectors``)."""
+        return self.initial_vectors()[0]
 
     def initial_vectors(self) -> tuple[ModeVector, ...]:
-        """Every combination of the automata's initial modes (a run may start in any)."""
-        choices = [[a.mode_names.index(m) for m in (a.initials or (a.initial,))] for a in self.system.automata]
-        return tuple(self.vector(tuple(c)) for c in itertools.product(*choices))
+        """Every combination of the automata's initial modes (a run may start in any), but those
+        whose initial conditions are false once their mode tests are decided (ir/initial.py:
+        ``initial A.M and x <= 1`` starts nowhere in A.N), in declaration order."""
+        if self._initial_vectors is None:
+            choices = [[a.mode_names.index(m) for m in (a.initials or (a.initial,))] for a in self.system.automata]
+            vectors = tuple(self.vector(tuple(c)) for c in itertools.product(*choices))
+            kept = tuple(v for v in vectors if not starts_nowhere(conditions_in(self.system, v.names)))
+            self._initial_vectors = kept or vectors[:1]  # (the compiler ensures one combination holds the nominal start)
+        return self._initial_vectors
+
+    def start_vectors(
+        self, initial: Mapping[str, float], params: Mapping[str, float], consts: Mapping[str, float]
+    ) -> list[ModeVector]:
+        """The initial vectors a run from ``initial`` may start in, in declaration order: those
+        whose initial conditions and invariants hold there (in floating point), as SpaceEx
+        intersects the initial set with the invariants; else the first whose conditions hold,
+        else the first (the simulator's run then stops at once on the invariant)."""
+        vectors = self.initial_vectors()
+        if len(vectors) == 1:
+            return list(vectors)
+        within: list[ModeVector] = []
+        out: list[ModeVector] = []
+        for v in vectors:
+            if not _holds(conditions_in(self.system, v.names), initial, params, consts, v.names):
+                continue
+            within.append(v)
+            invariants = [self.system.inline(c.expr) for m in self.current(v.modes) for c in m.invariants]
+            if _holds(invariants, initial, params, consts, v.names):
+                out.append(v)
+        return out or within[:1] or list(vectors[:1])
 
     def vector(self, modes: Modes) -> ModeVector:
         found = self._vectors.get(modes)
@@ -315,3 +345,11 @@ def specialise(
             continue  # can never fire in this combination of modes
         jumps.append(SpecialJump(j, g, tuple((v, spec(e)) for v, e in j.jump.resets)))
     return Specialised(flows, tuple(jumps), tuple(invariants))
+
+
+def _holds(conditions, initial: Mapping[str, float], params: Mapping[str, float], consts, modes: Mapping[str, str]) -> bool:
+    """Whether every condition holds at a start (one with no value there does not)."""
+    try:
+        return all(evaluate(e, variables=initial, params=params, consts=consts, modes=modes) for e in conditions)
+    except EvaluationError:
+        return False

@@ -20,7 +20,6 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import OptionError
-from ..ir.evaluate import EvaluationError, evaluate
 from ..ir.inputs import fix_inputs
 from ..ir.modes import ModeGraph
 from ..ir.nodes import Expr, System
@@ -61,8 +60,9 @@ class Simulator:
         self.codegen = CodeGenerator(system)
         self.automata = tuple(a.name for a in system.automata)
         self.mode_names = tuple(a.mode_names for a in system.automata)
-        self.initial_modes = tuple(a.mode_names.index(a.initial) for a in system.automata)
-        self._initial_vectors = [v.modes for v in ModeGraph(system).initial_vectors()]
+        self._graph = ModeGraph(system)
+        self._initial_vectors = [v.modes for v in self._graph.initial_vectors()]
+        self.initial_modes = self._initial_vectors[0]
         self._conditions: dict[tuple[int, ...], Conditions] = {}
         self._side_groups: dict[tuple[int, ...], tuple[int, ...]] = {}
         self._inert: dict[tuple, bool] = {}
@@ -80,26 +80,45 @@ class Simulator:
             found = self._codes[param_values] = {}
         return found
 
-    def start_modes(self, initial: Mapping[str, float], params: Mapping[str, float]) -> tuple[int, ...]:
-        """Where a run from ``initial`` starts: the first combination of initial modes (in
-        declaration order) whose invariants hold there, as SpaceEx intersects the initial set with
-        the invariants; the first combination when none does (the run then stops at once)."""
-        vectors = self._initial_vectors
-        if len(vectors) == 1:
-            return vectors[0]
+    def start_modes(
+        self, initial: Mapping[str, float], params: Mapping[str, float], chosen: tuple[str, ...] = ()
+    ) -> tuple[int, ...]:
+        """Where a run from ``initial`` starts: ``chosen`` (SimOptions.start_modes) when given,
+        a combination of initial modes; else the first combination of initial modes (in
+        declaration order) whose initial conditions (``ir/initial.py``, their mode tests decided
+        in it) and invariants hold there, as SpaceEx intersects the initial set with the
+        invariants; else the first whose conditions hold, else the first (the run then stops at
+        once on the invariant)."""
+        if chosen:
+            return self._chosen_modes(chosen)
+        return self.start_combinations(initial, params)[0]
+
+    def start_combinations(self, initial: Mapping[str, float], params: Mapping[str, float]) -> list[tuple[int, ...]]:
+        """Every combination of initial modes a run from ``initial`` may start in, in declaration
+        order: those whose initial conditions and invariants hold there; else the first whose
+        conditions hold, else the first (``start_modes``)."""
         consts = {n: c.value.value for n, c in self.system.constants.items()}
-        for modes in vectors:
-            mode_names = {a.name: a.modes[m].name for a, m in zip(self.system.automata, modes)}
-            invariants = [c.expr for a, m in zip(self.system.automata, modes) for c in a.modes[m].invariants]
-            try:
-                if all(
-                    evaluate(self.system.inline(e), variables=initial, params=params, consts=consts, modes=mode_names)
-                    for e in invariants
-                ):
-                    return modes
-            except EvaluationError:
-                continue
-        return vectors[0]
+        return [v.modes for v in self._graph.start_vectors(initial, params, consts)]
+
+    def mode_names_of(self, modes: tuple[int, ...]) -> tuple[str, ...]:
+        """A combination's mode names, per automaton (SimOptions.start_modes)."""
+        return tuple(self._graph.vector(modes).names.values())
+
+    def _chosen_modes(self, chosen: tuple[str, ...]) -> tuple[int, ...]:
+        automata = self.system.automata
+        if len(chosen) != len(automata):
+            raise OptionError(f"start modes name one mode per automaton ({len(automata)}), not {len(chosen)}")
+        try:
+            modes = tuple(a.mode_names.index(m) for a, m in zip(automata, chosen))
+        except ValueError:
+            modes = ()
+        if modes not in self._initial_vectors:
+            combos = "; ".join(self._graph.vector(v).text for v in self._initial_vectors)
+            raise OptionError(
+                f"{', '.join(f'{a.name}.{m}' for a, m in zip(automata, chosen))} is not a combination of initial modes "
+                f"a run may start in ({combos})"
+            )
+        return modes
 
     def conditions(self, modes: tuple[int, ...]) -> Conditions:
         """The compiled conditions of a mode vector, as IR (run_state.compiled_conditions)."""

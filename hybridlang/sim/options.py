@@ -35,6 +35,10 @@ class SimOptions:
     inputs: tuple[tuple[str, Any], ...] = ()
     # inputs given random piecewise-constant signals: (name, period), new values every period (sim/piecewise.py)
     random_inputs: tuple[tuple[str, float], ...] = ()
+    # the initial mode of each automaton a run starts in, in declaration order (a combination
+    # of initial modes); empty: the first combination whose initial conditions and invariants
+    # hold at the start (Simulator.start_modes)
+    start_modes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.until is not None and not (math.isfinite(self.until) and self.until >= 0):

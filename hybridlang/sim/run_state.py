@@ -60,7 +60,7 @@ class RunState:
         self.params = dict(params)
         self.param_values = tuple(float(params[p]) for p in sim.codegen.param_names)
         self.codes: dict[tuple[int, ...], ModeCode] = {}  # the generated code per visited mode vector
-        self.modes: tuple[int, ...] = sim.start_modes(initial, params)
+        self.modes: tuple[int, ...] = sim.start_modes(initial, params, options.start_modes)
         self.t = 0.0
         self.y: np.ndarray | None = None  # the state (an ensemble sets it where a rule reads it)
         self.events: list = []  # result.Event

@@ -77,8 +77,8 @@ def test_the_nominal_start_must_be_in_the_initial_set():
         hybridlang.loads(TRIANGLE.replace("var x = 0.2", "var x = 0.9").replace("var y = 0.2", "var y = 0.9"))
     assert "the nominal start (x = 0.9, y = 0.9) does not satisfy this initial condition" in str(err.value)
     with pytest.raises(SpecError) as err:
-        hybridlang.loads(TRIANGLE.replace("initial x + y <= 1", "initial A.M and x <= 1"))
-    assert "an initial condition is over the variables and parameters" in str(err.value)
+        hybridlang.loads(TRIANGLE.replace("initial x + y <= 1", "let s = x + y\ninitial s <= 1"))
+    assert "an initial condition is over the variables, parameters and initial modes (no lets)" in str(err.value)
 
 
 def test_a_run_starts_in_the_first_initial_modes_whose_invariants_hold():

@@ -110,6 +110,7 @@ from fractions import Fraction
 
 import z3
 
+from ...ir.initial import each_condition_in
 from ...ir.modes import ModeGraph, ModeJump, Modes
 from ...ir.nodes import Expr, Op, Property, PropertyKind, System, apply, conjunction
 from ..smt.solving import quantifier_free, solve_on_slices
@@ -281,12 +282,12 @@ class _ExactRun:
             raise Refused("eventually needs a time bound: give 'within T' or a horizon")
         self.bound_float = bound.value if bound is not None else None
         self.bound = self.consts.real(bound.expr) if bound is not None else None
-        self.fixed, self.start_text = self._start()
         self.condition = system.inline(prop.condition.expr)
         self.graph = ModeGraph(system)
         self.moves: list[tuple[float, ModeJump]] = []  # the candidate's jumps as moves (a joint one: several events)
         self.vectors = self._mode_sequence()
         self.modes = [self.graph.vector(v).names for v in self.vectors]
+        self.fixed, self.start_text = self._start()
         self.segments: list[_Segment] = []
         self.steps: list[list[z3.BoolRef]] = []  # the constraints of jump k (segment k and its end)
         self.lemmas: list[list[z3.BoolRef]] = []
@@ -334,12 +335,15 @@ class _ExactRun:
         fixed = [self.symbols.params[p] == rational(q) for p, q in self.param_values.items()]
         # ``initial COND``: the exact start must satisfy each (part of every query: unsat refuses it)
         start = Encoder(self.symbols, variables={n: rational(q) for n, q in self.initial.items()}, time=z3.RealVal(0))
-        for c in self.system.initial_conditions:
-            holds = start.boolean(self.system.inline(c.expr))
+        # (in the run's first modes: an initial condition's mode tests decided there)
+        for c, expr in zip(self.system.initial_conditions, each_condition_in(self.system, self.modes[0])):
+            holds = start.boolean(expr)
             solver = z3.Solver()
             solver.add(*fixed, z3.Not(holds))
             if solver.check() != z3.unsat:  # (the start is exact: z3 decides it)
-                raise Refused(f"its start does not satisfy the initial condition '{c.text}'")
+                raise Refused(
+                    f"its start does not satisfy the initial condition '{c.text}' in {self.graph.vector(self.vectors[0]).text}"
+                )
             fixed.append(holds)
         text = "its start" + (f" ({', '.join(notes)} of its set)" if notes else "")
         return fixed, text
@@ -357,7 +361,15 @@ class _ExactRun:
             first = next((src for _, automaton, src, _ in self.cex.events if automaton == a.name), None)
             if first is not None and first in a.initials:
                 modes[a.name] = first
+        if self.cex.start_modes:  # the run's own start, when the falsifier recorded it
+            if len(self.cex.start_modes) != len(automata) or any(
+                m not in a.mode_names for a, m in zip(automata, self.cex.start_modes)
+            ):
+                raise Refused(f"its start modes {', '.join(self.cex.start_modes)} are no modes of the system's automata")
+            modes = {a.name: m for a, m in zip(automata, self.cex.start_modes)}
         vector: Modes = tuple(a.mode_names.index(modes[a.name]) for a in automata)
+        if vector not in {v.modes for v in self.graph.initial_vectors()}:
+            raise Refused(f"it starts in {self.graph.vector(vector).text}, where no run starts")
         out = [vector]
         events = self.cex.events
         i = 0

@@ -41,6 +41,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ...ir import temporal as tl
+from ...ir.initial import each_condition_in, reads_modes
+from ...ir.modes import ModeGraph
 from ...ir.nodes import TRUE, Expr, Op, Property, PropertyKind, System, apply
 from ...sim.result import Run
 from ..falsify.monitor import Trace, robustness
@@ -383,22 +385,29 @@ def _start(system: System, cex: Counterexample) -> tuple[dict[str, tuple[float, 
 
 
 def _outside_initial_conditions(system: System, fixed: dict[str, tuple[float, float]]) -> str | None:
-    """The first ``initial COND`` not decided true on the whole start box (None: all are, so the
-    start box, which holds a start of the declared set, holds one of the initial set)."""
+    """None when, in some initial vector, every ``initial COND`` (its mode tests decided there,
+    ir/initial.py) is decided true on the whole start box: the box, which holds a start of the
+    declared set, then holds one of the initial set (the enclosure follows every vector the box
+    may start in, analysis.Reach.start_vectors); else the first condition not so decided."""
     if not system.initial_conditions:
         return None
     names = {v.name for v in system.variables}
     box = {n: Interval(lo, hi) for n, (lo, hi) in fixed.items() if n in names}
     params = {n: Interval(lo, hi) for n, (lo, hi) in fixed.items() if n in system.parameters}
     consts = interval_constants(system)
-    for c in system.initial_conditions:
-        try:
-            truth = evaluate_interval(system.inline(c.expr), variables=box, params=params, consts=consts, time=Interval(0))
-        except ArithmeticError:
-            truth = None
-        if truth is not True:
-            return f"the initial condition '{c.text}'"
-    return None
+    first: str | None = None
+    for vector in ModeGraph(system).initial_vectors():
+        for c, e in zip(system.initial_conditions, each_condition_in(system, vector.names)):
+            try:
+                truth = evaluate_interval(e, variables=box, params=params, consts=consts, time=Interval(0))
+            except ArithmeticError:
+                truth = None
+            if truth is not True:
+                first = first or f"the initial condition '{c.text}'" + (f" in {vector.text}" if reads_modes(system) else "")
+                break
+        else:
+            return None
+    return first
 
 
 def worst_instants(system: System, prop: Property, run: Run, until: float) -> tuple[float, ...]:

@@ -68,6 +68,7 @@ def counterexample_to_dict(cex: Counterexample, spec_path: str | os.PathLike[str
         "explanation": cex.explanation,
         **({"evidence": evidence_to_dict(cex.evidence)} if cex.evidence is not None else {}),
         **({"inputs": {k: _signal_json(v) for k, v in cex.inputs.items()}} if cex.inputs else {}),
+        **({"start_modes": list(cex.start_modes)} if cex.start_modes else {}),
     }
 
 
@@ -230,8 +231,16 @@ def _from_dict(data: object, where: str) -> tuple[str, Counterexample]:
         explanation=string("explanation", data["explanation"]),
         evidence=evidence,
         inputs=signals("inputs", data["inputs"]) if "inputs" in data else {},
+        start_modes=_start_modes(data.get("start_modes", [])),
     )
     return spec, cex
+
+
+def _start_modes(value: object) -> tuple[str, ...]:
+    """``start_modes``: a list of mode names, one per automaton."""
+    if not isinstance(value, list) or not all(isinstance(m, str) for m in value):
+        raise CounterexampleFileError(f"'start_modes' must be a list of mode names, not {_type(value)}")
+    return tuple(value)
 
 
 def _type(value: object) -> str:
@@ -271,6 +280,7 @@ def replay_options(cex: Counterexample, options: SimOptions) -> SimOptions:
         max_jumps_per_instant=options.max_jumps_per_instant,
         zeno_window=options.zeno_window,
         inputs=replay_signals(cex),
+        start_modes=cex.start_modes,
     )
 
 

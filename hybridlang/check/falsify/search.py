@@ -30,6 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...ir.evaluate import EvaluationError, evaluate
+from ...ir.initial import conditions_in
+from ...ir.modes import ModeGraph
 from ...ir.nodes import Property, PropertyKind, ValueKind
 from ...sim.result import Run
 from ..subject import Subject
@@ -136,7 +138,9 @@ class _Search:
         self.best: tuple[float, tuple[float, ...]] | None = None
         self.fixed = _fixed_values(model)
         self.nominal_u = self._nominal_u()
-        self.initial_conditions = [model.system.inline(c.expr) for c in model.system.initial_conditions]
+        self.graph = ModeGraph(model.system)  # (where runs start: ModeGraph.start_vectors)
+        self.several_starts = len(self.graph.initial_vectors()) > 1
+        self.start_modes: tuple[str, ...] = ()  # the combination of initial modes of the run being judged
 
     def _nominal_u(self) -> tuple[float, ...]:
         initial, params = self.model.nominal()
@@ -153,24 +157,26 @@ class _Search:
             (initial if d.kind is ValueKind.VAR else params)[d.name] = value
         return initial, params
 
-    def in_initial_set(self, initial: dict[str, float], params: dict[str, float]) -> bool:
-        """The start satisfies every ``initial COND`` (in floating point: the evidence decides it
-        again, exactly or by enclosure)."""
+    def starts(self, initial: dict[str, float], params: dict[str, float]) -> list[tuple[str, ...]]:
+        """The combinations of initial modes whose initial conditions and invariants hold at
+        this start (``ModeGraph.start_vectors``), each tried (in floating point: the evidence
+        decides it again, exactly or by enclosure); ``()`` alone, the simulator's own start,
+        when the system has one; none when the start is outside every combination's set."""
         system = self.model.system
+        if not self.several_starts and not system.initial_conditions:
+            return [()]
         consts = {n: c.value.value for n, c in system.constants.items()}
-        for c in self.initial_conditions:
-            try:
-                if not evaluate(c, variables=initial, params=params, consts=consts):
-                    return False
-            except EvaluationError:
-                return False
-        return True
+        return [
+            tuple(v.names.values()) if self.several_starts else ()
+            for v in self.graph.start_vectors(initial, params, consts)
+            if _within(conditions_in(system, v.names), initial, params, consts)
+        ]
 
     def found(self, run: Run, outcome: Outcome) -> None:
         """A run that breaks the property on the simulator: ``_Found`` if it is accepted (validated,
         see validate.py), else the search goes on (at most MAX_CANDIDATES are looked at)."""
         if self.accept is not None:
-            answer = self.accept(_counterexample(self.prop, run, outcome, self.until), run)
+            answer = self.accept(_counterexample(self.prop, run, outcome, self.until, self.start_modes), run)
             if isinstance(answer, str):
                 self.rejected.append(answer)
                 if len(self.rejected) >= MAX_CANDIDATES:
@@ -216,13 +222,12 @@ class _Search:
         if _time.monotonic() > self.deadline:
             raise _Spent("deadline")
         initial, params = self.point(u)
-        if not self.in_initial_set(initial, params):  # a start outside ``initial COND`` is no run
-            self.cache[u] = float("inf")
-            return float("inf")
-        run = self.model.simulate(set=initial, params=params, until=self.until + self.tie, dt=self.dt)
-        outcome = property_outcome(run, self.prop, self.model.system, self.until)
-        self.cache[u] = float("inf")  # counts against the budget even if it is the counterexample
-        value = self.objective(run, outcome)
+        self.cache[u] = value = float("inf")  # counts against the budget even if it is the counterexample
+        for modes in self.starts(initial, params):  # none: a start outside ``initial COND`` is no run
+            self.start_modes = modes
+            run = self.model.simulate(set=initial, params=params, until=self.until + self.tie, dt=self.dt, start_modes=modes)
+            outcome = property_outcome(run, self.prop, self.model.system, self.until)
+            value = min(value, self.objective(run, outcome))
         self.cache[u] = value
         if self.best is None or value < self.best[0]:
             self.best = (value, u)
@@ -312,7 +317,7 @@ def falsify_search(
     cex = None
     if isinstance(found, tuple):
         run, outcome = found
-        cex = search.accepted or _counterexample(prop, run, outcome, search.until)
+        cex = search.accepted or _counterexample(prop, run, outcome, search.until, search.start_modes)
         stopped_by = "found"
         best_rob = outcome.robustness
         best_u = next(u for u, v in search.cache.items() if v == float("inf"))
@@ -344,8 +349,18 @@ def _property(model: Subject, prop: Property | str) -> Property:
     raise KeyError(f"no property {prop!r} (properties: {known})")
 
 
-def _counterexample(prop: Property, run: Run, outcome: Outcome, until: float) -> Counterexample:
+def _within(conditions, initial: dict[str, float], params: dict[str, float], consts) -> bool:
+    try:
+        return all(evaluate(c, variables=initial, params=params, consts=consts) for c in conditions)
+    except EvaluationError:
+        return False
+
+
+def _counterexample(
+    prop: Property, run: Run, outcome: Outcome, until: float, start_modes: tuple[str, ...] = ()
+) -> Counterexample:
     return Counterexample(
+        start_modes=start_modes,
         property=prop.name,
         kind=prop.kind,
         initial={k: float(v) for k, v in run.initial.items()},

@@ -37,9 +37,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+from ...ir.initial import conditions_in
 from ...ir.modes import successor
 from ...ir.nodes import System
 from ...ir.printer import to_source
+from ..numeric.interval import Interval, evaluate_interval
 from ..numeric.interval import constant_enclosures as interval_constants
 from ..numeric.taylor import TM, basis
 from ..numeric.tmeval import Unsupported
@@ -114,7 +116,8 @@ class Reach:
 
     def run(self) -> BoxOutcome:
         """Follow every branch of the box to the horizon (or to rest), or to the first Abort."""
-        # a branch per initial vector (the boxes of ``initial COND`` are covered whole: a superset)
+        # a branch per initial vector whose ``initial COND`` may hold on the box (each covered
+        # whole: a superset of its initial set)
         stack = [
             Branch(
                 modes,
@@ -125,7 +128,7 @@ class Reach:
                 params=dict(self.evaluation.params),
                 piece=((-1.0, 1.0),) * len(self.dims),
             )
-            for modes in reversed(self.vectors.initial_vectors())
+            for modes in reversed(self.start_vectors())
         ]
         self.stack = stack
         all_rest = True
@@ -158,6 +161,30 @@ class Reach:
         return BoxOutcome(
             decided, reasons, aborted, tally.steps, tally.max_jumps, all_rest and aborted is None, paths, regions, covered
         )
+
+    def start_vectors(self) -> list[tuple[int, ...]]:
+        """The initial vectors the box may start in: a vector whose initial conditions, with its
+        mode tests decided (ir/initial.py), are decided false on an outward enclosure of the
+        whole box holds no start of it and is left out; every other is followed from the whole
+        box (sound: a superset of its part of the initial set)."""
+        vectors = self.vectors.initial_vectors()
+        if not self.system.initial_conditions:
+            return vectors
+        box = {n: Interval(*tm.range()) for n, tm in zip(self.var_names, self.initial)}
+        params = {n: Interval(*tm.range()) for n, tm in self.evaluation.params.items() if n in self.system.parameters}
+        consts = interval_constants(self.system)
+        kept = []
+        for modes in vectors:
+            names = self.vectors.graph.vector(modes).names
+            truths = []
+            for e in conditions_in(self.system, names):
+                try:
+                    truths.append(evaluate_interval(e, variables=box, params=params, consts=consts, time=Interval(0)))
+                except ArithmeticError:  # (a condition with no value on part of the box: it may hold)
+                    truths.append(None)
+            if not any(t is False for t in truths):
+                kept.append(modes)
+        return kept
 
     def covered_so_far(self) -> float:
         """The time up to which the regions recorded so far hold every run of the box, read

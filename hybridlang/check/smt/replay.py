@@ -37,6 +37,7 @@ class Candidate:
     time: float  # where the property fails (always), is hit (reachable); the run's end (eventually)
     jumps: tuple[int, ...]
     inputs: dict[str, float] | None = None  # the inputs the jumps' resets read, one value each (None: they differ between jumps)
+    start_modes: tuple[str, ...] = ()  # the initial mode of each automaton (several initial vectors; else empty)
 
 
 def _float(model: z3.ModelRef, term) -> float:
@@ -69,7 +70,8 @@ def candidate(model: z3.ModelRef, unroll: Unrolling, n: int) -> Candidate:
             if inputs is not None and inputs.setdefault(name, value) != value:
                 inputs = None  # a different value at another jump: no constant signal replays it
     last = unroll.segment(n)
-    return Candidate(initial, params, tuple(events), _float(model, last.start + last.dwell), tuple(jumps), inputs)
+    start = tuple(space.modes(model.eval(seg0.mode, model_completion=True).as_long()).values()) if space.initial_count > 1 else ()
+    return Candidate(initial, params, tuple(events), _float(model, last.start + last.dwell), tuple(jumps), inputs, start)
 
 
 def confirm(subject: Subject, prop: Property, found: Candidate, horizon: float | None) -> Counterexample | None:
@@ -88,7 +90,7 @@ def confirm(subject: Subject, prop: Property, found: Candidate, horizon: float |
     if prop.kind is PropertyKind.EVENTUALLY:
         assert horizon is not None  # eventually has a time bound (check_bmc)
         until = float(horizon)
-        run = model.simulate(set=found.initial, params=found.params, until=until, dt=until / 4000)
+        run = model.simulate(set=found.initial, params=found.params, start_modes=found.start_modes, until=until, dt=until / 4000)
         if run.status not in (Status.COMPLETED, Status.AT_REST, Status.INVARIANT):
             return None  # Zeno, blow-up: not the run z3 found
         outcome = monitor(run, prop, system, until)
@@ -98,7 +100,7 @@ def confirm(subject: Subject, prop: Property, found: Candidate, horizon: float |
     t = found.time
     delta = 1e-6 * max(1.0, abs(t))
     for until in (t, t + delta):
-        run = model.simulate(set=found.initial, params=found.params, until=until, dt=0)
+        run = model.simulate(set=found.initial, params=found.params, start_modes=found.start_modes, until=until, dt=0)
         trace = Trace.from_run(run, system)
         if run.status is Status.AT_REST and run.time < t:
             trace = trace.extended(np.array([t]))  # nothing changes any more: the last state holds
@@ -149,5 +151,6 @@ def _record(prop, found: Candidate, run, until: float, at: float, rob: float) ->
         events=events,
         robustness=rob,
         inputs=dict(found.inputs or {}),
+        start_modes=found.start_modes,
         explanation=f"bmc: z3 found a run with {jumps_text(len(found.jumps))}; the simulator reproduces it ({run.status.value})",
     )

@@ -14,6 +14,7 @@ from typing import NamedTuple, Protocol
 
 import z3
 
+from ...ir.initial import conditions_in
 from ...ir.modes import ModeJump, Step
 from ...ir.nodes import Expr, Jump, Op, System, apply, conjunction, walk
 from .z3enc import (
@@ -160,14 +161,20 @@ class Unrolling:
         seg = self.segment(0)
         for v in self.system.variables:
             out += self._within(seg.state[v.name], v.initial_set, v.nominal.expr)
-        out += [z3.Or(*(seg.mode == k for k in range(self.space.initial_count)))]
-        out += self.initial_conditions(seg)
+        out.append(self.initial_conditions(seg))
         return out
 
-    def initial_conditions(self, seg) -> list[z3.BoolRef]:
-        """``initial COND``: each condition on the start state and the parameters."""
+    def initial_conditions(self, seg) -> z3.BoolRef:
+        """The start's vector is an initial one, and ``initial COND`` holds on the start state
+        and the parameters with its mode tests decided in that vector (ir/initial.py): a
+        disjunction over the initial vectors, exact."""
         enc = Encoder(self.symbols, variables=seg.state, time=z3.RealVal(0))
-        return [enc.boolean(self.system.inline(c.expr)) for c in self.system.initial_conditions]
+        return z3.Or(
+            *(
+                z3.And(seg.mode == k, *(enc.boolean(e) for e in conditions_in(self.system, self.space.modes(k))))
+                for k in range(self.space.initial_count)
+            )
+        )
 
     def _within(self, term, interval, nominal: Expr) -> list[z3.BoolRef]:
         if interval is None:

@@ -11,19 +11,18 @@ from __future__ import annotations
 import math
 
 from ...ir import nodes as ir
-from ...ir.evaluate import EvaluationError, evaluate
 from ...ir.nodes import Op, Type
 from .. import ast
 from ..ast import has_temporal
 from ..loader import Loaded
 from ..vectors import scalarize
 from .entry import Entry, observe
-from .formulas import Formulas
+from .initial import InitialConditions
 from .names import Context, Declarations, SymbolKind, span, suggest
 from .units import declared_units, unit_warnings
 
 
-class Compiler(Formulas):
+class Compiler(InitialConditions):
     """One spec's compilation: ``compile`` returns the System or raises every error at once."""
 
     # ------------------------------------------------------------ entry point
@@ -46,7 +45,7 @@ class Compiler(Formulas):
             automata, variables, found = self._observe_entries(found, automata, variables)
         properties = tuple(p for p in found if isinstance(p, ir.Property))
         assert len(properties) == len(found)
-        initial_conditions = self._initial_conditions(decls, variables, parameters)
+        initial_conditions = self._initial_conditions(decls, variables, parameters, automata)
         inputs.update(self.hidden_inputs)
         scenarios = self._scenarios(decls)
         invariants = self._invariant_decls(decls)
@@ -316,42 +315,6 @@ class Compiler(Formulas):
                 if window is not None:
                     expr = _in_window(kind, expr, window[0].expr, window[1].expr)
                 out.append(ir.Property(decl.name.name, kind, ir.Condition(expr, span(decl.condition)), within, decl.span, window))
-        return tuple(out)
-
-    def _initial_conditions(
-        self, decls: Declarations, variables: tuple[ir.Variable, ...], parameters: dict[str, ir.Parameter]
-    ) -> tuple[ir.Condition, ...]:
-        """``initial COND``: conditions over the variables and parameters at time 0, which the
-        nominal start must satisfy (the simulator's run must be a run of the system)."""
-        out = []
-        nominal = {v.name: v.nominal.value for v in variables}
-        params = {p.name: p.nominal.value for p in parameters.values()}
-        for decl, _ in decls:
-            if not isinstance(decl, ast.InitialSet):
-                continue
-            expr = self.expr(decl.condition, Context("an initial condition", allow_time=False), Type.BOOL)
-            if expr is None:
-                continue
-            inlined = expr
-            if any(n.op is Op.MODE for n in ir.walk(expr)) or any(n.op is Op.LET for n in ir.walk(expr)):
-                self.diag.error(
-                    span(decl.condition),
-                    "an initial condition is over the variables and parameters (mark initial modes with 'initial mode'; no lets)",
-                )
-                continue
-            try:
-                holds = bool(evaluate(inlined, variables=nominal, params=params, consts=self.const_values))
-            except EvaluationError as exc:
-                self.diag.error(span(decl.condition), f"the initial condition has no value at the nominal start: {exc}")
-                continue
-            if not holds:
-                start = ", ".join(f"{n} = {v:g}" for n, v in {**nominal, **params}.items())
-                self.diag.error(
-                    span(decl.condition),
-                    f"the nominal start ({start}) does not satisfy this initial condition: give nominal values that do",
-                )
-                continue
-            out.append(ir.Condition(expr, span(decl.condition)))
         return tuple(out)
 
     def _scenarios(self, decls: Declarations) -> dict[str, ir.Scenario]:

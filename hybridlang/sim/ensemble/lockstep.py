@@ -42,7 +42,7 @@ from .batch import Chain, Part
 from .crossings import Crossings, tracked
 from .handover import OneRun
 from .look import FRACTIONS, FirstLook, ends, turns
-from .results import EnsembleResult, concatenate, per_run, sample_initial
+from .results import EnsembleResult, concatenate, per_run, sample_initial, sample_starts
 from .vcode import VectorCodeGenerator
 
 # runs per vectorized step: the stages of a step over more runs than this leave the processor's
@@ -379,8 +379,10 @@ def simulate_ensemble(
     until: float,
     vcg: VectorCodeGenerator | None = None,
     progress: Callable[[int], None] | None = None,
+    starts: tuple[tuple[str, ...], ...] = (),
 ) -> EnsembleResult:
-    """Simulate trajectory i from ``initial[i]`` (variables in declaration order) with ``params[i]``;
+    """Simulate trajectory i from ``initial[i]`` (variables in declaration order) with ``params[i]``
+    (in the combination of initial modes ``starts[i]``, when given: SimOptions.start_modes);
     ``progress``, when given, is told the runs done so far."""
     initial = np.asarray(initial, dtype=float).reshape(len(initial), len(sim.system.variables))
     params = np.asarray(params, dtype=float).reshape(len(initial), len(sim.codegen.param_names))
@@ -391,11 +393,12 @@ def simulate_ensemble(
         and (options.may == "earliest" or not sim.system.may_jumps)
         and not options.random_inputs
         and len(sim._initial_vectors) == 1  # (several initial modes: each run's start modes, Simulator.start_modes)
+        and not starts
     )
     if not lockstep or not len(sim.system.variables) or not len(initial):
         # (another method; or may-jumps under a policy that is not earliest: a run of derived
         # systems each, sim/may.py)
-        return per_run(sim, initial, params, options, until, progress)
+        return per_run(sim, initial, params, options, until, progress, starts)
     if vcg is None:  # the vectorized code of a simulator is generated once, kept with it
         vcg = sim.__dict__.get("_vector_code") or VectorCodeGenerator(sim.codegen)
         sim._vector_code = vcg
@@ -416,8 +419,8 @@ MIN_RUNS_PER_CHUNK = 10_000
 
 
 def _worker(args) -> EnsembleResult:
-    system, initial, params, options, until = args
-    return simulate_ensemble(Simulator(system), initial, params, options, until)
+    system, initial, params, options, until, starts = args
+    return simulate_ensemble(Simulator(system), initial, params, options, until, starts=starts)
 
 
 def chunk_count(runs: int, workers: int) -> int:
@@ -434,6 +437,7 @@ def simulate_parallel(
     until: float,
     executor: Executor | None,
     progress: Callable[[int], None] | None = None,
+    starts: tuple[tuple[str, ...], ...] = (),
 ) -> EnsembleResult:
     """Split the ensemble into contiguous chunks (``chunk_count``), each simulated in lockstep by a
     worker of ``executor`` (local processes or a Dask cluster; ``None``: this process), and join
@@ -442,9 +446,9 @@ def simulate_parallel(
     m = len(initial)
     count = chunk_count(m, executor.workers) if executor is not None else 1
     if executor is None or count == 1:
-        return simulate_ensemble(sim, initial, params, options, until, progress=progress)
+        return simulate_ensemble(sim, initial, params, options, until, progress=progress, starts=starts)
     bounds = np.linspace(0, m, count + 1).astype(int)
-    chunks = [(sim.source, initial[a:b], params[a:b], options, until) for a, b in zip(bounds[:-1], bounds[1:])]
+    chunks = [(sim.source, initial[a:b], params[a:b], options, until, starts[a:b]) for a, b in zip(bounds[:-1], bounds[1:])]
     done = [0]
 
     def note(_index: int, part: EnsembleResult) -> None:
@@ -455,4 +459,12 @@ def simulate_parallel(
     return concatenate(executor.map(_worker, chunks, note))
 
 
-__all__ = ["EnsembleResult", "chunk_count", "concatenate", "sample_initial", "simulate_ensemble", "simulate_parallel"]
+__all__ = [
+    "EnsembleResult",
+    "chunk_count",
+    "concatenate",
+    "sample_initial",
+    "sample_starts",
+    "simulate_ensemble",
+    "simulate_parallel",
+]

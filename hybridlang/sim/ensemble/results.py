@@ -12,6 +12,8 @@ import numpy as np
 
 from ...errors import OptionError
 from ...ir.evaluate import EvaluationError, evaluate
+from ...ir.initial import conditions_in
+from ...ir.modes import ModeGraph
 from ..options import SimOptions
 from ..result import Event, Status, html_table, name_position, pandas_module
 
@@ -82,7 +84,9 @@ class EnsembleResult:
         return self.final[:, name_position(name, self.variables, "variable")]
 
 
-def per_run(sim, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float, progress=None) -> EnsembleResult:
+def per_run(
+    sim, initial: np.ndarray, params: np.ndarray, options: SimOptions, until: float, progress=None, starts: tuple = ()
+) -> EnsembleResult:
     """The fallback for methods other than DOP853 (and may-jump policies other than earliest):
     the single-run simulator on each trajectory (``progress``, when given, is told the runs done
     so far). Each run's seed of the random may policy comes from ``options.seed`` and its start,
@@ -94,6 +98,8 @@ def per_run(sim, initial: np.ndarray, params: np.ndarray, options: SimOptions, u
     for i in range(len(initial)):
         if options.may == "random" or options.random_inputs:
             opts = replace(opts, seed=_run_seed(options.seed, initial[i], params[i]))
+        if starts:  # the combination of initial modes drawn with this start (sample_starts)
+            opts = replace(opts, start_modes=starts[i])
         runs.append(
             sim.run(dict(zip(var_names, initial[i].tolist())), dict(zip(param_names, params[i].tolist())), opts, until=until)
         )
@@ -143,46 +149,61 @@ def concatenate(parts: list[EnsembleResult]) -> EnsembleResult:
 
 
 def sample_initial(system, n: int, seed: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """``sample_starts`` without the modes: the runs then start where the simulator's rule puts
+    them (Simulator.start_modes)."""
+    initial, params, _ = sample_starts(system, n, seed)
+    return initial, params
+
+
+def sample_starts(system, n: int, seed: int | None) -> tuple[np.ndarray, np.ndarray, tuple[tuple[str, ...], ...]]:
     """N initial states and parameter values drawn uniformly from the declared ranges (``in [a, b]``);
     a variable or parameter without a range keeps its nominal value. Variables are drawn first,
-    in declaration order, then parameters. With ``initial COND`` conditions, the draws that
-    satisfy them all are kept (uniform on the initial set), drawing again until there are N."""
+    in declaration order, then parameters. With several combinations of initial modes, each
+    draw also draws its combination (uniformly; the third value, one per run, else ``()``), so
+    that every alternative of the initial set is sampled. With ``initial COND`` conditions, or
+    several combinations, the draws that satisfy the combination's conditions (their mode tests
+    decided in it, ir/initial.py) and invariants are kept (uniform on each combination's initial
+    set), drawing again until there are N."""
     rng = np.random.default_rng(seed)
-    if not system.initial_conditions:
-        return _draw(system, n, rng)
-    kept_initial: list[np.ndarray] = []
-    kept_params: list[np.ndarray] = []
+    vectors = ModeGraph(system).initial_vectors()
+    if not system.initial_conditions and len(vectors) == 1:
+        initial, params = _draw(system, n, rng)
+        return initial, params, ()
+    kept: list[tuple[np.ndarray, np.ndarray, list[int]]] = []
     drawn = 0
-    while sum(k.shape[0] for k in kept_initial) < n:
+    while sum(len(k[2]) for k in kept) < n:
         if drawn > 1000 * n + 10_000:
             raise OptionError(
                 f"the initial conditions keep fewer than 1 in 1000 of the states drawn from the boxes ({drawn} drawn): "
                 "narrow the boxes of the variables"
             )
         initial, params = _draw(system, n, rng)
+        combos = rng.integers(0, len(vectors), n) if len(vectors) > 1 else np.zeros(n, dtype=int)
         drawn += n
-        keep = _satisfying(system, initial, params)
-        kept_initial.append(initial[keep])
-        kept_params.append(params[keep])
-    return np.concatenate(kept_initial)[:n], np.concatenate(kept_params)[:n]
+        keep = _satisfying(system, initial, params, [vectors[k].names for k in combos])
+        kept.append((initial[keep], params[keep], [int(k) for k in combos[keep]]))
+    chosen = [k for part in kept for k in part[2]][:n]
+    modes = tuple(tuple(vectors[k].names.values()) for k in chosen) if len(vectors) > 1 else ()
+    return np.concatenate([k[0] for k in kept])[:n], np.concatenate([k[1] for k in kept])[:n], modes
 
 
-def _satisfying(system, initial: np.ndarray, params: np.ndarray) -> np.ndarray:
+def _satisfying(system, initial: np.ndarray, params: np.ndarray, modes: list[dict[str, str]]) -> np.ndarray:
+    """Per draw, whether its combination's initial conditions and invariants hold there."""
     consts = {n: c.value.value for n, c in system.constants.items()}
     names = [p for p in system.parameters]
-    conditions = [system.inline(c.expr) for c in system.initial_conditions]
+    found: dict[tuple[str, ...], list] = {}
     keep = np.ones(len(initial), dtype=bool)
     for i in range(len(initial)):
+        key = tuple(modes[i].values())
+        if key not in found:
+            invariants = [system.inline(c.expr) for a in system.automata for c in a.mode(modes[i][a.name]).invariants]
+            found[key] = list(conditions_in(system, modes[i])) + invariants
         variables = {v.name: float(initial[i, v.index]) for v in system.variables}
         values = {p: float(params[i, j]) for j, p in enumerate(names)}
-        for c in conditions:
-            try:
-                ok = bool(evaluate(c, variables=variables, params=values, consts=consts))
-            except EvaluationError:
-                ok = False
-            if not ok:
-                keep[i] = False
-                break
+        try:
+            keep[i] = all(evaluate(c, variables=variables, params=values, consts=consts, modes=modes[i]) for c in found[key])
+        except EvaluationError:
+            keep[i] = False
     return keep
 
 
