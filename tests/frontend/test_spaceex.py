@@ -997,15 +997,14 @@ def test_the_imported_disturbed_ball_simulates_with_its_inputs_at_their_midpoint
 
 def test_initially_with_alternatives_of_locations(tmp_path):
     """`loc(A)==l1 & S | loc(A)==l2 & S` is several initial modes over one set; alternatives that
-    differ in their sets, or whose locations are not every combination, are located refusals."""
+    differ in their sets too tie each set to its locations (initial conditions that test modes)."""
     both = 'system = thermo\ninitially = "loc(thermo)==off & T == 20 & u == 0 | u == 0 & T == 20 & loc(thermo)==on"\n'
     lines = body_lines(sx(tmp_path, THERMOSTAT, both))
     assert "  initial mode off {" in lines and "  initial mode on_ {" in lines and "var T = 20" in lines
     differ = 'system = thermo\ninitially = "loc(thermo)==off & T == 20 & u == 0 | loc(thermo)==on & T == 21 & u == 0"\n'
-    with pytest.raises(SpecError) as info:
-        sx(tmp_path, THERMOSTAT, differ)
-    text = info.value.render()
-    assert "differ both in their locations and in their sets" in text and "^" in text and "m.cfg:2:" in text
+    lines = body_lines(sx(tmp_path, THERMOSTAT, differ))
+    assert "initial thermo.off and T == 20 and u == 0 or thermo.on_ and T == 21 and u == 0" in lines
+    assert "var T = 20 in [20, 21]" in lines and "  initial mode on_ {" in lines
 
 
 # The idioms of SpaceEx models as others write them (CORA's converter's models, read by this

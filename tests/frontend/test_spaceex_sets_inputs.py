@@ -4,6 +4,7 @@ with a closed-form truth; each is also exported back to SpaceEx and imported aga
 verdicts (and the runs from one start) must stay.
 
 - ``initially`` as a union of boxes (one location): the hull box cut by the disjunction, exactly;
+- ``initially`` as alternatives that differ in locations and sets: each set tied to its locations;
 - ``initially`` that bounds no variable directly (a disk): a box around it, cut by the disk;
 - a controlled variable with no flow and no assignment, bounded by every invariant: it changes
   freely in SpaceEx, a disturbance: imported as an input;
@@ -68,7 +69,7 @@ def test_initially_a_union_of_boxes_is_the_hull_cut_by_the_disjunction(tmp_path)
     reaches 1.1 (from x0 = 1); the hull [0, 3] alone would reach 1.5."""
     cfg = 'system = s\ninitially = "(0 <= x & x <= 1 | 2 <= x & x <= 3) & loc(s) == a"\ntime-horizon = 0.1\n'
     text = imported(tmp_path, UNION, cfg)
-    assert "var x = 0.75 in [0, 3]" in lines(text)
+    assert "var x = 0.5 in [0, 3]" in lines(text)  # the middle of the first alternative's box
     assert "initial 0 <= x and x <= 1 or 2 <= x and x <= 3" in lines(text)
     properties = {"gap": "always not (x >= 1.15 and x <= 1.95)", "gap_tight": "always not (x >= 1.05 and x <= 1.95)"}
     truth = {"gap": "proved", "gap_tight": "violated"}
@@ -80,14 +81,45 @@ def test_initially_a_union_of_boxes_is_the_hull_cut_by_the_disjunction(tmp_path)
     assert a.values["x"] == pytest.approx(2.6) and b.values["x"] == pytest.approx(2.6)
 
 
-def test_alternatives_that_differ_in_locations_and_sets_are_refused_located(tmp_path):
-    body = UNION.replace("</location>\n", '</location>\n    <location id="2" name="b"><flow>x\' == 1</flow></location>\n', 1)
-    cfg = 'system = s\ninitially = "x == 0 & loc(s) == a | x == 1 & loc(s) == b"\n'
-    with pytest.raises(SpecError) as info:
-        imported(tmp_path, body, cfg)
-    d = info.value.diagnostics[0]
-    assert (Path(d.span.source.name).name, d.span.line) == ("m.cfg", 2)
-    assert "differ both in their locations and in their sets" in d.message
+TWO_LOCATIONS = UNION.replace(
+    "</location>\n", '</location>\n    <location id="2" name="b"><flow>x\' == -1</flow></location>\n', 1
+)
+
+
+def test_alternatives_that_differ_in_locations_and_sets_tie_each_set_to_its_locations(tmp_path):
+    """x' = 1 in a from x0 in [0, 1], x' = -1 in b from x0 in [2, 3], for 2 s: x - t = x0 <= 1
+    in a, x + t = x0 >= 2 in b, so x stays in [0, 3]; untied (either set in either location),
+    b from x0 = 0 would reach -2."""
+    cfg = 'system = s\ninitially = "0 <= x & x <= 1 & loc(s) == a | x >= 2 & x <= 3 & loc(s) == b"\ntime-horizon = 2\n'
+    text = imported(tmp_path, TWO_LOCATIONS, cfg)
+    assert "initial s.a and 0 <= x and x <= 1 or s.b and x >= 2 and x <= 3" in lines(text)
+    assert "var x = 0.5 in [0, 3]" in lines(text)  # the middle of the first alternative: 1.5 is in neither
+    properties = {
+        "a_clock": "always s.a implies x - time <= 1",
+        "a_clock_tight": "always s.a implies x - time <= 0.999",
+        "low": "always x >= 0",
+        "low_tight": "always x >= 0.001",
+    }
+    truth = {"a_clock": "proved", "a_clock_tight": "violated", "low": "proved", "low_tight": "violated"}
+    assert verdicts(text, properties) == truth
+    back = round_trip(text)
+    assert verdicts(back, properties) == truth
+    for x0, mode, x in [(0.5, "a", 2.5), (2.5, "b", 0.5)]:
+        for spec in (text, back):
+            run = hybridlang.loads(spec).simulate(until=2, set={"x": x0}, dt=0)
+            assert run.samples.modes[0] == (mode,) and run.values["x"] == pytest.approx(x)
+
+
+def test_an_alternative_that_names_no_location_starts_in_every_one(tmp_path):
+    cfg = 'system = s\ninitially = "0 <= x & x <= 1 & loc(s) == a | x >= 2 & x <= 3"\ntime-horizon = 2\n'
+    text = imported(tmp_path, TWO_LOCATIONS, cfg)
+    assert "initial s.a and 0 <= x and x <= 1 or x >= 2 and x <= 3" in lines(text)
+    system = hybridlang.loads(text).system
+    assert system.automata[0].initials == ("a", "b")
+    assert verdicts(text, {"low": "always x >= 0", "b_high": "always s.b implies x >= 1.999 - time"}) == {
+        "low": "proved",
+        "b_high": "proved",
+    }
 
 
 # ---- initially without bounds: a disk

@@ -334,8 +334,8 @@ def test_flowstar_writes_an_input_as_its_range_and_refuses_what_it_cannot_start_
     assert "x' = -x + [-1, 1]" in model and "x' := 0.5 * x + [-0.1, 0.1]" in model
     assert "remainder estimation 0.1" in model  # ten steps of the widest range: Flow* stops at once below
     for fmt, changed, words in [
-        ("flowstar", DISTURBED, "several initial modes (Flow* starts in one)"),
-        ("flowstar", DISTURBED.replace("  initial mode N", "  mode N"), "Flow*'s initial set is a box"),
+        ("flowstar", DISTURBED, "a condition that is not a bound of one variable (the initial set must be a box)"),
+        ("flowstar", DISTURBED.replace("  initial mode N", "  mode N"), "the initial set must be a box"),
         ("drh", DISTURBED.replace("  initial mode N", "  mode N"), "a time-varying input (dReach's runs have no disturbances"),
         ("flowstar", text.replace("invariant y <= 1", "invariant y <= 1 + w"), "an input in a guard, invariant"),
     ]:

@@ -66,8 +66,11 @@ tests/frontend/test_spaceex_sets_inputs.py, a closed-form truth and a round trip
   propagation (outward square roots), cut by the constraints themselves (examples/spaceex's
   hamiltonian_system_1, refused before).
 - `initially` as a union of boxes in the same locations: the hull box cut by the disjunction,
-  exactly (alternatives that differ both in locations and in sets stay a located refusal: an
-  `initial` condition cannot test modes).
+  exactly.
+- `initially` as alternatives that differ both in locations and in sets (a located refusal
+  before): each set tied to its locations by an `initial` condition that tests initial modes
+  (tests/frontend/test_spaceex_sets_inputs.py, a clock in two locations with different sets;
+  tests/check/test_initial_modes.py for every backend).
 - a controlled variable with no flow and no assignment, bounded by every invariant of one
   automaton and not by `initially`: SpaceEx lets it change freely, a disturbance; an input
   (examples/spaceex's bball_nondet_original, refused before).

@@ -101,20 +101,19 @@ class Initial:
     boxes: dict[str, Box] = field(default_factory=dict)
     conditions: list[ex.Expr] = field(default_factory=list)
     span: Span | None = None
+    alternatives: list[dict[str, Interval]] = field(default_factory=list)  # each alternative's own bounds
 
     def choose_nominals(self, spec: Spec) -> None:
         """Each box's nominal value: its middle, or, when the 'initial' conditions exclude the
         middle, the first point of a grid over the box that they admit."""
         boxes = dict(self.boxes)
         names = sorted({n.name for c in self.conditions for n in ex.names(c) if n.name in boxes})
-        if not names or any(_has_mode_test(c) for c in self.conditions):
+        if not names:
             return
-        steps = [Fraction(k, 4) for k in (2, 1, 3, 0, 4)]
-        grid = itertools.islice(itertools.product(steps, repeat=len(names)), MAX_TRIED)
-        for choice in grid:
-            point = {n: boxes[n].low + (boxes[n].high - boxes[n].low) * s for n, s in zip(names, choice)}
+        combos = [dict(zip(self.modes, c)) for c in itertools.product(*(sorted(m) for m in self.modes.values()))]
+        for point in self._candidates(names):
             values = {n: float(b.nominal) for n, b in boxes.items()} | {n: float(v) for n, v in point.items()}
-            if all(_holds(c, values) for c in self.conditions):
+            if any(all(_holds(c, values, modes) for c in self.conditions) for modes in combos):
                 for n, v in point.items():
                     boxes[n].nominal = v
                 return
@@ -124,13 +123,20 @@ class Initial:
             "hybridlang's nominal start must; the set may be empty or thin",
         )
 
-
-def _has_mode_test(e: ex.Expr) -> bool:
-    if isinstance(e, ex.ModeTest):
-        return True
-    if isinstance(e, (ex.And, ex.Or)):
-        return any(_has_mode_test(a) for a in e.args)
-    return False
+    def _candidates(self, names: list[str]):
+        """Points to try for the nominal start: the middle of each alternative's own box (in
+        its bounded names), then a grid over the hull box."""
+        boxes = self.boxes
+        for bounds in self.alternatives:
+            point = {}
+            for n in names:
+                i = bounds.get(n)
+                low, high = (i.low, i.high) if i is not None else (None, None)
+                point[n] = (low + high) / 2 if low is not None and high is not None and low <= high else boxes[n].nominal
+            yield point
+        steps = [Fraction(k, 4) for k in (2, 1, 3, 0, 4)]
+        for choice in itertools.islice(itertools.product(steps, repeat=len(names)), MAX_TRIED):
+            yield {n: boxes[n].low + (boxes[n].high - boxes[n].low) * s for n, s in zip(names, choice)}
 
 
 def _value(e: ex.Expr, values: dict[str, float]) -> float:
@@ -164,13 +170,15 @@ def _value(e: ex.Expr, values: dict[str, float]) -> float:
     return math.nan
 
 
-def _holds(e: ex.Expr, values: dict[str, float]) -> bool:
+def _holds(e: ex.Expr, values: dict[str, float], modes: dict[str, str]) -> bool:
     if isinstance(e, ex.And):
-        return all(_holds(a, values) for a in e.args)
+        return all(_holds(a, values, modes) for a in e.args)
     if isinstance(e, ex.Or):
-        return any(_holds(a, values) for a in e.args)
+        return any(_holds(a, values, modes) for a in e.args)
     if isinstance(e, ex.Bool):
         return e.value
+    if isinstance(e, ex.ModeTest):
+        return modes.get(e.automaton) == e.mode
     if isinstance(e, ex.Compare):
         a, b = _value(e.left, values), _value(e.right, values)
         return {"==": a == b, "<=": a <= b, ">=": a >= b, "<": a < b, ">": a > b}.get(e.op, False)
@@ -196,7 +204,7 @@ def read_initially(flat: Flat, cfg: Config | None, inputs: dict[str, Variable]) 
     expr = cfg.expression("initially") if cfg is not None else None
     if expr is None or cfg is None:
         return init
-    init.span = cfg.values["initially"].span
+    init.span = span = cfg.values["initially"].span
     names = _Names(flat, inputs, "the initial set")
     disjuncts = _dnf(expr)
     if disjuncts is None:
@@ -207,25 +215,44 @@ def read_initially(flat: Flat, cfg: Config | None, inputs: dict[str, Variable]) 
             init.span, "the initial set is empty: every alternative of initially tests two locations of one automaton"
         )
     shared = [sorted(map(_key, a.constraints), key=repr) for a in alternatives]
-    if len(alternatives) == 1 or all(s == shared[0] for s in shared):
+    if len(alternatives) == 1 or (all(s == shared[0] for s in shared) and _is_product(alternatives)):
         init.modes = _location_product(alternatives, init.span)
         first = alternatives[0]
         init.boxes = _boxes([propagate(first.others, first.bounds)], init.span)
         init.conditions = first.others
         return init
-    if any(a.locations != alternatives[0].locations for a in alternatives):
-        raise SpecError.at(
-            init.span,
-            "the alternatives of initially differ both in their locations and in their sets: hybridlang's initial "
-            "set is one set (a box cut by conditions), the same in every initial mode",
-        )
-    init.modes = {a: {m} for a, m in alternatives[0].locations.items()}
     init.boxes = _boxes([propagate(a.others, a.bounds) for a in alternatives], init.span)
-    parts = [
-        ex.And(tuple(a.constraints), a.span or init.span) if a.constraints else ex.Bool(True, init.span) for a in alternatives
+    init.alternatives = [propagate(a.others, a.bounds) for a in alternatives]
+    if all(a.locations == alternatives[0].locations for a in alternatives):  # one set, cut by the disjunction
+        init.modes = {a: {m} for a, m in alternatives[0].locations.items()}
+        init.conditions = [ex.Or(tuple(_conjunction(a.constraints, a.span or span) for a in alternatives), span)]
+        return init
+    # alternatives that differ both in locations and in sets: each its locations' mode tests and
+    # its constraints (hybridlang's initial conditions test initial modes); an automaton an
+    # alternative does not name may start there in any location, as in SpaceEx
+    named = sorted({aut for a in alternatives for aut in a.locations})
+    every = {aut.name: set(mode_names(aut.base).values()) for aut in flat.automata}
+    init.modes = {
+        aut: every[aut] if any(aut not in a.locations for a in alternatives) else {a.locations[aut] for a in alternatives}
+        for aut in named
+    }
+    init.conditions = [
+        ex.Or(
+            tuple(
+                _conjunction(
+                    [ex.ModeTest(aut, m, a.span or span) for aut, m in sorted(a.locations.items())] + a.constraints,
+                    a.span or span,
+                )
+                for a in alternatives
+            ),
+            span,
+        )
     ]
-    init.conditions = [ex.Or(tuple(parts), init.span)]
     return init
+
+
+def _conjunction(parts: list[ex.Expr], span: Span) -> ex.Expr:
+    return ex.And(tuple(parts), span) if parts else ex.Bool(True, span)
 
 
 def _alternative(flat: Flat, names: _Names, constraints: list[ex.Expr], span: Span | None) -> _Alternative | None:
@@ -273,19 +300,21 @@ MAX_ALTERNATIVES = 64  # disjuncts of initially
 
 def _location_product(alternatives: list[_Alternative], span: Span | None) -> dict[str, set[str]]:
     """The initial locations per automaton, when the alternatives' combinations of locations are
-    every combination of each automaton's locations among them (hybridlang starts in any
-    combination of the initial modes)."""
+    every combination of each automaton's locations among them (``_is_product``)."""
+    combinations = {tuple(sorted(a.locations.items())) for a in alternatives}
+    automata = sorted({a for combo in combinations for a, _ in combo})
+    return {a: {m for combo in combinations for b, m in combo if b == a} for a in automata}
+
+
+def _is_product(alternatives: list[_Alternative]) -> bool:
+    """Whether the alternatives' combinations of locations are every combination of each
+    automaton's locations among them (hybridlang then starts in any combination of the initial
+    modes with no mode test; else each alternative's mode tests go into the condition)."""
     combinations = {tuple(sorted(a.locations.items())) for a in alternatives}
     automata = sorted({a for combo in combinations for a, _ in combo})
     modes = {a: {m for combo in combinations for b, m in combo if b == a} for a in automata}
     full = {tuple(zip(automata, choice)) for choice in itertools.product(*(sorted(modes[a]) for a in automata))}
-    if any(len(combo) != len(automata) for combo in combinations) or combinations != full:
-        raise SpecError.at(
-            span,
-            "the alternatives of initially do not give every combination of their locations: hybridlang starts in any "
-            "combination of the automata's initial modes",
-        )
-    return modes
+    return all(len(combo) == len(automata) for combo in combinations) and combinations == full
 
 
 def _dnf(e: ex.Expr) -> list[list[ex.Expr]] | None:

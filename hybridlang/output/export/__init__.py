@@ -33,17 +33,6 @@ def _refuse_unexported(system: System, to: str) -> None:
     """The forms of the language a format cannot hold at all: a located refusal (what a format
     holds in part is refused where it is written)."""
     name = {"spaceex": "SpaceEx", "flowstar": "Flow*", "drh": "dReach"}.get(to, to)
-    if to == "flowstar":  # (dReach's init is one mode: several are a start mode, dreach.py)
-        for a in system.automata:
-            if len(a.initials) > 1:
-                raise refusal(
-                    name, a.span, f"the initial modes of {a.name}", Unsupported(f"several initial modes ({name} starts in one)")
-                )
-    if to == "flowstar":
-        for c in system.initial_conditions:
-            raise refusal(
-                name, c.span, "the initial set", Unsupported("an 'initial COND' condition (Flow*'s initial set is a box)")
-            )
     if to == "drh":  # an 'any in [a, b]' is a variable the jump leaves free (dreach.py); a constant input its value
         for n, i in system.inputs.items():
             if not i.hidden and i.range.low.value != i.range.high.value:

@@ -14,7 +14,19 @@ from __future__ import annotations
 from ...errors import Diagnostic, Span
 from ...ir.nodes import Expr, Op, System
 from ...ir.simplify import specialize
-from .common import Conjunction, Exported, ExportOptions, InputName, Prepared, Unsupported, dnf, number, refusal, targets
+from .common import (
+    Conjunction,
+    Exported,
+    ExportOptions,
+    InputName,
+    Prepared,
+    Unsupported,
+    dnf,
+    fold_numbers,
+    number,
+    refusal,
+    targets,
+)
 from .printing import ATOM, Infix, Printed
 from .product import build_product
 
@@ -60,15 +72,35 @@ def disj(parts: list[Conjunction]) -> str:
     return conj(parts[0]) if len(parts) == 1 else f"(or {' '.join(conj(c) for c in parts)})"
 
 
-def _start_mode(number: int, initials: list[int], state: list[str], anys: list[InputName]) -> list[str]:
+def _start_mode(number: int, initials: list[tuple[str, int]], state: list[str], anys: list[InputName]) -> list[str]:
     """The mode dReach starts in when the system has several initial modes: nothing changes
-    there, and a jump to each initial mode keeps every variable."""
+    there, and a jump to each initial mode keeps every variable, guarded by the initial
+    conditions of its combination of modes (``true`` without)."""
     lines = ["{", f"  mode {number};", "  flow:"]
     lines += [f"    d/dt[{v}] = 0;" for v in [*state, *(i.name for i in anys)]]
     lines.append("  jump:")
     keep = " ".join(f"({v}' = {v})" for v in state)
-    lines += [f"    (true) ==> @{k} (and {keep});" for k in initials]
+    lines += [f"    {guard} ==> @{k} (and {keep});" for guard, k in initials]
     return lines + ["}"]
+
+
+def _initial_formulas(system: System, prepared: Prepared, product) -> list[tuple[str, int]]:
+    """Per combination of initial modes that starts somewhere: the formula of its initial
+    conditions (their mode tests decided in it, ir/initial.py; ``(true)`` without) and the
+    product location it starts in."""
+    out = []
+    for names, k in product.origins:
+        parts: list[Conjunction] = [()]
+        for cond in system.initial_conditions:
+            try:
+                found = dnf(fold_numbers(specialize(prepared(cond.expr), names, {}, fold_numbers=False)), system)
+                parts = [a + b for a in parts for b in found]
+                disj(parts)  # refuses here what dReach cannot hold
+            except Unsupported as exc:
+                raise refusal(FORMAT, cond.span, "the initial set", exc) from None
+        if parts:
+            out.append((disj(parts) if parts != [()] else "(true)", k + 1))
+    return out
 
 
 def export_dreach(system: System, options: ExportOptions) -> Exported:
@@ -133,15 +165,15 @@ def export_dreach(system: System, options: ExportOptions) -> Exported:
         if name in product.initial_resets:
             lo = hi = number(product.initial_resets[name].number)
         box.append(f"({name} = {lo})" if lo == hi else f"({name} >= {lo}) ({name} <= {hi})")
-    for cond in system.initial_conditions:  # ``initial COND``: a formula of the initial set
-        try:
-            box.append(disj(dnf(prepared(cond.expr), system)))
-        except Unsupported as exc:
-            raise refusal(FORMAT, cond.span, "the initial set", exc) from None
-    start = product.initial + 1
-    if len(product.initials) > 1:
+    # ``initial COND``: a formula of the initial set, per combination of initial modes; with
+    # several, a start mode whose jump to each is guarded by its formula (dReach has one init)
+    starts = _initial_formulas(system, prepared, product)
+    start = starts[0][1]
+    if len(starts) > 1:
         start = len(product.locations) + 1
-        lines += _start_mode(start, [k + 1 for k in product.initials], state, anys)
+        lines += _start_mode(start, starts, state, anys)
+    elif starts[0][0] != "(true)":
+        box.append(starts[0][0])
     lines.append("init:")
     lines.append(f"@{start} (and {' '.join(box)});")
     goals: dict[int, list[Conjunction]] = {}

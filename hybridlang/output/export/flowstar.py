@@ -11,11 +11,13 @@ closure. There is no ``if``, ``min``, ``max``, ``abs`` (but at the top of a comp
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
 
 from ...errors import Diagnostic, Span
 from ...ir.nodes import Expr, Op, System
 from .common import Conjunction, Exported, ExportOptions, InputName, Prepared, Unsupported, dnf, number, refusal, targets
+from .initboxes import start_boxes
 from .printing import ATOM, Infix, Printed
 from .product import build_product
 
@@ -115,6 +117,7 @@ def export_flowstar(system: System, options: ExportOptions) -> Exported:
     for span, message in product.warnings:
         warn(span, message)
     state = prepared.state
+    start = _start(system, prepared, product)
     lines = [f"# {system.name}: exported by hybridlang (the product of its automata, {len(product.locations)} locations)"]
     lines += _notes(system, product)
     lines.append("hybrid reachability")
@@ -131,7 +134,7 @@ def export_flowstar(system: System, options: ExportOptions) -> Exported:
     lines.append("    cutoff 1e-12")
     lines.append("    precision 53")
     lines.append(f"    output {prepared.names.add(system.name, key=chr(0) + 'output')}")
-    lines.append(f"    max jumps {options.max_jumps}")
+    lines.append(f"    max jumps {options.max_jumps + start.extra_jumps}")
     lines.append("    print on")
     lines.append("  }")
     lines.append("  modes")
@@ -164,9 +167,11 @@ def export_flowstar(system: System, options: ExportOptions) -> Exported:
         lines += [f"        {c}" for c in inv]
         lines.append("      }")
         lines.append("    }")
+    lines += start.mode
     lines.append("  }")
     lines.append("  jumps")
     lines.append("  {")
+    lines += start.jumps
     for j in product.jumps:
         if any(c.op is Op.BOOL and not c.payload for c in j.guard):
             continue
@@ -183,19 +188,55 @@ def export_flowstar(system: System, options: ExportOptions) -> Exported:
         lines.append(f"    reset {{ {' '.join(resets)} }}")
         lines.append("    parallelotope aggregation { }")
     lines.append("  }")
-    lines.append("  init")
-    lines.append("  {")
-    lines.append(f"    {product.locations[product.initial].name}")
-    lines.append("    {")
-    for name, lo, hi in prepared.initial_box():
-        if name in product.initial_resets:
-            lo = hi = number(product.initial_resets[name].number)
-        lines.append(f"      {name} in [{lo}, {hi}]")
-    lines.append("    }")
-    lines.append("  }")
+    lines += start.init
     lines.append("}")
-    lines += _unsafe(system, prepared, product, options, warn)
+    lines += _unsafe(system, prepared, product, options, warn, start.name)
     return Exported("\n".join(lines) + "\n", None, tuple(warnings))
+
+
+@dataclass(frozen=True)
+class _Start:
+    """Where Flow*'s runs start. Flow* 2.1.0 reads one initial mode (its grammar's
+    ``hybrid_init``); with several combinations of initial modes, a start location of its own,
+    where nothing changes, jumps to each combination's location with that combination's box as
+    the guard (a start delayed there is the same run later: the reachable states are the same)."""
+
+    mode: list[str]  # the start location's lines in ``modes`` (none: one combination)
+    jumps: list[str]
+    init: list[str]
+    extra_jumps: int  # one more jump for Flow*'s ``max jumps``
+    name: str | None = None  # the start location's (checked nowhere: its states are checked where they jump to)
+
+
+def _start(system: System, prepared: Prepared, product) -> _Start:
+    starts = start_boxes(system, prepared, FORMAT)
+    located: dict[int, str] = {}
+    for start in starts:
+        k = next(k for names, k in product.origins if names == start.modes)
+        located[k] = ", ".join(f"{a}.{m}" for a, m in start.modes.items())
+    if len(starts) == 1:
+        k = next(iter(located))
+        box = [
+            (n, lo, hi) if n not in product.initial_resets else (n, *(2 * (number(product.initial_resets[n].number),)))
+            for n, lo, hi in starts[0].box
+        ]
+        return _Start([], [], _init_lines(product.locations[k].name, box), 0)
+    name = prepared.names.add("start", key="\0flowstar start")
+    mode = [f"    {name}", "    {", "      poly ode 1", "      {"]
+    mode += [f"        {v}' = 0" for v in prepared.state] + ["      }", "      inv", "      {", "      }", "    }"]
+    jumps = []
+    for start in starts:
+        k = next(k for names, k in product.origins if names == start.modes)
+        guard = " ".join(f"{n} = {lo}" if lo == hi else f"{n} >= {lo} {n} <= {hi}" for n, lo, hi in start.box)
+        jumps += [f"    # the start in {located[k]}", f"    {name} -> {product.locations[k].name}"]
+        jumps += [f"    guard {{ {guard} }}", "    reset { }", "    parallelotope aggregation { }"]
+    return _Start(mode, jumps, _init_lines(name, prepared.initial_box()), 1, name)
+
+
+def _init_lines(location: str, box) -> list[str]:
+    lines = ["  init", "  {", f"    {location}", "    {"]
+    lines += [f"      {name} in [{lo}, {hi}]" for name, lo, hi in box]
+    return lines + ["    }", "  }"]
 
 
 def _warn_decorrelated(loc, warn) -> None:
@@ -240,7 +281,7 @@ def _flow_span(system: System, modes, v: str, prepared: Prepared) -> Span | None
     return None
 
 
-def _unsafe(system: System, prepared: Prepared, product, options: ExportOptions, warn) -> list[str]:
+def _unsafe(system: System, prepared: Prepared, product, options: ExportOptions, warn, start: str | None) -> list[str]:
     """The unsafe set: per location one conjunction (Flow* keeps one per mode)."""
     from ...ir.simplify import specialize
 
@@ -281,5 +322,9 @@ def _unsafe(system: System, prepared: Prepared, product, options: ExportOptions,
     for k, loc in enumerate(product.locations):
         name, cons = per_location.get(k, ("no bad states here", [nothing]))
         lines.append(f"  {loc.name} {{ {' '.join(cons)} }}  # {name}")
+    if start is not None:  # (nothing changes there: its states stay in the initial box, below whose low end nothing is)
+        name, low, _ = prepared.initial_box()[0]
+        below = f"{name} <= {number(Fraction(low) - 1)}"
+        lines.append(f"  {start} {{ {below} }}  # the start: its states are checked in the locations it jumps to")
     lines.append("}")
     return lines

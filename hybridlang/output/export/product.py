@@ -51,6 +51,8 @@ class Product:
     initial_resets: dict[str, Expr]  # constants an instantaneous initial vector assigns
     warnings: tuple[tuple[Span, str], ...]
     initials: tuple[int, ...] = (0,)  # every initial location (one per combination of initial modes), ``initial`` first
+    # per initial vector, its modes and the initial location it settles in (its initial conditions are its own)
+    origins: tuple[tuple[dict[str, str], int], ...] = ()
 
 
 def location_name(names: dict[str, str]) -> str:
@@ -108,8 +110,10 @@ def build_product(system: System, prepared: Prepared, reserved: set[str], format
         return modes, resets
 
     starts = []
+    settled: list[tuple[dict[str, str], Modes]] = []
     for vector in graph.initial_vectors():
         start, initial_resets = settle(vector.modes, {}, system.automata[0].span)
+        settled.append((vector.names, start))
         if any(e.op is not Op.NUM for e in initial_resets.values()):
             raise refusal(format_name, system.automata[0].span, "the initial modes", Unsupported("resets of the state at time 0"))
         if initial_resets and len(graph.initial_vectors()) > 1:
@@ -163,7 +167,8 @@ def build_product(system: System, prepared: Prepared, reserved: set[str], format
         _location(system, prepared, graph, m, spec(m), urgent.get(i, []), loc_names, format_name) for i, m in enumerate(order)
     ]
     unique = list({(w[0].start, w[1]): w for w in warnings}.values())
-    return Product(tuple(locations), tuple(jumps), 0, initial_resets, tuple(unique), tuple(range(len(starts))))
+    origins = tuple((names, index[start]) for names, start in settled)
+    return Product(tuple(locations), tuple(jumps), 0, initial_resets, tuple(unique), tuple(range(len(starts))), origins)
 
 
 def _move_text(move: ModeJump) -> str:

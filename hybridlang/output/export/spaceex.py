@@ -117,22 +117,29 @@ def export_spaceex(system: System, options: ExportOptions, cfg_name: str = "mode
             assign = " & ".join(f"{v}' == {SxText().text(e)}" for v, e in j.resets.items())
             comp.transitions.append((j.source, j.target, "", conj_text(j.guard), assign, j.text))
         components.append(comp)
-        starts = [[f"loc({comp.id})=={product.locations[k].name}"] for k in product.initials]
+        starts = [(names, [f"loc({comp.id})=={product.locations[k].name}"]) for names, k in product.origins]
         mode_atom = (product, comp.id)
     else:
         for ai in range(len(system.automata)):
             components.append(_component(system, prepared, ai, warn))
         ids = [c.id for c in components]
-        starts = [[f"loc({ids[ai]})=={m}" for ai, m in enumerate(v.names.values())] for v in ModeGraph(system).initial_vectors()]
+        starts = [
+            (v.names, [f"loc({ids[ai]})=={m}" for ai, m in enumerate(v.names.values())])
+            for v in ModeGraph(system).initial_vectors()
+        ]
         mode_atom = None
     _label_transitions(components, prepared)
     box = [f"{n} == {lo}" if lo == hi else f"{n} >= {lo} & {n} <= {hi}" for n, lo, hi in prepared.initial_box()]
-    conditions = _initial_conditions(system, prepared)
     forbidden = _forbidden(system, prepared, options, warn, mode_atom)
     xml = _xml(system, prepared, components, state)
     # several initial combinations of modes, or initial conditions with alternatives: one
-    # disjunct each, the same box in each
-    initially = " | ".join(" & ".join(start + box + part) for start in starts for part in conditions) or "false"
+    # disjunct each, the same box in each, with the conditions of its combination (ir/initial.py)
+    initially = (
+        " | ".join(
+            " & ".join(start + box + part) for names, start in starts for part in _initial_conditions(system, prepared, names)
+        )
+        or "false"
+    )
     cfg = _cfg(system, prepared, options, components, initially, forbidden, state)
     return Exported(xml, cfg, tuple(warnings))
 
@@ -209,13 +216,14 @@ def _bounded(invariant: str, prepared: Prepared) -> str:
     return " & ".join(([invariant] if invariant else []) + bounds)
 
 
-def _initial_conditions(system: System, prepared: Prepared) -> list[list[str]]:
-    """The ``initial`` conditions together, in disjunctive form: each alternative a list of
-    comparisons (``[[]]``: no condition)."""
+def _initial_conditions(system: System, prepared: Prepared, modes: dict[str, str]) -> list[list[str]]:
+    """The ``initial`` conditions of a combination of initial modes together (their mode tests
+    decided in it), in disjunctive form: each alternative a list of comparisons (``[[]]``: no
+    condition; ``[]``: the combination starts nowhere)."""
     alternatives: list[list[str]] = [[]]
     for c in system.initial_conditions:
         try:
-            parts = dnf(prepared(c.expr), system)
+            parts = dnf(fold_numbers(specialize(prepared(c.expr), modes, {}, fold_numbers=False)), system)
             alternatives = [a + [atom_text(x) for x in p] for a in alternatives for p in parts]
             if len(alternatives) > MAX_DISJUNCTS:
                 raise Unsupported(f"more than {MAX_DISJUNCTS} alternatives (in disjunctive form)")
