@@ -32,10 +32,16 @@ def _sequence_counts(result: EnsembleResult) -> dict[str, Counter]:
     one pass over the events (5,000 runs: one pass instead of one per automaton)."""
     position = {a: k for k, a in enumerate(result.automata)}
     counts: dict[str, Counter] = {a: Counter() for a in result.automata}
-    for events in result.events:
-        seqs = [[mode] for mode in result.initial_modes]
+    for events, final in zip(result.events, result.modes):
+        seqs: list[list[str]] = [[] for _ in result.automata]
         for e in events:
-            seqs[position[e.automaton]].append(e.target)
+            seq = seqs[position[e.automaton]]
+            if not seq:  # (the mode it started in: several initial modes start runs in different ones)
+                seq.append(e.source)
+            seq.append(e.target)
+        for k, seq in enumerate(seqs):
+            if not seq:
+                seq.append(final[k])
         for automaton, seq in zip(result.automata, seqs):
             counts[automaton][tuple(seq)] += 1
     return counts

@@ -121,7 +121,8 @@ def test_the_ensemble_samples_every_alternative():
         finals = runs.final[:, 0]
         in_p = [m == ("P",) for m in runs.modes]
         assert 100 < sum(in_p) < 300  # each alternative drawn about half the time
-        for x0, x, p in zip(starts, finals, in_p):
+        for i, (x0, x, p) in enumerate(zip(starts, finals, in_p)):
+            assert runs.mode_sequence(i, "A") == (("P",) if p else ("Q",))  # each run's own start
             assert x == pytest.approx(x0 + 2 if p else x0 - 2, abs=1e-9)
             assert x0 <= 1 if p else (x0 >= 2 if spec is TWO else x0 <= 1)
 

@@ -46,9 +46,11 @@ class EnsembleResult:
 
     def mode_sequence(self, i: int, automaton: str) -> tuple[str, ...]:
         """The modes ``automaton`` visited in trajectory ``i``, in order; a KeyError lists the automata."""
-        seq = [self.initial_modes[name_position(automaton, self.automata, "automaton")]]
-        seq.extend(e.target for e in self.events[i] if e.automaton == automaton)
-        return tuple(seq)
+        k = name_position(automaton, self.automata, "automaton")
+        jumps = [e for e in self.events[i] if e.automaton == automaton]
+        # (where it started: the mode its first jump leaves, else the one it ends in: with several
+        # initial modes, runs start in different ones)
+        return (jumps[0].source if jumps else self.modes[i][k], *(e.target for e in jumps))
 
     def to_pandas(self):
         """One row per trajectory: its initial values (``x0``), parameters, final time, final
