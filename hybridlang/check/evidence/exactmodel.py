@@ -8,9 +8,33 @@ from fractions import Fraction
 
 import z3
 
+from ...ir.modes import ModeGraph, Modes
+from ...ir.nodes import System
+from ..verdict import Counterexample
+
 
 class Refused(Exception):
     """The candidate cannot be checked exactly; the message says why."""
+
+
+def start_vector(system: System, graph: ModeGraph, cex: Counterexample) -> Modes:
+    """The initial vector the candidate starts in: its recorded ``start_modes``, else per
+    automaton the initial mode its first jump leaves (else the first); refused when that is no
+    combination a run starts in (ir/initial.py: its initial conditions are false)."""
+    automata = system.automata
+    modes = {a.name: a.initial for a in automata}
+    for a in automata:
+        first = next((src for _, automaton, src, _ in cex.events if automaton == a.name), None)
+        if first is not None and first in a.initials:
+            modes[a.name] = first
+    if cex.start_modes:
+        if len(cex.start_modes) != len(automata) or any(m not in a.mode_names for a, m in zip(automata, cex.start_modes)):
+            raise Refused(f"its start modes {', '.join(cex.start_modes)} are no modes of the system's automata")
+        modes = {a.name: m for a, m in zip(automata, cex.start_modes)}
+    vector: Modes = tuple(a.mode_names.index(modes[a.name]) for a in automata)
+    if vector not in {v.modes for v in graph.initial_vectors()}:
+        raise Refused(f"it starts in {graph.vector(vector).text}, where no run starts")
+    return vector
 
 
 def is_zero(model: z3.ModelRef, term) -> bool:

@@ -133,7 +133,7 @@ from ..smt.z3enc import (
     rational,
 )
 from ..verdict import Counterexample, Evidence, EvidenceMethod, Validation
-from .exactmodel import Refused, enclose, fraction, is_zero, value_in
+from .exactmodel import Refused, enclose, fraction, is_zero, start_vector, value_in
 
 DEFAULT_SECONDS = 60.0
 END_ULPS = 8  # a start value within this many units in the last place of an end of its set is that end
@@ -355,21 +355,8 @@ class _ExactRun:
         system's moves (a joint move on a shared label is one event per part, at one instant,
         automata in order: the longest move the next events match is taken; a grouping that is
         not the run's only makes the queries unsat, it cannot validate a false candidate)."""
-        automata = self.system.automata
-        modes = {a.name: a.initial for a in automata}
-        for a in automata:  # several initial modes: the one the run left first (else the first)
-            first = next((src for _, automaton, src, _ in self.cex.events if automaton == a.name), None)
-            if first is not None and first in a.initials:
-                modes[a.name] = first
-        if self.cex.start_modes:  # the run's own start, when the falsifier recorded it
-            if len(self.cex.start_modes) != len(automata) or any(
-                m not in a.mode_names for a, m in zip(automata, self.cex.start_modes)
-            ):
-                raise Refused(f"its start modes {', '.join(self.cex.start_modes)} are no modes of the system's automata")
-            modes = {a.name: m for a, m in zip(automata, self.cex.start_modes)}
-        vector: Modes = tuple(a.mode_names.index(modes[a.name]) for a in automata)
-        if vector not in {v.modes for v in self.graph.initial_vectors()}:
-            raise Refused(f"it starts in {self.graph.vector(vector).text}, where no run starts")
+        vector = start_vector(self.system, self.graph, self.cex)
+        modes = self.graph.vector(vector).names
         out = [vector]
         events = self.cex.events
         i = 0
