@@ -8,6 +8,8 @@ modes (x in [0, 1] or [2, 3] in either mode), Q from x0 = 0 would reach -2 and P
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 import hybridlang
@@ -154,3 +156,25 @@ def test_the_nominal_start_must_lie_in_some_combination():
         hybridlang.loads(TWO.replace("var x = 0 in", "var x = 1.5 in"))
     assert "satisfies the initial conditions in no combination of initial modes (tried A.P; A.Q)" in str(err.value)
     assert hybridlang.loads(TWO.replace("var x = 0 in", "var x = 2.5 in")).simulate().modes == {"A": "Q"}
+
+
+def test_the_command_line_writes_the_start_modes_and_replays_them(tmp_path):
+    import io
+    import json
+
+    from hybridlang.cli import run
+
+    spec = tmp_path / "two.ha"
+    spec.write_text(TWO)
+    out, err = io.StringIO(), io.StringIO()
+    argv = ["check", str(spec), "--method", "falsify", "--property", "q_clock_tight", "--cex-dir", str(tmp_path / "cex")]
+    assert run(argv, out, err) == 1, err.getvalue()
+    written = json.loads((tmp_path / "cex" / "q_clock_tight.json").read_text())
+    assert written["start_modes"] == ["Q"]  # only Q's set breaks it
+    out = io.StringIO()
+    assert run(["simulate", str(spec), "--replay", str(tmp_path / "cex" / "q_clock_tight.json")], out, err) == 0
+    assert "as recorded" in out.getvalue() and "A = Q" in out.getvalue()
+    out = io.StringIO()
+    assert run(["simulate", str(spec), "--sample", "100", "--seed", "2"], out, err) == 0
+    counts = dict(re.findall(r"^\s+(\d+)\s+([PQ])$", out.getvalue(), re.M))
+    assert set(counts.values()) == {"P", "Q"}
