@@ -49,6 +49,8 @@ class Instance:
     # tolerance: the instant is off by about rtol |x| / |x'| at the crossing (docs/language.md,
     # "Instants"). 0 for clocks, constant rates and polynomial flows, whose states are exact.
     instant_slack: float = 0.0
+    # initial sets tied to initial modes: the mode of C a run starts in -> the interval x starts in
+    mode_sets: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     @property
     def id(self) -> str:
@@ -907,6 +909,55 @@ def entry_saw(rng: random.Random, index: int) -> Instance:
     return Instance("entry_saw", index, variant, text, props.truth, ordered, horizon, earliest=earliest)
 
 
+def tied_starts(rng: random.Random, index: int) -> Instance:
+    """Initial sets tied to initial modes: C starts in P (x' = c) from x0 in [0, w] or in Q
+    (x' = -e) from x0 in [b, b + w], so x - c t = x0 <= w in P and x + e t = x0 >= b in Q; x is at
+    most max(w + c H, b + w), at least min(0, b - e H). Untied (either set in either mode), the
+    clocks of P and Q and both bounds would be false. Variants: one condition with ``or``, or one
+    ``implies`` per mode."""
+    c, e = _short(rng, 0.5, 2), _short(rng, 0.5, 2)
+    w = _short(rng, 0.2, 1)
+    b = _short(rng, w + 0.5, w + 3)
+    horizon = _short(rng, 1, 2)
+    d = _margin(rng)
+    variant = rng.choice(["or", "implies"])
+    if variant == "or":
+        conditions = [f"initial C.P and x <= {num(w)} or C.Q and x >= {num(b)}"]
+    else:
+        conditions = [f"initial C.P implies x <= {num(w)}", f"initial C.Q implies x >= {num(b)}"]
+    props = _Props()
+    props.tight(("p_clock", "p_clock_tight"), f"C.P implies x - {num(c)} * time <=", w * (1 + d), w * (1 - d))
+    props.tight(("q_clock", "q_clock_tight"), f"C.Q implies x + {num(e)} * time >=", b * (1 - d), b * (1 + d))
+    top = max(w + c * horizon, b + w)
+    props.upper("x", top, d)
+    low = min(0.0, b - e * horizon)
+    s = d * max(1.0, abs(low))
+    props.tight(("min_below", "min_above"), "x >=", low - s, low + s)
+    q_low = b - e * horizon  # Q's smallest x, at the horizon from x0 = b
+    sq = d * max(1.0, abs(q_low))
+    props.add("q_low", f"reachable C.Q and x <= {num(q_low + sq)}", "witnessed")
+    props.add("q_lower", f"reachable C.Q and x <= {num(q_low - sq)}", "unreachable")
+    automaton = [
+        "automaton C {",
+        f"  initial mode P {{ flow {{ x' = {num(c)} }} }}",
+        f"  initial mode Q {{ flow {{ x' = {num(-e)} }} }}",
+        "}",
+    ]
+    text = _spec("Tied", horizon, [f"var x = {num(w / 2)} in [0, {num(b + w)}]", *conditions, *automaton, *props.lines])
+    return Instance(
+        "tied_starts",
+        index,
+        variant,
+        text,
+        props.truth,
+        (),
+        horizon,
+        not_forever=frozenset({"max_above", "min_below", "q_lower"}),
+        earliest={"q_low": horizon - sq / e},
+        mode_sets={"P": (0.0, w), "Q": (b, b + w)},
+    )
+
+
 def stl_decay(rng: random.Random, index: int) -> Instance:
     """x' = -k x from 1: x = e^(-k t), decreasing. Bounded temporal formulas whose truth follows
     from monotonicity: always [t1, t2] x <= e^(-k t1) (1 +- d) (its largest value is at t1),
@@ -962,6 +1013,7 @@ FAMILIES = {
     "any_reset": any_reset,
     "entry_saw": entry_saw,
     "stl_decay": stl_decay,
+    "tied_starts": tied_starts,
 }
 
 
@@ -1014,6 +1066,13 @@ def _not_evidence(inst: Instance, r, model) -> str:
         lo, hi = (p.range.low.value, p.range.high.value) if p.range is not None else (p.nominal.value,) * 2
         if not lo - 1e-12 * max(1.0, abs(lo)) <= x <= hi + 1e-12 * max(1.0, abs(hi)):
             return f"parameter {p.name} = {x!r} outside [{lo!r}, {hi!r}]"
+    if inst.mode_sets:  # the start must lie in the set of the mode it starts in
+        if not cex.start_modes:
+            return "the counterexample does not say which initial mode it starts in"
+        lo, hi = inst.mode_sets[cex.start_modes[0]]
+        x = cex.initial["x"]
+        if not lo - 1e-12 * max(1.0, abs(lo)) <= x <= hi + 1e-12 * max(1.0, abs(hi)):
+            return f"x = {x!r} starts in C.{cex.start_modes[0]} outside its set [{lo!r}, {hi!r}]"
     prop = next(p for p in system.properties if p.name == r.name)
     bound = prop.within.value if prop.within is not None else model.default_until()
     if cex.time > bound + 1e-9 * max(1.0, bound):
