@@ -91,18 +91,8 @@ class Simulator:
         once on the invariant)."""
         if chosen:
             return self._chosen_modes(chosen)
-        return self.start_combinations(initial, params)[0]
-
-    def start_combinations(self, initial: Mapping[str, float], params: Mapping[str, float]) -> list[tuple[int, ...]]:
-        """Every combination of initial modes a run from ``initial`` may start in, in declaration
-        order: those whose initial conditions and invariants hold there; else the first whose
-        conditions hold, else the first (``start_modes``)."""
         consts = {n: c.value.value for n, c in self.system.constants.items()}
-        return [v.modes for v in self._graph.start_vectors(initial, params, consts)]
-
-    def mode_names_of(self, modes: tuple[int, ...]) -> tuple[str, ...]:
-        """A combination's mode names, per automaton (SimOptions.start_modes)."""
-        return tuple(self._graph.vector(modes).names.values())
+        return self._graph.start_vectors(initial, params, consts)[0].modes
 
     def _chosen_modes(self, chosen: tuple[str, ...]) -> tuple[int, ...]:
         automata = self.system.automata
