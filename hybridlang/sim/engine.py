@@ -91,6 +91,8 @@ class Simulator:
         once on the invariant)."""
         if chosen:
             return self._chosen_modes(chosen)
+        if len(self._initial_vectors) == 1:
+            return self._initial_vectors[0]
         consts = {n: c.value.value for n, c in self.system.constants.items()}
         return self._graph.start_vectors(initial, params, consts)[0].modes
 
