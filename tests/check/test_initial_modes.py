@@ -178,3 +178,24 @@ def test_the_command_line_writes_the_start_modes_and_replays_them(tmp_path):
     assert run(["simulate", str(spec), "--sample", "100", "--seed", "2"], out, err) == 0
     counts = dict(re.findall(r"^\s+(\d+)\s+([PQ])$", out.getvalue(), re.M))
     assert set(counts.values()) == {"P", "Q"}
+
+
+def test_the_exact_evidence_starts_in_the_recorded_modes_of_a_system_with_a_signal_automaton():
+    """Under switching inputs the evidence checks a system with one more automaton (its signals,
+    ir/inputs.with_piecewise): the recorded start modes name the spec's automata only."""
+    from dataclasses import replace
+
+    from hybridlang.check.evidence.exactmodel import Refused, start_vector
+    from hybridlang.ir.inputs import with_piecewise
+    from hybridlang.ir.modes import ModeGraph
+
+    spec = TWO.replace("var x = 0", "input w in [0, 1]\nvar x = 0").replace("x' = -1 }", "x' = -1 - w }")
+    model = hybridlang.loads(spec)
+    [r] = model.check(method="falsify", properties=["q_clock_tight"])
+    cex = r.counterexample
+    assert cex is not None and cex.start_modes == ("Q",)
+    derived = with_piecewise(model.system, {"w": ((0.0, 0.0), (1.0, 1.0))})
+    graph = ModeGraph(derived)
+    assert graph.vector(start_vector(derived, graph, cex)).names == {"A": "Q", derived.automata[1].name: "piece0"}
+    with pytest.raises(Refused, match="no modes of the system"):
+        start_vector(derived, graph, replace(cex, start_modes=("Q", "piece0", "extra")))

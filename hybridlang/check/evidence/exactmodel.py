@@ -27,10 +27,10 @@ def start_vector(system: System, graph: ModeGraph, cex: Counterexample) -> Modes
         first = next((src for _, automaton, src, _ in cex.events if automaton == a.name), None)
         if first is not None and first in a.initials:
             modes[a.name] = first
-    if cex.start_modes:
-        if len(cex.start_modes) != len(automata) or any(m not in a.mode_names for a, m in zip(automata, cex.start_modes)):
+    if cex.start_modes:  # (the system validated may have automata after the run's: ir/inputs.with_piecewise's signals)
+        if len(cex.start_modes) > len(automata) or any(m not in a.mode_names for a, m in zip(automata, cex.start_modes)):
             raise Refused(f"its start modes {', '.join(cex.start_modes)} are no modes of the system's automata")
-        modes = {a.name: m for a, m in zip(automata, cex.start_modes)}
+        modes.update({a.name: m for a, m in zip(automata, cex.start_modes)})
     vector: Modes = tuple(a.mode_names.index(modes[a.name]) for a in automata)
     if vector not in {v.modes for v in graph.initial_vectors()}:
         raise Refused(f"it starts in {graph.vector(vector).text}, where no run starts")
