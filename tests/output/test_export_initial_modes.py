@@ -65,11 +65,17 @@ def test_flowstar_and_dreach_refuse_what_they_cannot_start_in():
 
 
 def test_dreach_guards_the_start_modes_jumps_by_each_combinations_conditions():
+    from drh_syntax import check  # (tests/support: dReach's grammar)
+
     model = export(hybridlang.loads(TWO).system, "drh").model
+    outline = check(model)
+    assert sorted(target for target, _ in outline.modes[3]["jumps"]) == [1, 2]
     assert "(x <= 1) ==> @1 (and (x' = x) (t' = t));" in model and "(x >= 2) ==> @2 (and (x' = x) (t' = t));" in model
     assert "init:\n@3 (and (x >= 0) (x <= 3) (t = 0));" in model
     one = TWO.replace("  initial mode Q", "  mode Q").replace(" or A.Q and x >= 2", "")
-    init = export(hybridlang.loads(one).system, "drh").model.split("init:\n")[1].splitlines()[0]
+    single = export(hybridlang.loads(one).system, "drh").model
+    check(single)
+    init = single.split("init:\n")[1].splitlines()[0]
     assert init == "@1 (and (x >= 0) (x <= 3) (t = 0) (x <= 1));"
 
 
