@@ -199,3 +199,13 @@ def test_the_exact_evidence_starts_in_the_recorded_modes_of_a_system_with_a_sign
     assert graph.vector(start_vector(derived, graph, cex)).names == {"A": "Q", derived.automata[1].name: "piece0"}
     with pytest.raises(Refused, match="no modes of the system"):
         start_vector(derived, graph, replace(cex, start_modes=("Q", "piece0", "extra")))
+
+
+def test_the_ensemble_samples_an_alternative_that_is_a_point_in_one_variable():
+    """SpaceEx's alternatives often fix a variable (x == 0): drawn from the boxes alone, such a
+    set is never hit; each combination is drawn from the boxes cut by its own bounds."""
+    thin = TWO.replace("initial A.P and x <= 1 or A.Q and x >= 2", "initial A.P and x == 0 or A.Q and x >= 2")
+    runs = hybridlang.loads(thin).sample(200, seed=3)
+    in_p = [m == ("P",) for m in runs.modes]
+    assert 50 < sum(in_p) < 150
+    assert all(x0 == 0 if p else x0 >= 2 for x0, p in zip(runs.initial[:, 0], in_p))

@@ -12,7 +12,7 @@ import numpy as np
 
 from ...errors import OptionError
 from ...ir.evaluate import EvaluationError, evaluate
-from ...ir.initial import conditions_in
+from ...ir.initial import conditions_in, start_box
 from ...ir.modes import ModeGraph
 from ..options import SimOptions
 from ..result import Event, Status, html_table, name_position, pandas_module
@@ -171,6 +171,10 @@ def sample_starts(system, n: int, seed: int | None) -> tuple[np.ndarray, np.ndar
     if not system.initial_conditions and len(vectors) == 1:
         initial, params = _draw(system, n, rng)
         return initial, params, ()
+    consts = {name: c.value.value for name, c in system.constants.items()}
+    # each combination's states are drawn from the boxes cut by its conditions' bounds (an outer
+    # box: a set that is a point in one variable, x == 0, is drawn there, not missed)
+    boxes = [start_box(conditions_in(system, v.names), consts) for v in vectors]
     kept: list[tuple[np.ndarray, np.ndarray, list[int]]] = []
     drawn = 0
     while sum(len(k[2]) for k in kept) < n:
@@ -179,10 +183,17 @@ def sample_starts(system, n: int, seed: int | None) -> tuple[np.ndarray, np.ndar
                 f"the initial conditions keep fewer than 1 in 1000 of the states drawn from the boxes ({drawn} drawn): "
                 "narrow the boxes of the variables"
             )
-        initial, params = _draw(system, n, rng)
         combos = rng.integers(0, len(vectors), n) if len(vectors) > 1 else np.zeros(n, dtype=int)
+        initial, params = _draw(system, n, rng)
+        keep = np.ones(n, dtype=bool)
+        for k, box in enumerate(boxes):
+            rows = combos == k
+            if box is None:
+                keep[rows] = False
+            elif box and rows.any():
+                _redraw(system, initial, params, rows, box, rng)
         drawn += n
-        keep = _satisfying(system, initial, params, [vectors[k].names for k in combos])
+        keep &= _satisfying(system, initial, params, [vectors[k].names for k in combos])
         kept.append((initial[keep], params[keep], [int(k) for k in combos[keep]]))
     chosen = [k for part in kept for k in part[2]][:n]
     modes = tuple(tuple(vectors[k].names.values()) for k in chosen) if len(vectors) > 1 else ()
@@ -207,6 +218,20 @@ def _satisfying(system, initial: np.ndarray, params: np.ndarray, modes: list[dic
         except EvaluationError:
             keep[i] = False
     return keep
+
+
+def _redraw(system, initial: np.ndarray, params: np.ndarray, rows: np.ndarray, box, rng: np.random.Generator) -> None:
+    """The ``rows`` drawn again within the declared ranges cut by ``box`` (a name -> (low, high));
+    a cut that leaves nothing keeps the draw (the conditions reject it)."""
+    count = int(rows.sum())
+    ranged = [(v.name, v.initial_set, initial, v.index) for v in system.variables]
+    ranged += [(p.name, p.range, params, j) for j, p in enumerate(system.parameters.values())]
+    for name, declared, table, column in ranged:
+        if name not in box or declared is None:
+            continue
+        low, high = max(declared.low.value, box[name][0]), min(declared.high.value, box[name][1])
+        if low <= high:
+            table[rows, column] = rng.uniform(low, high, count)
 
 
 def _draw(system, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
