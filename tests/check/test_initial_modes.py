@@ -209,3 +209,16 @@ def test_the_ensemble_samples_an_alternative_that_is_a_point_in_one_variable():
     in_p = [m == ("P",) for m in runs.modes]
     assert 50 < sum(in_p) < 150
     assert all(x0 == 0 if p else x0 >= 2 for x0, p in zip(runs.initial[:, 0], in_p))
+
+
+def test_the_falsifier_searches_an_alternative_that_is_a_point_in_one_variable():
+    """P starts at x = 0.5 only (inside the box [0, 3], no corner), Q from [2, 3]: P reaches 2.5
+    at t = 2, Q stays below 3 and falls."""
+    thin = TWO.replace("initial A.P and x <= 1 or A.Q and x >= 2", "initial A.P and x == 0.5 or A.Q and x >= 2")
+    thin = thin.replace("var x = 0 in", "var x = 2.5 in")
+    spec = thin + "property p_top: always A.P implies x <= 2.499\nproperty p_top_true: always A.P implies x <= 2.501\n"
+    results = {r.name: r for r in hybridlang.loads(spec).check(method="falsify", properties=["p_top", "p_top_true"])}
+    found = results["p_top"].counterexample
+    assert results["p_top"].verdict is Verdict.VIOLATED and found is not None
+    assert found.initial["x"] == 0.5 and found.start_modes == ("P",)
+    assert results["p_top_true"].verdict is Verdict.UNKNOWN

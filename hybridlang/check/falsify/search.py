@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...ir.evaluate import EvaluationError, evaluate
-from ...ir.initial import conditions_in
+from ...ir.initial import conditions_in, start_box
 from ...ir.modes import ModeGraph
 from ...ir.nodes import Property, PropertyKind, ValueKind
 from ...sim.result import Run
@@ -138,9 +138,19 @@ class _Search:
         self.best: tuple[float, tuple[float, ...]] | None = None
         self.fixed = _fixed_values(model)
         self.nominal_u = self._nominal_u()
-        self.graph = ModeGraph(model.system)  # (where runs start: ModeGraph.start_vectors)
+        self.graph = ModeGraph(model.system)
         self.several_starts = len(self.graph.initial_vectors()) > 1
         self.start_modes: tuple[str, ...] = ()  # the combination of initial modes of the run being judged
+        self.consts = {n: c.value.value for n, c in model.system.constants.items()}
+        # per combination of initial modes: its conditions, and the search box cut by their bounds
+        self.combinations = [
+            (
+                v,
+                conditions_in(model.system, v.names),
+                _cut(self.dims, start_box(conditions_in(model.system, v.names), self.consts)),
+            )
+            for v in self.graph.initial_vectors()
+        ]
 
     def _nominal_u(self) -> tuple[float, ...]:
         initial, params = self.model.nominal()
@@ -157,20 +167,27 @@ class _Search:
             (initial if d.kind is ValueKind.VAR else params)[d.name] = value
         return initial, params
 
-    def starts(self, initial: dict[str, float], params: dict[str, float]) -> list[tuple[str, ...]]:
-        """The combinations of initial modes whose initial conditions and invariants hold at
-        this start (``ModeGraph.start_vectors``), each tried (in floating point: the evidence
-        decides it again, exactly or by enclosure); ``()`` alone, the simulator's own start,
-        when the system has one; none when the start is outside every combination's set."""
+    def starts(self, initial: dict[str, float], params: dict[str, float]) -> list[tuple[tuple[str, ...], dict, dict]]:
+        """The runs a point of the search stands for: per combination of initial modes, the point
+        moved into the box its conditions' bounds cut (so that a set that is a point in one
+        variable, SpaceEx's x == 0, is searched too), where its conditions (and, with several
+        combinations, its invariants) hold there (in floating point: the evidence decides it
+        again, exactly or by enclosure); each as (its start modes, ``()`` with one combination,
+        the initial values, the parameters). ``()`` with the point itself when there is nothing
+        to cut; none when the point is outside every combination's set."""
         system = self.model.system
         if not self.several_starts and not system.initial_conditions:
-            return [()]
-        consts = {n: c.value.value for n, c in system.constants.items()}
-        return [
-            tuple(v.names.values()) if self.several_starts else ()
-            for v in self.graph.start_vectors(initial, params, consts)
-            if _within(conditions_in(system, v.names), initial, params, consts)
-        ]
+            return [((), initial, params)]
+        out = []
+        for v, conditions, box in self.combinations:
+            if box is None:
+                continue
+            moved = {n: min(max(x, box[n][0]), box[n][1]) if n in box else x for n, x in initial.items()}
+            moved_params = {n: min(max(x, box[n][0]), box[n][1]) if n in box else x for n, x in params.items()}
+            invariants = [system.inline(c.expr) for m in self.graph.current(v.modes) for c in m.invariants]
+            if _within([*conditions, *(invariants if self.several_starts else [])], moved, moved_params, self.consts, v.names):
+                out.append((tuple(v.names.values()) if self.several_starts else (), moved, moved_params))
+        return out
 
     def found(self, run: Run, outcome: Outcome) -> None:
         """A run that breaks the property on the simulator: ``_Found`` if it is accepted (validated,
@@ -223,9 +240,9 @@ class _Search:
             raise _Spent("deadline")
         initial, params = self.point(u)
         self.cache[u] = value = float("inf")  # counts against the budget even if it is the counterexample
-        for modes in self.starts(initial, params):  # none: a start outside ``initial COND`` is no run
+        for modes, start, values in self.starts(initial, params):  # none: a start outside ``initial COND`` is no run
             self.start_modes = modes
-            run = self.model.simulate(set=initial, params=params, until=self.until + self.tie, dt=self.dt, start_modes=modes)
+            run = self.model.simulate(set=start, params=values, until=self.until + self.tie, dt=self.dt, start_modes=modes)
             outcome = property_outcome(run, self.prop, self.model.system, self.until)
             value = min(value, self.objective(run, outcome))
         self.cache[u] = value
@@ -349,11 +366,25 @@ def _property(model: Subject, prop: Property | str) -> Property:
     raise KeyError(f"no property {prop!r} (properties: {known})")
 
 
-def _within(conditions, initial: dict[str, float], params: dict[str, float], consts) -> bool:
+def _within(conditions, initial: dict[str, float], params: dict[str, float], consts, modes: dict[str, str]) -> bool:
     try:
-        return all(evaluate(c, variables=initial, params=params, consts=consts) for c in conditions)
+        return all(evaluate(c, variables=initial, params=params, consts=consts, modes=modes) for c in conditions)
     except EvaluationError:
         return False
+
+
+def _cut(dims, box: dict[str, tuple[float, float]] | None) -> dict[str, tuple[float, float]] | None:
+    """The search box's ranges of ``dims`` cut by ``box`` (None: empty, or ``box`` is)."""
+    if box is None:
+        return None
+    out = {}
+    for d in dims:
+        if d.name in box:
+            low, high = max(d.low, box[d.name][0]), min(d.high, box[d.name][1])
+            if low > high:
+                return None
+            out[d.name] = (low, high)
+    return out
 
 
 def _counterexample(
