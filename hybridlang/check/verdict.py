@@ -100,6 +100,9 @@ class Counterexample:
     # the may-jump policy the run was simulated with (SimOptions.may, .seed; sim/may.py)
     may: str = "earliest"
     seed: int = 0
+    # the initial mode of each automaton the run starts in (empty: the simulator's own start,
+    # the first combination whose initial conditions and invariants hold there)
+    start_modes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -121,6 +121,7 @@ from fractions import Fraction
 
 import z3
 
+from ...ir.initial import each_condition_in
 from ...ir.modes import ModeGraph, ModeJump, Modes
 from ...ir.nodes import Expr, Op, Property, PropertyKind, System, apply, conjunction
 from ..smt.solving import quantifier_free, solve_on_slices
@@ -143,7 +144,7 @@ from ..smt.z3enc import (
     rational,
 )
 from ..verdict import Counterexample, Evidence, EvidenceMethod, Validation
-from .exactmodel import Refused, enclose, fraction, is_zero, value_in
+from .exactmodel import Refused, enclose, fraction, is_zero, start_vector, value_in
 
 DEFAULT_SECONDS = 60.0
 END_ULPS = 8  # a start value within this many units in the last place of an end of its set is that end
@@ -374,12 +375,12 @@ class _ExactRun:
             raise Refused("eventually needs a time bound: give 'within T' or a horizon")
         self.bound_float = bound.value if bound is not None else None
         self.bound = self.consts.real(bound.expr) if bound is not None else None
-        self.fixed, self.start_text = self._start()
         self.condition = system.inline(prop.condition.expr)
         self.graph = ModeGraph(system)
         self.moves: list[tuple[float, ModeJump]] = []  # the candidate's jumps as moves (a joint one: several events)
         self.vectors = self._mode_sequence()
         self.modes = [self.graph.vector(v).names for v in self.vectors]
+        self.fixed, self.start_text = self._start()
         self.segments: list[_Segment] = []
         self.steps: list[list[z3.BoolRef]] = []  # the constraints of jump k (segment k and its end)
         self.lemmas: list[list[z3.BoolRef]] = []
@@ -427,12 +428,15 @@ class _ExactRun:
         fixed = [self.symbols.params[p] == rational(q) for p, q in self.param_values.items()]
         # ``initial COND``: the exact start must satisfy each (part of every query: unsat refuses it)
         start = Encoder(self.symbols, variables={n: rational(q) for n, q in self.initial.items()}, time=z3.RealVal(0))
-        for c in self.system.initial_conditions:
-            holds = start.boolean(self.system.inline(c.expr))
+        # (in the run's first modes: an initial condition's mode tests decided there)
+        for c, expr in zip(self.system.initial_conditions, each_condition_in(self.system, self.modes[0])):
+            holds = start.boolean(expr)
             solver = z3.Solver()
             solver.add(*fixed, z3.Not(holds))
             if solver.check() != z3.unsat:  # (the start is exact: z3 decides it)
-                raise Refused(f"its start does not satisfy the initial condition '{c.text}'")
+                raise Refused(
+                    f"its start does not satisfy the initial condition '{c.text}' in {self.graph.vector(self.vectors[0]).text}"
+                )
             fixed.append(holds)
         text = "its start" + (f" ({', '.join(notes)} of its set)" if notes else "")
         return fixed, text
@@ -444,13 +448,8 @@ class _ExactRun:
         system's moves (a joint move on a shared label is one event per part, at one instant,
         automata in order: the longest move the next events match is taken; a grouping that is
         not the run's only makes the queries unsat, it cannot validate a false candidate)."""
-        automata = self.system.automata
-        modes = {a.name: a.initial for a in automata}
-        for a in automata:  # several initial modes: the one the run left first (else the first)
-            first = next((src for _, automaton, src, _ in self.cex.events if automaton == a.name), None)
-            if first is not None and first in a.initials:
-                modes[a.name] = first
-        vector: Modes = tuple(a.mode_names.index(modes[a.name]) for a in automata)
+        vector = start_vector(self.system, self.graph, self.cex)
+        modes = self.graph.vector(vector).names
         out = [vector]
         events = self.cex.events
         i = 0

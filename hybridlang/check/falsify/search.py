@@ -35,6 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...ir.evaluate import EvaluationError, evaluate
+from ...ir.initial import conditions_in, start_box
+from ...ir.modes import ModeGraph
 from ...ir.nodes import Property, PropertyKind, ValueKind
 from ...sim.result import Run
 from ..subject import Subject
@@ -150,7 +152,19 @@ class _Search:
         self.best: tuple[float, tuple[float, ...]] | None = None
         self.fixed = _fixed_values(model)
         self.nominal_u = self._nominal_u()
-        self.initial_conditions = [model.system.inline(c.expr) for c in model.system.initial_conditions]
+        self.graph = ModeGraph(model.system)
+        self.several_starts = len(self.graph.initial_vectors()) > 1
+        self.start_modes: tuple[str, ...] = ()  # the combination of initial modes of the run being judged
+        self.consts = {n: c.value.value for n, c in model.system.constants.items()}
+        # per combination of initial modes: its conditions, and the search box cut by their bounds
+        self.combinations = [
+            (
+                v,
+                conditions_in(model.system, v.names),
+                _cut(self.dims, start_box(conditions_in(model.system, v.names), self.consts)),
+            )
+            for v in self.graph.initial_vectors()
+        ]
         self.policies = may_policies(model)
         self.policy = self.policies[0]  # the policy of the run being judged
         self.runs = 0  # simulations made (the budget)
@@ -170,24 +184,33 @@ class _Search:
             (initial if d.kind is ValueKind.VAR else params)[d.name] = value
         return initial, params
 
-    def in_initial_set(self, initial: dict[str, float], params: dict[str, float]) -> bool:
-        """The start satisfies every ``initial COND`` (in floating point: the evidence decides it
-        again, exactly or by enclosure)."""
+    def starts(self, initial: dict[str, float], params: dict[str, float]) -> list[tuple[tuple[str, ...], dict, dict]]:
+        """The runs a point of the search stands for: per combination of initial modes, the point
+        moved into the box its conditions' bounds cut (so that a set that is a point in one
+        variable, SpaceEx's x == 0, is searched too), where its conditions (and, with several
+        combinations, its invariants) hold there (in floating point: the evidence decides it
+        again, exactly or by enclosure); each as (its start modes, ``()`` with one combination,
+        the initial values, the parameters). ``()`` with the point itself when there is nothing
+        to cut; none when the point is outside every combination's set."""
         system = self.model.system
-        consts = {n: c.value.value for n, c in system.constants.items()}
-        for c in self.initial_conditions:
-            try:
-                if not evaluate(c, variables=initial, params=params, consts=consts):
-                    return False
-            except EvaluationError:
-                return False
-        return True
+        if not self.several_starts and not system.initial_conditions:
+            return [((), initial, params)]
+        out = []
+        for v, conditions, box in self.combinations:
+            if box is None:
+                continue
+            moved = {n: min(max(x, box[n][0]), box[n][1]) if n in box else x for n, x in initial.items()}
+            moved_params = {n: min(max(x, box[n][0]), box[n][1]) if n in box else x for n, x in params.items()}
+            invariants = [system.inline(c.expr) for m in self.graph.current(v.modes) for c in m.invariants]
+            if _within([*conditions, *(invariants if self.several_starts else [])], moved, moved_params, self.consts, v.names):
+                out.append((tuple(v.names.values()) if self.several_starts else (), moved, moved_params))
+        return out
 
     def found(self, run: Run, outcome: Outcome) -> None:
         """A run that breaks the property on the simulator: ``_Found`` if it is accepted (validated,
         see validate.py), else the search goes on (at most MAX_CANDIDATES are looked at)."""
         if self.accept is not None:
-            answer = self.accept(_counterexample(self.prop, run, outcome, self.until, self.policy), run)
+            answer = self.accept(_counterexample(self.prop, run, outcome, self.until, self.start_modes, self.policy), run)
             if isinstance(answer, str):
                 self.rejected.append(answer)
                 if len(self.rejected) >= MAX_CANDIDATES:
@@ -233,20 +256,22 @@ class _Search:
         if _time.monotonic() > self.deadline:
             raise _Spent("deadline")
         initial, params = self.point(u)
-        if not self.in_initial_set(initial, params):  # a start outside ``initial COND`` is no run
+        self.cache[u] = value = float("inf")  # counts against the budget even if it is the counterexample
+        starts = self.starts(initial, params)  # none: a start outside ``initial COND`` is no run
+        if not starts:
             self.runs += 1  # (it counts: the search must end)
-            self.cache[u] = float("inf")
-            return float("inf")
-        self.cache[u] = float("inf")  # counts against the budget even if it is the counterexample
-        value = float("inf")
-        for k, (policy, seed) in enumerate(self.policies):
-            if k and (self.runs >= self.budget or _time.monotonic() > self.deadline):
-                break
-            self.policy = (policy, seed)
-            self.runs += 1
-            run = self.model.simulate(set=initial, params=params, until=self.until + self.tie, dt=self.dt, may=policy, seed=seed)
-            outcome = property_outcome(run, self.prop, self.model.system, self.until)
-            value = min(value, self.objective(run, outcome))
+        for modes, start, values in starts:
+            self.start_modes = modes
+            for k, (policy, seed) in enumerate(self.policies):
+                if k and (self.runs >= self.budget or _time.monotonic() > self.deadline):
+                    break
+                self.policy = (policy, seed)
+                self.runs += 1
+                run = self.model.simulate(
+                    set=start, params=values, until=self.until + self.tie, dt=self.dt, start_modes=modes, may=policy, seed=seed
+                )
+                outcome = property_outcome(run, self.prop, self.model.system, self.until)
+                value = min(value, self.objective(run, outcome))
         self.cache[u] = value
         if self.best is None or value < self.best[0]:
             self.best = (value, u)
@@ -335,8 +360,8 @@ def falsify_search(
     seconds = _time.monotonic() - search.start
     cex = None
     if isinstance(found, tuple):
-        run, outcome, _policy = found
-        cex = search.accepted or _counterexample(prop, run, outcome, search.until, found[2])
+        run, outcome, policy = found
+        cex = search.accepted or _counterexample(prop, run, outcome, search.until, search.start_modes, policy)
         stopped_by = "found"
         best_rob = outcome.robustness
         best_u = next(u for u, v in search.cache.items() if v == float("inf"))
@@ -368,10 +393,37 @@ def _property(model: Subject, prop: Property | str) -> Property:
     raise KeyError(f"no property {prop!r} (properties: {known})")
 
 
+def _within(conditions, initial: dict[str, float], params: dict[str, float], consts, modes: dict[str, str]) -> bool:
+    try:
+        return all(evaluate(c, variables=initial, params=params, consts=consts, modes=modes) for c in conditions)
+    except EvaluationError:
+        return False
+
+
+def _cut(dims, box: dict[str, tuple[float, float]] | None) -> dict[str, tuple[float, float]] | None:
+    """The search box's ranges of ``dims`` cut by ``box`` (None: empty, or ``box`` is)."""
+    if box is None:
+        return None
+    out = {}
+    for d in dims:
+        if d.name in box:
+            low, high = max(d.low, box[d.name][0]), min(d.high, box[d.name][1])
+            if low > high:
+                return None
+            out[d.name] = (low, high)
+    return out
+
+
 def _counterexample(
-    prop: Property, run: Run, outcome: Outcome, until: float, policy: tuple[str, int] = ("earliest", 0)
+    prop: Property,
+    run: Run,
+    outcome: Outcome,
+    until: float,
+    start_modes: tuple[str, ...] = (),
+    policy: tuple[str, int] = ("earliest", 0),
 ) -> Counterexample:
     return Counterexample(
+        start_modes=start_modes,
         property=prop.name,
         kind=prop.kind,
         initial={k: float(v) for k, v in run.initial.items()},
