@@ -226,6 +226,14 @@ class TMEvaluator(Memo[TM]):
             if c == 0.0:
                 raise OffDomain("division by zero")
             return self.constant(*_reciprocal_enclosure(c))
+        if den.is_constant:
+            # a constant with a remainder (a product of constants, 2 * b, carries its rounding):
+            # 1 / x is monotone on the range, so [1/hi, 1/lo] rounded outward holds it, at the
+            # cost of two divisions instead of a series of the model's order
+            lo, hi = den.range()
+            if lo <= 0.0 <= hi:
+                raise OffDomain("division by a quantity whose range contains 0")
+            return TM.interval(self.basis, math.nextafter(1.0 / hi, -math.inf), math.nextafter(1.0 / lo, math.inf))
         return self._checked(tm_reciprocal, den, "division")
 
     def _power(self, base: TM, exponent: Expr) -> TM:
