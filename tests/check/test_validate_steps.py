@@ -13,6 +13,7 @@ import hybridlang
 from hybridlang.check.evidence import validate as validate_module
 from hybridlang.check.evidence.validate import validate
 from hybridlang.check.reach import stepping
+from hybridlang.check.reach.options import ReachOptions
 from hybridlang.check.verdict import Counterexample
 
 SPEC = """system Swing
@@ -59,7 +60,7 @@ def test_a_point_run_through_a_jump_is_validated_in_long_steps(monkeypatch):
 
 def test_the_checkers_own_steps_would_take_many_more(monkeypatch):
     """The same validation with the checker's steps (the test above must fail without them)."""
-    monkeypatch.setattr(validate_module, "POINT_STEPS", {})
+    monkeypatch.setattr(validate_module, "POINT_STEPS", ReachOptions())
     result, steps = _validate_counting(monkeypatch)
     assert result.evidence is not None, result.reason
     assert len(steps) >= 60

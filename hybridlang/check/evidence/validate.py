@@ -62,7 +62,7 @@ DEFAULT_SECONDS = 60.0  # time for one validation
 # 0.05, again after every jump) and grow to 1.0 (not 0.2): parking_third_car's run of 11 jumps to
 # t = 11.08 took 94 validated steps, 46 so (user CPU 1.05 s -> 0.73 s), with the same decisions
 # on every enclosure of the fast verification tasks (bench/findings.md, 2026-12-25)
-POINT_STEPS = {"step": 0.2, "max_step": 1.0}
+POINT_STEPS = ReachOptions(step=0.2, max_step=1.0)
 PRECISE_ORDER = 12  # the second try of an enclosure: Taylor models in time only, of this order
 PRECISE_ATOL = 1e-8  # ... with the local error relative to this much of each state's size
 # reasons an enclosure fails that no higher order removes (a touch, simultaneous crossings, ...)
@@ -90,8 +90,8 @@ def validate(
     """Show that the counterexample's run really fails ``prop`` (for ``reachable``: hits it), by
     an exact z3 model of the run where every flow along it has a polynomial closed form
     (exactrun.py), else by validated enclosures (``validate_enclosure``): first at the default
-    Taylor model order with a point's longer steps (``POINT_STEPS``), then, if that is too coarse and time is left, at order 12 with a finer
-    local error (a point's enclosure, in time only, gets the higher order almost for free)."""
+    Taylor model order with a point's longer steps (``POINT_STEPS``), then, if that is too coarse
+    and time is left, at order 12 with a finer local error (a point's enclosure, in time only, gets the higher order almost for free)."""
     deadline = _time.perf_counter() + seconds
     reasons = []
     if prop.kind is PropertyKind.STL:
@@ -100,7 +100,7 @@ def validate(
     if exact.evidence is not None:
         return exact
     reasons.append(f"exact: {exact.reason}")
-    for options in (ReachOptions(**POINT_STEPS), ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
+    for options in (POINT_STEPS, ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
         left = deadline - _time.perf_counter()
         if left <= 0:
             break
@@ -242,7 +242,7 @@ def validate_formula(system: System, prop: Property, cex: Counterexample, *, sec
     params = {n: Interval(lo, hi) for n, (lo, hi) in fixed.items() if n in system.parameters}
     consts = interval_constants(system)
     reasons = []
-    for options in (ReachOptions(**POINT_STEPS), ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
+    for options in (POINT_STEPS, ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
         if _time.perf_counter() > deadline:
             break
         options = replace(
