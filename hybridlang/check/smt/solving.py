@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import itertools
 import time as clock
 from collections.abc import Callable, Sequence
@@ -95,30 +96,18 @@ def solve_on_slices(
     return answer
 
 
-# the terms already found free of quantifiers, by z3 id, with the terms themselves (kept alive,
-# so that an id is never reused for another term while it is listed): the queries of one
-# validation share most of their constraints, and walking them through z3's Python API is slow
-_FREE: dict[int, z3.ExprRef] = {}
-_FREE_LIMIT = 200_000
+@functools.cache
+def _has_quantifiers() -> z3.Probe:
+    return z3.Probe("has-quantifiers")
 
 
 def quantifier_free(constraints: Sequence[z3.BoolRef]) -> bool:
-    """Whether no constraint has a quantifier (then z3 may solve it as QF_NRA)."""
-    if len(_FREE) > _FREE_LIMIT:
-        _FREE.clear()
-    seen: dict[int, z3.ExprRef] = {}
-    todo = list(constraints)
-    while todo:
-        e = todo.pop()
-        i = e.get_id()
-        if i in seen or (i in _FREE and _FREE[i].eq(e)):
-            continue
-        seen[i] = e
-        if z3.is_quantifier(e):
-            return False
-        todo.extend(e.children())
-    _FREE.update(seen)
-    return True
+    """Whether no constraint has a quantifier (then z3 may solve it as QF_NRA): z3's own probe
+    on a goal of them, which walks the terms natively (walking them through z3's Python API took
+    a fifth of an exact validation's CPU). Only the choice of logic depends on it."""
+    goal = z3.Goal()
+    goal.add(*constraints)
+    return _has_quantifiers()(goal) == 0.0
 
 
 @dataclass
