@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
@@ -12,7 +13,15 @@ import z3
 def rational(value: Fraction | int) -> z3.ArithRef:
     """An exact z3 rational (never through a float)."""
     q = Fraction(value)
-    return z3.RatVal(q.numerator, q.denominator)
+    return _ratval(q.numerator, q.denominator)
+
+
+@functools.lru_cache(maxsize=4096)
+def _ratval(numerator: int, denominator: int) -> z3.ArithRef:
+    """The z3 term of numerator / denominator, made once: the encodings ask for 0, 1 and each
+    derivative's factors again and again, and a term through z3's Python API costs tens of
+    microseconds (z3 terms are immutable values of the one context, safe to share)."""
+    return z3.RatVal(numerator, denominator)
 
 
 def _is_zero(term: z3.ArithRef) -> bool:
