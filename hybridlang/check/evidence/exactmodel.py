@@ -8,6 +8,9 @@ from fractions import Fraction
 
 import z3
 
+MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
+ZENO_DWELLS = 30  # dwell times in a row, each shorter than the one before: accumulating jump times (7.8)
+
 
 class Refused(Exception):
     """The candidate cannot be checked exactly; the message says why."""
@@ -50,3 +53,28 @@ def enclose(model: z3.ModelRef, term) -> tuple[float, float]:
     if Fraction(hi) < high:
         hi = math.nextafter(hi, math.inf)
     return lo, hi
+
+
+def check_no_stop(model: z3.ModelRef, dwells: list) -> None:
+    """Refuse a run that the language stops before its failure (Zeno, 7.4 and 7.8): more than
+    MAX_JUMPS_PER_INSTANT jumps at one instant, or ZENO_DWELLS dwell times in a row each
+    (possibly, to 1e-30) shorter than the one before, the last ratio below 0.999 (whatever the
+    extrapolated limit: refusing more runs than the simulator stops is safe)."""
+    same = 0
+    for k, d in enumerate(dwells):
+        same = same + 1 if k > 0 and is_zero(model, d) else 1
+        if same > MAX_JUMPS_PER_INSTANT:
+            raise Refused(f"more than {MAX_JUMPS_PER_INSTANT} jumps at one instant: the run stops there (Zeno)")
+    values = [fraction(model, d) for d in dwells]
+    slack = Fraction(2, 10**30)
+    shrinking = 0
+    for k in range(1, len(values)):
+        if values[k] > 0 and values[k] < values[k - 1] + slack:
+            shrinking += 1
+            if shrinking >= ZENO_DWELLS and values[k] < Fraction(999, 1000) * values[k - 1] + slack:
+                raise Refused(
+                    f"{ZENO_DWELLS} dwell times in a row each shorter than the one before: the run may "
+                    "stop there as Zeno (language.md 7.8)"
+                )
+        else:
+            shrinking = 0

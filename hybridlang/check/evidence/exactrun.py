@@ -103,15 +103,15 @@ Nothing here runs the simulator; the code shared with ``bmc`` is the exact encod
 
 from __future__ import annotations
 
+import copy
 import math
 import time as _time
-from dataclasses import dataclass
-from fractions import Fraction
+from dataclasses import dataclass, field
 
 import z3
 
 from ...ir.modes import ModeGraph, ModeJump, Modes
-from ...ir.nodes import Expr, Op, Property, PropertyKind, System, apply, conjunction
+from ...ir.nodes import Op, Property, PropertyKind, System, apply, conjunction
 from ..smt.solving import quantifier_free, solve_on_slices
 from ..smt.z3enc import (
     Cond,
@@ -132,12 +132,10 @@ from ..smt.z3enc import (
     rational,
 )
 from ..verdict import Counterexample, Evidence, EvidenceMethod, Validation
-from .exactmodel import Refused, enclose, fraction, is_zero, value_in
+from .exactmodel import Refused, check_no_stop, enclose, value_in
+from .exactstart import ExactStart
 
 DEFAULT_SECONDS = 60.0
-END_ULPS = 8  # a start value within this many units in the last place of an end of its set is that end
-MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
-ZENO_DWELLS = 30  # dwell times in a row, each shorter than the one before: accumulating jump times (7.8)
 
 
 class _OutOfTime(Exception):
@@ -157,9 +155,13 @@ class _Segment:
     invariant: Cond | None  # all invariants of the current modes hold (None: there are none)
 
 
-def validate_exact(system: System, prop: Property, cex: Counterexample, *, seconds: float = DEFAULT_SECONDS) -> Validation:
+def validate_exact(
+    system: System, prop: Property, cex: Counterexample, *, seconds: float = DEFAULT_SECONDS, shared: dict | None = None
+) -> Validation:
     """Show with z3 over exact reals that the run from ``cex``'s start, with ``cex``'s jump
-    sequence, fails ``prop`` (hits it, for ``reachable``). See the module docstring."""
+    sequence, fails ``prop`` (hits it, for ``reachable``). See the module docstring. ``shared``:
+    the runs already followed in this check (``_run_for``), whose segments and exact values found
+    jump by jump a property with the same start, jumps and bound reuses."""
     started = _time.perf_counter()
     deadline = started + seconds
 
@@ -167,7 +169,7 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         return Validation(None, reason, _time.perf_counter() - started, timed_out)
 
     try:
-        run = _ExactRun(system, prop, cex)
+        run, solved = _run_for(system, prop, cex, shared)
         attempts = run.attempts()
     except NotPolynomial as exc:
         return refuse(f"flows, guards or the property have no polynomial closed form along the run: {exc}")
@@ -177,22 +179,23 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         return refuse(str(exc))
     reasons: list[str] = []
     timed_out = False
-    pins: list[z3.BoolRef] = []  # the exact values of the prefix's unknowns, jump by jump
-    pinned = 0  # the number of jumps whose values are pinned
-    longest = len(run.moves)  # the longest prefix that may follow the rules
+    pins = solved.pins  # the exact values of the prefix's unknowns, jump by jump
+    longest = solved.longest  # the longest prefix that may follow the rules
     for n in attempts:
         try:
-            while pinned < min(n, longest):  # stage by stage: each jump from the exact state before it
+            while solved.pinned < min(n, longest):  # stage by stage: each jump from the exact state before it
                 if _time.perf_counter() >= deadline:
                     raise _OutOfTime
-                answer, model, why = _solve(run.stage(pinned, pins), run.lemmas[pinned], deadline)
+                answer, model, why = _solve(run.stage(solved.pinned, pins), run.lemmas[solved.pinned], deadline)
                 if answer == z3.sat:
-                    pins += run.pins(model, pinned)
-                    pinned += 1
+                    pins += run.pins(model, solved.pinned)
+                    solved.pinned += 1
                     continue
-                longest = pinned
+                longest = solved.pinned
+                if answer == z3.unsat:  # (not after an unknown: another property may have more time)
+                    solved.longest = longest
                 if answer == z3.unknown:
-                    reasons.append(f"z3 answered unknown ({why}) on jump {pinned + 1} of the candidate")
+                    reasons.append(f"z3 answered unknown ({why}) on jump {solved.pinned + 1} of the candidate")
                     if why in ("timeout", "canceled", "out of time"):
                         raise _OutOfTime
             if n > longest:
@@ -257,6 +260,39 @@ def _solve(constraints: list[z3.BoolRef], lemmas: list[z3.BoolRef], deadline: fl
     return answer.verdict, answer.model, answer.reason
 
 
+@dataclass
+class _Prefix:
+    """A run followed by ``validate_exact`` and the exact values of its first ``pinned`` jumps
+    (``pins``), solved stage by stage; ``longest``: the prefix after which a stage was unsat."""
+
+    run: _ExactRun
+    system: System  # kept alive while its id is in the key
+    longest: int
+    pins: list[z3.BoolRef] = field(default_factory=list)
+    pinned: int = 0
+
+
+def _run_for(system: System, prop: Property, cex: Counterexample, shared: dict | None) -> tuple[_ExactRun, _Prefix]:
+    """The exact run of ``cex`` for ``prop``: with ``shared``, the one another property of the
+    check followed from the same start along the same events with the same bound, if any (its
+    segments, jumps and stage values hold whatever the property: only ``failure`` reads it).
+    Sound as it stands: each property's whole query, with every unknown pinned, is solved anew,
+    and only its ``sat`` is evidence. The obligations and root definitions the other property's
+    failure added to the shared ``Symbols`` only restrict the query (or define unused terms)."""
+    if shared is None:
+        run = _ExactRun(system, prop, cex)
+        return run, _Prefix(run, system, len(run.moves))
+    bound = prop.within if prop.within is not None else system.horizon
+    start = (tuple(sorted(cex.initial.items())), tuple(sorted(cex.params.items())))
+    key = (id(system), start, tuple(cex.events), None if bound is None else bound.expr)
+    found = shared.get(key)
+    if found is None:
+        run = _ExactRun(system, prop, cex)
+        found = shared[key] = _Prefix(run, system, len(run.moves))
+        return run, found
+    return found.run.for_property(prop, cex), found
+
+
 def _signature(move: ModeJump) -> tuple[tuple[int, int, int], ...]:
     """What the events of a move show: each part's automaton, source and target (moves with the
     same signature are the same jump in the candidate, any one of them with its own resets)."""
@@ -281,7 +317,8 @@ class _ExactRun:
             raise Refused("eventually needs a time bound: give 'within T' or a horizon")
         self.bound_float = bound.value if bound is not None else None
         self.bound = self.consts.real(bound.expr) if bound is not None else None
-        self.fixed, self.start_text = self._start()
+        start = ExactStart(system, self.symbols, self.consts, cex)
+        self.fixed, self.start_text, self.initial = start.fixed, start.text, start.initial
         self.condition = system.inline(prop.condition.expr)
         self.graph = ModeGraph(system)
         self.moves: list[tuple[float, ModeJump]] = []  # the candidate's jumps as moves (a joint one: several events)
@@ -291,58 +328,13 @@ class _ExactRun:
         self.steps: list[list[z3.BoolRef]] = []  # the constraints of jump k (segment k and its end)
         self.lemmas: list[list[z3.BoolRef]] = []
 
-    # -------------------------------------------------------- the start, exactly
-
-    def _exact(self, expr: Expr, what: str) -> Fraction:
-        term = self.consts.real(expr)
-        pairs = [(self.symbols.params[p], rational(q)) for p, q in self.param_values.items()]
-        value = z3.simplify(z3.substitute(term, *pairs) if pairs else term)
-        if not z3.is_rational_value(value):
-            raise Refused(f"{what} is not an exact rational ({expr!r}): its start cannot be fixed exactly")
-        return value.as_fraction()
-
-    def _place(self, name: str, value: float | None, declared, nominal: Expr, notes: list[str]) -> Fraction:
-        if declared is None:
-            return self._exact(nominal, f"the nominal value of {name}")
-        if value is None:  # not given: its nominal value, which must lie in the set too
-            q = self._exact(nominal, f"the nominal value of {name}")
-        elif not math.isfinite(value):
-            raise Refused(f"the counterexample's value of {name} is not finite")
-        else:
-            q = Fraction(value)
-        low = self._exact(declared.low.expr, f"the low end of {name}'s set")
-        high = self._exact(declared.high.expr, f"the high end of {name}'s set")
-        for end, word in ((low, "low"), (high, "high")):
-            if q == end:
-                return end
-            if abs(q - end) <= END_ULPS * Fraction(math.ulp(abs(float(end)))):
-                notes.append(f"{name} at the {word} end")
-                return end
-        if low < q < high:
-            return q
-        raise Refused(f"its start is outside the declared set: {name} = {float(q)!r} not in [{float(low):g}, {float(high):g}]")
-
-    def _start(self) -> tuple[list[z3.BoolRef], str]:
-        notes: list[str] = []
-        self.param_values: dict[str, Fraction] = {}
-        for p in self.system.parameters.values():  # ranges and nominal values read constants only
-            q = self._place(p.name, self.cex.params.get(p.name), p.range, p.nominal.expr, notes)
-            self.param_values[p.name] = q
-        self.initial: dict[str, Fraction] = {}
-        for v in self.system.variables:
-            self.initial[v.name] = self._place(v.name, self.cex.initial.get(v.name), v.initial_set, v.nominal.expr, notes)
-        fixed = [self.symbols.params[p] == rational(q) for p, q in self.param_values.items()]
-        # ``initial COND``: the exact start must satisfy each (part of every query: unsat refuses it)
-        start = Encoder(self.symbols, variables={n: rational(q) for n, q in self.initial.items()}, time=z3.RealVal(0))
-        for c in self.system.initial_conditions:
-            holds = start.boolean(self.system.inline(c.expr))
-            solver = z3.Solver()
-            solver.add(*fixed, z3.Not(holds))
-            if solver.check() != z3.unsat:  # (the start is exact: z3 decides it)
-                raise Refused(f"its start does not satisfy the initial condition '{c.text}'")
-            fixed.append(holds)
-        text = "its start" + (f" ({', '.join(notes)} of its set)" if notes else "")
-        return fixed, text
+    def for_property(self, prop: Property, cex: Counterexample) -> _ExactRun:
+        """This run (start, segments, jumps shared) against another property of the same bound."""
+        if prop.kind is not cex.kind:
+            raise Refused(f"the counterexample is for a {cex.kind.value} property, not {prop.kind.value}")
+        other = copy.copy(self)
+        other.prop, other.cex, other.condition = prop, cex, self.system.inline(prop.condition.expr)
+        return other
 
     # -------------------------------------------------------- the modes
 
@@ -547,33 +539,8 @@ class _ExactRun:
 
     # -------------------------------------------------------- the evidence
 
-    def _check_no_stop(self, model: z3.ModelRef, n: int) -> None:
-        """Refuse a run that the language stops before its failure (Zeno, 7.4 and 7.8): more than
-        MAX_JUMPS_PER_INSTANT jumps at one instant, or ZENO_DWELLS dwell times in a row each
-        (possibly, to 1e-30) shorter than the one before, the last ratio below 0.999 (whatever the
-        extrapolated limit: refusing more runs than the simulator stops is safe)."""
-        dwells = [self.segments[k].dwell for k in range(n)]
-        same = 0
-        for k, d in enumerate(dwells):
-            same = same + 1 if k > 0 and is_zero(model, d) else 1
-            if same > MAX_JUMPS_PER_INSTANT:
-                raise Refused(f"more than {MAX_JUMPS_PER_INSTANT} jumps at one instant: the run stops there (Zeno)")
-        values = [fraction(model, d) for d in dwells]
-        slack = Fraction(2, 10**30)
-        shrinking = 0
-        for k in range(1, len(values)):
-            if values[k] > 0 and values[k] < values[k - 1] + slack:
-                shrinking += 1
-                if shrinking >= ZENO_DWELLS and values[k] < Fraction(999, 1000) * values[k - 1] + slack:
-                    raise Refused(
-                        f"{ZENO_DWELLS} dwell times in a row each shorter than the one before: the run may "
-                        "stop there as Zeno (language.md 7.8)"
-                    )
-            else:
-                shrinking = 0
-
     def evidence(self, model: z3.ModelRef, n: int) -> Evidence:
-        self._check_no_stop(model, n)
+        check_no_stop(model, [self.segments[k].dwell for k in range(n)])
         last = self.segments[n]
         modes = ", ".join(f"{a}.{m}" for a, m in last.modes.items())
         names = self.system.variable_names

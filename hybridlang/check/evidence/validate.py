@@ -96,7 +96,7 @@ def validate(
     reasons = []
     if prop.kind is PropertyKind.STL:
         return validate_formula(system, prop, cex, seconds=seconds)
-    exact = validate_exact(system, prop, cex, seconds=seconds)
+    exact = validate_exact(system, prop, cex, seconds=seconds, shared=None if shared is None else shared.exact)
     if exact.evidence is not None:
         return exact
     reasons.append(f"exact: {exact.reason}")
@@ -324,6 +324,9 @@ class Enclosures:
     # the check's properties: an enclosure made for one proves what it can for the others too
     # (``_sibling_duals``: the same claims a validation of theirs would ask, kept in ``proved``)
     siblings: tuple[Property, ...] = ()
+    # the exact runs followed (exactrun._run_for): a property with the same start, jumps and bound
+    # reuses a run's segments and the exact values of its jumps, not its verdict
+    exact: dict = field(default_factory=dict)
 
 
 def _evidence(system: System, prop: Property, dual: PropertyState, bound: float, start_text: str) -> Evidence:
