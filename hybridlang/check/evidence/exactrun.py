@@ -114,65 +114,37 @@ Nothing here runs the simulator; the code shared with ``bmc`` is the exact encod
 
 from __future__ import annotations
 
-import math
 import time as _time
-from dataclasses import dataclass
-from fractions import Fraction
+from dataclasses import dataclass, field
 
 import z3
 
-from ...ir.initial import each_condition_in
-from ...ir.modes import ModeGraph, ModeJump, Modes
-from ...ir.nodes import Expr, Op, Property, PropertyKind, System, apply, conjunction
+from ...ir.nodes import Op, Property, PropertyKind, System, apply
 from ..smt.solving import quantifier_free, solve_on_slices
 from ..smt.z3enc import (
-    Cond,
     Encoder,
-    Node,
     NotPolynomial,
-    Poly,
-    PolyEncoder,
-    Symbols,
     Unsupported,
-    atoms_of,
-    closed_form,
-    condition,
-    exists_in,
-    holds_at,
-    holds_right_of,
-    poly_key,
     rational,
 )
 from ..verdict import Counterexample, Evidence, EvidenceMethod, Validation
-from .exactmodel import Refused, enclose, fraction, is_zero, start_vector, value_in
+from .exactmodel import Refused
+from .exactquery import ExactRun, jumps_text
 
 DEFAULT_SECONDS = 60.0
-END_ULPS = 8  # a start value within this many units in the last place of an end of its set is that end
-MAX_JUMPS_PER_INSTANT = 1000  # the simulator's default --max-jumps-per-instant (language.md 7.4)
-ZENO_DWELLS = 30  # dwell times in a row, each shorter than the one before: accumulating jump times (7.8)
 
 
 class _OutOfTime(Exception):
     pass
 
 
-@dataclass
-class _Segment:
-    modes: dict[str, str]
-    state: dict[str, z3.ArithRef]  # at its start
-    start: z3.ArithRef  # global time at its start
-    dwell: z3.ArithRef
-    polys: dict[str, Poly]
-    along: PolyEncoder
-    jumps: list[tuple[ModeJump, Cond]]  # the moves out of its modes in priority order, guards along the segment
-    guards: Cond  # some current guard holds
-    urgent: Cond  # some current guard of an urgent move holds (a may-move's does not stop the flow)
-    invariant: Cond | None  # all invariants of the current modes hold (None: there are none)
-
-
-def validate_exact(system: System, prop: Property, cex: Counterexample, *, seconds: float = DEFAULT_SECONDS) -> Validation:
+def validate_exact(
+    system: System, prop: Property, cex: Counterexample, *, seconds: float = DEFAULT_SECONDS, shared: dict | None = None
+) -> Validation:
     """Show with z3 over exact reals that the run from ``cex``'s start, with ``cex``'s jump
-    sequence, fails ``prop`` (hits it, for ``reachable``). See the module docstring."""
+    sequence, fails ``prop`` (hits it, for ``reachable``). See the module docstring. ``shared``:
+    the runs already followed in this check (``_run_for``), whose segments and exact values found
+    jump by jump a property with the same start, jumps and bound reuses."""
     started = _time.perf_counter()
     deadline = started + seconds
 
@@ -180,7 +152,7 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         return Validation(None, reason, _time.perf_counter() - started, timed_out)
 
     try:
-        run = _ExactRun(system, prop, cex)
+        run, solved = _run_for(system, prop, cex, shared)
         attempts = run.attempts()
     except NotPolynomial as exc:
         return refuse(f"flows, guards or the property have no polynomial closed form along the run: {exc}")
@@ -192,7 +164,7 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
     if at_start is not None:
         return Validation(at_start, "", _time.perf_counter() - started)
     try:
-        evidence, reasons, timed_out, longest = _prefixes(run, attempts, deadline)
+        evidence, reasons, timed_out, longest = _prefixes(run, solved, attempts, deadline)
         if evidence is None and not timed_out and any(move.jump.may for _, move in run.moves):
             # the candidate's instants in the windows gave no failure: let z3 choose them
             evidence, more, timed_out = _whole(run, attempts, deadline)
@@ -214,12 +186,12 @@ def validate_exact(system: System, prop: Property, cex: Counterexample, *, secon
         stops = f"; its jump {longest + 1} is not the run's next jump" if longest < len(run.moves) else ""
         return refuse(
             f"the exact run from {run.start_text} does not {what} along the candidate's jumps "
-            f"(z3: unsat for every prefix of its {_jumps(len(run.moves))}{stops})"
+            f"(z3: unsat for every prefix of its {jumps_text(len(run.moves))}{stops})"
         )
     return refuse(f"not shown exactly that the run from {run.start_text} {does}: " + "; ".join(dict.fromkeys(reasons)), timed_out)
 
 
-def _fails_at_start(run: _ExactRun, deadline: float) -> Evidence | None:
+def _fails_at_start(run: ExactRun, deadline: float) -> Evidence | None:
     """The evidence of a start that already fails an ``always`` property (hits a ``reachable``
     one) at t = 0, in its initial modes, before any jump: the state of every run at t = 0. Shown
     by z3 on the exact start alone, so the flows need no closed form (a rotation, a Van der Pol
@@ -254,33 +226,34 @@ def _fails_at_start(run: _ExactRun, deadline: float) -> Evidence | None:
     )
 
 
-def _prefixes(run: _ExactRun, attempts: list[int], deadline: float):
+def _prefixes(run: ExactRun, solved: _Prefix, attempts: list[int], deadline: float):
     """The staged search over the prefixes ``attempts`` (module docstring, "How it is solved"):
     (evidence or None, the reasons, whether it ran out of time, the longest prefix that follows
     the rules). A may-move is tried first at the candidate's instant."""
     reasons: list[str] = []
     timed_out = False
-    pins: list[z3.BoolRef] = []  # the exact values of the prefix's unknowns, jump by jump
-    pinned = 0  # the number of jumps whose values are pinned
-    longest = len(run.moves)  # the longest prefix that may follow the rules
+    pins = solved.pins  # the exact values of the prefix's unknowns, jump by jump
+    longest = solved.longest  # the longest prefix that may follow the rules
     for n in attempts:
         try:
-            while pinned < min(n, longest):  # stage by stage: each jump from the exact state before it
+            while solved.pinned < min(n, longest):  # stage by stage: each jump from the exact state before it
                 if _time.perf_counter() >= deadline:
                     raise _OutOfTime
                 answer, model, why = z3.unknown, None, ""
-                near = run.near(pinned)
+                near = run.near(solved.pinned)
                 if near:  # a may-move: first at the candidate's instant (the run it found), then anywhere
-                    answer, model, why = _solve(run.stage(pinned, pins) + near, [], deadline)
+                    answer, model, why = _solve(run.stage(solved.pinned, pins) + near, [], deadline)
                 if answer != z3.sat:
-                    answer, model, why = _solve(run.stage(pinned, pins), run.lemmas[pinned], deadline)
+                    answer, model, why = _solve(run.stage(solved.pinned, pins), run.lemmas[solved.pinned], deadline)
                 if answer == z3.sat:
-                    pins += run.pins(model, pinned)
-                    pinned += 1
+                    pins += run.pins(model, solved.pinned)
+                    solved.pinned += 1
                     continue
-                longest = pinned
+                longest = solved.pinned
+                if answer == z3.unsat:  # (not after an unknown: another property may have more time)
+                    solved.longest = longest
                 if answer == z3.unknown:
-                    reasons.append(f"z3 answered unknown ({why}) on jump {pinned + 1} of the candidate")
+                    reasons.append(f"z3 answered unknown ({why}) on jump {solved.pinned + 1} of the candidate")
                     if why in ("timeout", "canceled", "out of time"):
                         raise _OutOfTime
             if n > longest:
@@ -291,7 +264,7 @@ def _prefixes(run: _ExactRun, attempts: list[int], deadline: float):
                 final = run.query(n) + prefix + run.failure_pins(model, n)
                 answer, model, why = _solve(final, [], deadline)
                 if answer == z3.unsat:  # the stages' values do not satisfy the whole: refused, never trusted
-                    reasons.append(f"the exact values found jump by jump do not satisfy the whole run with {_jumps(n)}")
+                    reasons.append(f"the exact values found jump by jump do not satisfy the whole run with {jumps_text(n)}")
                     continue
             if answer == z3.sat:
                 try:
@@ -301,7 +274,7 @@ def _prefixes(run: _ExactRun, attempts: list[int], deadline: float):
                     continue
                 return evidence, reasons, False, longest
             if answer == z3.unknown:
-                reasons.append(f"z3 answered unknown ({why}) with {_jumps(n)}")
+                reasons.append(f"z3 answered unknown ({why}) with {jumps_text(n)}")
                 if why in ("timeout", "canceled", "out of time"):
                     raise _OutOfTime
         except _OutOfTime:
@@ -310,11 +283,11 @@ def _prefixes(run: _ExactRun, attempts: list[int], deadline: float):
         except Refused as exc:
             reasons.append(str(exc))
         except z3.Z3Exception as exc:
-            reasons.append(f"z3 failed with {_jumps(n)}: {exc}")
+            reasons.append(f"z3 failed with {jumps_text(n)}: {exc}")
     return None, reasons, timed_out, longest
 
 
-def _whole(run: _ExactRun, attempts: list[int], deadline: float):
+def _whole(run: ExactRun, attempts: list[int], deadline: float):
     """The whole query of each prefix, nothing pinned: z3 chooses the instants of the may-moves
     in their windows together with the failure (a candidate whose own instants fail nothing may
     still be a run that fails, at other instants). (evidence or None, the reasons, out of time)."""
@@ -327,13 +300,13 @@ def _whole(run: _ExactRun, attempts: list[int], deadline: float):
             if answer == z3.sat:
                 return run.evidence(model, n), reasons, False
             if answer == z3.unknown:
-                reasons.append(f"z3 answered unknown ({why}) on the whole run with {_jumps(n)}")
+                reasons.append(f"z3 answered unknown ({why}) on the whole run with {jumps_text(n)}")
                 if why in ("timeout", "canceled", "out of time"):
                     return None, reasons, True
         except Refused as exc:
             reasons.append(str(exc))
         except z3.Z3Exception as exc:
-            reasons.append(f"z3 failed with {_jumps(n)}: {exc}")
+            reasons.append(f"z3 failed with {jumps_text(n)}: {exc}")
     return None, reasons, False
 
 
@@ -351,384 +324,34 @@ def _solve(constraints: list[z3.BoolRef], lemmas: list[z3.BoolRef], deadline: fl
     return answer.verdict, answer.model, answer.reason
 
 
-def _signature(move: ModeJump) -> tuple[tuple[int, int, int], ...]:
-    """What the events of a move show: each part's automaton, source and target (moves with the
-    same signature are the same jump in the candidate, any one of them with its own resets)."""
-    return tuple((p.automaton, p.source, p.target) for p in move.parts)
+@dataclass
+class _Prefix:
+    """A run followed by ``validate_exact`` and the exact values of its first ``pinned`` jumps
+    (``pins``), solved stage by stage; ``longest``: the prefix after which a stage was unsat."""
+
+    run: ExactRun
+    system: System  # kept alive while its id is in the key
+    longest: int
+    pins: list[z3.BoolRef] = field(default_factory=list)
+    pinned: int = 0
 
 
-def _jumps(n: int) -> str:
-    return f"{n} jump" if n == 1 else f"{n} jumps"
-
-
-class _ExactRun:
-    """The exact constraints of the one run from the candidate's start along its jump sequence."""
-
-    def __init__(self, system: System, prop: Property, cex: Counterexample):
-        if prop.kind is not cex.kind:
-            raise Refused(f"the counterexample is for a {cex.kind.value} property, not {prop.kind.value}")
-        self.system, self.prop, self.cex = system, prop, cex
-        self.symbols = Symbols(system, {p: z3.Real(f"param.{p}") for p in system.parameters})
-        self.consts = Encoder(self.symbols)
-        bound = prop.within if prop.within is not None else system.horizon
-        if bound is None and prop.kind is PropertyKind.EVENTUALLY:
-            raise Refused("eventually needs a time bound: give 'within T' or a horizon")
-        self.bound_float = bound.value if bound is not None else None
-        self.bound = self.consts.real(bound.expr) if bound is not None else None
-        self.condition = system.inline(prop.condition.expr)
-        self.graph = ModeGraph(system)
-        self.moves: list[tuple[float, ModeJump]] = []  # the candidate's jumps as moves (a joint one: several events)
-        self.vectors = self._mode_sequence()
-        self.modes = [self.graph.vector(v).names for v in self.vectors]
-        self.fixed, self.start_text = self._start()
-        self.segments: list[_Segment] = []
-        self.steps: list[list[z3.BoolRef]] = []  # the constraints of jump k (segment k and its end)
-        self.lemmas: list[list[z3.BoolRef]] = []
-
-    # -------------------------------------------------------- the start, exactly
-
-    def _exact(self, expr: Expr, what: str) -> Fraction:
-        term = self.consts.real(expr)
-        pairs = [(self.symbols.params[p], rational(q)) for p, q in self.param_values.items()]
-        value = z3.simplify(z3.substitute(term, *pairs) if pairs else term)
-        if not z3.is_rational_value(value):
-            raise Refused(f"{what} is not an exact rational ({expr!r}): its start cannot be fixed exactly")
-        return value.as_fraction()
-
-    def _place(self, name: str, value: float | None, declared, nominal: Expr, notes: list[str]) -> Fraction:
-        if declared is None:
-            return self._exact(nominal, f"the nominal value of {name}")
-        if value is None:  # not given: its nominal value, which must lie in the set too
-            q = self._exact(nominal, f"the nominal value of {name}")
-        elif not math.isfinite(value):
-            raise Refused(f"the counterexample's value of {name} is not finite")
-        else:
-            q = Fraction(value)
-        low = self._exact(declared.low.expr, f"the low end of {name}'s set")
-        high = self._exact(declared.high.expr, f"the high end of {name}'s set")
-        for end, word in ((low, "low"), (high, "high")):
-            if q == end:
-                return end
-            if abs(q - end) <= END_ULPS * Fraction(math.ulp(abs(float(end)))):
-                notes.append(f"{name} at the {word} end")
-                return end
-        if low < q < high:
-            return q
-        raise Refused(f"its start is outside the declared set: {name} = {float(q)!r} not in [{float(low):g}, {float(high):g}]")
-
-    def _start(self) -> tuple[list[z3.BoolRef], str]:
-        notes: list[str] = []
-        self.param_values: dict[str, Fraction] = {}
-        for p in self.system.parameters.values():  # ranges and nominal values read constants only
-            q = self._place(p.name, self.cex.params.get(p.name), p.range, p.nominal.expr, notes)
-            self.param_values[p.name] = q
-        self.initial: dict[str, Fraction] = {}
-        for v in self.system.variables:
-            self.initial[v.name] = self._place(v.name, self.cex.initial.get(v.name), v.initial_set, v.nominal.expr, notes)
-        fixed = [self.symbols.params[p] == rational(q) for p, q in self.param_values.items()]
-        # ``initial COND``: the exact start must satisfy each (part of every query: unsat refuses it)
-        start = Encoder(self.symbols, variables={n: rational(q) for n, q in self.initial.items()}, time=z3.RealVal(0))
-        # (in the run's first modes: an initial condition's mode tests decided there)
-        for c, expr in zip(self.system.initial_conditions, each_condition_in(self.system, self.modes[0])):
-            holds = start.boolean(expr)
-            solver = z3.Solver()
-            solver.add(*fixed, z3.Not(holds))
-            if solver.check() != z3.unsat:  # (the start is exact: z3 decides it)
-                raise Refused(
-                    f"its start does not satisfy the initial condition '{c.text}' in {self.graph.vector(self.vectors[0]).text}"
-                )
-            fixed.append(holds)
-        text = "its start" + (f" ({', '.join(notes)} of its set)" if notes else "")
-        return fixed, text
-
-    # -------------------------------------------------------- the modes
-
-    def _mode_sequence(self) -> list[Modes]:
-        """The vectors the run goes through, and ``moves``: the candidate's events read as the
-        system's moves (a joint move on a shared label is one event per part, at one instant,
-        automata in order: the longest move the next events match is taken; a grouping that is
-        not the run's only makes the queries unsat, it cannot validate a false candidate)."""
-        vector = start_vector(self.system, self.graph, self.cex)
-        modes = self.graph.vector(vector).names
-        out = [vector]
-        events = self.cex.events
-        i = 0
-        while i < len(events):
-            time, automaton, source, target = events[i]
-            if automaton not in modes:
-                raise Refused(f"jump {i + 1} of the counterexample names no automaton of the system: {automaton!r}")
-            now = self.graph.vector(vector).names
-            if now[automaton] != source:
-                raise Refused(
-                    f"jump {i + 1} of the counterexample leaves {automaton}.{source}, but {automaton} is in {now[automaton]}"
-                )
-            matching = [m for m in self.graph.leaving(vector) if self._matches(m, i)]
-            if not matching:
-                raise Refused(f"jump {i + 1} of the counterexample, {automaton}.{source} -> {target}, is no jump of the system")
-            move = max(matching, key=lambda m: len(m.parts))  # (max: the first longest, in priority order)
-            self.moves.append((float(time), move))
-            vector = self.graph.successor(vector, move)
-            out.append(vector)
-            i += len(move.parts)
-        return out
-
-    def _matches(self, move: ModeJump, i: int) -> bool:
-        """The events from i on are ``move``'s parts, in order, at one instant."""
-        events = self.cex.events[i : i + len(move.parts)]
-        if len(events) < len(move.parts):
-            return False
-        names = self.system.automata
-        return all(
-            (a, s, d) == (p.jump.automaton, p.jump.source, names[p.automaton].mode_names[p.target]) and t == events[0][0]
-            for (t, a, s, d), p in zip(events, move.parts)
-        )
-
-    def attempts(self) -> list[int]:
-        """The numbers of jumps of the prefixes to try, best first: the candidate's jumps up to its
-        failure time (up to T for ``eventually``), then the prefixes nearest it."""
-        events = self.moves
-        at = self.bound_float if self.prop.kind is PropertyKind.EVENTUALLY else self.cex.time
-        at = at if at is not None and math.isfinite(at) else math.inf
-        slack = 1e-9 * max(1.0, abs(at)) if math.isfinite(at) else 0.0
-        hint = sum(1 for e in events if e[0] <= at + slack)
-        last = len(events)
-        if self.bound_float is not None:  # a prefix whose last jump is well past the bound cannot fail before it
-            last = sum(1 for e in events if e[0] <= self.bound_float + 1e-6 * max(1.0, abs(self.bound_float)))
-        hint = min(hint, last)
-        return sorted(range(last + 1), key=lambda n: (abs(n - hint), -n))
-
-    # -------------------------------------------------------- segments
-
-    def segment(self, k: int) -> _Segment:
-        while len(self.segments) <= k:
-            self._add_segment()
-        return self.segments[k]
-
-    def _add_segment(self) -> None:
-        k = len(self.segments)
-        names = self.system.variable_names
-        if k == 0:
-            state = {v: rational(self.initial[v]) for v in names}
-            start: z3.ArithRef = rational(0)
-        else:
-            state = {v: z3.Real(f"{v}@{k}") for v in names}
-            start = z3.Real(f"time@{k}")
-        modes = self.modes[k]
-        polys = closed_form(self.symbols, modes, state, start)
-        encoder = Encoder(self.symbols, variables=state, time=start, modes=modes)
-        along = PolyEncoder(encoder, polys, Poly((start, rational(1))))
-        jumps = [(m, condition(m.jump.guard.expr, along)) for m in self.graph.leaving(self.vectors[k])]
-        guards = Node(Op.OR, tuple(g for _, g in jumps)) if jumps else z3.BoolVal(False)
-        forcing = tuple(g for m, g in jumps if not m.jump.may)
-        urgent = Node(Op.OR, forcing) if forcing else z3.BoolVal(False)
-        invariants = [c.expr for a in self.system.automata for c in a.mode(modes[a.name]).invariants]
-        invariant = condition(conjunction(invariants), along) if invariants else None
-        self.segments.append(_Segment(modes, state, start, z3.Real(f"dwell@{k}"), polys, along, jumps, guards, urgent, invariant))
-        if k < len(self.moves):
-            self._jump(k)
-
-    def _end_encoder(self, seg: _Segment, at) -> tuple[Encoder, dict[str, z3.ArithRef]]:
-        end = {v: p.at(at) for v, p in seg.polys.items()}
-        return Encoder(self.symbols, variables=end, time=seg.start + at, modes=seg.modes), end
-
-    def _flows_to(self, seg: _Segment, length, *, closed_guards: bool = False) -> list[z3.BoolRef]:
-        """The run flows in ``seg`` from tau = 0 to ``length``: no urgent guard before it (a
-        may-move's window may be waited through), the invariants before it (``closed_guards``: no
-        guard at ``length`` either, nor anywhere before it, may-moves' included)."""
-        out = [length >= 0]
-        if seg.jumps:
-            guards = seg.guards if closed_guards else seg.urgent
-            out.append(z3.Not(exists_in(guards, length, self.symbols, closed=closed_guards)))
-        if seg.invariant is not None:
-            out.append(z3.Not(exists_in(Node(Op.NOT, (seg.invariant,)), length, self.symbols, closed=False)))
-        return out
-
-    def _stays_to(self, seg: _Segment, length) -> list[z3.BoolRef]:
-        """The run stays in ``seg`` through tau = ``length`` (T) with no jump at or before it.
-        Without may-moves: no guard on [0, length] nor just after it, the invariants before it.
-        With them (the run may wait through their windows): no *urgent* guard on [0, length] nor
-        just after it, and the invariants on the closed [0, length] and just after it, so that no
-        invariant forces a may-move at or before T either (an invariant that fails just after T
-        would force one at T: ``x <= 3`` at x = 3)."""
-        if not any(m.jump.may for m, _ in seg.jumps):
-            out = self._flows_to(seg, length, closed_guards=True)
-            return out + ([z3.Not(holds_right_of(seg.guards, length))] if seg.jumps else [])
-        out = [length >= 0, z3.Not(exists_in(seg.urgent, length, self.symbols, closed=True))]
-        out.append(z3.Not(holds_right_of(seg.urgent, length)))
-        if seg.invariant is not None:
-            out.append(z3.Not(exists_in(Node(Op.NOT, (seg.invariant,)), length, self.symbols, closed=True)))
-            out.append(holds_right_of(seg.invariant, length))
-        return out
-
-    def _jump(self, k: int) -> None:
-        """Segment k flows for d_k and ends with the candidate's jump k, taken by the rules."""
-        seg = self.segments[k]
-        taken = _signature(self.moves[k][1])
-        d = seg.dwell
-        out = self._flows_to(seg, d)
-
-        def enabled(guard: Cond) -> z3.BoolRef:
-            return z3.Or(holds_at(guard, d), holds_right_of(guard, d))
-
-        end_encoder, end = self._end_encoder(seg, d)
-        nxt_state = {v: z3.Real(f"{v}@{k + 1}") for v in self.system.variable_names}
-        choices = []
-        for index, (move, guard) in enumerate(seg.jumps):
-            if _signature(move) != taken:
-                continue
-            # (a may-move before it that is enabled too may wait: only urgent ones take precedence)
-            before = [z3.Not(enabled(g)) for m, g in seg.jumps[:index] if not m.jump.may]
-            new = dict(move.jump.resets)
-            values = [
-                nxt_state[v] == (end_encoder.real(self.system.inline(new[v])) if v in new else end[v])
-                for v in self.system.variable_names
-            ]
-            choices.append(z3.And(enabled(guard), *before, *values))
-        out.append(z3.Or(*choices) if choices else z3.BoolVal(False))
-        out.append(z3.Real(f"time@{k + 1}") == seg.start + d)
-        self.steps.append(out)
-        may = any(_signature(move) == taken and move.jump.may for move, _ in seg.jumps)
-        self.lemmas.append([] if may else self._root_lemma(seg))
-
-    def _root_lemma(self, seg: _Segment) -> list[z3.BoolRef]:
-        """A positive dwell that ends with an urgent move ends at a root of an atom of a current
-        urgent guard (true of the run: between roots every atom keeps its truth value, and the
-        urgent guards false on [0, d) hold at d or just after it). Redundant; it pins the dwell
-        for nlsat. A may-move is taken anywhere in its window: no lemma."""
-        at = []
-        for atom in atoms_of(seg.urgent):
-            found = self.symbols.roots(atom.poly, poly_key(atom.poly))
-            if found is None:
-                return []
-            at += [z3.And(r.exists, seg.dwell == r.value) for r in found]
-        return [z3.Implies(seg.dwell > 0, z3.Or(*at) if at else z3.BoolVal(False))]
-
-    # -------------------------------------------------------- the query
-
-    def stage(self, k: int, pins: list[z3.BoolRef]) -> list[z3.BoolRef]:
-        """Jump k from the exact values of the jumps before it (``pins``)."""
-        self.segment(k)
-        seg = self.segments[k]
-        out = list(self.fixed) + pins + self.steps[k]
-        if self.bound is not None:  # a jump past the bound is not needed (and for eventually not allowed)
-            out.append(seg.start + seg.dwell <= self.bound)
-        return out + self._sides()
-
-    def near(self, k: int) -> list[z3.BoolRef]:
-        """For a jump k that the candidate takes by a may-move: its instant within 1e-9 (relative)
-        of the candidate's, which chose it in the window (any instant of the window is a run; this
-        one is the run the candidate found to fail). Empty for an urgent move (its instant is the
-        first at which it is enabled)."""
-        time, move = self.moves[k]
-        if not move.jump.may or not math.isfinite(time):
-            return []
-        seg = self.segment(k)
-        slack = Fraction(1e-9) * max(Fraction(1), abs(Fraction(time)))
-        at = seg.start + seg.dwell
-        return [at >= rational(Fraction(time) - slack), at <= rational(Fraction(time) + slack)]
-
-    def pins(self, model: z3.ModelRef, k: int) -> list[z3.BoolRef]:
-        """The exact values of jump k's unknowns in ``model``: its dwell, the time and state after it."""
-        nxt = self.segment(k + 1)
-        terms = [self.segments[k].dwell, nxt.start, *(nxt.state[v] for v in self.system.variable_names)]
-        return [t == value_in(model, t) for t in terms]
-
-    def pin_count(self, n: int) -> int:
-        return n * (2 + len(self.system.variable_names))
-
-    def failure_pins(self, model: z3.ModelRef, n: int) -> list[z3.BoolRef]:
-        return [self.tau == value_in(model, self.tau)] if self.prop.kind is not PropertyKind.EVENTUALLY else []
-
-    def failure(self, n: int) -> list[z3.BoolRef]:
-        """The failure in segment n after the first n jumps (their values pinned by the caller)."""
-        last = self.segment(n)  # builds segments 0..n and the jumps 0..n-1
-        out = list(self.fixed)
-        self.tau = z3.Real(f"tau@{n}")
-        tau = self.tau
-        if self.prop.kind is PropertyKind.EVENTUALLY:
-            for k in range(n):
-                seg = self.segments[k]
-                out.append(seg.start + seg.dwell <= self.bound)
-                out.append(z3.Not(exists_in(condition(self.condition, seg.along), seg.dwell, self.symbols, closed=True)))
-            length = self.bound - last.start
-            out += [tau == length]
-            out += self._stays_to(last, length)
-            out.append(z3.Not(exists_in(condition(self.condition, last.along), length, self.symbols, closed=True)))
-        else:
-            target = self.condition if self.prop.kind is PropertyKind.REACHABLE else apply(Op.NOT, self.condition)
-            out += self._flows_to(last, tau)
-            out.append(holds_at(condition(target, last.along), tau))
-            if self.bound is not None:
-                out.append(last.start + tau <= self.bound)
-        return out + self._sides()
-
-    def query(self, n: int) -> list[z3.BoolRef]:
-        """The whole exact query: the run's first n jumps, then the failure in segment n."""
-        failure = self.failure(n)
-        steps = [c for k in range(n) for c in self.steps[k]]
-        return failure + steps
-
-    def _sides(self) -> list[z3.BoolRef]:
-        """The defining constraints of fresh terms, and the obligations (asserted: they must hold)."""
-        return list(self.symbols.side) + [c for c, _ in self.symbols.obligations]
-
-    # -------------------------------------------------------- the evidence
-
-    def _check_no_stop(self, model: z3.ModelRef, n: int) -> None:
-        """Refuse a run that the language stops before its failure (Zeno, 7.4 and 7.8): more than
-        MAX_JUMPS_PER_INSTANT jumps at one instant, or ZENO_DWELLS dwell times in a row each
-        (possibly, to 1e-30) shorter than the one before, the last ratio below 0.999 (whatever the
-        extrapolated limit: refusing more runs than the simulator stops is safe)."""
-        dwells = [self.segments[k].dwell for k in range(n)]
-        same = 0
-        for k, d in enumerate(dwells):
-            same = same + 1 if k > 0 and is_zero(model, d) else 1
-            if same > MAX_JUMPS_PER_INSTANT:
-                raise Refused(f"more than {MAX_JUMPS_PER_INSTANT} jumps at one instant: the run stops there (Zeno)")
-        values = [fraction(model, d) for d in dwells]
-        slack = Fraction(2, 10**30)
-        shrinking = 0
-        for k in range(1, len(values)):
-            if values[k] > 0 and values[k] < values[k - 1] + slack:
-                shrinking += 1
-                if shrinking >= ZENO_DWELLS and values[k] < Fraction(999, 1000) * values[k - 1] + slack:
-                    raise Refused(
-                        f"{ZENO_DWELLS} dwell times in a row each shorter than the one before: the run may "
-                        "stop there as Zeno (language.md 7.8)"
-                    )
-            else:
-                shrinking = 0
-
-    def evidence(self, model: z3.ModelRef, n: int) -> Evidence:
-        self._check_no_stop(model, n)
-        last = self.segments[n]
-        modes = ", ".join(f"{a}.{m}" for a, m in last.modes.items())
-        names = self.system.variable_names
-        if self.prop.kind is PropertyKind.EVENTUALLY:
-            high = enclose(model, self.bound)[1]
-            return Evidence(
-                method=EvidenceMethod.EXACT,
-                time=(0.0, high),
-                state={},
-                modes=modes,
-                summary=(
-                    f"validated: an exact z3 model of the run from {self.start_text} with {_jumps(n)} shows the "
-                    f"condition never holds for t in [0, {self.bound_float:g}] (exact rationals, no relaxation)"
-                ),
-            )
-        at = last.start + self.tau
-        time = enclose(model, at)
-        state = {v: enclose(model, last.polys[v].at(self.tau)) for v in names}
-        what = "fails" if self.prop.kind is PropertyKind.ALWAYS else "holds"
-        jumps = ", ".join(f"{enclose(model, self.segments[k].start + self.segments[k].dwell)[0]:.12g}" for k in range(n))
-        return Evidence(
-            method=EvidenceMethod.EXACT,
-            time=time,
-            state=state,
-            modes=modes,
-            summary=(
-                f"validated: an exact z3 model of the run from {self.start_text} with {_jumps(n)}"
-                + (f" (at t = {jumps})" if n else "")
-                + f" shows the condition {what} at t = {time[0]:.12g} in {modes} (exact rationals, no relaxation)"
-            ),
-        )
+def _run_for(system: System, prop: Property, cex: Counterexample, shared: dict | None) -> tuple[ExactRun, _Prefix]:
+    """The exact run of ``cex`` for ``prop``: with ``shared``, the one another property of the
+    check followed from the same start along the same events with the same bound, if any (its
+    segments, jumps and stage values hold whatever the property: only ``failure`` reads it).
+    Sound as it stands: each property's whole query, with every unknown pinned, is solved anew,
+    and only its ``sat`` is evidence. The obligations and root definitions the other property's
+    failure added to the shared ``Symbols`` only restrict the query (or define unused terms)."""
+    if shared is None:
+        run = ExactRun(system, prop, cex)
+        return run, _Prefix(run, system, len(run.moves))
+    bound = prop.within if prop.within is not None else system.horizon
+    start = (tuple(sorted(cex.initial.items())), tuple(sorted(cex.params.items())), tuple(cex.start_modes))
+    key = (id(system), start, tuple(cex.events), None if bound is None else bound.expr)
+    found = shared.get(key)
+    if found is None:
+        run = ExactRun(system, prop, cex)
+        found = shared[key] = _Prefix(run, system, len(run.moves))
+        return run, found
+    return found.run.for_property(prop, cex), found

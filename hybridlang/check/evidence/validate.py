@@ -59,6 +59,12 @@ from .exactrun import validate_exact
 from .threevalued import decide_formula, window_ends
 
 DEFAULT_SECONDS = 60.0  # time for one validation
+# the first try of an enclosure: a point's models are polynomials in time only, whose remainders
+# stay at rounding size far longer than a box's, so its steps start at 0.2 (not the checker's
+# 0.05, again after every jump) and grow to 1.0 (not 0.2): parking_third_car's run of 11 jumps to
+# t = 11.08 took 94 validated steps, 46 so (user CPU 1.05 s -> 0.73 s), with the same decisions
+# on every enclosure of the fast verification tasks (bench/findings.md, 2026-12-25)
+POINT_STEPS = ReachOptions(step=0.2, max_step=1.0)
 PRECISE_ORDER = 12  # the second try of an enclosure: Taylor models in time only, of this order
 PRECISE_ATOL = 1e-8  # ... with the local error relative to this much of each state's size
 # reasons an enclosure fails that no higher order removes (a touch, simultaneous crossings, ...)
@@ -86,13 +92,13 @@ def validate(
     """Show that the counterexample's run really fails ``prop`` (for ``reachable``: hits it), by
     an exact z3 model of the run where every flow along it has a polynomial closed form
     (exactrun.py), else by validated enclosures (``validate_enclosure``): first at the default
-    Taylor model order, then, if that is too coarse and time is left, at order 12 with a finer
-    local error (a point's enclosure, in time only, gets the higher order almost for free)."""
+    Taylor model order with a point's longer steps (``POINT_STEPS``), then, if that is too coarse
+    and time is left, at order 12 with a finer local error (a point's enclosure, in time only, gets the higher order almost for free)."""
     deadline = _time.perf_counter() + seconds
     reasons = []
     if prop.kind is PropertyKind.STL:
         return validate_formula(system, prop, cex, seconds=seconds)
-    exact = validate_exact(system, prop, cex, seconds=seconds)
+    exact = validate_exact(system, prop, cex, seconds=seconds, shared=None if shared is None else shared.exact)
     if exact.evidence is not None:
         return exact
     reasons.append(f"exact: {exact.reason}")
@@ -100,7 +106,7 @@ def validate(
         # the enclosure follows each may-jump at its first instant (``may_choices=False``), another run
         reasons.append(f"enclosure: the run takes may-jumps by the {cex.may} policy, the enclosure at their first instants only")
         return Validation(None, "; ".join(reasons), exact.seconds, exact.timed_out)
-    for options in (ReachOptions(), ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
+    for options in (POINT_STEPS, ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
         left = deadline - _time.perf_counter()
         if left <= 0:
             break
@@ -242,7 +248,7 @@ def validate_formula(system: System, prop: Property, cex: Counterexample, *, sec
     params = {n: Interval(lo, hi) for n, (lo, hi) in fixed.items() if n in system.parameters}
     consts = interval_constants(system)
     reasons = []
-    for options in (ReachOptions(), ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
+    for options in (POINT_STEPS, ReachOptions(order=PRECISE_ORDER, step_atol=PRECISE_ATOL)):
         if _time.perf_counter() > deadline:
             break
         options = replace(
@@ -324,6 +330,9 @@ class Enclosures:
     # the check's properties: an enclosure made for one proves what it can for the others too
     # (``_sibling_duals``: the same claims a validation of theirs would ask, kept in ``proved``)
     siblings: tuple[Property, ...] = ()
+    # the exact runs followed (exactrun._run_for): a property with the same start, jumps and bound
+    # reuses a run's segments and the exact values of its jumps, not its verdict
+    exact: dict = field(default_factory=dict)
 
 
 def _evidence(system: System, prop: Property, dual: PropertyState, bound: float, start_text: str) -> Evidence:
