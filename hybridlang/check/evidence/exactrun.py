@@ -160,7 +160,8 @@ def validate_exact(
         return refuse(f"not expressible exactly in z3: {exc}")
     except Refused as exc:
         return refuse(str(exc))
-    at_start = _fails_at_start(run, deadline)
+    # (a candidate failing at t = 0: its start alone, no flow needed, the only query)
+    at_start = _fails_at_start(run, deadline) if cex.time <= 0 else None
     if at_start is not None:
         return Validation(at_start, "", _time.perf_counter() - started)
     try:
