@@ -13,6 +13,8 @@ the interpolant's own evaluation (so the same values, bit for bit).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from .instants import GRID_WEIGHTS, INNER_WEIGHTS, hermite_weights
@@ -59,14 +61,37 @@ def hermite_inner(reads: tuple[int, ...], h: float, y0: list, f0: list, y1: list
     """Hermite(t0, y0, f0, t0 + h, y1, f1).grid() at the inner instants, for the variables
     ``reads`` (the others as in y1), from the ends as floats: the same operations in the same
     order as the interpolant's numpy evaluation, so the same values."""
-    ends = [(j, y0[j], h * f0[j], y1[j], h * f1[j]) for j in reads]
-    out = []
-    for w0, w1, w2, w3 in INNER_WEIGHTS:
-        values = Values(y1)
-        for j, a, b, c, d in ends:
-            values[j] = a * w0 + b * w1 + c * w2 + d * w3
-        out.append(values)
-    return out
+    return hermite_inner_code(reads)(h, y0, f0, y1, f1)
+
+
+_HERMITE_CODE: dict[tuple[int, ...], Callable[..., list[Values]]] = {}
+
+
+def hermite_inner_code(reads: tuple[int, ...]) -> Callable[..., list[Values]]:
+    """``hermite_inner`` for the variables ``reads``, as a function of (h, y0, f0, y1, f1) written
+    out (no loops, the weights as literals): the first look runs it at most steps of a run.
+    Its source holds only the indices ``reads`` and the weights' exact reprs; kept per ``reads``."""
+    code = _HERMITE_CODE.get(reads)
+    if code is None:
+        code = _HERMITE_CODE[reads] = _hermite_function(reads)
+    return code
+
+
+def _hermite_function(reads: tuple[int, ...]) -> Callable[..., list[Values]]:
+    if not all(isinstance(j, int) and j >= 0 for j in reads):
+        raise ValueError(f"variable indices, not {reads!r}")
+    lines = ["def hermite_inner(h, y0, f0, y1, f1):"]
+    for j in reads:
+        lines.append(f"    a{j} = y0[{j}]; b{j} = h * f0[{j}]; c{j} = y1[{j}]; d{j} = h * f1[{j}]")
+    for i, weights in enumerate(INNER_WEIGHTS):
+        w0, w1, w2, w3 = (repr(float(w)) for w in weights)  # repr: the float itself, read back exactly
+        lines.append(f"    v{i} = Values(y1)")
+        for j in reads:
+            lines.append(f"    v{i}[{j}] = a{j} * {w0} + b{j} * {w1} + c{j} * {w2} + d{j} * {w3}")
+    lines.append(f"    return [{', '.join(f'v{i}' for i in range(len(INNER_WEIGHTS)))}]")
+    namespace: dict = {"Values": Values}
+    exec(compile("\n".join(lines), f"<{__name__}, hermite {reads}>", "exec"), namespace)  # indices and weights only
+    return namespace["hermite_inner"]
 
 
 # ---------------------------------------------------------------- DOP853's dense output
@@ -147,9 +172,12 @@ def on_floats(t_old: float, h: float, y_old: list, F: np.ndarray):
     """DOP853's dense output of one step at one instant, on floats: its coefficients ``F`` (7,
     n) as scipy's Dop853DenseOutput (and the ensemble's arrays) hold them, evaluated with
     scipy's operations in scipy's order, so the same values."""
+    n = len(y_old)
+    if n <= WRITTEN_OUT:
+        return _written_out(tuple(range(n)), n, len(F))(t_old, h, y_old, [r.tolist() for r in F[::-1]])
     rows = [r.tolist() for r in F[::-1]]
     x_factors = [i % 2 == 0 for i in range(len(rows))]
-    zero = [0.0] * len(y_old)
+    zero = [0.0] * n
 
     def at(t: float) -> Values:
         x = (t - t_old) / h
@@ -165,24 +193,48 @@ def on_floats(t_old: float, h: float, y_old: list, F: np.ndarray):
 
 def _on_floats_for(t_old: float, h: float, y_old: list, F: np.ndarray, reads: tuple[int, ...]):
     """``on_floats`` for the variables ``reads`` only (the others are 0)."""
-    row_lists = [r.tolist() for r in F[::-1]]
-    x_factors = [i % 2 == 0 for i in range(len(row_lists))]
-    columns = [(j, [r[j] for r in row_lists], y_old[j]) for j in reads]
-    n = len(y_old)
+    return _written_out(reads, len(y_old), len(F))(t_old, h, y_old, [r.tolist() for r in F[::-1]])
 
-    def at(t: float) -> Values:
-        x = (t - t_old) / h
-        one_minus = 1 - x
-        factors = [x if even else one_minus for even in x_factors]
-        values = Values([0.0] * n)
-        for j, column, y0 in columns:
-            y = 0.0
-            for f, m in zip(column, factors):
-                y = (y + f) * m
-            values[j] = y + y0
-        return values
 
-    return at
+WRITTEN_OUT = 16  # up to this many variables, on_floats runs a function written out for them
+_DENSE_CODE: dict[tuple, Callable] = {}
+
+
+def _written_out(reads: tuple[int, ...], n: int, order: int) -> Callable:
+    """``on_floats``' evaluation written out for the variables ``reads`` of ``n`` (the others 0)
+    and ``order`` coefficient rows: a factory of (t_old, h, y_old, rows reversed) -> at(t). Per
+    variable the same operations in the same order as the loop, ``y = (y + f) * m`` from
+    ``y = 0.0``, then ``y + y0``; the factors ``x``, ``1 - x`` alternate from ``x``. Its source
+    holds only indices; kept per (reads, n, order)."""
+    key = (reads, n, order)
+    code = _DENSE_CODE.get(key)
+    if code is None:
+        code = _DENSE_CODE[key] = _dense_function(reads, n, order)
+    return code
+
+
+def _dense_function(reads: tuple[int, ...], n: int, order: int) -> Callable:
+    if not all(isinstance(j, int) and 0 <= j < n for j in reads) or not (isinstance(order, int) and order > 0):
+        raise ValueError(f"variable indices below {n} and a positive order, not {reads!r}, {order!r}")
+    lines = ["def factory(t_old, h, y_old, rows):"]
+    for i in range(order):
+        lines.append(f"    r{i} = rows[{i}]")
+    for j in reads:
+        lines.append(f"    y0_{j} = y_old[{j}]; " + "; ".join(f"f{i}_{j} = r{i}[{j}]" for i in range(order)))
+    lines += ["    def at(t):", "        x = (t - t_old) / h", "        one_minus = 1 - x"]
+    entries = []
+    for j in range(n):
+        if j not in reads:
+            entries.append("0.0")
+            continue
+        y = "0.0"
+        for i in range(order):
+            y = f"({y} + f{i}_{j}) * {'x' if i % 2 == 0 else 'one_minus'}"
+        entries.append(f"{y} + y0_{j}")
+    lines += [f"        return Values([{', '.join(entries)}])", "    return at"]
+    namespace: dict = {"Values": Values}
+    exec(compile("\n".join(lines), f"<{__name__}, dense {reads} of {n}>", "exec"), namespace)  # indices only
+    return namespace["factory"]
 
 
 def _on_arrays(t_old, h, y_old, F):

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from . import instants
-from .dense import FEW_READS, Hermite, Values, hermite_inner
+from .dense import FEW_READS, Hermite, Values, hermite_inner_code
 from .instants import INTERIOR
 from .pycode import ModeCode
 
@@ -33,7 +33,7 @@ def inner_instants(code: ModeCode, t_old: float, t_new: float, ends_old, ends_ne
     step's ends, as lists of floats."""
     reads = code.atom_reads
     if len(reads) <= FEW_READS:
-        inner = hermite_inner(reads, t_new - t_old, *ends_old, *ends_new)
+        inner = hermite_inner_code(reads)(t_new - t_old, *ends_old, *ends_new)
     else:
         y0, f0 = (np.array(x, dtype=float) for x in ends_old)
         y1, f1 = (np.array(x, dtype=float) for x in ends_new)

@@ -60,6 +60,36 @@ def test_the_cheaper_dense_evaluators_give_scipys_values(reads):
                 assert got[j] == want[j]
 
 
+@pytest.mark.parametrize("n", [1, 3, 16, 17])
+def test_the_written_out_dense_output_is_scipys_on_any_coefficients(n):
+    """dense.on_floats (written out up to WRITTEN_OUT variables, a loop above) and the evaluator
+    for a few variables against scipy's Dop853DenseOutput on random coefficients, with zeros of
+    both signs among them (0.0 + -0.0 is 0.0: the first sum is kept, not folded away)."""
+    from scipy.integrate._ivp.rk import Dop853DenseOutput
+
+    rng = np.random.default_rng(n)
+    for _ in range(20):
+        F = rng.normal(size=(7, n)) * 10.0 ** rng.integers(-8, 8, size=(7, n))
+        F[rng.random(size=F.shape) < 0.2] = 0.0
+        F[rng.random(size=F.shape) < 0.2] = -0.0
+        y_old = rng.normal(size=n) * rng.choice([0.0, 1.0, 1e6], size=n)
+        t_old = float(rng.uniform(-5, 5))
+        t_new = t_old + float(rng.uniform(1e-9, 3))
+        want_at = Dop853DenseOutput(t_old, t_new, y_old, F)
+        h = float(want_at.h)
+        at = dense_output.on_floats(t_old, h, y_old.tolist(), F)
+        reads = tuple(range(0, n, 2))
+        at_reads = dense_output._on_floats_for(t_old, h, y_old.tolist(), F, reads)
+        for t in [t_old, t_new, *rng.uniform(t_old, t_new, size=5).tolist()]:
+            want = want_at(t).tolist()
+            got = list(at(t))
+            assert [math.copysign(1, v) for v in got] == [math.copysign(1, v) for v in want]
+            assert got == want
+            got_reads = at_reads(t)
+            assert [got_reads[j] for j in reads] == [want[j] for j in reads]
+            assert all(got_reads[j] == 0.0 for j in range(n) if j not in reads)
+
+
 def test_the_dense_output_at_a_steps_end_is_the_start_plus_the_difference():
     """What firstlook.ends_show_new_signs relies on."""
     for dense, y_old, y_new in _steps(20):
