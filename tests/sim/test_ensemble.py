@@ -297,3 +297,22 @@ def test_the_summary_counts_each_automatons_mode_sequences_over_the_runs():
     assert f"mode sequences of Controller (1 distinct):\n          30  {' -> '.join(controller)}" in format_summary(
         result, seed=2, jobs=1
     )
+
+
+def test_the_crossing_patterns_group_the_runs_as_unique_does():
+    """ensemble.crossings._patterns (a stable sort by both bit masks) against np.unique of the
+    stacked masks: the same pairs in the same order, each with its runs in ascending order."""
+    from hybridlang.sim.ensemble.crossings import _patterns
+
+    rng = np.random.default_rng(5)
+    for m in (0, 1, 2, 7, 300):
+        hits = rng.integers(0, 4, size=m) << rng.integers(0, 60, size=m)
+        befores = rng.integers(0, 3, size=m)
+        got = _patterns(hits, befores)
+        if not m:
+            assert got == {}
+            continue
+        pairs, inverse = np.unique(np.stack([hits, befores]), axis=1, return_inverse=True)
+        want = {tuple(p): np.flatnonzero(inverse.reshape(-1) == j) for j, p in enumerate(pairs.T.tolist())}
+        assert list(got) == list(want)
+        assert all(np.array_equal(got[key], want[key]) for key in want)

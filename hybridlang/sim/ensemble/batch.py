@@ -187,18 +187,24 @@ class Chain:
         ref = self.code(part.mode).jumps[j]
         label = ref.label if ref.joint else None
         runs = self.lock.runs
+        moves = [(p.jump.automaton, p.jump.source, p.jump.target) for p in ref.parts]
         for i, t in zip(part.rows.tolist(), part.t.tolist()):
-            for p in ref.parts:
-                runs[i].events.append(Event(t, p.jump.automaton, p.jump.source, p.jump.target, label))
+            events = runs[i].events
+            for automaton, source, target in moves:
+                events.append(Event(t, automaton, source, target, label))
         zeros = part.zeros & ~self.reset_table(part.origin, part.mode, j)[:, None]
         return Part(part.rows, part.t, new, self.target_mode(part.mode, j), part.origin, zeros)
 
     def note_jump_instants(self, part: Part) -> Part | None:
         ended = []
-        for run, c in self.each(part):
+        runs, modes = self.lock.runs, self.lock.mode_list[part.mode]
+        for c, (i, t) in enumerate(zip(part.rows.tolist(), part.t.tolist())):
+            run = runs[i]
+            run.modes, run.t = modes, t  # (as ``each``; the state only for a run that ends here)
             try:
                 run.note_jump_instant()
             except zeno.Stop as stop:
+                run.y = part.Y[:, c]
                 self.end(run, stop)
                 ended.append(c)
         if not ended:

@@ -178,6 +178,19 @@ class Crossings:
         return decided, (pending if pending.any() else None)
 
 
+def _patterns(hits: np.ndarray, befores: np.ndarray) -> dict[tuple[int, int], np.ndarray]:
+    """The columns of each distinct (hits, befores) pair, in ascending order, the pairs sorted
+    (as np.unique(axis=1) would give them; a stable sort by both keys instead of its sort of
+    structured rows, which costs more than the rest of the crossing's bookkeeping)."""
+    if not len(hits):
+        return {}
+    order = np.lexsort((befores, hits))  # by hits, then befores; stable: columns ascending within a pair
+    h, b = hits[order], befores[order]
+    starts = np.flatnonzero(np.concatenate(([True], (h[1:] != h[:-1]) | (b[1:] != b[:-1]))))
+    keys = zip(h[starts].tolist(), b[starts].tolist())
+    return dict(zip(keys, np.split(order, starts[1:])))
+
+
 def flags_by_pattern(memo: dict, code, hits: np.ndarray, befores: np.ndarray):
     """instants.crossing_flags for many runs: per run, the crossing atoms (bits of ``hits``)
     and their tracked booleans before the crossing (bits of ``befores``); each distinct
@@ -192,13 +205,7 @@ def flags_by_pattern(memo: dict, code, hits: np.ndarray, befores: np.ndarray):
     need = np.zeros(m, dtype=bool)
     groups: Mapping[tuple[int, int], np.ndarray | list[int]]  # the runs (columns) of each pattern
     if k <= 62:
-        keys = np.stack([np.asarray(hits, dtype=np.int64), np.asarray(befores, dtype=np.int64)])
-        patterns, inverse = np.unique(keys, axis=1, return_inverse=True)
-        inverse = inverse.reshape(-1)
-        by_array: dict[tuple[int, int], np.ndarray] = {}
-        for j, key in enumerate(patterns.T.tolist()):
-            by_array[tuple(key)] = np.flatnonzero(inverse == j)
-        groups = by_array
+        groups = _patterns(np.asarray(hits, dtype=np.int64), np.asarray(befores, dtype=np.int64))
     else:  # more atoms than an int64 has bits: Python integers
         by_list: dict[tuple[int, int], list[int]] = {}
         for c, key in enumerate(zip(np.asarray(hits).tolist(), np.asarray(befores).tolist())):
