@@ -52,6 +52,7 @@ SLOW = frozenset(
         "check/test_lohner.py::test_a_crossing_spread_over_many_steps_is_gathered_soundly",
         "check/test_reach.py::test_following_bounds_at_their_truths",
         "check/test_reach_orders.py::test_the_true_bounds_are_proved_and_the_tightened_ones_never[(2, 5)]",
+        "check/test_remainders.py::test_laub_loomis_w005_flowpipe_holds_every_scipy_run_and_a_tightened_bound_is_not_proved",
         "check/test_reach_orders.py::test_every_scipy_run_lies_in_the_flowpipe_segments_of_its_time[(1, 6)]",
         "check/test_reach_orders.py::test_every_scipy_run_lies_in_the_flowpipe_segments_of_its_time[(2, 5)]",
         "check/test_validate.py::test_a_point_run_too_coarse_at_the_default_order_is_validated_at_the_precise_one",

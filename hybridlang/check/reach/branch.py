@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 from ..numeric.lohner import Deviation
+from ..numeric.remainders import Queued
 from ..numeric.taylor import TM
 
 
@@ -23,7 +24,7 @@ class Branch:
     path: list[str]  # the modes entered, "automaton.mode" per jump
     # Lohner: ``state`` is ``core + deviation`` while ``carried is state`` (any other code that
     # replaces the state list, a jump or a crossing, thereby ends it)
-    deviation: Deviation | None = None
+    deviation: Deviation | Queued | None = None
     carried: list[TM] | None = None
     step_cap: float = math.inf
     params: dict[str, TM] | None = None  # the parameters' models on this branch's part of the box (see split.py)

@@ -15,6 +15,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from ..numeric.lohner import Deviation, IMat, JacobianEnclosure, flow_jacobian
+from ..numeric.remainders import Queued
 from ..numeric.taylor import TM
 from .flowpipe import Step
 from .flowpipe import step as flow_step
@@ -23,7 +24,7 @@ from .flowpipe import step as flow_step
 @dataclass
 class Carried:
     state: list[TM]
-    deviation: Deviation | None  # None: back to plain steps
+    deviation: Deviation | Queued | None  # None: back to plain steps
     norm: float  # an upper bound of ||df/dx|| over the step (inf when not carrying)
     steps: int  # validated steps this took (the core's)
     local: list[float] | None = None  # the widths of the core step's own remainders (its local error)
@@ -31,7 +32,7 @@ class Carried:
 
 def carry(
     start: Sequence[TM],
-    deviation: Deviation | None,
+    deviation: Deviation | Queued | None,
     st: Step,
     field,
     time_at: Callable[[float], TM],
@@ -61,7 +62,7 @@ def carry(
         growth = 1.0 + rate * st.h
         if not any(b.rem[1] - b.rem[0] > max(above, (a.rem[1] - a.rem[0]) * growth) for a, b in zip(start, st.end)):
             return None
-        deviation = Deviation.from_box([x.rem[0] for x in start], [x.rem[1] for x in start])
+        deviation = Queued.from_box([x.rem[0] for x in start], [x.rem[1] for x in start])
     core = [TM(x.basis, x.coeffs, (0.0, 0.0)) for x in start]
     # (the core has the start's polynomials: the full step's Picard polynomials serve it too)
     core_step = flow_step(field, core, st.h, time_at, poly=st.poly)
