@@ -163,3 +163,26 @@ def test_laub_loomis_w005_flowpipe_holds_every_scipy_run_and_a_tightened_bound_i
                     assert a - 1e-9 <= value <= b + 1e-9, (name, t, value, (a, b))
                 checked += 1
     assert checked > 5000
+
+
+def test_a_step_whose_error_per_unit_time_does_not_fall_with_it_is_held():
+    """LALO W = 0.1 at order 3 in the values: the core step's error per unit time stays 1.2e-2
+    (the truncation in the values, proportional to the step) while the step shrinks from 0.044
+    to the floor 0.001. The step control goes back to where the shrinking began and holds it;
+    an error that falls with the step (the time's truncation, as h^7) keeps shrinking it."""
+    from hybridlang.check.reach.options import ReachOptions
+    from hybridlang.check.reach.stepping import Stepper
+
+    def stepper() -> Stepper:
+        s = Stepper.__new__(Stepper)
+        s.opt, s._shrunk, s._hold = ReachOptions(), None, None
+        return s
+
+    flat, h = stepper(), 0.044
+    for _ in range(6):
+        h *= flat._shrink(h, 0.012)
+    assert h >= 0.044 * 0.999 and flat._hold == pytest.approx(0.044)
+    falling, h = stepper(), 0.044
+    while 0.05 * (h / 0.044) ** 6 > falling.opt.step_rtol:
+        h *= falling._shrink(h, 0.05 * (h / 0.044) ** 6)
+    assert falling._hold is None and h < 0.044 * 0.8

@@ -34,6 +34,11 @@ class Stepper:
         self._last_local: list[float] | None = None  # the local error of the last carried step (see step_factor)
         self._input_norm: float | None = None  # ||df/dx|| over the last carried step, if its flows read an input
         self._reads_input: dict[int, bool] = {}  # per flows (by id): whether they read an input
+        # the first carried step of those in a row that asked to shrink (its length and local
+        # error per unit time), and the length held because shrinking below it did not lower
+        # that error (``_shrink``)
+        self._shrunk: tuple[float, float] | None = None
+        self._hold: float | None = None
 
     def check_budget(self, t: float) -> None:
         """Stop a box that has used its steps or its time (reached ``t``): reported, never a hang."""
@@ -139,8 +144,28 @@ class Stepper:
             scale = max(hi - lo, self.opt.step_atol * max(1.0, abs(lo), abs(hi)))
             worst = max(worst, err / (st.h * scale))
         if worst > rtol:
-            return max(0.5, math.sqrt(rtol / worst), self.opt.step_floor / st.h)
-        return 1.25 if worst < 0.25 * rtol else 1.0
+            return self._shrink(st.h, worst)
+        self._shrunk = None
+        if worst < 0.25 * rtol:
+            self._hold = None
+            return 1.25
+        return 1.0
+
+    def _shrink(self, h: float, worst: float) -> float:
+        """The factor of a step whose local error per unit time, ``worst``, is above
+        ``step_rtol``: the step shrinks, unless shrinking it did not lower that error (by 20% for
+        20% of the step): then the error is the truncation in the initial values, whose share of
+        a step is proportional to the step (LALO W = 0.1: the same 1.2e-2 at h = 0.044 and at
+        h = 0.001), and the step goes back to the one the shrinking started from and is held
+        there."""
+        rtol = self.opt.step_rtol
+        before = self._shrunk  # (the first step of these that asked to shrink)
+        if before is None:
+            self._shrunk = (h, worst)
+        elif h <= 0.8 * before[0] and worst >= 0.8 * before[1]:
+            self._hold, self._shrunk = before[0], None
+        factor = max(0.5, math.sqrt(rtol / worst), self.opt.step_floor / h)
+        return factor if self._hold is None else max(factor, self._hold / h)
 
     def toward_target(self, branch: Branch, h: float, end: float = math.inf) -> float:
         """The step shortened to end at the next target instant (options.targets) it would pass,
