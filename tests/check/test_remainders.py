@@ -179,7 +179,7 @@ def test_a_step_whose_error_per_unit_time_does_not_fall_with_it_is_held():
         return s
 
     flat, h = stepper(), 0.044
-    for _ in range(6):
+    for _ in range(20):
         h *= flat._shrink(h, 0.012)
     assert h >= 0.044 * 0.999 and flat._hold == pytest.approx(0.044)
     falling, h = stepper(), 0.044

@@ -2,8 +2,9 @@
 ``split_back``), and the flowpipe of a check stopped before its end (boxes.Partial).
 
 The system is Van der Pol with mu = 1 from the ARCH box over t in [0, 2], analysed at order 6
-with ``max_remainder`` lowered to 1e-3, so that one box loses its precision near t = 1.57 and
-a split is needed (cheaply: about a second). The truths are scipy's (solve_ivp, rtol 1e-11)
+with ``max_remainder`` lowered to 2e-4, so that one box loses its precision near t = 0.44 and
+a split is needed (cheaply: about a second; 1e-3 sufficed before the deviation was queued,
+numeric/remainders.py, which keeps the whole box within it). The truths are scipy's (solve_ivp, rtol 1e-11)
 from a grid of initial values: the largest x over [0, 2] is 2.123895 (from the corner
 x0 = 1.55, y0 = 2.45, near t = 0.53)."""
 
@@ -36,7 +37,7 @@ automaton O {{ initial mode Run {{ flow {{ x' = y; y' = mu * (1 - x^2) * y - x }
 property safe: always x < {B} within {H}
 """
 TRUE_MAX_X = 2.123895  # the sampled maximum of x over t in [0, 2] (a lower bound of the truth)
-TIGHT = dict(order=6, max_remainder=1e-3, split_back=0.1)  # the split near t = 0.15
+TIGHT = dict(order=6, max_remainder=2e-4, split_back=0.1)  # precision lost near t = 0.44
 
 
 def _field(t, z):
@@ -90,8 +91,8 @@ def _inside(regions, times: np.ndarray, runs: list[np.ndarray], upto: float) -> 
 
 @pytest.mark.parametrize("split_back", [0.1, 0.3], ids=["one split", "back to a mark of the parent"])
 def test_the_pieces_of_a_split_hold_every_sampled_run(split_back):
-    # at 0.3: split at t = 0.31, then a piece loses it again at t = 1.88 and goes back to its
-    # parent's mark at t = 0.05, restricted to the piece before it is halved
+    # at 0.3: a piece that loses it again goes back to its parent's mark, restricted to the
+    # piece before it is halved (3 pieces at either value since the queued deviation)
     reach, outcome = _reach(2.128, record_regions=True, **{**TIGHT, "split_back": split_back})
     assert reach.tally.pieces >= (1 if split_back < 0.3 else 2) and outcome.aborted is None
     times = np.linspace(0, 2, 401)
@@ -167,7 +168,7 @@ def test_a_pass_stopped_during_its_pieces_covers_what_it_says():
             system,
             [_goal(2.128)],
             2.0,
-            options=ReachOptions(record_regions=True, **TIGHT),  # (the split at t = 0.15)
+            options=ReachOptions(record_regions=True, **{**TIGHT, "split_back": 0.5}),  # (the split at t = 0.15)
             max_boxes=1,
             executor=None,
             deadline=None,

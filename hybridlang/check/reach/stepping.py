@@ -34,10 +34,10 @@ class Stepper:
         self._last_local: list[float] | None = None  # the local error of the last carried step (see step_factor)
         self._input_norm: float | None = None  # ||df/dx|| over the last carried step, if its flows read an input
         self._reads_input: dict[int, bool] = {}  # per flows (by id): whether they read an input
-        # the first carried step of those in a row that asked to shrink (its length and local
-        # error per unit time), and the length held because shrinking below it did not lower
-        # that error (``_shrink``)
-        self._shrunk: tuple[float, float] | None = None
+        # the first carried step of those in a row that asked to shrink and got shorter (its
+        # length and local error per unit time), and the length held because shrinking below it
+        # did not lower that error (``_shrink``)
+        self._shrunk: tuple[float, float, float] | None = None  # (... and the last length)
         self._hold: float | None = None
 
     def check_budget(self, t: float) -> None:
@@ -153,17 +153,21 @@ class Stepper:
 
     def _shrink(self, h: float, worst: float) -> float:
         """The factor of a step whose local error per unit time, ``worst``, is above
-        ``step_rtol``: the step shrinks, unless shrinking it did not lower that error (by 20% for
-        20% of the step): then the error is the truncation in the initial values, whose share of
-        a step is proportional to the step (LALO W = 0.1: the same 1.2e-2 at h = 0.044 and at
+        ``step_rtol``: the step shrinks, unless shrinking it to a quarter lowered that error by
+        less than 20% (the time's truncation, of order h^k in a step, k >= 5, would have fallen
+        a hundredfold): then the error is the truncation in the initial values, whose share of a
+        step is proportional to the step (LALO W = 0.1: the same 1.2e-2 at h = 0.044 and at
         h = 0.001), and the step goes back to the one the shrinking started from and is held
-        there."""
+        there. (x' = x^2 at order 3 halves its error for a fifth of the step: it shrinks on, and
+        needs the shorter steps to show x < 1.52 at t = 1.)"""
         rtol = self.opt.step_rtol
-        before = self._shrunk  # (the first step of these that asked to shrink)
-        if before is None:
-            self._shrunk = (h, worst)
-        elif h <= 0.8 * before[0] and worst >= 0.8 * before[1]:
+        before = self._shrunk  # (the first step of those in a row that asked to shrink and got shorter)
+        if before is None or h >= before[2]:  # (a shrinking begins, or the step no longer shrinks)
+            self._shrunk = (h, worst, h)
+        elif h <= 0.25 * before[0] and worst >= 0.8 * before[1]:
             self._hold, self._shrunk = before[0], None
+        else:
+            self._shrunk = (before[0], before[1], h)
         factor = max(0.5, math.sqrt(rtol / worst), self.opt.step_floor / h)
         return factor if self._hold is None else max(factor, self._hold / h)
 
