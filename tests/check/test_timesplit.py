@@ -261,11 +261,12 @@ def _quadratic(bound: float, *, raise_order: bool):
 
 
 def test_a_whole_box_whose_bound_is_not_shown_is_tried_at_the_next_order_before_a_split(monkeypatch):
-    # the default order lowered to 2, where x < 1.52 is not shown on the whole box and order 3 shows it
+    # the default order lowered to 2, where x < 1.51 is not shown on the whole box and order 3
+    # shows it (order 2 shows 1.52 since the first step is taken shorter: stepping.first_step)
     monkeypatch.setattr("hybridlang.check.reach.options.auto_orders", lambda uncertain: (2, 2))
-    summary = _quadratic(1.52, raise_order=False)
+    summary = _quadratic(1.51, raise_order=False)
     assert not summary.decided["safe"] and "cannot show it holds" in summary.reasons["safe"]
-    summary = _quadratic(1.52, raise_order=True)
+    summary = _quadratic(1.51, raise_order=True)
     assert summary.decided["safe"] and summary.raised == (3, 3) and summary.boxes == 2
     summary = _quadratic(1.4999, raise_order=True)  # past the truth: never proved
     assert not summary.decided["safe"] and summary.raised is None
@@ -275,7 +276,7 @@ def test_a_completed_pass_keeps_only_the_regions_of_its_final_boxes(monkeypatch)
     # the whole box at orders (2, 2) is analysed, then again at (3, 3): only the second's regions
     # are the pass's (the first's are sound but looser, and would widen an exported flowpipe)
     monkeypatch.setattr("hybridlang.check.reach.options.auto_orders", lambda uncertain: (2, 2))
-    system = hybridlang.loads(QUADRATIC.format(B=1.52)).system
+    system = hybridlang.loads(QUADRATIC.format(B=1.51)).system
     prop = system.properties[0]
     goal = PropertyGoal(prop.name, prop.kind, system.inline(prop.condition.expr), 1.0)
 

@@ -303,7 +303,7 @@ class Reach:
             vector = self.vectors[branch.modes]
             field_fn = self.evaluation.field(vector.flows)
             try:
-                st = self.stepper.validated_step(field_fn, branch, self.stepper.toward_target(branch, h, self.horizon))
+                st = self.stepper.first_step(field_fn, branch, self.stepper.toward_target(branch, h, self.horizon))
             except PrecisionLost as exc:
                 h, stepped = self._split_back(branch, vector, stack, exc)
                 continue

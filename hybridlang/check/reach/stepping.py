@@ -23,6 +23,18 @@ from .modes import ModeVectors
 from .options import ReachOptions
 from .outcome import Abort, PrecisionLost, Tally
 
+# the first step from an exact state is taken again shorter while its local error is over REJECT
+# times step_rtol (Stepper.first_step), at most REJECTIONS times
+REJECT = 4.0
+REJECTIONS = 4
+
+
+def _shorter(rtol: float, worst: float) -> float:
+    """The factor of a step whose relative local error is ``worst``: the error of a step of
+    order k falls as h^k, so a factor of (rtol / worst)^(1/2) aims below ``rtol`` (as
+    ``Stepper._factor``), by at least a half and at most a quarter."""
+    return min(0.5, max(0.25, math.sqrt(rtol / worst)))
+
 
 class Stepper:
     def __init__(self, evaluation: Evaluation, vectors: ModeVectors, jacobians: Jacobians, options: ReachOptions, tally: Tally):
@@ -67,6 +79,28 @@ class Stepper:
         raise Abort(
             f"a flowpipe step of {self.vectors.text(branch.modes)} cannot be validated at t = {branch.time.range()[0]:.4g}"
         )
+
+    def first_step(self, field_fn: VectorField, branch: Branch, h: float) -> Step:
+        """``validated_step``, and from a state whose remainders are all still tiny (the start of
+        the analysis: the end's remainder is then the step's own local error) the step taken
+        again shorter while that error per unit time, relative to each state's spread, is over
+        ``REJECT`` times ``step_rtol`` (the length ``_shorter`` of it, not below
+        ``step_floor``). The step control of ``_factor`` only begins once a deviation is
+        carried, and every later split keeps this first remainder: VDP mu = 2's box took its
+        first step of 0.05 with a remainder of 1.6e-3, where steps of 0.025 then added 3e-5
+        each (verification/arch/FINDINGS.md)."""
+        st = self.validated_step(field_fn, branch, h)
+        rtol, floor = self.opt.step_rtol, self.opt.step_floor
+        if rtol <= 0 or self.flows_read_input(self.vectors[branch.modes].flows):
+            return st
+        for _ in range(REJECTIONS):
+            if st.h <= floor or any(x.rem[1] - x.rem[0] > self.opt.lohner_above for x in branch.state):
+                return st
+            worst = self._relative_error([x.rem[1] - x.rem[0] for x in st.end], st.end, st.h)
+            if not worst > REJECT * rtol:
+                return st
+            st = self.validated_step(field_fn, branch, max(floor, st.h * _shorter(rtol, worst)))
+        return st
 
     def carry(self, branch: Branch, st: Step, field_fn: VectorField, flows: dict[str, Expr], t_seg: TM) -> list[TM]:
         """The state at the end of step ``st``: the step's own end while remainders are tiny, then
@@ -133,14 +167,20 @@ class Stepper:
         local = self._last_local
         if rtol <= 0 or local is None or self._input_norm is not None:
             return 1.25
+        worst = self._relative_error(local, end, st.h)
+        if worst > rtol:
+            return max(0.5, math.sqrt(rtol / worst), self.opt.step_floor / st.h)
+        return 1.25 if worst < 0.25 * rtol else 1.0
+
+    def _relative_error(self, local: list[float], end: list[TM], h: float) -> float:
+        """The largest local error per unit time relative to its state's spread (at least
+        ``step_atol`` of the state's size)."""
         worst = 0.0
         for err, x in zip(local, end):
             lo, hi = x.poly_range()
             scale = max(hi - lo, self.opt.step_atol * max(1.0, abs(lo), abs(hi)))
-            worst = max(worst, err / (st.h * scale))
-        if worst > rtol:
-            return max(0.5, math.sqrt(rtol / worst), self.opt.step_floor / st.h)
-        return 1.25 if worst < 0.25 * rtol else 1.0
+            worst = max(worst, err / (h * scale))
+        return worst
 
     def toward_target(self, branch: Branch, h: float, end: float = math.inf) -> float:
         """The step shortened to end at the next target instant (options.targets) it would pass,
