@@ -96,7 +96,9 @@ def test_a_bound_just_past_the_truth_is_proved_and_one_below_it_is_not(bound, pr
     assert outcome.decided["safe"] is proved
 
 
-def test_without_the_shorter_first_step_the_bound_7e_4_above_the_truth_is_not_proved(monkeypatch):
-    # (the first step's remainder of 1.6e-3 is carried to the maximum near t = 0.34)
+def test_without_the_shorter_first_step_a_bound_1e_4_above_the_truth_is_not_proved(monkeypatch):
+    # (the first step's remainder of 1.6e-3 is carried to the maximum near t = 0.34; with the
+    # queued remainders, reach/carry.py, 2.1445 is proved either way, 2.1434 only with it)
+    assert _reach(2.1434).run().decided["safe"] is True
     monkeypatch.setattr(stepping, "REJECT", float("inf"))
-    assert _reach(2.1445).run().decided["safe"] is False
+    assert _reach(2.1434).run().decided["safe"] is False
