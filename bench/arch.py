@@ -1,7 +1,8 @@
 """BENCHMARKS.md's section on the ARCH-COMP NLN campaign, rendered from the campaign's own run.
 
 ``python verification/arch/run.py`` checks every instance with ``hybridlang check`` at its
-defaults and runs Flow* 2.1.0 on the same instance in the same run (one tool at a time), and
+defaults and runs Flow* 2.1.0 on the same instance in the same run (``--runners``: one process at a
+time, or two side by side, one per core), and
 writes verification/arch/RESULTS.json. This section is that run's table: verdicts, user CPU
 of both tools and their ratio, with the published figures of the other tools referred to
 verification/arch/PUBLISHED.md. It is not re-run by ``python -m bench`` (the campaign takes up
@@ -23,6 +24,12 @@ BEGIN, END = "<!-- arch campaign: python -m bench.arch -->", "<!-- end of the ar
 DECIDED = {"proved", "unreachable", "violated", "witnessed"}
 # what Flow* printed that verifies something: SAFE on a completed computation
 FLOWSTAR_DECIDED = {"SAFE", "UNSAFE"}
+
+
+def _sharing(runners: int) -> str:
+    if runners <= 1:
+        return "one tool at a time"
+    return f"{runners} processes at a time, both tools' runs in one queue in the instances' order (`--runners {runners}`)"
 
 
 def _verdicts(tool: dict) -> str:
@@ -74,7 +81,8 @@ def section(results: dict) -> list[str]:
         f"From the campaign's own run (`python verification/arch/run.py`, started {results['started']}, per-instance "
         f"timeout {results['timeout']:g} s; verification/arch/RESULTS.md has the reasons of every open property and "
         "FINDINGS.md the profiles): hybridlang's `check` at its default options and Flow* 2.1.0 (built from its public "
-        "source, outside the repository) on the same instance, one tool at a time. User CPU seconds; the ratio is "
+        f"source, outside the repository) on the same instance, {_sharing(results.get('runners', 1))}. User CPU "
+        "seconds (each process's own); the ratio is "
         'hybridlang / Flow* where both decided. Flow*\'s `SAFE` after "computation not completed" verifies nothing and '
         "is not counted. The other tools' published figures: verification/arch/PUBLISHED.md (what could be found, with "
         "the sources).",
