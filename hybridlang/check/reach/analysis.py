@@ -432,12 +432,14 @@ class Reach:
         them is a superset of them), and None when a condition of the stay surely fails at the
         step's end (no run stays past it)."""
         decide = self.decider.decide
+        shown = True  # every invariant holds on the whole step (then none can fail at its end)
         for inv in vector.invariants:
             if decide(inv, st.segment, t_seg) is True:
                 continue
             by_rate = self.decider.by_rate(inv, vector.flows, branch.state, branch.time, st.segment, t_seg)
             if decide(by_rate, st.segment, t_seg) is True:
                 continue
+            shown = False
             # runs may stop here, at the invariant, with no jump (none may be taken on this step
             # without choices): the states they reached count, the flowpipe past them is a superset
             if not any(decide(c.guard, st.segment, t_seg) is True for c in vector.choices):
@@ -449,7 +451,7 @@ class Reach:
         self.properties.check_region(vector, st.segment, t_seg, instant=False, start=start, known=known)
         branch.state = self.stepper.carry(branch, st, field_fn, vector.flows, t_seg)
         branch.time = branch.time.add_scalar(st.h)
-        if any(decide(c, branch.state, branch.time) is False for c in vector.stay):
+        if (vector.choices or not shown) and any(decide(c, branch.state, branch.time) is False for c in vector.stay):
             return None  # (no run is at the end state: nothing to check there)
         known = self._stay_known(vector, branch.state, branch.time)
         self.properties.check_region(vector, branch.state, branch.time, instant=True, known=known)
